@@ -1,0 +1,669 @@
+//! Convex hulls in N dimensions (thesis §4.4) and the hull-free largest-ball
+//! computation that the quality measure of §3.4 needs.
+//!
+//! Written by hand: `chull` panics above 3-D, and the `qhull` bindings need
+//! libclang at build time (see `shared/guide/dependency-facts.md`). Both
+//! algorithms here share one incremental simplicial [`Polytope`]
+//! (beneath–beyond insertion with facet adjacency):
+//!
+//! * [`convex_hull`] — Quickhull with outside sets: the full facet list with
+//!   unit normals, offsets, neighbours and the volume.
+//! * [`largest_ball`] — an *expanding polytope*: starting from a simplex of the
+//!   input, repeatedly take the facet closest to the origin, add the input's
+//!   support point along its normal, and stop when no point lies beyond it.
+//!   The inner polytope is always inside `conv(P)`, so its smallest facet
+//!   offset never exceeds the true ε, and at the stop that facet's plane
+//!   supports `conv(P)`: the result is exact (to the tolerance) while only the
+//!   region near the origin is ever refined.
+//!
+//! Robustness: visibility uses a tolerance `tol = 1e-12 · max|coordinate|`;
+//! sets of affine rank < d are reported as not full-dimensional (never a
+//! crash); if finite precision ever breaks the facet topology, the build is
+//! retried on a deterministically joggled copy of the input (Qhull's `QJ`
+//! idea) with amplitudes 1e-11 … 1e-8 of the scale.
+
+use super::linalg::{det_in_place, dot, hyperplane_normal, norm, MAX_DIM};
+use super::support::PointSet;
+use crate::util::SplitMix64;
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+
+/// Why a hull could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HullError {
+    /// The dimension is outside `2..=MAX_DIM`.
+    #[error("hull dimension {0} not supported (2..={MAX_DIM})")]
+    Dimension(usize),
+    /// More live facets than the configured budget.
+    #[error("convex hull exceeds the facet budget of {0} facets")]
+    TooLarge(usize),
+    /// Finite precision broke the facet topology even after joggling.
+    #[error("convex hull failed numerically (precision) even after joggling")]
+    Precision,
+}
+
+/// One facet of a [`Hull`]: the hyperplane `normal · x = offset` with `normal`
+/// a unit vector pointing out of the hull.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Facet {
+    /// Indices (into the input point set) of the `d` vertices of this simplicial facet.
+    pub vertices: Vec<usize>,
+    /// Outward unit normal.
+    pub normal: Vec<f64>,
+    /// Signed distance of the facet's plane from the origin (positive when the
+    /// origin is on the inner side).
+    pub offset: f64,
+    /// `neighbors[k]` is the facet sharing every vertex but `vertices[k]`.
+    pub neighbors: Vec<usize>,
+}
+
+/// A convex hull: simplicial facets with adjacency, and its volume.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hull {
+    /// Ambient dimension.
+    pub dim: usize,
+    /// False when the input's affine rank is below `dim` (then `facets` is empty
+    /// and `volume` is 0).
+    pub full_dimensional: bool,
+    /// Facets (coplanar input gives several simplicial facets on one plane).
+    pub facets: Vec<Facet>,
+    /// `d`-dimensional volume.
+    pub volume: f64,
+    /// Indices of the input points that are hull vertices, ascending.
+    pub vertices: Vec<usize>,
+    /// Whether the input had to be joggled to build the hull.
+    pub joggled: bool,
+}
+
+impl Hull {
+    /// Smallest facet offset (signed distance of the closest facet plane to the
+    /// origin); `None` for a hull that is not full-dimensional.
+    pub fn min_offset(&self) -> Option<f64> {
+        self.facets.iter().map(|f| f.offset).min_by(f64::total_cmp)
+    }
+
+    /// Largest-ball radius about the origin: the smallest facet offset, or 0
+    /// when the origin is not strictly inside.
+    pub fn epsilon(&self) -> f64 {
+        self.min_offset().map_or(0.0, |m| m.max(0.0))
+    }
+
+    /// Whether `x` lies inside or on the hull (within `tol`).
+    pub fn contains(&self, x: &[f64], tol: f64) -> bool {
+        self.full_dimensional && self.facets.iter().all(|f| dot(&f.normal, x) <= f.offset + tol)
+    }
+}
+
+/// Options for the hull algorithms.
+#[derive(Debug, Clone, Copy)]
+pub struct HullOptions {
+    /// Visibility tolerance relative to the largest absolute coordinate.
+    pub rel_tol: f64,
+    /// Abort with [`HullError::TooLarge`] above this many live facets.
+    pub max_facets: usize,
+}
+
+impl Default for HullOptions {
+    fn default() -> Self {
+        Self {
+            rel_tol: 1e-12,
+            max_facets: 4_000_000,
+        }
+    }
+}
+
+#[derive(Debug)]
+enum BuildError {
+    Degenerate,
+    Topology,
+    TooLarge(usize),
+}
+
+/// An incremental simplicial polytope over a borrowed point set.
+struct Polytope<'a> {
+    d: usize,
+    pts: &'a [f64],
+    verts: Vec<u32>,
+    neigh: Vec<u32>,
+    normal: Vec<f64>,
+    offset: Vec<f64>,
+    alive: Vec<bool>,
+    n_alive: usize,
+    interior: Vec<f64>,
+    tol: f64,
+    vis_mark: Vec<u32>,
+    seen_mark: Vec<u32>,
+    epoch: u32,
+    ridges: HashMap<[u32; MAX_DIM - 1], (u32, u32)>,
+    last_visible: Vec<u32>,
+    last_new: Vec<u32>,
+    max_facets: usize,
+}
+
+impl<'a> Polytope<'a> {
+    #[inline]
+    fn point(&self, i: u32) -> &[f64] {
+        let i = i as usize;
+        &self.pts[i * self.d..(i + 1) * self.d]
+    }
+
+    #[inline]
+    fn dist(&self, f: u32, x: &[f64]) -> f64 {
+        let f = f as usize;
+        dot(&self.normal[f * self.d..(f + 1) * self.d], x) - self.offset[f]
+    }
+
+    /// Greedy initial simplex: the point farthest from the mean, then repeatedly the
+    /// point farthest from the affine span of those chosen.
+    fn initial_simplex(pts: &[f64], d: usize, tol: f64) -> Option<Vec<u32>> {
+        let n = pts.len() / d;
+        if n < d + 1 {
+            return None;
+        }
+        let mut mean = vec![0.0; d];
+        for p in pts.chunks_exact(d) {
+            for k in 0..d {
+                mean[k] += p[k] / n as f64;
+            }
+        }
+        let far = |from: &[f64]| {
+            let mut best = (0usize, -1.0f64);
+            for (i, p) in pts.chunks_exact(d).enumerate() {
+                let dd: f64 = p.iter().zip(from).map(|(a, b)| (a - b) * (a - b)).sum();
+                if dd > best.1 {
+                    best = (i, dd);
+                }
+            }
+            best.0
+        };
+        let a = far(&mean);
+        let c0 = pts[a * d..a * d + d].to_vec();
+        let mut chosen = vec![a as u32];
+        let mut basis: Vec<Vec<f64>> = Vec::new();
+        let mut r = vec![0.0; d];
+        for _ in 0..d {
+            let mut best = (0usize, -1.0f64, Vec::new());
+            for (i, p) in pts.chunks_exact(d).enumerate() {
+                for k in 0..d {
+                    r[k] = p[k] - c0[k];
+                }
+                for q in &basis {
+                    let s = dot(&r, q);
+                    for k in 0..d {
+                        r[k] -= s * q[k];
+                    }
+                }
+                let nn = norm(&r);
+                if nn > best.1 {
+                    best = (i, nn, r.clone());
+                }
+            }
+            if best.1 <= tol {
+                return None;
+            }
+            chosen.push(best.0 as u32);
+            let mut q = best.2;
+            // Re-orthogonalise for stability.
+            for b in &basis {
+                let s = dot(&q, b);
+                for k in 0..d {
+                    q[k] -= s * b[k];
+                }
+            }
+            let nq = norm(&q);
+            q.iter_mut().for_each(|x| *x /= nq);
+            basis.push(q);
+        }
+        Some(chosen)
+    }
+
+    fn new_seeded(pts: &'a [f64], d: usize, tol: f64, max_facets: usize) -> Result<Self, BuildError> {
+        let simplex = Self::initial_simplex(pts, d, tol).ok_or(BuildError::Degenerate)?;
+        let mut interior = vec![0.0; d];
+        for &i in &simplex {
+            for k in 0..d {
+                interior[k] += pts[i as usize * d + k] / (d + 1) as f64;
+            }
+        }
+        let mut poly = Polytope {
+            d,
+            pts,
+            verts: Vec::new(),
+            neigh: Vec::new(),
+            normal: Vec::new(),
+            offset: Vec::new(),
+            alive: Vec::new(),
+            n_alive: 0,
+            interior,
+            tol,
+            vis_mark: Vec::new(),
+            seen_mark: Vec::new(),
+            epoch: 0,
+            ridges: HashMap::new(),
+            last_visible: Vec::new(),
+            last_new: Vec::new(),
+            max_facets,
+        };
+        for i in 0..=d {
+            for j in 0..=d {
+                if j != i {
+                    poly.verts.push(simplex[j]);
+                    poly.neigh.push(j as u32);
+                }
+            }
+            poly.push_facet_storage();
+        }
+        for f in 0..=d as u32 {
+            poly.compute_plane(f)?;
+        }
+        Ok(poly)
+    }
+
+    fn push_facet_storage(&mut self) {
+        self.normal.extend(std::iter::repeat_n(0.0, self.d));
+        self.offset.push(0.0);
+        self.alive.push(true);
+        self.vis_mark.push(0);
+        self.seen_mark.push(0);
+        self.n_alive += 1;
+    }
+
+    fn compute_plane(&mut self, f: u32) -> Result<(), BuildError> {
+        let d = self.d;
+        let fu = f as usize;
+        let mut rows = [0.0f64; MAX_DIM * MAX_DIM];
+        let v0 = self.point(self.verts[fu * d]).to_vec();
+        for k in 1..d {
+            let vk = self.point(self.verts[fu * d + k]);
+            for t in 0..d {
+                rows[(k - 1) * d + t] = vk[t] - v0[t];
+            }
+        }
+        let mut n = [0.0f64; MAX_DIM];
+        hyperplane_normal(&rows[..(d - 1) * d], d, &mut n[..d]).ok_or(BuildError::Topology)?;
+        let side: f64 = (0..d).map(|t| n[t] * (self.interior[t] - v0[t])).sum();
+        if side.abs() <= self.tol {
+            return Err(BuildError::Topology);
+        }
+        if side > 0.0 {
+            n[..d].iter_mut().for_each(|x| *x = -*x);
+        }
+        self.normal[fu * d..fu * d + d].copy_from_slice(&n[..d]);
+        self.offset[fu] = dot(&n[..d], &v0);
+        Ok(())
+    }
+
+    /// Adds point `p` (beyond facet `start` by more than `tol`): removes the connected
+    /// region of facets that see it and cones the horizon to `p`.
+    fn add_point(&mut self, p: u32, start: u32) -> Result<(), BuildError> {
+        let d = self.d;
+        self.epoch += 1;
+        let ep = self.epoch;
+        let pt = self.point(p).to_vec();
+        self.last_visible.clear();
+        self.last_new.clear();
+        let mut stack = vec![start];
+        self.vis_mark[start as usize] = ep;
+        self.seen_mark[start as usize] = ep;
+        while let Some(f) = stack.pop() {
+            self.last_visible.push(f);
+            for k in 0..d {
+                let g = self.neigh[f as usize * d + k];
+                if self.seen_mark[g as usize] == ep {
+                    continue;
+                }
+                self.seen_mark[g as usize] = ep;
+                if self.dist(g, &pt) > self.tol {
+                    self.vis_mark[g as usize] = ep;
+                    stack.push(g);
+                }
+            }
+        }
+        self.ridges.clear();
+        let visible = std::mem::take(&mut self.last_visible);
+        for &f in &visible {
+            for k in 0..d {
+                let g = self.neigh[f as usize * d + k];
+                if self.vis_mark[g as usize] == ep {
+                    continue;
+                }
+                let nf = self.alive.len() as u32;
+                for j in 0..d {
+                    let v = if j == k { p } else { self.verts[f as usize * d + j] };
+                    self.verts.push(v);
+                    self.neigh.push(u32::MAX);
+                }
+                self.push_facet_storage();
+                self.neigh[nf as usize * d + k] = g;
+                let slot = (0..d)
+                    .find(|&j| self.neigh[g as usize * d + j] == f)
+                    .ok_or(BuildError::Topology)?;
+                self.neigh[g as usize * d + slot] = nf;
+                for j in 0..d {
+                    if j == k {
+                        continue;
+                    }
+                    let mut key = [u32::MAX; MAX_DIM - 1];
+                    let mut c = 0;
+                    for t in 0..d {
+                        if t != j {
+                            key[c] = self.verts[nf as usize * d + t];
+                            c += 1;
+                        }
+                    }
+                    key[..c].sort_unstable();
+                    if let Some((of, oj)) = self.ridges.remove(&key) {
+                        self.neigh[nf as usize * d + j] = of;
+                        self.neigh[of as usize * d + oj as usize] = nf;
+                    } else {
+                        self.ridges.insert(key, (nf, j as u32));
+                    }
+                }
+                self.last_new.push(nf);
+            }
+        }
+        if !self.ridges.is_empty() {
+            return Err(BuildError::Topology);
+        }
+        for &f in &visible {
+            self.alive[f as usize] = false;
+            self.n_alive -= 1;
+        }
+        let new = std::mem::take(&mut self.last_new);
+        for &nf in &new {
+            self.compute_plane(nf)?;
+        }
+        self.last_new = new;
+        self.last_visible = visible;
+        if self.n_alive > self.max_facets {
+            return Err(BuildError::TooLarge(self.max_facets));
+        }
+        Ok(())
+    }
+
+    fn volume(&self) -> f64 {
+        let d = self.d;
+        let mut fact = 1.0;
+        for k in 2..=d {
+            fact *= k as f64;
+        }
+        let mut m = vec![0.0; d * d];
+        let mut total = 0.0;
+        for f in 0..self.alive.len() {
+            if !self.alive[f] {
+                continue;
+            }
+            for k in 0..d {
+                let v = self.point(self.verts[f * d + k]);
+                for t in 0..d {
+                    m[k * d + t] = v[t] - self.interior[t];
+                }
+            }
+            total += det_in_place(&mut m, d).abs();
+        }
+        total / fact
+    }
+}
+
+fn joggled(pts: &[f64], amp: f64, seed: u64) -> Vec<f64> {
+    let mut rng = SplitMix64::new(seed);
+    pts.iter().map(|x| x + amp * (2.0 * rng.next_f64() - 1.0)).collect()
+}
+
+/// Runs `build` on the input, then on joggled copies while the topology breaks.
+/// `Ok(None)`: the input is not full-dimensional (never joggled into a sliver).
+fn with_joggle<T>(
+    pts: &[f64],
+    scale: f64,
+    mut build: impl FnMut(&[f64]) -> Result<T, BuildError>,
+) -> Result<Option<(T, bool)>, HullError> {
+    match build(pts) {
+        Ok(v) => return Ok(Some((v, false))),
+        Err(BuildError::TooLarge(n)) => return Err(HullError::TooLarge(n)),
+        Err(BuildError::Degenerate) => return Ok(None),
+        Err(BuildError::Topology) => {}
+    }
+    for (i, amp) in [1e-11, 1e-10, 1e-9, 1e-8].iter().enumerate() {
+        let j = joggled(pts, amp * scale, 0x9e37_79b9 + i as u64);
+        match build(&j) {
+            Ok(v) => return Ok(Some((v, true))),
+            Err(BuildError::TooLarge(n)) => return Err(HullError::TooLarge(n)),
+            Err(BuildError::Degenerate) => return Ok(None),
+            Err(BuildError::Topology) => {}
+        }
+    }
+    Err(HullError::Precision)
+}
+
+fn check_dim(d: usize) -> Result<(), HullError> {
+    if (2..=MAX_DIM).contains(&d) {
+        Ok(())
+    } else {
+        Err(HullError::Dimension(d))
+    }
+}
+
+/// Full convex hull of `set` by Quickhull (see the module doc for tolerances).
+///
+/// Inputs of affine rank below the dimension (including fewer than `d + 1` points)
+/// give `full_dimensional: false`, no facets and volume 0.
+pub fn convex_hull(set: &PointSet, opts: HullOptions) -> Result<Hull, HullError> {
+    let d = set.dim();
+    check_dim(d)?;
+    let scale = set.scale().max(f64::MIN_POSITIVE);
+    let tol = opts.rel_tol * scale;
+    let degenerate = Hull {
+        dim: d,
+        full_dimensional: false,
+        facets: Vec::new(),
+        volume: 0.0,
+        vertices: Vec::new(),
+        joggled: false,
+    };
+    let res = with_joggle(set.as_flat(), scale, |pts| {
+        let mut poly = Polytope::new_seeded(pts, d, tol, opts.max_facets)?;
+        let n = pts.len() / d;
+        let mut outside: Vec<Vec<u32>> = vec![Vec::new(); poly.alive.len()];
+        let mut in_simplex = vec![false; n];
+        for f in 0..=d {
+            for k in 0..d {
+                in_simplex[poly.verts[f * d + k] as usize] = true;
+            }
+        }
+        for i in 0..n as u32 {
+            if in_simplex[i as usize] {
+                continue;
+            }
+            let x = poly.point(i);
+            if let Some(f) = (0..=d as u32).find(|&f| poly.dist(f, x) > tol) {
+                outside[f as usize].push(i);
+            }
+        }
+        let mut work: Vec<u32> = (0..=d as u32).filter(|&f| !outside[f as usize].is_empty()).collect();
+        while let Some(f) = work.pop() {
+            if !poly.alive[f as usize] || outside[f as usize].is_empty() {
+                continue;
+            }
+            let (mut bp, mut bd) = (u32::MAX, f64::NEG_INFINITY);
+            for &i in &outside[f as usize] {
+                let dd = poly.dist(f, poly.point(i));
+                if dd > bd {
+                    bd = dd;
+                    bp = i;
+                }
+            }
+            poly.add_point(bp, f)?;
+            outside.resize(poly.alive.len(), Vec::new());
+            let mut orphans = Vec::new();
+            for &v in &poly.last_visible {
+                orphans.append(&mut outside[v as usize]);
+            }
+            for q in orphans {
+                if q == bp {
+                    continue;
+                }
+                let x = poly.point(q);
+                if let Some(&nf) = poly.last_new.iter().find(|&&nf| poly.dist(nf, x) > tol) {
+                    outside[nf as usize].push(q);
+                }
+            }
+            for &nf in &poly.last_new {
+                if !outside[nf as usize].is_empty() {
+                    work.push(nf);
+                }
+            }
+        }
+        Ok(extract(&poly))
+    });
+    Ok(match res? {
+        Some((mut hull, jog)) => {
+            hull.joggled = jog;
+            hull
+        }
+        None => degenerate,
+    })
+}
+
+fn extract(poly: &Polytope) -> Hull {
+    let d = poly.d;
+    let mut map = vec![usize::MAX; poly.alive.len()];
+    let mut c = 0;
+    for f in 0..poly.alive.len() {
+        if poly.alive[f] {
+            map[f] = c;
+            c += 1;
+        }
+    }
+    let mut facets = Vec::with_capacity(c);
+    let mut vertices = Vec::new();
+    for f in 0..poly.alive.len() {
+        if !poly.alive[f] {
+            continue;
+        }
+        let vs: Vec<usize> = poly.verts[f * d..f * d + d].iter().map(|&v| v as usize).collect();
+        vertices.extend_from_slice(&vs);
+        facets.push(Facet {
+            vertices: vs,
+            normal: poly.normal[f * d..f * d + d].to_vec(),
+            offset: poly.offset[f],
+            neighbors: poly.neigh[f * d..f * d + d].iter().map(|&g| map[g as usize]).collect(),
+        });
+    }
+    vertices.sort_unstable();
+    vertices.dedup();
+    Hull {
+        dim: d,
+        full_dimensional: true,
+        facets,
+        volume: poly.volume(),
+        vertices,
+        joggled: false,
+    }
+}
+
+/// Result of [`largest_ball`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BallResult {
+    /// Radius of the largest origin-centred ball inside `conv(P)`; 0 when the origin
+    /// is not strictly inside (or the set is not full-dimensional).
+    pub epsilon: f64,
+    /// Signed offset of the supporting facet found (negative: origin outside).
+    pub min_offset: f64,
+    /// Unit outward normal of that supporting facet (empty when degenerate).
+    pub normal: Vec<f64>,
+    /// Whether `conv(P)` is full-dimensional.
+    pub full_dimensional: bool,
+    /// Points inserted into the expanding polytope after the seed simplex.
+    pub points_added: usize,
+    /// Support-mapping queries made.
+    pub support_queries: usize,
+    /// Live facets of the expanding polytope at the end.
+    pub facets: usize,
+    /// Whether the input had to be joggled.
+    pub joggled: bool,
+}
+
+#[derive(PartialEq)]
+struct HeapItem(f64, u32);
+impl Eq for HeapItem {}
+impl PartialOrd for HeapItem {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for HeapItem {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // Min-heap on offset, ties by facet id for determinism.
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// Largest origin-centred ball in `conv(set)` without the full hull (module doc).
+///
+/// Exact to the tolerance `rel_tol · scale`: equals [`Hull::epsilon`] of
+/// [`convex_hull`] on the same set.
+pub fn largest_ball(set: &PointSet, opts: HullOptions) -> Result<BallResult, HullError> {
+    let d = set.dim();
+    check_dim(d)?;
+    let scale = set.scale().max(f64::MIN_POSITIVE);
+    let tol = opts.rel_tol * scale;
+    let res = with_joggle(set.as_flat(), scale, |pts| {
+        let mut poly = Polytope::new_seeded(pts, d, tol, opts.max_facets)?;
+        let mut heap = BinaryHeap::new();
+        for f in 0..=d as u32 {
+            heap.push(HeapItem(poly.offset[f as usize], f));
+        }
+        let mut added = 0;
+        let mut queries = 0;
+        let n = pts.len() / d;
+        loop {
+            let HeapItem(off, f) = heap.pop().ok_or(BuildError::Topology)?;
+            if !poly.alive[f as usize] {
+                continue;
+            }
+            let nrm = &poly.normal[f as usize * d..(f as usize + 1) * d];
+            let (mut bi, mut bh) = (0u32, f64::NEG_INFINITY);
+            for i in 0..n {
+                let h = dot(&pts[i * d..(i + 1) * d], nrm);
+                if h > bh {
+                    bh = h;
+                    bi = i as u32;
+                }
+            }
+            queries += 1;
+            if bh <= off + tol {
+                return Ok(BallResult {
+                    epsilon: if off > tol { off } else { 0.0 },
+                    min_offset: off,
+                    normal: nrm.to_vec(),
+                    full_dimensional: true,
+                    points_added: added,
+                    support_queries: queries,
+                    facets: poly.n_alive,
+                    joggled: false,
+                });
+            }
+            poly.add_point(bi, f)?;
+            added += 1;
+            for &nf in &poly.last_new {
+                heap.push(HeapItem(poly.offset[nf as usize], nf));
+            }
+        }
+    });
+    Ok(match res? {
+        Some((mut r, jog)) => {
+            r.joggled = jog;
+            r
+        }
+        None => BallResult {
+                epsilon: 0.0,
+                min_offset: 0.0,
+                normal: Vec::new(),
+                full_dimensional: false,
+                points_added: 0,
+                support_queries: 0,
+            facets: 0,
+            joggled: false,
+        },
+    })
+}
