@@ -7,6 +7,7 @@
 pub mod contact;
 pub mod json;
 pub mod quality;
+pub mod samples;
 pub mod wrench;
 
 pub use contact::{cone_edges, ConeSpec, Contact, ContactFrame, ContactModel, FrameError};
