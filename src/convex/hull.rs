@@ -27,6 +27,27 @@ use super::support::PointSet;
 use crate::util::SplitMix64;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// FxHash-style hasher for ridge keys (small arrays of vertex ids): the default
+/// SipHash is several times slower and its DoS resistance buys nothing here.
+#[derive(Default)]
+struct RidgeHasher(u64);
+impl Hasher for RidgeHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(4) {
+            let mut b = [0u8; 4];
+            b[..chunk.len()].copy_from_slice(chunk);
+            self.write_u32(u32::from_le_bytes(b));
+        }
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.0 = (self.0.rotate_left(5) ^ i as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
 
 /// Why a hull could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -134,9 +155,10 @@ struct Polytope<'a> {
     vis_mark: Vec<u32>,
     seen_mark: Vec<u32>,
     epoch: u32,
-    ridges: HashMap<[u32; MAX_DIM - 1], (u32, u32)>,
+    ridges: HashMap<[u32; MAX_DIM - 1], (u32, u32), BuildHasherDefault<RidgeHasher>>,
     last_visible: Vec<u32>,
     last_new: Vec<u32>,
+    horizon: Vec<(u32, u32)>,
     max_facets: usize,
 }
 
@@ -239,9 +261,10 @@ impl<'a> Polytope<'a> {
             vis_mark: Vec::new(),
             seen_mark: Vec::new(),
             epoch: 0,
-            ridges: HashMap::new(),
+            ridges: HashMap::default(),
             last_visible: Vec::new(),
             last_new: Vec::new(),
+            horizon: Vec::new(),
             max_facets,
         };
         for i in 0..=d {
@@ -272,7 +295,8 @@ impl<'a> Polytope<'a> {
         let d = self.d;
         let fu = f as usize;
         let mut rows = [0.0f64; MAX_DIM * MAX_DIM];
-        let v0 = self.point(self.verts[fu * d]).to_vec();
+        let mut v0 = [0.0f64; MAX_DIM];
+        v0[..d].copy_from_slice(self.point(self.verts[fu * d]));
         for k in 1..d {
             let vk = self.point(self.verts[fu * d + k]);
             for t in 0..d {
@@ -289,8 +313,42 @@ impl<'a> Polytope<'a> {
             n[..d].iter_mut().for_each(|x| *x = -*x);
         }
         self.normal[fu * d..fu * d + d].copy_from_slice(&n[..d]);
-        self.offset[fu] = dot(&n[..d], &v0);
+        self.offset[fu] = dot(&n[..d], &v0[..d]);
         Ok(())
+    }
+
+    /// Plane of new facet `nf` = ridge(`f` ∩ `g`) + `p`, in O(d): its normal is
+    /// orthogonal to the ridge, so it lies in span{n_f, n_g}; containing `p` fixes
+    /// it as `a·n_g − b·n_f` with `a = dist_f(p) > 0`, `b = dist_g(p) ≤ tol`.
+    /// Verified against every vertex; returns false (use [`Self::compute_plane`])
+    /// when the combination is ill-conditioned or the check fails.
+    fn plane_from_ridge(&mut self, nf: u32, f: u32, g: u32, p: &[f64]) -> bool {
+        let d = self.d;
+        let a = self.dist(f, p);
+        let b = self.dist(g, p);
+        let (fu, gu, nu) = (f as usize, g as usize, nf as usize);
+        let mut n = [0.0f64; MAX_DIM];
+        for t in 0..d {
+            n[t] = a * self.normal[gu * d + t] - b * self.normal[fu * d + t];
+        }
+        let nn = norm(&n[..d]);
+        if !(nn > 0.25 * (a + b.abs())) {
+            return false;
+        }
+        n[..d].iter_mut().for_each(|x| *x /= nn);
+        let off = dot(&n[..d], p);
+        for k in 0..d {
+            let v = self.point(self.verts[nu * d + k]);
+            if (dot(&n[..d], v) - off).abs() > 1e-3 * self.tol {
+                return false;
+            }
+        }
+        if off - dot(&n[..d], &self.interior) <= self.tol {
+            return false;
+        }
+        self.normal[nu * d..nu * d + d].copy_from_slice(&n[..d]);
+        self.offset[nu] = off;
+        true
     }
 
     /// Adds point `p` (beyond facet `start` by more than `tol`): removes the connected
@@ -299,7 +357,9 @@ impl<'a> Polytope<'a> {
         let d = self.d;
         self.epoch += 1;
         let ep = self.epoch;
-        let pt = self.point(p).to_vec();
+        let mut ptb = [0.0f64; MAX_DIM];
+        ptb[..d].copy_from_slice(self.point(p));
+        let pt = &ptb[..d];
         self.last_visible.clear();
         self.last_new.clear();
         let mut stack = vec![start];
@@ -313,13 +373,14 @@ impl<'a> Polytope<'a> {
                     continue;
                 }
                 self.seen_mark[g as usize] = ep;
-                if self.dist(g, &pt) > self.tol {
+                if self.dist(g, pt) > self.tol {
                     self.vis_mark[g as usize] = ep;
                     stack.push(g);
                 }
             }
         }
         self.ridges.clear();
+        self.horizon.clear();
         let visible = std::mem::take(&mut self.last_visible);
         for &f in &visible {
             for k in 0..d {
@@ -360,6 +421,7 @@ impl<'a> Polytope<'a> {
                     }
                 }
                 self.last_new.push(nf);
+                self.horizon.push((f, g));
             }
         }
         if !self.ridges.is_empty() {
@@ -370,9 +432,13 @@ impl<'a> Polytope<'a> {
             self.n_alive -= 1;
         }
         let new = std::mem::take(&mut self.last_new);
-        for &nf in &new {
-            self.compute_plane(nf)?;
+        let horizon = std::mem::take(&mut self.horizon);
+        for (&nf, &(f, g)) in new.iter().zip(&horizon) {
+            if !self.plane_from_ridge(nf, f, g, &pt[..d]) {
+                self.compute_plane(nf)?;
+            }
         }
+        self.horizon = horizon;
         self.last_new = new;
         self.last_visible = visible;
         if self.n_alive > self.max_facets {

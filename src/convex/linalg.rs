@@ -110,65 +110,76 @@ pub fn det_in_place(a: &mut [f64], n: usize) -> f64 {
 /// Unit normal of the hyperplane through `d` points in `d` dimensions.
 ///
 /// `rows` holds the `d - 1` edge vectors `v_k - v_0` (row-major, `(d-1) × d`).
-/// The normal is the unit vector orthogonal to all rows, found by modified
-/// Gram–Schmidt (twice, for stability) followed by projecting the coordinate
-/// axis with the largest residual. Returns `None` when the rows are (nearly)
-/// linearly dependent, i.e. the points do not span a hyperplane.
+/// The normal spans the null space of that matrix: Gaussian elimination with
+/// complete pivoting leaves one free column, back substitution gives the
+/// vector, which is then normalised. Returns `None` when a pivot falls below
+/// `1e-13 ·` the largest entry (the points do not span a hyperplane).
 pub fn hyperplane_normal(rows: &[f64], d: usize, out: &mut [f64]) -> Option<()> {
     let m = d - 1;
-    let mut q = [0.0f64; MAX_DIM * MAX_DIM];
-    let q = &mut q[..m * d];
-    q.copy_from_slice(&rows[..m * d]);
-    for i in 0..m {
-        let n0 = norm(&q[i * d..(i + 1) * d]);
-        for _pass in 0..2 {
-            for j in 0..i {
-                let (head, tail) = q.split_at_mut(i * d);
-                let qj = &head[j * d..(j + 1) * d];
-                let qi = &mut tail[..d];
-                let p = dot(qi, qj);
-                for k in 0..d {
-                    qi[k] -= p * qj[k];
+    let mut a = [0.0f64; MAX_DIM * MAX_DIM];
+    a[..m * d].copy_from_slice(&rows[..m * d]);
+    let mut perm = [0usize; MAX_DIM];
+    for (i, p) in perm.iter_mut().enumerate().take(d) {
+        *p = i;
+    }
+    let amax = a[..m * d].iter().fold(0.0f64, |x, v| x.max(v.abs()));
+    if !(amax > 0.0) || !amax.is_finite() {
+        return None;
+    }
+    for r in 0..m {
+        let (mut bi, mut bj, mut bv) = (r, r, -1.0);
+        for i in r..m {
+            for j in r..d {
+                let v = a[i * d + j].abs();
+                if v > bv {
+                    bv = v;
+                    bi = i;
+                    bj = j;
                 }
             }
         }
-        let nn = norm(&q[i * d..(i + 1) * d]);
-        if nn <= 1e-13 * n0.max(f64::MIN_POSITIVE) || nn == 0.0 {
+        if bv <= 1e-13 * amax {
             return None;
         }
-        for k in 0..d {
-            q[i * d + k] /= nn;
+        if bi != r {
+            for j in 0..d {
+                a.swap(r * d + j, bi * d + j);
+            }
         }
-    }
-    // Residual of each axis after removing the row space; take the largest.
-    let mut best = -1.0;
-    let mut tmp = [0.0f64; MAX_DIM];
-    for axis in 0..d {
-        let e = &mut tmp[..d];
-        e.iter_mut().for_each(|x| *x = 0.0);
-        e[axis] = 1.0;
-        for _pass in 0..2 {
-            for j in 0..m {
-                let qj = &q[j * d..(j + 1) * d];
-                let p = dot(e, qj);
-                for k in 0..d {
-                    e[k] -= p * qj[k];
+        if bj != r {
+            for i in 0..m {
+                a.swap(i * d + r, i * d + bj);
+            }
+            perm.swap(r, bj);
+        }
+        let piv = a[r * d + r];
+        for i in r + 1..m {
+            let f = a[i * d + r] / piv;
+            if f != 0.0 {
+                for j in r..d {
+                    a[i * d + j] -= f * a[r * d + j];
                 }
             }
         }
-        let nn = norm(e);
-        if nn > best {
-            best = nn;
-            for k in 0..d {
-                out[k] = e[k] / nn;
-            }
+    }
+    // Unknowns in permuted order: x[d-1] = 1 (free), back-substitute the rest.
+    let mut x = [0.0f64; MAX_DIM];
+    x[d - 1] = 1.0;
+    for r in (0..m).rev() {
+        let mut s = 0.0;
+        for j in r + 1..d {
+            s += a[r * d + j] * x[j];
         }
+        x[r] = -s / a[r * d + r];
     }
-    if best <= 0.0 {
-        None
-    } else {
-        Some(())
+    let nn = norm(&x[..d]);
+    if !(nn > 0.0) || !nn.is_finite() {
+        return None;
     }
+    for j in 0..d {
+        out[perm[j]] = x[j] / nn;
+    }
+    Some(())
 }
 
 /// Largest dimension supported by the fixed-size scratch buffers of the hull code.
