@@ -46,7 +46,11 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("epsilon_incremental");
     for (name, pts) in &cases {
         g.bench_with_input(BenchmarkId::from_parameter(name), pts, |b, p| {
-            b.iter(|| largest_ball(black_box(p), HullOptions::default()).unwrap().epsilon)
+            b.iter(|| {
+                largest_ball(black_box(p), HullOptions::default())
+                    .unwrap()
+                    .epsilon
+            })
         });
     }
     g.finish();
@@ -61,7 +65,11 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     for (name, pts) in &cases {
         g.bench_with_input(BenchmarkId::from_parameter(name), pts, |b, p| {
-            b.iter(|| convex_hull(black_box(p), HullOptions::default()).unwrap().epsilon())
+            b.iter(|| {
+                convex_hull(black_box(p), HullOptions::default())
+                    .unwrap()
+                    .epsilon()
+            })
         });
     }
     g.finish();

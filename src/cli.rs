@@ -19,9 +19,13 @@ fn read_input(file: &Path) -> Result<(String, String), CliError> {
         Ok(("<stdin>".into(), s))
     } else {
         let name = file.display().to_string();
-        let bytes = std::fs::read(file).map_err(|e| CliError(format!("{name}: cannot read: {e}")))?;
+        let bytes =
+            std::fs::read(file).map_err(|e| CliError(format!("{name}: cannot read: {e}")))?;
         let s = String::from_utf8(bytes).map_err(|e| {
-            CliError(format!("{name}: not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
+            CliError(format!(
+                "{name}: not UTF-8 text (byte {})",
+                e.utf8_error().valid_up_to()
+            ))
         })?;
         Ok((name, s))
     }

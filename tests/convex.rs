@@ -1,7 +1,10 @@
+#![allow(clippy::needless_range_loop)]
 //! N-d convex geometry against known results and brute force.
 
 use grasplab::convex::gjk::closest_on_simplex;
-use grasplab::convex::{convex_hull, gjk_distance, largest_ball, ray_shoot, GjkOptions, HullOptions, PointSet};
+use grasplab::convex::{
+    convex_hull, gjk_distance, largest_ball, ray_shoot, GjkOptions, HullOptions, PointSet,
+};
 use grasplab::util::SplitMix64;
 
 fn random_set(rng: &mut SplitMix64, n: usize, d: usize) -> PointSet {
@@ -38,7 +41,9 @@ fn brute_distance(set: &PointSet, p: &[f64]) -> f64 {
         // Gauss-Jordan.
         let mut ok = true;
         for c in 0..k {
-            let piv = (c..k).max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs())).unwrap();
+            let piv = (c..k)
+                .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+                .unwrap();
             if a[piv][c].abs() < 1e-12 {
                 ok = false;
                 break;
@@ -67,7 +72,12 @@ fn brute_distance(set: &PointSet, p: &[f64]) -> f64 {
                 x[t] += m * ev[t];
             }
         }
-        let dist = x.iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        let dist = x
+            .iter()
+            .zip(p)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
         best = best.min(dist);
     }
     best
@@ -90,7 +100,13 @@ fn gjk_distance_equals_brute_force_on_random_sets() {
             g.distance
         );
         // The closest point is a convex combination of set points at that distance.
-        let cd = g.closest.iter().zip(&p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        let cd = g
+            .closest
+            .iter()
+            .zip(&p)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
         assert!((cd - g.distance).abs() < 1e-9 || g.distance == 0.0);
         checked += 1;
     }
@@ -120,7 +136,11 @@ fn ray_shooting_hits_the_cube_boundary_analytically() {
     let mut rng = SplitMix64::new(7);
     for _ in 0..200 {
         let u = rng.unit3();
-        let vc = [rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)];
+        let vc = [
+            rng.range(-0.5, 0.5),
+            rng.range(-0.5, 0.5),
+            rng.range(-0.5, 0.5),
+        ];
         // Exit distance: min over axes of (sign(u_i) − vc_i)/u_i.
         let t_exact = (0..3)
             .filter(|&i| u[i].abs() > 1e-12)
@@ -146,7 +166,11 @@ fn hull_volumes_of_known_polytopes() {
     // Cubes: many coplanar points per facet; volume 2^d, ε = 1.
     for d in 2..=6 {
         let h = convex_hull(&cube_points(d), HullOptions::default()).unwrap();
-        assert!((h.volume - 2f64.powi(d as i32)).abs() < 1e-9, "d={d} vol {}", h.volume);
+        assert!(
+            (h.volume - 2f64.powi(d as i32)).abs() < 1e-9,
+            "d={d} vol {}",
+            h.volume
+        );
         assert!((h.epsilon() - 1.0).abs() < 1e-12);
         assert_eq!(h.vertices.len(), 1 << d);
         let b = largest_ball(&cube_points(d), HullOptions::default()).unwrap();
@@ -212,14 +236,25 @@ fn degenerate_sets_are_flat_not_errors() {
     let flat = PointSet::new(6, data.clone());
     let h = convex_hull(&flat, HullOptions::default()).unwrap();
     assert!(!h.full_dimensional && h.volume == 0.0 && h.epsilon() == 0.0);
-    assert_eq!(largest_ball(&flat, HullOptions::default()).unwrap().epsilon, 0.0);
+    assert_eq!(
+        largest_ball(&flat, HullOptions::default()).unwrap().epsilon,
+        0.0
+    );
     // Fewer than d + 1 points.
     let few = PointSet::new(6, data[..36].to_vec());
-    assert!(!convex_hull(&few, HullOptions::default()).unwrap().full_dimensional);
+    assert!(
+        !convex_hull(&few, HullOptions::default())
+            .unwrap()
+            .full_dimensional
+    );
     // Near-duplicates (1e-13 noise) of a full-dimensional set: same ε as the clean set.
     let clean = cube_points(6);
     let mut noisy = clean.as_flat().to_vec();
-    let copy: Vec<f64> = clean.as_flat().iter().map(|x| x + 1e-13 * rng.range(-1.0, 1.0)).collect();
+    let copy: Vec<f64> = clean
+        .as_flat()
+        .iter()
+        .map(|x| x + 1e-13 * rng.range(-1.0, 1.0))
+        .collect();
     noisy.extend(copy);
     let noisy = PointSet::new(6, noisy);
     let h = convex_hull(&noisy, HullOptions::default()).unwrap();

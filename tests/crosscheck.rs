@@ -1,10 +1,13 @@
+#![allow(clippy::needless_range_loop)]
 //! Seeded random grasps, every contact model: the incremental ε equals the
 //! full-hull ε, and ray-shooting force closure equals the hull's and an LP's.
 //! Small sets are also checked against a brute-force ε over all 6-point planes.
 
 use grasplab::convex::{convex_hull, HullOptions, PointSet};
 use grasplab::mechanics::samples::sphere_grasp;
-use grasplab::mechanics::{evaluate, ConeSpec, Contact, ContactModel, QualityOptions, TorqueScale, WrenchSpace};
+use grasplab::mechanics::{
+    evaluate, ConeSpec, Contact, ContactModel, QualityOptions, TorqueScale, WrenchSpace,
+};
 use grasplab::util::SplitMix64;
 use minilp::{ComparisonOp, OptimizationDirection, Problem};
 
@@ -14,15 +17,21 @@ use minilp::{ComparisonOp, OptimizationDirection, Problem};
 fn lp_closure_margin(w: &PointSet) -> f64 {
     let mut pb = Problem::new(OptimizationDirection::Maximize);
     let t = pb.add_var(1.0, (f64::NEG_INFINITY, 1.0));
-    let lam: Vec<_> = (0..w.len()).map(|_| pb.add_var(0.0, (0.0, f64::INFINITY))).collect();
+    let lam: Vec<_> = (0..w.len())
+        .map(|_| pb.add_var(0.0, (0.0, f64::INFINITY)))
+        .collect();
     for k in 0..6 {
-        let expr: Vec<_> = lam.iter().enumerate().map(|(i, &l)| (l, w.point(i)[k])).collect();
+        let expr: Vec<_> = lam
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| (l, w.point(i)[k]))
+            .collect();
         pb.add_constraint(&expr[..], ComparisonOp::Eq, 0.0);
     }
     let ones: Vec<_> = lam.iter().map(|&l| (l, 1.0)).collect();
     pb.add_constraint(&ones[..], ComparisonOp::Eq, 1.0);
     for &l in &lam {
-        pb.add_constraint(&[(l, 1.0), (t, -1.0)], ComparisonOp::Ge, 0.0);
+        pb.add_constraint([(l, 1.0), (t, -1.0)], ComparisonOp::Ge, 0.0);
     }
     match pb.solve() {
         Ok(s) => s.objective(),
@@ -34,8 +43,14 @@ fn random_case(model: ContactModel, seed: u64) -> (Vec<Contact>, ConeSpec) {
     let mut rng = SplitMix64::new(seed ^ 0xC0FFEE);
     let (n, edges) = match model {
         ContactModel::Fpc => (7 + (rng.next_u64() % 6) as usize, 3),
-        ContactModel::SfcE => (2 + (rng.next_u64() % 3) as usize, 4 + (rng.next_u64() % 3) as usize),
-        _ => (2 + (rng.next_u64() % 4) as usize, 4 + (rng.next_u64() % 5) as usize),
+        ContactModel::SfcE => (
+            2 + (rng.next_u64() % 3) as usize,
+            4 + (rng.next_u64() % 3) as usize,
+        ),
+        _ => (
+            2 + (rng.next_u64() % 4) as usize,
+            4 + (rng.next_u64() % 5) as usize,
+        ),
     };
     let mu = rng.range(0.2, 1.0);
     let gamma = rng.range(0.05, 0.3);
@@ -49,7 +64,14 @@ fn run_model(model: ContactModel, cases: u64) {
     for seed in 0..cases {
         let (cs, spec) = random_case(model, seed);
         let ws = WrenchSpace::new(&cs, spec, [0.0; 3], TorqueScale::MaxRadius, None).unwrap();
-        let q = evaluate(&ws, QualityOptions { volume: false, ..Default::default() }).unwrap();
+        let q = evaluate(
+            &ws,
+            QualityOptions {
+                volume: false,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let pts = ws.points();
         let hull = convex_hull(&pts, HullOptions::default()).unwrap();
         let hull_eps = hull.epsilon();
@@ -67,7 +89,11 @@ fn run_model(model: ContactModel, cases: u64) {
             continue;
         }
         let hull_fc = hull.full_dimensional && hull_eps > 0.0;
-        assert_eq!(q.force_closure, hull_fc, "{model} seed {seed}: ray {} hull {hull_fc}", q.force_closure);
+        assert_eq!(
+            q.force_closure, hull_fc,
+            "{model} seed {seed}: ray {} hull {hull_fc}",
+            q.force_closure
+        );
         if seed % 4 == 0 {
             let lp = lp_closure_margin(&pts);
             let lp_fc = q.rank == 6 && lp > 1e-9;
@@ -78,7 +104,10 @@ fn run_model(model: ContactModel, cases: u64) {
     }
     eprintln!("{model}: {cases} grasps, {fc} force closure, {ambiguous} on the boundary, {lp_checked} LP-checked");
     assert!(ambiguous * 50 < cases as usize, "too many boundary cases");
-    assert!(fc * 10 > cases as usize && fc * 10 < 9 * cases as usize, "{model}: {fc} FC of {cases}: test set not mixed");
+    assert!(
+        fc * 10 > cases as usize && fc * 10 < 9 * cases as usize,
+        "{model}: {fc} FC of {cases}: test set not mixed"
+    );
 }
 
 #[test]
@@ -121,7 +150,9 @@ fn cofactor_normal(rows: &[[f64; 6]; 5]) -> [f64; 6] {
 fn det5(mut m: [[f64; 5]; 5]) -> f64 {
     let mut det = 1.0;
     for c in 0..5 {
-        let p = (c..5).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs())).unwrap();
+        let p = (c..5)
+            .max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))
+            .unwrap();
         if m[p][c] == 0.0 {
             return 0.0;
         }
@@ -162,7 +193,11 @@ fn brute_epsilon(w: &PointSet) -> f64 {
             }
             let nn: Vec<f64> = nn.iter().map(|x| x / l).collect();
             let off: f64 = nn.iter().zip(p0).map(|(a, b)| a * b).sum();
-            let side = |s: f64| (0..n).all(|i| s * (nn.iter().zip(w.point(i)).map(|(a, b)| a * b).sum::<f64>() - off) <= 1e-9);
+            let side = |s: f64| {
+                (0..n).all(|i| {
+                    s * (nn.iter().zip(w.point(i)).map(|(a, b)| a * b).sum::<f64>() - off) <= 1e-9
+                })
+            };
             if side(1.0) {
                 *best = best.min(off);
             } else if side(-1.0) {
@@ -190,14 +225,25 @@ fn epsilon_equals_brute_force_on_small_sets() {
     let mut nonzero = 0;
     for seed in 0..150u64 {
         let (cs, spec) = if seed % 2 == 0 {
-            (sphere_grasp(seed, 7 + seed as usize % 4, 1.0, 0.7, 0.0, 0.0), ConeSpec { model: ContactModel::Fpc, edges: 3, q: 2 })
+            (
+                sphere_grasp(seed, 7 + seed as usize % 4, 1.0, 0.7, 0.0, 0.0),
+                ConeSpec {
+                    model: ContactModel::Fpc,
+                    edges: 3,
+                    q: 2,
+                },
+            )
         } else {
             (sphere_grasp(seed, 3, 1.0, 0.5, 0.6, 0.0), ConeSpec::pf(4))
         };
         let ws = WrenchSpace::new(&cs, spec, [0.0; 3], TorqueScale::None, None).unwrap();
         let q = evaluate(&ws, QualityOptions::default()).unwrap();
         let b = brute_epsilon(&ws.points());
-        assert!((q.ball.epsilon - b).abs() < 1e-8, "seed {seed}: incremental {} brute {b}", q.ball.epsilon);
+        assert!(
+            (q.ball.epsilon - b).abs() < 1e-8,
+            "seed {seed}: incremental {} brute {b}",
+            q.ball.epsilon
+        );
         nonzero += (b > 0.0) as usize;
     }
     assert!(nonzero > 20, "only {nonzero} force-closure sets");

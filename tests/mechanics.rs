@@ -2,7 +2,8 @@
 
 use grasplab::mechanics::samples::sphere_grasp;
 use grasplab::mechanics::{
-    evaluate, force_closure, ConeSpec, Contact, ContactModel, QualityOptions, TorqueScale, WrenchSpace,
+    evaluate, force_closure, ConeSpec, Contact, ContactModel, QualityOptions, TorqueScale,
+    WrenchSpace,
 };
 
 fn c(p: [f64; 3], n: [f64; 3], mu: f64, gamma: f64) -> Contact {
@@ -56,7 +57,11 @@ pub fn seven_frictionless() -> Vec<Contact> {
 
 #[test]
 fn six_frictionless_face_centres_are_not_force_closure() {
-    let q = quality(&cube_face_centres(), spec(ContactModel::Fpc, 8), TorqueScale::None);
+    let q = quality(
+        &cube_face_centres(),
+        spec(ContactModel::Fpc, 8),
+        TorqueScale::None,
+    );
     assert!(!q.force_closure);
     assert_eq!(q.epsilon, 0.0);
     assert_eq!(q.rank, 3); // no torques at all
@@ -71,41 +76,68 @@ fn seven_well_placed_frictionless_contacts_are_force_closure() {
     assert!(q.volume.unwrap() > 0.0);
     // Six frictionless contacts can never be force closure in 3-D: drop any one.
     for skip in 0..7 {
-        let sub: Vec<Contact> = cs.iter().enumerate().filter(|(i, _)| *i != skip).map(|(_, c)| c.clone()).collect();
+        let sub: Vec<Contact> = cs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != skip)
+            .map(|(_, c)| c.clone())
+            .collect();
         let q = quality(&sub, spec(ContactModel::Fpc, 8), TorqueScale::None);
-        assert!(!q.force_closure && q.epsilon == 0.0, "without contact {skip}");
+        assert!(
+            !q.force_closure && q.epsilon == 0.0,
+            "without contact {skip}"
+        );
     }
 }
 
 fn tetrahedral(mu: f64) -> Vec<Contact> {
     let s = 1.0 / 3f64.sqrt();
-    [[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]]
-        .iter()
-        .map(|v| {
-            let p = [v[0] * s, v[1] * s, v[2] * s];
-            c(p, [-p[0], -p[1], -p[2]], mu, 0.0)
-        })
-        .collect()
+    [
+        [1.0, 1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+    ]
+    .iter()
+    .map(|v| {
+        let p = [v[0] * s, v[1] * s, v[2] * s];
+        c(p, [-p[0], -p[1], -p[2]], mu, 0.0)
+    })
+    .collect()
 }
 
 #[test]
 fn four_tetrahedral_contacts_close_with_friction_only() {
-    let q = quality(&tetrahedral(0.5), spec(ContactModel::Pf, 8), TorqueScale::None);
+    let q = quality(
+        &tetrahedral(0.5),
+        spec(ContactModel::Pf, 8),
+        TorqueScale::None,
+    );
     assert!(q.force_closure && q.epsilon > 0.0);
-    let q = quality(&tetrahedral(0.0), spec(ContactModel::Fpc, 8), TorqueScale::None);
+    let q = quality(
+        &tetrahedral(0.0),
+        spec(ContactModel::Fpc, 8),
+        TorqueScale::None,
+    );
     assert!(!q.force_closure && q.epsilon == 0.0);
 }
 
 #[test]
 fn two_antipodal_contacts_need_soft_fingers() {
     for mu in [0.1, 0.3, 0.5, 1.0, 2.0, 10.0] {
-        let cs = vec![c([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], mu, 0.2), c([-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], mu, 0.2)];
+        let cs = vec![
+            c([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], mu, 0.2),
+            c([-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], mu, 0.2),
+        ];
         let q = quality(&cs, spec(ContactModel::Pf, 8), TorqueScale::None);
         assert!(!q.force_closure, "PF antipodal μ={mu}");
         assert_eq!(q.rank, 5, "rotation about the contact axis is free");
         for model in [ContactModel::SfcL, ContactModel::SfcE] {
             let q = quality(&cs, spec(model, 8), TorqueScale::None);
-            assert!(q.force_closure && q.epsilon > 0.0, "{model} antipodal μ={mu}");
+            assert!(
+                q.force_closure && q.epsilon > 0.0,
+                "{model} antipodal μ={mu}"
+            );
         }
     }
 }
@@ -132,11 +164,20 @@ fn apply(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
 
 #[test]
 fn closure_and_epsilon_are_invariant_under_rigid_motion() {
-    let models = [ContactModel::Fpc, ContactModel::Pf, ContactModel::SfcL, ContactModel::SfcE];
+    let models = [
+        ContactModel::Fpc,
+        ContactModel::Pf,
+        ContactModel::SfcL,
+        ContactModel::SfcE,
+    ];
     let mut fc_seen = 0;
     for seed in 0..40u64 {
         let model = models[seed as usize % 4];
-        let n = if model == ContactModel::Fpc { 9 } else { 3 + seed as usize % 3 };
+        let n = if model == ContactModel::Fpc {
+            9
+        } else {
+            3 + seed as usize % 3
+        };
         let cs = sphere_grasp(seed, n, 2.0, 0.5, 0.6, 0.1);
         let sp = spec(model, 6);
         let center = [0.1, -0.2, 0.3];
@@ -164,12 +205,20 @@ fn closure_and_epsilon_are_invariant_under_rigid_motion() {
         let ws1 = WrenchSpace::new(&moved, sp, mc, TorqueScale::MaxRadius, None).unwrap();
         let q1 = evaluate(&ws1, QualityOptions::default()).unwrap();
         assert_eq!(q0.force_closure, q1.force_closure, "seed {seed}");
-        assert!((q0.epsilon - q1.epsilon).abs() <= 1e-9 * q0.epsilon.max(1e-6), "seed {seed}");
-        assert!((q0.volume.unwrap() - q1.volume.unwrap()).abs() <= 1e-7 * q0.volume.unwrap().max(1e-9));
+        assert!(
+            (q0.epsilon - q1.epsilon).abs() <= 1e-9 * q0.epsilon.max(1e-6),
+            "seed {seed}"
+        );
+        assert!(
+            (q0.volume.unwrap() - q1.volume.unwrap()).abs() <= 1e-7 * q0.volume.unwrap().max(1e-9)
+        );
         assert!((ws.torque_scale - ws1.torque_scale).abs() < 1e-12);
         fc_seen += q0.force_closure as usize;
     }
-    assert!(fc_seen >= 10, "the test set must contain force-closure grasps ({fc_seen})");
+    assert!(
+        fc_seen >= 10,
+        "the test set must contain force-closure grasps ({fc_seen})"
+    );
 }
 
 #[test]
@@ -190,7 +239,10 @@ fn epsilon_grows_with_friction_and_cone_refinement() {
         fc_seen += (prev > 0.0) as usize;
         for m in [3, 4, 6, 8] {
             let (e1, e2) = (eps_at(0.5, m), eps_at(0.5, 2 * m));
-            assert!(e2 >= e1 - 1e-12, "seed {seed}: ε(m={m}) = {e1} > ε(2m) = {e2}");
+            assert!(
+                e2 >= e1 - 1e-12,
+                "seed {seed}: ε(m={m}) = {e1} > ε(2m) = {e2}"
+            );
         }
     }
     assert!(fc_seen > 10);
@@ -199,9 +251,30 @@ fn epsilon_grows_with_friction_and_cone_refinement() {
 #[test]
 fn torque_scale_is_explicit_and_reported() {
     let cs = sphere_grasp(5, 4, 3.0, 0.3, 0.5, 0.0);
-    let none = WrenchSpace::new(&cs, spec(ContactModel::Pf, 8), [0.0; 3], TorqueScale::None, None).unwrap();
-    let rad = WrenchSpace::new(&cs, spec(ContactModel::Pf, 8), [0.0; 3], TorqueScale::MaxRadius, None).unwrap();
-    let obj = WrenchSpace::new(&cs, spec(ContactModel::Pf, 8), [0.0; 3], TorqueScale::MaxRadius, Some(4.5)).unwrap();
+    let none = WrenchSpace::new(
+        &cs,
+        spec(ContactModel::Pf, 8),
+        [0.0; 3],
+        TorqueScale::None,
+        None,
+    )
+    .unwrap();
+    let rad = WrenchSpace::new(
+        &cs,
+        spec(ContactModel::Pf, 8),
+        [0.0; 3],
+        TorqueScale::MaxRadius,
+        None,
+    )
+    .unwrap();
+    let obj = WrenchSpace::new(
+        &cs,
+        spec(ContactModel::Pf, 8),
+        [0.0; 3],
+        TorqueScale::MaxRadius,
+        Some(4.5),
+    )
+    .unwrap();
     assert_eq!(none.torque_scale, 1.0);
     assert!((rad.torque_scale - 3.0).abs() < 1e-12);
     assert_eq!(obj.torque_scale, 4.5);

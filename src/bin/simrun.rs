@@ -8,7 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "simrun", version, about = "grasplab: grasp mechanics, synthesis and simulation")]
+#[command(
+    name = "simrun",
+    version,
+    about = "grasplab: grasp mechanics, synthesis and simulation"
+)]
 struct Args {
     #[command(subcommand)]
     command: Command,

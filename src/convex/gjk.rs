@@ -11,6 +11,7 @@
 //! opposite a vertex with a negative affine coordinate).
 
 use super::linalg::{dot, solve_in_place};
+
 use super::support::SupportMap;
 
 /// Result of [`gjk_distance`].
@@ -47,95 +48,128 @@ impl Default for GjkOptions {
     }
 }
 
+/// Largest simplex (vertex count) the Johnson sub-algorithm accepts.
+pub const MAX_SIMPLEX: usize = 12;
+
 /// Closest point of the simplex with vertices `verts` (flat, `m × d`) to `p`.
 ///
 /// Returns `(squared distance, barycentric weights)`; weights of dropped
-/// vertices are zero. Exact recursive Johnson sub-algorithm (see module doc).
+/// vertices are zero. Exact recursive Johnson sub-algorithm (see module doc),
+/// working on the Gram matrix `G_ij = (y_i − p)·(y_j − p)` so that each face's
+/// system (eq. 4.4) costs O(k³) independent of the dimension.
 pub fn closest_on_simplex(verts: &[f64], d: usize, p: &[f64]) -> (f64, Vec<f64>) {
+    closest_on_simplex_keeping(verts, d, p, None)
+}
+
+/// [`closest_on_simplex`] restricted to faces that contain vertex `keep`.
+///
+/// GJK calls it with the newest support point `w`: when `w` passed the
+/// termination test, the old simplex's closest point `v` is not the closest of
+/// the new one (moving from `v` towards `w` decreases the distance), so the
+/// minimiser's support set contains `w` and faces without it need no solve.
+pub fn closest_on_simplex_keeping(
+    verts: &[f64],
+    d: usize,
+    p: &[f64],
+    keep: Option<usize>,
+) -> (f64, Vec<f64>) {
     let m = verts.len() / d;
-    assert!((1..=16).contains(&m));
-    // x_i = y_i - p, so the task is the min-norm point of conv{x_i}.
-    let x: Vec<f64> = verts
-        .chunks_exact(d)
-        .flat_map(|y| y.iter().zip(p).map(|(a, b)| a - b))
-        .collect();
-    let scale = x.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
+    assert!((1..=MAX_SIMPLEX).contains(&m), "simplex of {m} vertices");
+    let mut g = [0.0f64; MAX_SIMPLEX * MAX_SIMPLEX];
+    let mut scale = f64::MIN_POSITIVE;
+    for i in 0..m {
+        for j in i..m {
+            let mut s = 0.0;
+            for t in 0..d {
+                s += (verts[i * d + t] - p[t]) * (verts[j * d + t] - p[t]);
+            }
+            g[i * MAX_SIMPLEX + j] = s;
+            g[j * MAX_SIMPLEX + i] = s;
+        }
+        scale = scale.max(g[i * MAX_SIMPLEX + i]);
+    }
+    let mut visited = [0u64; (1 << MAX_SIMPLEX) / 64];
+    let mut best = (f64::INFINITY, [0.0f64; MAX_SIMPLEX]);
     let full: u32 = (1u32 << m) - 1;
-    let mut visited = vec![false; 1usize << m];
-    let mut best = (f64::INFINITY, vec![0.0; m]);
-    recurse(&x, d, m, full, scale, &mut visited, &mut best);
-    best
+    let keep_mask = keep.map_or(0u32, |k| 1u32 << k);
+    recurse(&g, m, full, keep_mask, scale, &mut visited, &mut best);
+    if !best.0.is_finite() && keep_mask != 0 {
+        // Numerical corner: fall back to the unrestricted search.
+        visited = [0u64; (1 << MAX_SIMPLEX) / 64];
+        recurse(&g, m, full, 0, scale, &mut visited, &mut best);
+    }
+    (best.0, best.1[..m].to_vec())
 }
 
 fn recurse(
-    x: &[f64],
-    d: usize,
+    g: &[f64; MAX_SIMPLEX * MAX_SIMPLEX],
     m: usize,
     mask: u32,
+    keep: u32,
     scale: f64,
-    visited: &mut [bool],
-    best: &mut (f64, Vec<f64>),
+    visited: &mut [u64; (1 << MAX_SIMPLEX) / 64],
+    best: &mut (f64, [f64; MAX_SIMPLEX]),
 ) {
-    if visited[mask as usize] {
+    let (w, b) = (mask as usize / 64, mask as usize % 64);
+    if visited[w] & (1 << b) != 0 {
         return;
     }
-    visited[mask as usize] = true;
-    let idx: Vec<usize> = (0..m).filter(|i| mask & (1 << i) != 0).collect();
-    let k = idx.len();
-    let lam = if k == 1 {
-        Some(vec![1.0])
+    visited[w] |= 1 << b;
+    let mut idx = [0usize; MAX_SIMPLEX];
+    let mut k = 0;
+    for i in 0..m {
+        if mask & (1 << i) != 0 {
+            idx[k] = i;
+            k += 1;
+        }
+    }
+    let mut lam = [0.0f64; MAX_SIMPLEX];
+    let mut abuf = [0.0f64; 64];
+    let mut avec;
+    let solved = if k == 1 {
+        lam[0] = 1.0;
+        true
     } else {
         // Eq. 4.4 with p at the origin: [1 … 1; (x_i − x_1)·x_j] λ = [1; 0 …].
-        let mut a = vec![0.0; k * k];
-        let mut b = vec![0.0; k];
+        let a: &mut [f64] = if k * k <= 64 {
+            &mut abuf[..k * k]
+        } else {
+            avec = vec![0.0f64; k * k];
+            &mut avec[..]
+        };
         for j in 0..k {
             a[j] = 1.0;
         }
-        b[0] = 1.0;
-        let x1 = &x[idx[0] * d..idx[0] * d + d];
+        lam[0] = 1.0;
+        let i0 = idx[0];
         for r in 1..k {
-            let xi = &x[idx[r] * d..idx[r] * d + d];
+            let ir = idx[r];
             for j in 0..k {
-                let xj = &x[idx[j] * d..idx[j] * d + d];
-                let mut s = 0.0;
-                for t in 0..d {
-                    s += (xi[t] - x1[t]) * xj[t];
-                }
-                a[r * k + j] = s;
+                let ij = idx[j];
+                a[r * k + j] = g[ir * MAX_SIMPLEX + ij] - g[i0 * MAX_SIMPLEX + ij];
             }
         }
-        if solve_in_place(&mut a, &mut b, k, 1e-14 * scale * scale) {
-            Some(b)
-        } else {
-            None
-        }
+        solve_in_place(a, &mut lam[..k], k, 1e-14 * scale)
     };
-    match lam {
-        Some(l) if l.iter().all(|&v| v > 0.0) => {
-            let mut v = vec![0.0; d];
-            for (w, &i) in l.iter().zip(&idx) {
-                for t in 0..d {
-                    v[t] += w * x[i * d + t];
-                }
-            }
-            let d2 = dot(&v, &v);
-            if d2 < best.0 {
-                let mut full = vec![0.0; m];
-                for (w, &i) in l.iter().zip(&idx) {
-                    full[i] = *w;
-                }
-                *best = (d2, full);
+    if solved && lam[..k].iter().all(|&v| v > 0.0) {
+        let mut d2 = 0.0;
+        for r in 0..k {
+            for c in 0..k {
+                d2 += lam[r] * lam[c] * g[idx[r] * MAX_SIMPLEX + idx[c]];
             }
         }
-        other => {
-            for (pos, &i) in idx.iter().enumerate() {
-                let drop = match &other {
-                    Some(l) => l[pos] <= 0.0,
-                    None => true, // affinely dependent: try every face
-                };
-                if drop {
-                    recurse(x, d, m, mask & !(1 << i), scale, visited, best);
-                }
+        let d2 = d2.max(0.0);
+        if d2 < best.0 {
+            best.0 = d2;
+            best.1 = [0.0; MAX_SIMPLEX];
+            for r in 0..k {
+                best.1[idx[r]] = lam[r];
+            }
+        }
+    } else {
+        for pos in 0..k {
+            if (!solved || lam[pos] <= 0.0) && keep & (1 << idx[pos]) == 0 {
+                recurse(g, m, mask & !(1 << idx[pos]), keep, scale, visited, best);
             }
         }
     }
@@ -207,7 +241,8 @@ pub fn gjk_distance<S: SupportMap + ?Sized>(
             };
         }
         simplex.extend_from_slice(&w);
-        let (_, lam) = closest_on_simplex(&simplex, d, p);
+        let newest = simplex.len() / d - 1;
+        let (_, lam) = closest_on_simplex_keeping(&simplex, d, p, Some(newest));
         reduce(&mut simplex, &lam, d, &mut v);
     }
 }

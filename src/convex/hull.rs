@@ -111,7 +111,11 @@ impl Hull {
 
     /// Whether `x` lies inside or on the hull (within `tol`).
     pub fn contains(&self, x: &[f64], tol: f64) -> bool {
-        self.full_dimensional && self.facets.iter().all(|f| dot(&f.normal, x) <= f.offset + tol)
+        self.full_dimensional
+            && self
+                .facets
+                .iter()
+                .all(|f| dot(&f.normal, x) <= f.offset + tol)
     }
 }
 
@@ -239,7 +243,12 @@ impl<'a> Polytope<'a> {
         Some(chosen)
     }
 
-    fn new_seeded(pts: &'a [f64], d: usize, tol: f64, max_facets: usize) -> Result<Self, BuildError> {
+    fn new_seeded(
+        pts: &'a [f64],
+        d: usize,
+        tol: f64,
+        max_facets: usize,
+    ) -> Result<Self, BuildError> {
         let simplex = Self::initial_simplex(pts, d, tol).ok_or(BuildError::Degenerate)?;
         let mut interior = vec![0.0; d];
         for &i in &simplex {
@@ -390,7 +399,11 @@ impl<'a> Polytope<'a> {
                 }
                 let nf = self.alive.len() as u32;
                 for j in 0..d {
-                    let v = if j == k { p } else { self.verts[f as usize * d + j] };
+                    let v = if j == k {
+                        p
+                    } else {
+                        self.verts[f as usize * d + j]
+                    };
                     self.verts.push(v);
                     self.neigh.push(u32::MAX);
                 }
@@ -473,7 +486,9 @@ impl<'a> Polytope<'a> {
 
 fn joggled(pts: &[f64], amp: f64, seed: u64) -> Vec<f64> {
     let mut rng = SplitMix64::new(seed);
-    pts.iter().map(|x| x + amp * (2.0 * rng.next_f64() - 1.0)).collect()
+    pts.iter()
+        .map(|x| x + amp * (2.0 * rng.next_f64() - 1.0))
+        .collect()
 }
 
 /// Runs `build` on the input, then on joggled copies while the topology breaks.
@@ -545,7 +560,9 @@ pub fn convex_hull(set: &PointSet, opts: HullOptions) -> Result<Hull, HullError>
                 outside[f as usize].push(i);
             }
         }
-        let mut work: Vec<u32> = (0..=d as u32).filter(|&f| !outside[f as usize].is_empty()).collect();
+        let mut work: Vec<u32> = (0..=d as u32)
+            .filter(|&f| !outside[f as usize].is_empty())
+            .collect();
         while let Some(f) = work.pop() {
             if !poly.alive[f as usize] || outside[f as usize].is_empty() {
                 continue;
@@ -606,13 +623,19 @@ fn extract(poly: &Polytope) -> Hull {
         if !poly.alive[f] {
             continue;
         }
-        let vs: Vec<usize> = poly.verts[f * d..f * d + d].iter().map(|&v| v as usize).collect();
+        let vs: Vec<usize> = poly.verts[f * d..f * d + d]
+            .iter()
+            .map(|&v| v as usize)
+            .collect();
         vertices.extend_from_slice(&vs);
         facets.push(Facet {
             vertices: vs,
             normal: poly.normal[f * d..f * d + d].to_vec(),
             offset: poly.offset[f],
-            neighbors: poly.neigh[f * d..f * d + d].iter().map(|&g| map[g as usize]).collect(),
+            neighbors: poly.neigh[f * d..f * d + d]
+                .iter()
+                .map(|&g| map[g as usize])
+                .collect(),
         });
     }
     vertices.sort_unstable();
@@ -722,12 +745,12 @@ pub fn largest_ball(set: &PointSet, opts: HullOptions) -> Result<BallResult, Hul
             r
         }
         None => BallResult {
-                epsilon: 0.0,
-                min_offset: 0.0,
-                normal: Vec::new(),
-                full_dimensional: false,
-                points_added: 0,
-                support_queries: 0,
+            epsilon: 0.0,
+            min_offset: 0.0,
+            normal: Vec::new(),
+            full_dimensional: false,
+            points_added: 0,
+            support_queries: 0,
             facets: 0,
             joggled: false,
         },

@@ -196,34 +196,36 @@ pub fn rank(points: &[f64], d: usize, rel_tol: f64) -> usize {
         return 0;
     }
     let mut res = points.to_vec();
-    let max_norm = (0..n)
-        .map(|i| norm(&res[i * d..(i + 1) * d]))
-        .fold(0.0f64, f64::max);
+    let mut norms2: Vec<f64> = res.chunks_exact(d).map(|r| dot(r, r)).collect();
+    let max_norm = norms2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
     if max_norm == 0.0 {
         return 0;
     }
-    let mut basis: Vec<f64> = Vec::with_capacity(d * d);
+    let mut q = vec![0.0; d];
     for r in 0..d.min(n) {
-        let (mut bi, mut bn) = (0usize, -1.0f64);
-        for i in 0..n {
-            let v = norm(&res[i * d..(i + 1) * d]);
-            if v > bn {
-                bn = v;
+        let (mut bi, mut bn2) = (0usize, -1.0f64);
+        for (i, &v) in norms2.iter().enumerate() {
+            if v > bn2 {
+                bn2 = v;
                 bi = i;
             }
         }
+        // Recompute the chosen residual's norm exactly (the running norms drift).
+        let bn = norm(&res[bi * d..(bi + 1) * d]);
         if bn <= rel_tol * max_norm {
             return r;
         }
-        let q: Vec<f64> = res[bi * d..(bi + 1) * d].iter().map(|x| x / bn).collect();
-        for i in 0..n {
-            let row = &mut res[i * d..(i + 1) * d];
+        for k in 0..d {
+            q[k] = res[bi * d + k] / bn;
+        }
+        for (row, n2) in res.chunks_exact_mut(d).zip(norms2.iter_mut()) {
             let p = dot(row, &q);
             for k in 0..d {
                 row[k] -= p * q[k];
             }
+            *n2 = (*n2 - p * p).max(0.0);
         }
-        basis.extend_from_slice(&q);
+        norms2[bi] = 0.0;
     }
     d.min(n)
 }

@@ -39,8 +39,8 @@ pub fn ray_shoot<S: SupportMap + ?Sized>(
     let h = set.support(u, &mut s);
     let mut t = h - dot(u, vc);
     let opts = GjkOptions {
-        eps_abs: eps * 1e-3,
-        eps_rel: 1e-13,
+        eps_abs: eps * 0.5,
+        eps_rel: 1e-9,
         max_iter: 500,
     };
     let mut b: Vec<f64> = vc.iter().zip(u).map(|(c, ui)| c + t * ui).collect();

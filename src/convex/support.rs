@@ -21,7 +21,10 @@ impl PointSet {
     /// Builds a point set from flat row-major coordinates. Panics if `data.len()` is not a
     /// multiple of `dim` or `dim == 0` (a programming error, not an input error).
     pub fn new(dim: usize, data: Vec<f64>) -> Self {
-        assert!(dim > 0 && data.len() % dim == 0, "flat data must be n × dim");
+        assert!(
+            dim > 0 && data.len().is_multiple_of(dim),
+            "flat data must be n × dim"
+        );
         Self { dim, data }
     }
 

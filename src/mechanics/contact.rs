@@ -234,7 +234,10 @@ mod tests {
         let g = ContactFrame::new([1.0, 0.0, 0.0], Some([1.0, 0.0, 1.0])).unwrap();
         assert_eq!(g.t1, [0.0, 0.0, 1.0]);
         assert_eq!(g.t2, [0.0, -1.0, 0.0]);
-        assert_eq!(ContactFrame::new([0.0; 3], None), Err(FrameError::ZeroNormal));
+        assert_eq!(
+            ContactFrame::new([0.0; 3], None),
+            Err(FrameError::ZeroNormal)
+        );
         assert_eq!(
             ContactFrame::new([0.0, 0.0, 1.0], Some([0.0, 0.0, 3.0])),
             Err(FrameError::TangentParallel)

@@ -73,9 +73,12 @@ fn kind(v: &Value) -> &'static str {
 }
 
 fn vec3(v: &Value, at: &str) -> Result<[f64; 3], InputError> {
-    let a = v
-        .as_array()
-        .ok_or_else(|| err(at, format!("expected an array of 3 numbers, found {}", kind(v))))?;
+    let a = v.as_array().ok_or_else(|| {
+        err(
+            at,
+            format!("expected an array of 3 numbers, found {}", kind(v)),
+        )
+    })?;
     if a.len() != 3 {
         return Err(err(at, format!("expected 3 numbers, found {}", a.len())));
     }
@@ -110,11 +113,18 @@ fn coefficient(v: &Value, at: &str) -> Result<f64, InputError> {
 
 /// Parses and validates a request. Syntax errors carry line and column.
 pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
-    let root: Value = serde_json::from_str(text)
-        .map_err(|e| err(format!("line {}, column {}", e.line(), e.column()), e.to_string()))?;
-    let obj: &Map<String, Value> = root
-        .as_object()
-        .ok_or_else(|| err("top level", format!("expected an object, found {}", kind(&root))))?;
+    let root: Value = serde_json::from_str(text).map_err(|e| {
+        err(
+            format!("line {}, column {}", e.line(), e.column()),
+            e.to_string(),
+        )
+    })?;
+    let obj: &Map<String, Value> = root.as_object().ok_or_else(|| {
+        err(
+            "top level",
+            format!("expected an object, found {}", kind(&root)),
+        )
+    })?;
     const KEYS: [&str; 9] = [
         "contacts",
         "mu",
@@ -131,7 +141,11 @@ pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
         .filter(|k| !KEYS.contains(&k.as_str()))
         .cloned()
         .collect();
-    let mu = obj.get("mu").map(|v| coefficient(v, "mu")).transpose()?.unwrap_or(0.5);
+    let mu = obj
+        .get("mu")
+        .map(|v| coefficient(v, "mu"))
+        .transpose()?
+        .unwrap_or(0.5);
     let gamma = obj
         .get("gamma")
         .map(|v| coefficient(v, "gamma"))
@@ -142,13 +156,25 @@ pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
         .map(|v| count(v, "cone_edges", 3, MAX_CONE_EDGES))
         .transpose()?
         .unwrap_or(8);
-    let q = obj.get("Q").map(|v| count(v, "Q", 1, MAX_Q)).transpose()?.unwrap_or(2);
+    let q = obj
+        .get("Q")
+        .map(|v| count(v, "Q", 1, MAX_Q))
+        .transpose()?
+        .unwrap_or(2);
     let model = match obj.get("model") {
         None => ContactModel::Pf,
         Some(Value::String(s)) => ContactModel::parse(s).ok_or_else(|| {
-            err("model", format!("unknown contact model {s:?} (expected FPC, PF, SFCL or SFCE)"))
+            err(
+                "model",
+                format!("unknown contact model {s:?} (expected FPC, PF, SFCL or SFCE)"),
+            )
         })?,
-        Some(v) => return Err(err("model", format!("expected a string, found {}", kind(v)))),
+        Some(v) => {
+            return Err(err(
+                "model",
+                format!("expected a string, found {}", kind(v)),
+            ))
+        }
     };
     let torque_scale = match obj.get("torque_scale") {
         None | Some(Value::Null) => TorqueScale::None,
@@ -169,7 +195,10 @@ pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
         Some(v) => {
             return Err(err(
                 "torque_scale",
-                format!("expected null, a number or \"max_radius\", found {}", kind(v)),
+                format!(
+                    "expected null, a number or \"max_radius\", found {}",
+                    kind(v)
+                ),
             ))
         }
     };
@@ -179,10 +208,15 @@ pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
         .transpose()?
         .unwrap_or([0.0; 3]);
     let spec = ConeSpec { model, edges, q };
-    let list = obj.get("contacts").ok_or_else(|| err("top level", "missing field \"contacts\""))?;
-    let list = list
-        .as_array()
-        .ok_or_else(|| err("contacts", format!("expected an array, found {}", kind(list))))?;
+    let list = obj
+        .get("contacts")
+        .ok_or_else(|| err("top level", "missing field \"contacts\""))?;
+    let list = list.as_array().ok_or_else(|| {
+        err(
+            "contacts",
+            format!("expected an array, found {}", kind(list)),
+        )
+    })?;
     let per = spec.edge_count();
     if list.len().saturating_mul(per) > MAX_WRENCHES {
         return Err(err(
@@ -202,11 +236,20 @@ pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
             .ok_or_else(|| err(&at, format!("expected an object, found {}", kind(c))))?;
         for k in co.keys() {
             if !["p", "n", "t", "mu", "gamma"].contains(&k.as_str()) {
-                return Err(err(format!("{at}.{k}"), "unknown field (expected p, n, t, mu, gamma)"));
+                return Err(err(
+                    format!("{at}.{k}"),
+                    "unknown field (expected p, n, t, mu, gamma)",
+                ));
             }
         }
-        let p = vec3(co.get("p").ok_or_else(|| err(&at, "missing field \"p\""))?, &format!("{at}.p"))?;
-        let n = vec3(co.get("n").ok_or_else(|| err(&at, "missing field \"n\""))?, &format!("{at}.n"))?;
+        let p = vec3(
+            co.get("p").ok_or_else(|| err(&at, "missing field \"p\""))?,
+            &format!("{at}.p"),
+        )?;
+        let n = vec3(
+            co.get("n").ok_or_else(|| err(&at, "missing field \"n\""))?,
+            &format!("{at}.n"),
+        )?;
         let t = match co.get("t") {
             None | Some(Value::Null) => None,
             Some(v) => Some(vec3(v, &format!("{at}.t"))?),
@@ -234,7 +277,12 @@ pub fn parse_quality_request(text: &str) -> Result<QualityRequest, InputError> {
     let volume = match obj.get("volume") {
         None | Some(Value::Null) => true,
         Some(Value::Bool(b)) => *b,
-        Some(v) => return Err(err("volume", format!("expected a boolean, found {}", kind(v)))),
+        Some(v) => {
+            return Err(err(
+                "volume",
+                format!("expected a boolean, found {}", kind(v)),
+            ))
+        }
     };
     Ok(QualityRequest {
         contacts,
@@ -257,7 +305,9 @@ pub fn request_json(
     let cs: Vec<Value> = contacts
         .iter()
         .map(|c| {
-            let t = ContactFrame::new(c.n, c.t).map(|f| f.t1).unwrap_or([0.0; 3]);
+            let t = ContactFrame::new(c.n, c.t)
+                .map(|f| f.t1)
+                .unwrap_or([0.0; 3]);
             json!({"p": c.p, "n": c.n, "t": t, "mu": c.mu, "gamma": c.gamma})
         })
         .collect();

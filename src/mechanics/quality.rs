@@ -117,7 +117,11 @@ pub fn evaluate(ws: &WrenchSpace, opts: QualityOptions) -> Result<Quality, HullE
 }
 
 /// [`evaluate`] on raw 6-D wrench points.
-pub fn evaluate_points(pts: &PointSet, torque_scale: f64, opts: QualityOptions) -> Result<Quality, HullError> {
+pub fn evaluate_points(
+    pts: &PointSet,
+    torque_scale: f64,
+    opts: QualityOptions,
+) -> Result<Quality, HullError> {
     let closure = force_closure_points(pts);
     let ball = if pts.len() >= 7 {
         largest_ball(pts, opts.hull)?
@@ -144,7 +148,11 @@ pub fn evaluate_points(pts: &PointSet, torque_scale: f64, opts: QualityOptions) 
     };
     Ok(Quality {
         force_closure: closure.force_closure,
-        epsilon: if closure.force_closure { ball.epsilon } else { 0.0 },
+        epsilon: if closure.force_closure {
+            ball.epsilon
+        } else {
+            0.0
+        },
         volume,
         rank: closure.rank,
         n_wrenches: pts.len(),

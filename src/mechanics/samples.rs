@@ -7,7 +7,14 @@ use crate::util::SplitMix64;
 /// `n` contacts at uniformly random points of a sphere of `radius` about the
 /// origin, with inward normals tilted away from the centre by up to
 /// `max_tilt` radians (0: normals through the centre), friction `mu`, spin `gamma`.
-pub fn sphere_grasp(seed: u64, n: usize, radius: f64, max_tilt: f64, mu: f64, gamma: f64) -> Vec<Contact> {
+pub fn sphere_grasp(
+    seed: u64,
+    n: usize,
+    radius: f64,
+    max_tilt: f64,
+    mu: f64,
+    gamma: f64,
+) -> Vec<Contact> {
     let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
