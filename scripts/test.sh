@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Runs every test of grasplab (each benchmark once in test mode, then unit,
+# integration, CLI and doc tests), after installing what the build needs.
+# Usage: scripts/test.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/ensure-deps.sh
+cargo --version
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+# Benchmarks compile and run once (criterion's test mode) so they cannot rot.
+cargo test --benches --locked
+# The test profile is optimised (Cargo.toml) so the randomised cross-checks are quick.
+cargo test --locked 2>&1 | tee "$log"
+if cargo fmt --version >/dev/null 2>&1; then
+  cargo fmt --all -- --check
+fi
+passed=$(grep -Eo 'test result: [a-zA-Z]+\. [0-9]+ passed' "$log" | awk '{s+=$4} END {print s+0}')
+failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s+=$1} END {print s+0}')
+echo "tests: $passed passed, $failed failed"
