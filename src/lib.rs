@@ -30,4 +30,5 @@
 pub mod cli;
 pub mod convex;
 pub mod mechanics;
+pub mod model;
 pub mod util;

@@ -284,3 +284,45 @@ fn torque_scale_is_explicit_and_reported() {
     assert!((a[4] / 3.0 - b[4]).abs() < 1e-12);
     assert!(force_closure(&rad).rank == 6);
 }
+
+#[test]
+fn cone_wrenches_are_the_grasp_map_applied_to_the_edges() {
+    use grasplab::mechanics::{cone_edges, grasp_map, WrenchSet};
+    let contact = Contact {
+        p: [0.3, -1.2, 2.0],
+        n: [0.2, 0.9, -0.4],
+        t: None,
+        mu: 0.7,
+        gamma: 0.15,
+    };
+    let center = [0.5, 0.1, -0.2];
+    for model in [
+        ContactModel::Fpc,
+        ContactModel::Pf,
+        ContactModel::SfcL,
+        ContactModel::SfcE,
+    ] {
+        let sp = spec(model, 5);
+        let g = grasp_map(&contact, model, center, 2.0).unwrap(); // columns of G_i (eq. 3.4)
+        let set = WrenchSet::new(&contact, sp, center, 2.0).unwrap();
+        let edges = cone_edges(sp, contact.mu, contact.gamma);
+        assert_eq!(set.wrenches.len(), edges.len());
+        for (w, e) in set.wrenches.iter().zip(&edges) {
+            let comps = [e[0], e[1], e[2], e[3]];
+            let mut gw = [0.0; 6];
+            for (col, &f) in g.iter().zip(&comps) {
+                for k in 0..6 {
+                    gw[k] += col[k] * f;
+                }
+            }
+            for k in 0..6 {
+                assert!((gw[k] - w[k]).abs() < 1e-12, "{model}: G·f ≠ w");
+            }
+        }
+        // Every edge has unit normal component: f·n = 1.
+        let n = set.frame.n;
+        for w in &set.wrenches {
+            assert!((w[0] * n[0] + w[1] * n[1] + w[2] * n[2] - 1.0).abs() < 1e-12);
+        }
+    }
+}
