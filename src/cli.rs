@@ -55,3 +55,57 @@ pub fn quality(file: &Path, no_volume: bool, pretty: bool) -> Result<u8, CliErro
     println!("{out}");
     Ok(0)
 }
+
+/// `simrun mesh FILE [--json]`.
+pub fn mesh(file: &Path, json: bool) -> Result<u8, CliError> {
+    let m = crate::model::TriMesh::load_stl(file, 1.0).map_err(|e| CliError(e.to_string()))?;
+    let (lo, hi) = m.bbox();
+    let closed = m.is_closed();
+    let degenerate = m.degenerate_count();
+    if !closed {
+        eprintln!(
+            "simrun: warning: {}: mesh is not closed: inside/outside tests are unreliable",
+            file.display()
+        );
+    }
+    if json {
+        let v = serde_json::json!({
+            "triangles": m.triangles.len(),
+            "vertices": m.vertices.len(),
+            "bbox": {"min": lo, "max": hi},
+            "closed": closed,
+            "degenerate": degenerate,
+            "volume": m.signed_volume(),
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{}: {} triangles, {} vertices, bbox {:?} .. {:?}, closed {closed}, degenerate {degenerate}",
+            file.display(),
+            m.triangles.len(),
+            m.vertices.len(),
+            lo,
+            hi
+        );
+    }
+    Ok(0)
+}
+
+/// `simrun generate-objects DIR`: the closed-form thesis objects.
+///
+/// `sphere.stl`: radius 4 (Table 5.1's 8 across), 60 × 31 UV sphere, 3,600 triangles.
+/// `block.stl`: the Ch. 7 block, 6 × 32 × 8.
+pub fn generate_objects(dir: &Path) -> Result<u8, CliError> {
+    use crate::model::TriMesh;
+    std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
+    for (name, m) in [
+        ("sphere.stl", TriMesh::uv_sphere(4.0, 60, 31)),
+        ("block.stl", TriMesh::cuboid(6.0, 32.0, 8.0)),
+    ] {
+        let p = dir.join(name);
+        m.write_stl(&p)
+            .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
+        println!("{}: {} triangles", p.display(), m.triangles.len());
+    }
+    Ok(0)
+}

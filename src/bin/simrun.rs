@@ -34,6 +34,21 @@ enum Command {
         #[arg(long)]
         pretty: bool,
     },
+    /// Summary of a triangle mesh (STL, binary or ASCII): counts, bounding box,
+    /// closedness, degenerate triangles.
+    Mesh {
+        /// Mesh file.
+        file: PathBuf,
+        /// Print JSON `{"triangles","vertices","bbox":{"min","max"},"closed","degenerate"}`.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Writes the generated thesis objects that exist so far (sphere.stl, block.stl) into DIR.
+    GenerateObjects {
+        /// Output folder (created if missing).
+        #[arg(default_value = "objects")]
+        dir: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -44,6 +59,8 @@ fn main() -> ExitCode {
             no_volume,
             pretty,
         } => cli::quality(&file, no_volume, pretty),
+        Command::Mesh { file, json } => cli::mesh(&file, json),
+        Command::GenerateObjects { dir } => cli::generate_objects(&dir),
     };
     match res {
         Ok(code) => ExitCode::from(code),

@@ -2,5 +2,7 @@
 //! with universal joints ([`kinematics`]); hand files, meshes and loaders follow.
 
 pub mod kinematics;
+pub mod mesh;
 
 pub use kinematics::{Chain, DhRow, JointKind, Mat4};
+pub use mesh::{MeshError, TriMesh};
