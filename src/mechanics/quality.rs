@@ -123,20 +123,8 @@ pub fn evaluate_points(
     opts: QualityOptions,
 ) -> Result<Quality, HullError> {
     let closure = force_closure_points(pts);
-    let ball = if pts.len() >= 7 {
-        largest_ball(pts, opts.hull)?
-    } else {
-        BallResult {
-            epsilon: 0.0,
-            min_offset: 0.0,
-            normal: Vec::new(),
-            full_dimensional: false,
-            points_added: 0,
-            support_queries: 0,
-            facets: 0,
-            joggled: false,
-        }
-    };
+    // Fewer than 7 points (or rank < 6) come back as "not full-dimensional", ε 0.
+    let ball = largest_ball(pts, opts.hull)?;
     let volume = if opts.volume {
         Some(if closure.rank == 6 && pts.len() >= 7 {
             convex_hull(pts, opts.hull)?.volume
