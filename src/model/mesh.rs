@@ -81,16 +81,21 @@ impl TriMesh {
         ]
     }
 
-    /// Twice the area of triangle `i`.
-    pub fn double_area(&self, i: usize) -> f64 {
+    /// Unnormalised normal `(b − a) × (c − a)` of triangle `i` (length = twice the area).
+    pub fn area_normal(&self, i: usize) -> [f64; 3] {
         let [a, b, c] = self.tri(&self.triangles[i]);
         let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let n = [
+        [
             u[1] * v[2] - u[2] * v[1],
             u[2] * v[0] - u[0] * v[2],
             u[0] * v[1] - u[1] * v[0],
-        ];
+        ]
+    }
+
+    /// Twice the area of triangle `i`.
+    pub fn double_area(&self, i: usize) -> f64 {
+        let n = self.area_normal(i);
         (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
     }
 
@@ -199,13 +204,7 @@ impl TriMesh {
             .enumerate()
             .map(|(i, t)| {
                 let [a, b, c] = self.tri(t);
-                let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-                let n = [
-                    u[1] * v[2] - u[2] * v[1],
-                    u[2] * v[0] - u[0] * v[2],
-                    u[0] * v[1] - u[1] * v[0],
-                ];
+                let n = self.area_normal(i);
                 let l = self.double_area(i).max(f64::MIN_POSITIVE);
                 let f = |p: [f64; 3]| stl_io::Vector::new([p[0] as f32, p[1] as f32, p[2] as f32]);
                 stl_io::Triangle {
