@@ -58,7 +58,7 @@ pub fn quality(file: &Path, no_volume: bool, pretty: bool) -> Result<u8, CliErro
 
 /// `simrun mesh FILE [--json]`.
 pub fn mesh(file: &Path, json: bool) -> Result<u8, CliError> {
-    let m = crate::model::TriMesh::load_stl(file, 1.0).map_err(|e| CliError(e.to_string()))?;
+    let m = crate::model::TriMesh::load(file, 1.0).map_err(|e| CliError(e.to_string()))?;
     let (lo, hi) = m.bbox();
     let closed = m.is_closed();
     let degenerate = m.degenerate_count();
@@ -91,21 +91,146 @@ pub fn mesh(file: &Path, json: bool) -> Result<u8, CliError> {
     Ok(0)
 }
 
-/// `simrun generate-objects DIR`: the closed-form thesis objects.
-///
-/// `sphere.stl`: radius 4 (Table 5.1's 8 across), 60 × 31 UV sphere, 3,600 triangles.
-/// `block.stl`: the Ch. 7 block, 6 × 32 × 8.
+/// `simrun generate-objects DIR`: the thesis objects (see [`crate::model::generate`]).
 pub fn generate_objects(dir: &Path) -> Result<u8, CliError> {
-    use crate::model::TriMesh;
     std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
-    for (name, m) in [
-        ("sphere.stl", TriMesh::uv_sphere(4.0, 60, 31)),
-        ("block.stl", TriMesh::cuboid(6.0, 32.0, 8.0)),
-    ] {
+    for (name, m) in crate::model::generate::objects() {
         let p = dir.join(name);
         m.write_stl(&p)
             .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
         println!("{}: {} triangles", p.display(), m.triangles.len());
+    }
+    Ok(0)
+}
+
+/// `simrun generate-hands DIR`: the thesis hands as RON hand files.
+pub fn generate_hands(dir: &Path) -> Result<u8, CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
+    for (name, h) in crate::model::generate::hands() {
+        let p = dir.join(name);
+        crate::util::write_atomic(&p, h.to_ron().as_bytes())
+            .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
+        println!("{}", p.display());
+    }
+    Ok(0)
+}
+
+fn parse_floats(s: &str, what: &str) -> Result<Vec<f64>, CliError> {
+    s.split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| CliError(format!("{what}: {t:?} is not a finite number")))
+        })
+        .collect()
+}
+
+/// `simrun hand FILE [--joints finger=v1,v2,..]... [--palm x,y,z,r,p,y] [--json]`.
+///
+/// Joints not given are 0 clamped into their limits; given values outside the
+/// limits are an error. JSON: one world frame per joint (DH row), 4×4 row-major.
+pub fn hand(
+    file: &Path,
+    joints: &[String],
+    palm: Option<&str>,
+    package_root: Option<&Path>,
+    json: bool,
+) -> Result<u8, CliError> {
+    use crate::model::hand::{palm_pose, Hand};
+    let h = Hand::load(file, package_root).map_err(|e| CliError(e.to_string()))?;
+    let pose = match palm {
+        Some(s) => {
+            let v = parse_floats(s, "--palm")?;
+            let v: [f64; 6] = v
+                .try_into()
+                .map_err(|_| CliError("--palm: expected 6 numbers x,y,z,roll,pitch,yaw".into()))?;
+            palm_pose(v)
+        }
+        None => crate::model::kinematics::IDENTITY,
+    };
+    let mut state = h.rest_state(pose);
+    for spec in joints {
+        let (name, vals) = spec
+            .split_once('=')
+            .ok_or_else(|| CliError(format!("--joints {spec:?}: expected finger=v1,v2,..")))?;
+        let fi = h.finger(name).ok_or_else(|| {
+            let names: Vec<&str> = h.fingers.iter().map(|f| f.name.as_str()).collect();
+            CliError(format!(
+                "--joints: no finger named {name:?} (fingers: {names:?})"
+            ))
+        })?;
+        let v = parse_floats(vals, &format!("--joints {name}"))?;
+        let f = &h.fingers[fi];
+        if v.len() != f.dof() {
+            return Err(CliError(format!(
+                "--joints {name}: {} values given, the finger has {} actuated joints",
+                v.len(),
+                f.dof()
+            )));
+        }
+        for (k, (x, l)) in v.iter().zip(f.limits()).enumerate() {
+            if *x < l.0 - 1e-12 || *x > l.1 + 1e-12 {
+                return Err(CliError(format!(
+                    "--joints {name}: value {k} = {x} is outside the limits ({}, {})",
+                    l.0, l.1
+                )));
+            }
+        }
+        state.joints[fi] = v;
+    }
+    // Joints coupled to another finger's (URDF <mimic>) follow their leader.
+    h.apply_couplings(&mut state);
+    let frames = h.frames(&state);
+    if json {
+        let fingers: Vec<serde_json::Value> = h
+            .fingers
+            .iter()
+            .zip(&frames)
+            .zip(&state.joints)
+            .map(|((f, fr), q)| {
+                serde_json::json!({
+                    "name": f.name,
+                    "dof": f.dof(),
+                    "joints": q,
+                    "links": fr.iter().zip(&f.joint_names).map(|(m, n)| serde_json::json!({"joint": n, "frame": m})).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let v = serde_json::json!({
+            "name": h.name,
+            "dof": h.dof(),
+            "triangles": h.triangle_count(),
+            "palm": pose,
+            "search_order": h.search_order.iter().map(|&i| h.fingers[i].name.clone()).collect::<Vec<_>>(),
+            "fingers": fingers,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{}: hand {:?}, {} fingers, {} DOF, {} triangles",
+            file.display(),
+            h.name,
+            h.fingers.len(),
+            h.dof(),
+            h.triangle_count()
+        );
+        for (f, fr) in h.fingers.iter().zip(&frames) {
+            let tip = fr
+                .last()
+                .map(|m| [m[0][3], m[1][3], m[2][3]])
+                .unwrap_or_default();
+            println!(
+                "  {}: {} joints ({} actuated), tip at ({:.4}, {:.4}, {:.4})",
+                f.name,
+                f.chain.joints.len(),
+                f.dof(),
+                tip[0],
+                tip[1],
+                tip[2]
+            );
+        }
     }
     Ok(0)
 }

@@ -34,7 +34,7 @@ enum Command {
         #[arg(long)]
         pretty: bool,
     },
-    /// Summary of a triangle mesh (STL, binary or ASCII): counts, bounding box,
+    /// Summary of a triangle mesh (STL, binary or ASCII, or OBJ): counts, bounding box,
     /// closedness, degenerate triangles.
     Mesh {
         /// Mesh file.
@@ -43,11 +43,34 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Writes the generated thesis objects that exist so far (sphere.stl, block.stl) into DIR.
+    /// Writes the generated thesis objects (sphere, rook, rabbit, block STL) into DIR.
     GenerateObjects {
         /// Output folder (created if missing).
         #[arg(default_value = "objects")]
         dir: PathBuf,
+    },
+    /// Writes the generated thesis hands (three_finger, rowdy, prototype1 RON) into DIR.
+    GenerateHands {
+        /// Output folder (created if missing).
+        #[arg(default_value = "hands")]
+        dir: PathBuf,
+    },
+    /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
+    Hand {
+        /// Hand file.
+        file: PathBuf,
+        /// Joint values of one finger, `finger=v1,v2,..` (one per actuated joint; repeatable).
+        #[arg(long = "joints", value_name = "FINGER=V1,V2,..")]
+        joints: Vec<String>,
+        /// Palm pose `x,y,z,roll,pitch,yaw` (radians).
+        #[arg(long, allow_hyphen_values = true)]
+        palm: Option<String>,
+        /// Folder that `package://` mesh paths resolve against (URDF; default: the URDF's folder).
+        #[arg(long)]
+        package_root: Option<PathBuf>,
+        /// Print JSON: one world frame (4×4, row-major) per joint of every finger.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -61,6 +84,20 @@ fn main() -> ExitCode {
         } => cli::quality(&file, no_volume, pretty),
         Command::Mesh { file, json } => cli::mesh(&file, json),
         Command::GenerateObjects { dir } => cli::generate_objects(&dir),
+        Command::GenerateHands { dir } => cli::generate_hands(&dir),
+        Command::Hand {
+            file,
+            joints,
+            palm,
+            package_root,
+            json,
+        } => cli::hand(
+            &file,
+            &joints,
+            palm.as_deref(),
+            package_root.as_deref(),
+            json,
+        ),
     };
     match res {
         Ok(code) => ExitCode::from(code),

@@ -90,18 +90,18 @@ pub fn dh(a: f64, alpha: f64, d: f64, theta: f64) -> Mat4 {
     ]
 }
 
-/// What a DH row's joint moves.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum JointKind {
-    /// The joint variable is θ (radians), added to the row's θ offset.
+    /// The variable is an angle (radians) about the joint axis.
     Revolute,
-    /// The joint variable is d (length units), added to the row's d offset.
+    /// The variable is a displacement (length units) along the joint axis.
     Prismatic,
     /// No variable.
     Fixed,
 }
 
-/// One DH row with its joint and limits.
+/// One DH row with its joint and limits (the hand-file view of a joint).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DhRow {
     /// Link length `a`.
@@ -129,44 +129,177 @@ impl DhRow {
     }
 }
 
-/// A serial chain: a base pose and DH rows. A universal joint (§6.5: abduction–
+/// A joint variable that copies another one of the same chain (URDF `<mimic>`):
+/// `q = multiplier · q[joint] + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mimic {
+    /// Index (into the chain's joints) of the joint that is copied; it must come
+    /// earlier in the chain and be actuated.
+    pub joint: usize,
+    /// Multiplier.
+    pub multiplier: f64,
+    /// Offset (radians or length units).
+    pub offset: f64,
+}
+
+/// A general joint: `T(q) = origin · M(axis, offset + q) · post`, where `M` is a
+/// rotation about (revolute) or translation along (prismatic) the unit `axis`,
+/// expressed in the frame `parent · origin`. A DH row is `origin = I`,
+/// `axis = z`, `post = Trans_z(d)·Trans_x(a)·Rot_x(α)` (revolute; prismatic moves
+/// `Rot_z(θ)` into `origin`); a URDF joint is its `<origin>`, `<axis>` and `post = I`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Joint type.
+    pub kind: JointKind,
+    /// Fixed transform before the motion (in the parent frame).
+    pub origin: Mat4,
+    /// Unit motion axis in the frame `parent · origin`.
+    pub axis: [f64; 3],
+    /// Constant added to the variable.
+    pub offset: f64,
+    /// Fixed transform after the motion.
+    pub post: Mat4,
+    /// Limits `(min, max)` of the variable (radians or length units).
+    pub limits: (f64, f64),
+    /// Set when the variable follows another joint instead of being actuated.
+    pub mimic: Option<Mimic>,
+}
+
+impl From<&DhRow> for Joint {
+    fn from(r: &DhRow) -> Self {
+        let tail = mul(&translation(r.a, 0.0, 0.0), &rot_x(r.alpha));
+        let (origin, offset, post) = match r.kind {
+            JointKind::Revolute | JointKind::Fixed => {
+                (IDENTITY, r.theta, mul(&translation(0.0, 0.0, r.d), &tail))
+            }
+            JointKind::Prismatic => (rot_z(r.theta), r.d, tail),
+        };
+        let (origin, offset) = if r.kind == JointKind::Fixed {
+            (rot_z(r.theta), 0.0)
+        } else {
+            (origin, offset)
+        };
+        Joint {
+            kind: r.kind,
+            origin,
+            axis: [0.0, 0.0, 1.0],
+            offset,
+            post,
+            limits: r.limits,
+            mimic: None,
+        }
+    }
+}
+
+/// Rotation by `t` radians about the unit axis `k` (Rodrigues).
+pub fn rot_axis(k: [f64; 3], t: f64) -> Mat4 {
+    let (s, c) = t.sin_cos();
+    let v = 1.0 - c;
+    let [x, y, z] = k;
+    [
+        [c + x * x * v, x * y * v - z * s, x * z * v + y * s, 0.0],
+        [y * x * v + z * s, c + y * y * v, y * z * v - x * s, 0.0],
+        [z * x * v - y * s, z * y * v + x * s, c + z * z * v, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+impl Joint {
+    /// Whether the joint has its own variable (not fixed, not a mimic).
+    pub fn actuated(&self) -> bool {
+        self.kind != JointKind::Fixed && self.mimic.is_none()
+    }
+
+    /// The joint's transform for variable value `q` (ignored when fixed).
+    pub fn transform(&self, q: f64) -> Mat4 {
+        let v = self.offset + q;
+        let m = match self.kind {
+            JointKind::Revolute => rot_axis(self.axis, v),
+            JointKind::Prismatic => {
+                translation(self.axis[0] * v, self.axis[1] * v, self.axis[2] * v)
+            }
+            JointKind::Fixed => IDENTITY,
+        };
+        mul(&self.origin, &mul(&m, &self.post))
+    }
+}
+
+/// A serial chain: a base pose and joints. A universal joint (§6.5: abduction–
 /// adduction then flexion–extension about two axes through one point) is two
-/// revolute rows, the first with `a = d = 0` and `α = ±π/2`.
+/// revolute DH rows, the first with `a = d = 0` and `α = ±π/2`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     /// Pose of the chain's base in its parent's frame (a finger's base in the palm).
     pub base: Mat4,
-    /// The DH rows, base to tip.
-    pub rows: Vec<DhRow>,
+    /// The joints, base to tip.
+    pub joints: Vec<Joint>,
 }
 
 impl Chain {
-    /// Number of joint variables (non-fixed rows).
-    pub fn dof(&self) -> usize {
-        self.rows
-            .iter()
-            .filter(|r| r.kind != JointKind::Fixed)
-            .count()
+    /// A chain of DH rows.
+    pub fn from_dh(base: Mat4, rows: &[DhRow]) -> Self {
+        Chain {
+            base,
+            joints: rows.iter().map(Joint::from).collect(),
+        }
     }
 
-    /// Every row's frame `parent · base · F_1 ⋯ F_i` (the convention of Fig. 6.4),
-    /// for joint values `q` (one per non-fixed row). Panics if `q` has the wrong length.
-    pub fn frames(&self, parent: &Mat4, q: &[f64]) -> Vec<Mat4> {
+    /// Number of actuated joint variables (not fixed, not mimic).
+    pub fn dof(&self) -> usize {
+        self.joints.iter().filter(|j| j.actuated()).count()
+    }
+
+    /// Indices of the actuated joints, in order.
+    pub fn actuated(&self) -> Vec<usize> {
+        (0..self.joints.len())
+            .filter(|&i| self.joints[i].actuated())
+            .collect()
+    }
+
+    /// The value of every joint (fixed ones 0, mimic ones computed) from the
+    /// actuated values `q`. Panics if `q.len() != self.dof()`.
+    pub fn expand(&self, q: &[f64]) -> Vec<f64> {
         assert_eq!(q.len(), self.dof(), "joint vector length");
-        let mut t = mul(parent, &self.base);
+        let mut all = vec![0.0; self.joints.len()];
         let mut qi = q.iter();
-        self.rows
+        for (i, j) in self.joints.iter().enumerate() {
+            all[i] = match (j.kind, j.mimic) {
+                (JointKind::Fixed, _) => 0.0,
+                (_, Some(m)) => m.multiplier * all[m.joint] + m.offset,
+                _ => *qi.next().unwrap(),
+            };
+        }
+        all
+    }
+
+    /// Every joint's frame `parent · base · T_1 ⋯ T_i` (for DH rows the convention
+    /// of Fig. 6.4), for actuated joint values `q`. Panics if `q` has the wrong length.
+    pub fn frames(&self, parent: &Mat4, q: &[f64]) -> Vec<Mat4> {
+        let all = self.expand(q);
+        let mut t = mul(parent, &self.base);
+        self.joints
             .iter()
-            .map(|r| {
-                let v = if r.kind == JointKind::Fixed {
-                    0.0
-                } else {
-                    *qi.next().unwrap()
-                };
-                t = mul(&t, &r.transform(v));
+            .zip(all)
+            .map(|(j, v)| {
+                t = mul(&t, &j.transform(v));
                 t
             })
             .collect()
+    }
+
+    /// World position and unit direction of joint `i`'s axis for actuated values
+    /// `q` (the frame before the motion: `parent · base · T_1 ⋯ T_{i−1} · origin_i`).
+    pub fn joint_axis(&self, parent: &Mat4, q: &[f64], i: usize) -> ([f64; 3], [f64; 3]) {
+        let f = self.frames(parent, q);
+        let before = if i == 0 {
+            mul(parent, &self.base)
+        } else {
+            f[i - 1]
+        };
+        let m = mul(&before, &self.joints[i].origin);
+        let a = self.joints[i].axis;
+        let dir = [0, 1, 2].map(|r| m[r][0] * a[0] + m[r][1] * a[1] + m[r][2] * a[2]);
+        ([m[0][3], m[1][3], m[2][3]], dir)
     }
 }
 
@@ -193,10 +326,7 @@ mod tests {
     #[test]
     fn reproduces_thesis_figure_6_4() {
         // Prototype1 index finger, planar part: a = (3.81, 2.7, 2.26), α = d = 0.
-        let chain = Chain {
-            base: IDENTITY,
-            rows: vec![rev(3.81, 0.0), rev(2.7, 0.0), rev(2.26, 0.0)],
-        };
+        let chain = Chain::from_dh(IDENTITY, &[rev(3.81, 0.0), rev(2.7, 0.0), rev(2.26, 0.0)]);
         let f = chain.frames(&IDENTITY, &[PI / 10.0, PI / 6.0, PI / 6.0]);
         let want = [
             ([0.9511, -0.3090, 0.3090, 0.9511], [3.6235, 1.1774]),
@@ -217,10 +347,10 @@ mod tests {
     #[test]
     fn universal_joint_is_two_rotations_about_one_point() {
         // Universal base (a = 0, α = π/2) then a flexion link of length 5.
-        let chain = Chain {
-            base: translation(1.0, 2.0, 0.5),
-            rows: vec![rev(0.0, PI / 2.0), rev(5.0, 0.0)],
-        };
+        let chain = Chain::from_dh(
+            translation(1.0, 2.0, 0.5),
+            &[rev(0.0, PI / 2.0), rev(5.0, 0.0)],
+        );
         for (aa, fe) in [(0.0, 0.0), (0.3, -0.7), (-0.4, 1.2)] {
             let f = chain.frames(&IDENTITY, &[aa, fe]);
             // Explicit: about z by the abduction angle, tilt the flexion axis by α, flex, reach a.
@@ -238,5 +368,42 @@ mod tests {
             // Both axes pass through the base point: the first frame has no translation.
             assert!((f[0][0][3] - 1.0).abs() < 1e-12 && (f[0][1][3] - 2.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn general_joint_equals_dh_row_for_every_kind() {
+        let mut rng = crate::util::SplitMix64::new(7);
+        for kind in [JointKind::Revolute, JointKind::Prismatic, JointKind::Fixed] {
+            for _ in 0..50 {
+                let r = DhRow {
+                    a: rng.range(-3.0, 3.0),
+                    alpha: rng.range(-PI, PI),
+                    d: rng.range(-2.0, 2.0),
+                    theta: rng.range(-PI, PI),
+                    kind,
+                    limits: (-1.0, 1.0),
+                };
+                let q = rng.range(-1.0, 1.0);
+                assert!(close(&Joint::from(&r).transform(q), &r.transform(q), 1e-12));
+            }
+        }
+        for (k, m) in [([1.0, 0.0, 0.0], rot_x(0.7)), ([0.0, 1.0, 0.0], rot_y(0.7))] {
+            assert!(close(&rot_axis(k, 0.7), &m, 1e-15));
+        }
+    }
+
+    #[test]
+    fn joint_axis_is_the_previous_frame_z_for_dh_chains() {
+        let chain = Chain::from_dh(
+            translation(1.0, 0.0, 0.0),
+            &[rev(0.0, PI / 2.0), rev(5.0, 0.0), rev(4.0, 0.0)],
+        );
+        let q = [0.3, 0.5, -0.2];
+        let f = chain.frames(&IDENTITY, &q);
+        let (p, d) = chain.joint_axis(&IDENTITY, &q, 2);
+        assert!((0..3).all(|r| (p[r] - f[1][r][3]).abs() < 1e-12));
+        assert!((0..3).all(|r| (d[r] - f[1][r][2]).abs() < 1e-12));
+        let (p0, d0) = chain.joint_axis(&IDENTITY, &q, 0);
+        assert_eq!((p0, d0), ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]));
     }
 }

@@ -102,14 +102,18 @@ impl TriMesh {
     /// Number of degenerate triangles: repeated vertex indices or area below
     /// `1e-12 ·` (bounding-box diagonal)².
     pub fn degenerate_count(&self) -> usize {
+        self.degenerate_mask().iter().filter(|&&d| d).count()
+    }
+
+    fn degenerate_mask(&self) -> Vec<bool> {
         let (lo, hi) = self.bbox();
         let diag2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
         (0..self.triangles.len())
-            .filter(|&i| {
+            .map(|i| {
                 let t = self.triangles[i];
                 t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || self.double_area(i) <= 2e-12 * diag2
             })
-            .count()
+            .collect()
     }
 
     /// Closed (watertight, consistently oriented): every directed edge appears
@@ -194,6 +198,121 @@ impl TriMesh {
             return Err(MeshError::Empty { file });
         }
         Ok(mesh)
+    }
+
+    /// Loads a mesh by extension: `.stl` (binary or ASCII) or `.obj` (all
+    /// objects of the file merged, polygons triangulated), scaled by `scale`.
+    pub fn load(path: &Path, scale: f64) -> Result<Self, MeshError> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match ext.as_str() {
+            "stl" => Self::load_stl(path, scale),
+            "obj" => Self::load_obj(path, scale),
+            _ => Err(MeshError::Read {
+                file: path.display().to_string(),
+                msg: format!("unknown mesh extension {ext:?} (expected .stl or .obj)"),
+            }),
+        }
+    }
+
+    /// [`TriMesh::load`], then places the mesh by `pose` (object frame → world).
+    pub fn load_placed(
+        path: &Path,
+        scale: f64,
+        pose: &crate::model::Mat4,
+    ) -> Result<Self, MeshError> {
+        let mut m = Self::load(path, scale)?;
+        m.transform(pose);
+        Ok(m)
+    }
+
+    /// Loads a Wavefront OBJ with `tobj` (faces triangulated, all models merged).
+    pub fn load_obj(path: &Path, scale: f64) -> Result<Self, MeshError> {
+        let file = path.display().to_string();
+        let opts = tobj::LoadOptions {
+            triangulate: true,
+            single_index: false,
+            ignore_points: true,
+            ignore_lines: true,
+        };
+        let (models, _) = tobj::load_obj(path, &opts).map_err(|e| MeshError::Read {
+            file: file.clone(),
+            msg: e.to_string(),
+        })?;
+        let mut mesh = TriMesh::default();
+        for m in &models {
+            let base = mesh.vertices.len() as u32;
+            let pos = &m.mesh.positions;
+            for (i, c) in pos.chunks_exact(3).enumerate() {
+                let p = [
+                    c[0] as f64 * scale,
+                    c[1] as f64 * scale,
+                    c[2] as f64 * scale,
+                ];
+                if p.iter().any(|x| !x.is_finite()) {
+                    // Name the first triangle that uses the vertex (or the vertex itself).
+                    let tri = m.mesh.indices.iter().position(|&k| k as usize == i);
+                    let triangle = mesh.triangles.len() + tri.map_or(0, |t| t / 3);
+                    return Err(MeshError::NonFinite { file, triangle });
+                }
+                mesh.vertices.push(p);
+            }
+            let nv = (pos.len() / 3) as u32;
+            for (t, c) in m.mesh.indices.chunks_exact(3).enumerate() {
+                if c.iter().any(|&k| k >= nv) {
+                    return Err(MeshError::Read {
+                        file,
+                        msg: format!(
+                            "triangle {t} of object {:?}: vertex index out of range",
+                            m.name
+                        ),
+                    });
+                }
+                mesh.triangles.push([base + c[0], base + c[1], base + c[2]]);
+            }
+            if mesh.triangles.len() > MAX_TRIANGLES {
+                return Err(MeshError::TooLarge {
+                    file,
+                    count: mesh.triangles.len(),
+                });
+            }
+        }
+        if mesh.triangles.is_empty() {
+            return Err(MeshError::Empty { file });
+        }
+        Ok(mesh)
+    }
+
+    /// Applies the rigid (or scaling) transform `t` to every vertex.
+    pub fn transform(&mut self, t: &crate::model::Mat4) {
+        for v in &mut self.vertices {
+            let p = *v;
+            *v = [0, 1, 2].map(|r| t[r][0] * p[0] + t[r][1] * p[1] + t[r][2] * p[2] + t[r][3]);
+        }
+    }
+
+    /// Appends `other`'s vertices and triangles (a disjoint union).
+    pub fn append(&mut self, other: &TriMesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
+    }
+
+    /// Removes the degenerate triangles (see [`TriMesh::degenerate_count`]);
+    /// returns how many were dropped. Vertices are kept.
+    pub fn drop_degenerate(&mut self) -> usize {
+        let before = self.triangles.len();
+        let mask = self.degenerate_mask();
+        let mut k = mask.iter();
+        self.triangles.retain(|_| !*k.next().unwrap());
+        before - self.triangles.len()
     }
 
     /// Writes a binary STL atomically (temporary file, then rename).

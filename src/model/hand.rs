@@ -1,0 +1,511 @@
+//! Hands (thesis §5.2 a, §6.4–6.6): a palm and fingers, each finger a base pose
+//! in the palm frame plus a serial chain of joints with link geometry, a
+//! default finger search order, joint profiles and contact-model defaults.
+//!
+//! Model apart from state: a [`Hand`] is an immutable description compiled once
+//! from a file (`hands/*.ron` or URDF); joint values and the palm pose are a
+//! [`HandState`] passed in. Frames: the palm pose places the palm frame in the
+//! world; finger bases are in the palm frame; link geometry is in its joint's
+//! frame (for DH rows the frame at the end of the row). Units are the file's
+//! (the thesis hands use centimetre-like units); angles are radians.
+
+use crate::mechanics::ContactModel;
+use crate::model::kinematics::{Chain, DhRow, JointKind, Mat4, IDENTITY};
+
+use crate::model::shape::{compile_pieces, LinkGeometry, Piece, Pose};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A joint profile (thesis §5.2 f): the range searched for a grasp and the
+/// number of steps it is divided into.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointProfile {
+    /// Start value (radians or length units).
+    pub start: f64,
+    /// End value.
+    pub end: f64,
+    /// Number of steps between start and end (≥ 1).
+    pub steps: u32,
+}
+
+/// Contact-model defaults of a hand (what a grasp scene uses unless it says otherwise).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactDefaults {
+    /// `"FPC"`, `"PF"`, `"SFCL"` or `"SFCE"`.
+    pub model: String,
+    /// Coulomb friction coefficient μ.
+    pub mu: f64,
+    /// Friction-cone edges (m, or K for SFCE).
+    pub edges: usize,
+}
+
+impl Default for ContactDefaults {
+    /// PF, μ = 0.5, 8 edges: the setting of the thesis experiments (§5.4).
+    fn default() -> Self {
+        Self {
+            model: "PF".into(),
+            mu: 0.5,
+            edges: 8,
+        }
+    }
+}
+
+fn revolute() -> JointKind {
+    JointKind::Revolute
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_revolute(k: &JointKind) -> bool {
+    *k == JointKind::Revolute
+}
+
+/// One DH row of a hand file, with its link's geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointFile {
+    /// Link length `a`.
+    pub a: f64,
+    /// Link twist `α` (radians).
+    pub alpha: f64,
+    /// Link offset `d` (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub d: f64,
+    /// Joint angle offset `θ` (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub theta: f64,
+    /// `Revolute` (default), `Prismatic` or `Fixed`.
+    #[serde(default = "revolute", skip_serializing_if = "is_revolute")]
+    pub kind: JointKind,
+    /// `(min, max)` of the joint variable.
+    pub limits: (f64, f64),
+    /// Search profile; default: from 0 (clamped into the limits) to max in 8 steps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<JointProfile>,
+    /// Link geometry in this row's frame.
+    #[serde(default)]
+    pub geometry: Vec<Piece>,
+}
+
+/// One finger of a hand file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FingerFile {
+    /// Unique name.
+    pub name: String,
+    /// Base pose in the palm frame.
+    pub base: Pose,
+    /// DH rows, base to tip.
+    pub joints: Vec<JointFile>,
+}
+
+/// A hand file (`hands/*.ron`); see README "Hand files".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HandFile {
+    /// Hand name.
+    pub name: String,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// Palm geometry in the palm frame.
+    pub palm: Vec<Piece>,
+    /// Fingers.
+    pub fingers: Vec<FingerFile>,
+    /// Default finger search order by name; empty means file order.
+    #[serde(default)]
+    pub search_order: Vec<String>,
+    /// Contact-model defaults.
+    #[serde(default)]
+    pub contact: ContactDefaults,
+}
+
+/// A compiled finger: a chain and one link geometry per joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finger {
+    /// Name (unique within the hand).
+    pub name: String,
+    /// Kinematic chain; `chain.base` is the base pose in the palm frame.
+    pub chain: Chain,
+    /// Joint names (`"<finger>/<i>"` for hand files, the URDF names otherwise).
+    pub joint_names: Vec<String>,
+    /// Link geometry per joint, in that joint's frame.
+    pub links: Vec<LinkGeometry>,
+    /// Search profile per actuated joint.
+    pub profiles: Vec<JointProfile>,
+}
+
+impl Finger {
+    /// Number of actuated joints.
+    pub fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// World frame of every joint for palm pose `palm` and actuated values `q`.
+    pub fn frames(&self, palm: &Mat4, q: &[f64]) -> Vec<Mat4> {
+        self.chain.frames(palm, q)
+    }
+
+    /// Limits of the actuated joints, in order.
+    pub fn limits(&self) -> Vec<(f64, f64)> {
+        self.chain
+            .actuated()
+            .iter()
+            .map(|&i| self.chain.joints[i].limits)
+            .collect()
+    }
+}
+
+/// A compiled hand (immutable model).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hand {
+    /// Name.
+    pub name: String,
+    /// Palm geometry in the palm frame.
+    pub palm: LinkGeometry,
+    /// Fingers.
+    pub fingers: Vec<Finger>,
+    /// Default search order (finger indices).
+    pub search_order: Vec<usize>,
+    /// Contact model defaults.
+    pub contact_model: ContactModel,
+    /// Default μ.
+    pub mu: f64,
+    /// Default cone edges.
+    pub edges: usize,
+    /// Joints that copy a joint of another finger (URDF `<mimic>` across fingers).
+    pub couplings: Vec<Coupling>,
+}
+
+/// A joint that follows a joint of another finger: `q[finger][joint] =
+/// multiplier · q[leader_finger][leader_joint] + offset` (indices count the
+/// fingers' actuated joints).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coupling {
+    /// Follower finger.
+    pub finger: usize,
+    /// Follower's actuated-joint index.
+    pub joint: usize,
+    /// Leader finger.
+    pub leader_finger: usize,
+    /// Leader's actuated-joint index.
+    pub leader_joint: usize,
+    /// Multiplier.
+    pub multiplier: f64,
+    /// Offset.
+    pub offset: f64,
+}
+
+/// The state of a hand: palm pose (world) and actuated joint values per finger.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandState {
+    /// Palm pose in the world.
+    pub palm: Mat4,
+    /// Actuated joint values, one vector per finger.
+    pub joints: Vec<Vec<f64>>,
+}
+
+/// A hand that could not be loaded: the file and the place.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {place}{msg}")]
+pub struct HandError {
+    /// File name.
+    pub file: String,
+    /// Where (`"line 3, column 7: "`, `"fingers[1] \"index\".joints[2]: "`), may be empty.
+    pub place: String,
+    /// What is wrong.
+    pub msg: String,
+}
+
+impl HandError {
+    pub(crate) fn new(file: &str, place: impl Into<String>, msg: impl Into<String>) -> Self {
+        let place = place.into();
+        HandError {
+            file: file.to_string(),
+            place: if place.is_empty() {
+                place
+            } else {
+                format!("{place}: ")
+            },
+            msg: msg.into(),
+        }
+    }
+}
+
+impl Hand {
+    /// Loads a hand from `.ron` (hand file) or `.urdf`; URDF `package://` paths
+    /// resolve against `package_root` (default: the URDF's folder).
+    pub fn load(path: &Path, package_root: Option<&Path>) -> Result<Hand, HandError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| HandError::new(&file, "", format!("cannot read: {e}")))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match ext.as_str() {
+            "ron" => Hand::from_ron(&text, &file, dir),
+            "urdf" | "xml" => {
+                crate::model::urdf::hand_from_urdf(&text, &file, dir, package_root.unwrap_or(dir))
+            }
+            _ => Err(HandError::new(
+                &file,
+                "",
+                format!("unknown hand file extension {ext:?} (expected .ron or .urdf)"),
+            )),
+        }
+    }
+
+    /// Parses and compiles a RON hand file; `file` names it in errors, `dir`
+    /// resolves mesh files.
+    pub fn from_ron(text: &str, file: &str, dir: &Path) -> Result<Hand, HandError> {
+        let opts = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let hf: HandFile = opts.from_str(text).map_err(|e| {
+            HandError::new(
+                file,
+                format!("line {}, column {}", e.span.start.line, e.span.start.col),
+                e.code.to_string(),
+            )
+        })?;
+        hf.compile(file, dir)
+    }
+
+    /// Independent degrees of freedom (actuated joints less coupled ones).
+    pub fn dof(&self) -> usize {
+        self.fingers.iter().map(|f| f.dof()).sum::<usize>() - self.couplings.len()
+    }
+
+    /// Overwrites every coupled joint of `state` from its leader.
+    pub fn apply_couplings(&self, state: &mut HandState) {
+        for c in &self.couplings {
+            state.joints[c.finger][c.joint] =
+                c.multiplier * state.joints[c.leader_finger][c.leader_joint] + c.offset;
+        }
+    }
+
+    /// Render triangles of palm and all links.
+    pub fn triangle_count(&self) -> usize {
+        self.palm.mesh.triangles.len()
+            + self
+                .fingers
+                .iter()
+                .flat_map(|f| &f.links)
+                .map(|l| l.mesh.triangles.len())
+                .sum::<usize>()
+    }
+
+    /// Finger index by name.
+    pub fn finger(&self, name: &str) -> Option<usize> {
+        self.fingers.iter().position(|f| f.name == name)
+    }
+
+    /// The state with the palm at `palm` and every joint at 0 clamped into its limits.
+    pub fn rest_state(&self, palm: Mat4) -> HandState {
+        let mut s = HandState {
+            palm,
+            joints: self
+                .fingers
+                .iter()
+                .map(|f| f.limits().iter().map(|l| 0f64.clamp(l.0, l.1)).collect())
+                .collect(),
+        };
+        self.apply_couplings(&mut s);
+        s
+    }
+
+    /// World frames of every joint of every finger for `state`.
+    pub fn frames(&self, state: &HandState) -> Vec<Vec<Mat4>> {
+        self.fingers
+            .iter()
+            .zip(&state.joints)
+            .map(|(f, q)| f.frames(&state.palm, q))
+            .collect()
+    }
+}
+
+fn finite(place: &str, file: &str, vals: &[f64]) -> Result<(), HandError> {
+    if vals.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(HandError::new(file, place, "value is not finite"))
+    }
+}
+
+impl HandFile {
+    /// Validates and compiles into a [`Hand`]; errors name the element.
+    pub fn compile(&self, file: &str, dir: &Path) -> Result<Hand, HandError> {
+        let contact_model = ContactModel::parse(&self.contact.model).ok_or_else(|| {
+            HandError::new(
+                file,
+                "contact.model",
+                format!(
+                    "unknown contact model {:?} (expected FPC, PF, SFCL or SFCE)",
+                    self.contact.model
+                ),
+            )
+        })?;
+        if !(self.contact.mu.is_finite() && self.contact.mu >= 0.0) {
+            return Err(HandError::new(file, "contact.mu", "must be finite and ≥ 0"));
+        }
+        if contact_model != ContactModel::Fpc && self.contact.edges < 3 {
+            return Err(HandError::new(file, "contact.edges", "must be ≥ 3"));
+        }
+        if self.fingers.is_empty() {
+            return Err(HandError::new(
+                file,
+                "fingers",
+                "a hand needs at least one finger",
+            ));
+        }
+        let (palm, _) = compile_pieces(&self.palm, dir)
+            .map_err(|(i, e)| HandError::new(file, format!("palm[{i}]"), e.to_string()))?;
+        let mut fingers = Vec::with_capacity(self.fingers.len());
+        for (fi, f) in self.fingers.iter().enumerate() {
+            let fp = format!("fingers[{fi}] {:?}", f.name);
+            if f.name.is_empty() {
+                return Err(HandError::new(file, fp, "empty finger name"));
+            }
+            if self.fingers[..fi].iter().any(|g| g.name == f.name) {
+                return Err(HandError::new(file, fp, "duplicate finger name"));
+            }
+            finite(
+                &format!("{fp}.base"),
+                file,
+                &[f.base.xyz, f.base.rpy].concat(),
+            )?;
+            if f.joints.is_empty() {
+                return Err(HandError::new(
+                    file,
+                    fp,
+                    "a finger needs at least one joint",
+                ));
+            }
+            let mut rows = Vec::new();
+            let mut links = Vec::new();
+            let mut profiles = Vec::new();
+            for (ji, j) in f.joints.iter().enumerate() {
+                let jp = format!("{fp}.joints[{ji}]");
+                finite(
+                    &jp,
+                    file,
+                    &[j.a, j.alpha, j.d, j.theta, j.limits.0, j.limits.1],
+                )?;
+                if j.kind != JointKind::Fixed {
+                    if j.limits.0 > j.limits.1 {
+                        return Err(HandError::new(
+                            file,
+                            &jp,
+                            format!("limits ({}, {}): min > max", j.limits.0, j.limits.1),
+                        ));
+                    }
+                    let p = j.profile.unwrap_or(JointProfile {
+                        start: 0f64.clamp(j.limits.0, j.limits.1),
+                        end: j.limits.1,
+                        steps: 8,
+                    });
+                    let inside = |v: f64| v >= j.limits.0 - 1e-12 && v <= j.limits.1 + 1e-12;
+                    finite(&format!("{jp}.profile"), file, &[p.start, p.end])?;
+                    if !inside(p.start) || !inside(p.end) {
+                        return Err(HandError::new(
+                            file,
+                            format!("{jp}.profile"),
+                            format!(
+                                "({}, {}) lies outside the limits ({}, {})",
+                                p.start, p.end, j.limits.0, j.limits.1
+                            ),
+                        ));
+                    }
+                    if p.steps == 0 {
+                        return Err(HandError::new(
+                            file,
+                            format!("{jp}.profile"),
+                            "steps must be ≥ 1",
+                        ));
+                    }
+                    profiles.push(p);
+                }
+                let (g, _) = compile_pieces(&j.geometry, dir).map_err(|(i, e)| {
+                    HandError::new(file, format!("{jp}.geometry[{i}]"), e.to_string())
+                })?;
+                links.push(g);
+                rows.push(DhRow {
+                    a: j.a,
+                    alpha: j.alpha,
+                    d: j.d,
+                    theta: j.theta,
+                    kind: j.kind,
+                    limits: j.limits,
+                });
+            }
+            fingers.push(Finger {
+                name: f.name.clone(),
+                chain: Chain::from_dh(f.base.matrix(), &rows),
+                joint_names: (0..rows.len()).map(|i| format!("{}/{i}", f.name)).collect(),
+                links,
+                profiles,
+            });
+        }
+        let search_order = if self.search_order.is_empty() {
+            (0..fingers.len()).collect()
+        } else {
+            let mut order = Vec::new();
+            for (i, n) in self.search_order.iter().enumerate() {
+                let k = fingers.iter().position(|f| &f.name == n).ok_or_else(|| {
+                    HandError::new(
+                        file,
+                        format!("search_order[{i}]"),
+                        format!("no finger named {n:?}"),
+                    )
+                })?;
+                if order.contains(&k) {
+                    return Err(HandError::new(
+                        file,
+                        format!("search_order[{i}]"),
+                        format!("finger {n:?} listed twice"),
+                    ));
+                }
+                order.push(k);
+            }
+            order
+        };
+        Ok(Hand {
+            name: self.name.clone(),
+            palm,
+            fingers,
+            search_order,
+            contact_model,
+            mu: self.contact.mu,
+            edges: self.contact.edges,
+            couplings: Vec::new(),
+        })
+    }
+
+    /// The file as RON text (what the generator commits).
+    pub fn to_ron(&self) -> String {
+        let cfg = ron::ser::PrettyConfig::new()
+            .struct_names(false)
+            .indentor("  ")
+            .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
+        let mut s = ron::ser::to_string_pretty(self, cfg).expect("hand files serialise");
+        s.push('\n');
+        s
+    }
+}
+
+/// The palm's world pose from `x, y, z, roll, pitch, yaw`.
+pub fn palm_pose(v: [f64; 6]) -> Mat4 {
+    Pose {
+        xyz: [v[0], v[1], v[2]],
+        rpy: [v[3], v[4], v[5]],
+    }
+    .matrix()
+}
+
+/// The identity pose (palm at the world origin).
+pub const PALM_AT_ORIGIN: Mat4 = IDENTITY;

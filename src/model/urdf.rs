@@ -1,0 +1,466 @@
+//! URDF hands (via `urdf-rs`) compiled into the same [`Hand`] model as hand files.
+//!
+//! Mapping: the root link and every link attached to it through fixed joints
+//! form the palm; every movable joint leaving the palm starts a finger, which
+//! must then be a serial chain to a leaf (fixed joints inside it are kept as
+//! fixed rows). A joint's frame is its child link's frame, so
+//! `frame_i = palm · base · origin_1·M_1 ⋯ origin_i·M_i`. Revolute, continuous
+//! (limits taken as ±π), prismatic and fixed joints; `<mimic>` of an earlier
+//! joint of the same finger. Geometry: `<collision>` elements give the convex
+//! collision pieces, `<visual>` the render mesh (each falls back on the other);
+//! box, cylinder, sphere, capsule and mesh (STL/OBJ, `scale`, `package://NAME/…`
+//! resolved as `ROOT/NAME/…`, then `ROOT/…`; plain paths relative to the URDF).
+
+use crate::model::hand::{Coupling, Finger, Hand, HandError, JointProfile};
+use crate::model::kinematics::{mul, Chain, Joint, JointKind, Mat4, Mimic, IDENTITY};
+use crate::model::shape::{ConvexPiece, ConvexShape, LinkGeometry, Pose, Shape};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+fn pose(p: &urdf_rs::Pose) -> Mat4 {
+    Pose {
+        xyz: *p.xyz,
+        rpy: *p.rpy,
+    }
+    .matrix()
+}
+
+fn resolve(filename: &str, urdf_dir: &Path, root: &Path) -> PathBuf {
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let direct = root.join(rest);
+        if direct.exists() {
+            return direct;
+        }
+        // Without the package name.
+        match rest.split_once('/') {
+            Some((_, tail)) => root.join(tail),
+            None => direct,
+        }
+    } else if let Some(rest) = filename.strip_prefix("file://") {
+        PathBuf::from(rest)
+    } else {
+        urdf_dir.join(filename)
+    }
+}
+
+fn shape_of(g: &urdf_rs::Geometry, dirs: (&Path, &Path)) -> (Shape, [f64; 3]) {
+    match g {
+        urdf_rs::Geometry::Box { size } => (Shape::Box { size: **size }, [1.0; 3]),
+        urdf_rs::Geometry::Cylinder { radius, length } => (
+            Shape::Cylinder {
+                radius: *radius,
+                length: *length,
+                segments: 24,
+            },
+            [1.0; 3],
+        ),
+        urdf_rs::Geometry::Capsule { radius, length } => (
+            Shape::Capsule {
+                radius: *radius,
+                length: *length,
+                segments: 24,
+            },
+            [1.0; 3],
+        ),
+        urdf_rs::Geometry::Sphere { radius } => (
+            Shape::Sphere {
+                radius: *radius,
+                segments: 24,
+            },
+            [1.0; 3],
+        ),
+        urdf_rs::Geometry::Mesh { filename, scale } => (
+            Shape::Mesh {
+                file: resolve(filename, dirs.0, dirs.1).display().to_string(),
+                scale: 1.0,
+            },
+            scale.as_ref().map(|s| **s).unwrap_or([1.0; 3]),
+        ),
+    }
+}
+
+fn scale_m(s: [f64; 3]) -> Mat4 {
+    [
+        [s[0], 0.0, 0.0, 0.0],
+        [0.0, s[1], 0.0, 0.0],
+        [0.0, 0.0, s[2], 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Geometry of one URDF link in its own frame, transformed by `t`.
+fn link_geometry(
+    link: &urdf_rs::Link,
+    t: &Mat4,
+    dirs: (&Path, &Path),
+    file: &str,
+) -> Result<LinkGeometry, HandError> {
+    let col: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if link.collision.is_empty() {
+        link.visual
+            .iter()
+            .map(|v| (&v.origin, &v.geometry))
+            .collect()
+    } else {
+        link.collision
+            .iter()
+            .map(|c| (&c.origin, &c.geometry))
+            .collect()
+    };
+    let vis: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if link.visual.is_empty() {
+        col.clone()
+    } else {
+        link.visual
+            .iter()
+            .map(|v| (&v.origin, &v.geometry))
+            .collect()
+    };
+    let mut g = LinkGeometry::default();
+    let place = |kind: &str, i: usize| format!("link {:?} {kind}[{i}]", link.name);
+    let compile = |o: &urdf_rs::Pose, geo: &urdf_rs::Geometry| {
+        let (shape, s) = shape_of(geo, dirs);
+        let (c, mut m, _) = shape.compile(Path::new("."))?;
+        let c = match c {
+            ConvexShape::Hull { points } if s != [1.0; 3] => ConvexShape::Hull {
+                points: points
+                    .iter()
+                    .map(|p| [p[0] * s[0], p[1] * s[1], p[2] * s[2]])
+                    .collect(),
+            },
+            c => c,
+        };
+        if s != [1.0; 3] {
+            m.transform(&scale_m(s));
+        }
+        Ok::<_, crate::model::shape::ShapeError>((mul(t, &pose(o)), c, m))
+    };
+    for (i, (o, geo)) in col.iter().enumerate() {
+        let (p, c, _) = compile(o, geo)
+            .map_err(|e| HandError::new(file, place("collision", i), e.to_string()))?;
+        g.collision.push(ConvexPiece { pose: p, shape: c });
+    }
+    for (i, (o, geo)) in vis.iter().enumerate() {
+        let (p, _, mut m) =
+            compile(o, geo).map_err(|e| HandError::new(file, place("visual", i), e.to_string()))?;
+        m.transform(&p);
+        g.mesh.append(&m);
+    }
+    Ok(g)
+}
+
+/// Compiles URDF text into a [`Hand`]. `file` names it in errors; mesh paths
+/// resolve against `urdf_dir` (plain) and `package_root` (`package://`).
+pub fn hand_from_urdf(
+    text: &str,
+    file: &str,
+    urdf_dir: &Path,
+    package_root: &Path,
+) -> Result<Hand, HandError> {
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| HandError::new(file, "", format!("invalid URDF: {e}")))?;
+    let dirs = (urdf_dir, package_root);
+    let mut links: HashMap<&str, usize> = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if links.insert(&l.name, i).is_some() {
+            return Err(HandError::new(
+                file,
+                format!("link {:?}", l.name),
+                "defined twice",
+            ));
+        }
+    }
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let jp = format!("joint {:?}", j.name);
+        let p = *links.get(j.parent.link.as_str()).ok_or_else(|| {
+            HandError::new(
+                file,
+                &jp,
+                format!("parent link {:?} is not defined", j.parent.link),
+            )
+        })?;
+        let c = *links.get(j.child.link.as_str()).ok_or_else(|| {
+            HandError::new(
+                file,
+                &jp,
+                format!("child link {:?} is not defined", j.child.link),
+            )
+        })?;
+        if let Some(other) = parent_joint[c] {
+            return Err(HandError::new(
+                file,
+                &jp,
+                format!(
+                    "link {:?} already has parent joint {:?} (not a tree)",
+                    j.child.link, robot.joints[other].name
+                ),
+            ));
+        }
+        match j.joint_type {
+            urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
+            | urdf_rs::JointType::Fixed => {}
+            ref t => {
+                return Err(HandError::new(
+                    file,
+                    &jp,
+                    format!(
+                        "unsupported joint type {t:?} (revolute, continuous, prismatic, fixed)"
+                    ),
+                ))
+            }
+        }
+        parent_joint[c] = Some(ji);
+        children[p].push(ji);
+    }
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
+    if roots.len() != 1 {
+        let names: Vec<&str> = roots
+            .iter()
+            .map(|&l| robot.links[l].name.as_str())
+            .collect();
+        return Err(HandError::new(
+            file,
+            "kinematic tree",
+            if roots.is_empty() {
+                "no root link (every link has a parent: the joints form a cycle)".to_string()
+            } else {
+                format!(
+                    "{} root links {names:?}; a hand needs exactly one (the palm)",
+                    roots.len()
+                )
+            },
+        ));
+    }
+    // Reachability from the root (a cycle leaves links unreachable).
+    let mut reached = vec![false; robot.links.len()];
+    let mut stack = vec![roots[0]];
+    while let Some(l) = stack.pop() {
+        reached[l] = true;
+        stack.extend(
+            children[l]
+                .iter()
+                .map(|&j| links[robot.joints[j].child.link.as_str()]),
+        );
+    }
+    if let Some(l) = reached.iter().position(|r| !r) {
+        return Err(HandError::new(
+            file,
+            format!("link {:?}", robot.links[l].name),
+            "not reachable from the root link (the joints form a cycle)",
+        ));
+    }
+    // Palm group: the root and links attached through fixed joints.
+    let mut palm_t: HashMap<usize, Mat4> = HashMap::new();
+    let mut stack = vec![(roots[0], IDENTITY)];
+    let mut palm = LinkGeometry::default();
+    let mut starts = Vec::new();
+    while let Some((l, t)) = stack.pop() {
+        let g = link_geometry(&robot.links[l], &t, dirs, file)?;
+        palm.collision.extend(g.collision);
+        palm.mesh.append(&g.mesh);
+        palm_t.insert(l, t);
+        for &ji in children[l].iter().rev() {
+            let j = &robot.joints[ji];
+            if j.joint_type == urdf_rs::JointType::Fixed {
+                stack.push((links[j.child.link.as_str()], mul(&t, &pose(&j.origin))));
+            } else {
+                starts.push((ji, t));
+            }
+        }
+    }
+    starts.sort_by_key(|s| s.0);
+    let mut fingers: Vec<Finger> = Vec::new();
+    // (finger, joint index, place, leader joint name, multiplier, offset)
+    let mut pending = Vec::new();
+    for (first, base) in starts {
+        let mut joints = Vec::new();
+        let mut names = Vec::new();
+        let mut geo = Vec::new();
+        let mut ji = first;
+        loop {
+            let j = &robot.joints[ji];
+            let jp = format!("joint {:?}", j.name);
+            let kind = match j.joint_type {
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                    JointKind::Revolute
+                }
+                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                _ => JointKind::Fixed,
+            };
+            let a = *j.axis.xyz;
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            if kind != JointKind::Fixed && !(n.is_finite() && n > 1e-12) {
+                return Err(HandError::new(file, &jp, "axis is zero or not finite"));
+            }
+            let limits = match j.joint_type {
+                urdf_rs::JointType::Continuous => (-std::f64::consts::PI, std::f64::consts::PI),
+                urdf_rs::JointType::Fixed => (0.0, 0.0),
+                _ => (j.limit.lower, j.limit.upper),
+            };
+            if kind != JointKind::Fixed
+                && !(limits.0.is_finite() && limits.1.is_finite() && limits.0 <= limits.1)
+            {
+                return Err(HandError::new(
+                    file,
+                    &jp,
+                    format!(
+                        "limits ({}, {}) must be finite with lower ≤ upper",
+                        limits.0, limits.1
+                    ),
+                ));
+            }
+            if let (Some(m), true) = (&j.mimic, kind != JointKind::Fixed) {
+                pending.push((
+                    fingers.len(),
+                    joints.len(),
+                    jp.clone(),
+                    m.joint.clone(),
+                    m.multiplier.unwrap_or(1.0),
+                    m.offset.unwrap_or(0.0),
+                ));
+            }
+            joints.push(Joint {
+                kind,
+                origin: pose(&j.origin),
+                axis: if kind == JointKind::Fixed {
+                    [0.0, 0.0, 1.0]
+                } else {
+                    [a[0] / n, a[1] / n, a[2] / n]
+                },
+                offset: 0.0,
+                post: IDENTITY,
+                limits,
+                mimic: None,
+            });
+            names.push(j.name.clone());
+            let child = links[j.child.link.as_str()];
+            geo.push(link_geometry(&robot.links[child], &IDENTITY, dirs, file)?);
+            match children[child].len() {
+                0 => break,
+                1 => ji = children[child][0],
+                _ => {
+                    return Err(HandError::new(
+                        file,
+                        format!("link {:?}", robot.links[child].name),
+                        "branches inside a finger; fingers must be serial chains from the palm",
+                    ))
+                }
+            }
+        }
+        let chain = Chain { base, joints };
+        let first_child = &robot.joints[first].child.link;
+        fingers.push(Finger {
+            name: first_child.clone(),
+            chain,
+            joint_names: names,
+            links: geo,
+            profiles: Vec::new(),
+        });
+    }
+    if fingers.is_empty() {
+        return Err(HandError::new(
+            file,
+            "kinematic tree",
+            "no movable joint leaves the palm: no fingers",
+        ));
+    }
+    // Mimic joints: inside one finger they become chain mimics (no variable of their
+    // own); across fingers, hand-level couplings of two actuated joints.
+    let find = |fingers: &[Finger], name: &str| {
+        fingers.iter().enumerate().find_map(|(fi, f)| {
+            f.joint_names
+                .iter()
+                .position(|n| n == name)
+                .map(|ji| (fi, ji))
+        })
+    };
+    let mut cross = Vec::new();
+    for (fi, ji, place, leader, multiplier, offset) in pending {
+        let (lf, lj) = find(&fingers, &leader).ok_or_else(|| {
+            HandError::new(
+                file,
+                &place,
+                format!("mimics {leader:?}, which is not a joint of any finger"),
+            )
+        })?;
+        if !fingers[lf].chain.joints[lj].actuated()
+            || fingers[lf].chain.joints[lj].kind == JointKind::Fixed
+        {
+            return Err(HandError::new(
+                file,
+                &place,
+                format!("mimics {leader:?}, which is not actuated"),
+            ));
+        }
+        if lf == fi && lj < ji {
+            fingers[fi].chain.joints[ji].mimic = Some(Mimic {
+                joint: lj,
+                multiplier,
+                offset,
+            });
+        } else {
+            cross.push((fi, ji, lf, lj, multiplier, offset, place));
+        }
+    }
+    // Actuated indices are known once the chain mimics are set.
+    let act = |f: &Finger, j: usize| f.chain.actuated().iter().position(|&k| k == j);
+    let mut couplings = Vec::new();
+    for (fi, ji, lf, lj, multiplier, offset, place) in cross {
+        match (act(&fingers[fi], ji), act(&fingers[lf], lj)) {
+            (Some(joint), Some(leader_joint)) => couplings.push(Coupling {
+                finger: fi,
+                joint,
+                leader_finger: lf,
+                leader_joint,
+                multiplier,
+                offset,
+            }),
+            _ => {
+                return Err(HandError::new(
+                    file,
+                    &place,
+                    "mimic chains (a mimic of a mimic) are not supported",
+                ))
+            }
+        }
+    }
+    if couplings.iter().any(|c| {
+        couplings
+            .iter()
+            .any(|d| d.finger == c.leader_finger && d.joint == c.leader_joint)
+    }) {
+        return Err(HandError::new(
+            file,
+            "mimic",
+            "mimic chains (a mimic of a mimic) are not supported",
+        ));
+    }
+    for f in &mut fingers {
+        let acts = f.chain.actuated();
+        f.profiles = acts
+            .iter()
+            .map(|&i| {
+                let l = f.chain.joints[i].limits;
+                JointProfile {
+                    start: 0f64.clamp(l.0, l.1),
+                    end: l.1,
+                    steps: 8,
+                }
+            })
+            .collect();
+    }
+    Ok(Hand {
+        name: robot.name.clone(),
+        palm,
+        search_order: (0..fingers.len()).collect(),
+        fingers,
+        contact_model: crate::mechanics::ContactModel::Pf,
+        mu: 0.5,
+        edges: 8,
+        couplings,
+    })
+}
