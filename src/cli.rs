@@ -140,6 +140,9 @@ pub fn hand(
 ) -> Result<u8, CliError> {
     use crate::model::hand::{palm_pose, Hand};
     let h = Hand::load(file, package_root).map_err(|e| CliError(e.to_string()))?;
+    for w in &h.warnings {
+        eprintln!("simrun: warning: {w}");
+    }
     let pose = match palm {
         Some(s) => {
             let v = parse_floats(s, "--palm")?;

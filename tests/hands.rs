@@ -471,3 +471,35 @@ fn bad_urdf_files_name_the_file_and_place() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn mesh_links_warn_about_degenerate_and_open_meshes() {
+    let dir = tmpdir("meshwarn");
+    let mut m = grasplab::model::TriMesh::cuboid(1.0, 1.0, 1.0);
+    m.triangles.pop(); // open
+    m.triangles.push([0, 0, 1]); // degenerate
+    m.write_stl(&dir.join("pad.stl")).unwrap();
+    let text = r#"(name: "m", palm: [(shape: Box(size: (1.0, 1.0, 1.0)))],
+      fingers: [(name: "f", base: (), joints: [(a: 1.0, alpha: 0.0, limits: (0.0, 1.0),
+        geometry: [(shape: Mesh(file: "pad.stl", scale: 2.0))])])])"#;
+    let p = dir.join("m.ron");
+    std::fs::write(&p, text).unwrap();
+    let h = Hand::load(&p, None).unwrap();
+    let w = h.warnings.join("\n");
+    assert!(
+        w.contains("fingers[0] \"f\".joints[0].geometry[0]") && w.contains("dropped 1 degenerate"),
+        "{w}"
+    );
+    assert!(w.contains("not closed"), "{w}");
+    // The mesh collides as its hull (8 corners of the scaled cube).
+    match &h.fingers[0].links[0].collision[0].shape {
+        ConvexShape::Hull { points } => {
+            assert_eq!(points.len(), 8);
+            assert!(points
+                .iter()
+                .all(|p| p.iter().all(|c| (c.abs() - 1.0).abs() < 1e-6)));
+        }
+        s => panic!("{s:?}"),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -179,6 +179,9 @@ pub struct Hand {
     pub edges: usize,
     /// Joints that copy a joint of another finger (URDF `<mimic>` across fingers).
     pub couplings: Vec<Coupling>,
+    /// Load warnings, each naming file and element (dropped degenerate triangles,
+    /// open meshes).
+    pub warnings: Vec<String>,
 }
 
 /// A joint that follows a joint of another finger: `q[finger][joint] =
@@ -363,8 +366,10 @@ impl HandFile {
                 "a hand needs at least one finger",
             ));
         }
-        let (palm, _) = compile_pieces(&self.palm, dir)
+        let mut warnings = Vec::new();
+        let (palm, w) = compile_pieces(&self.palm, dir)
             .map_err(|(i, e)| HandError::new(file, format!("palm[{i}]"), e.to_string()))?;
+        warnings.extend(w.into_iter().map(|w| format!("{file}: palm{w}")));
         let mut fingers = Vec::with_capacity(self.fingers.len());
         for (fi, f) in self.fingers.iter().enumerate() {
             let fp = format!("fingers[{fi}] {:?}", f.name);
@@ -430,9 +435,10 @@ impl HandFile {
                     }
                     profiles.push(p);
                 }
-                let (g, _) = compile_pieces(&j.geometry, dir).map_err(|(i, e)| {
+                let (g, w) = compile_pieces(&j.geometry, dir).map_err(|(i, e)| {
                     HandError::new(file, format!("{jp}.geometry[{i}]"), e.to_string())
                 })?;
+                warnings.extend(w.into_iter().map(|w| format!("{file}: {jp}.geometry{w}")));
                 links.push(g);
                 rows.push(DhRow {
                     a: j.a,
@@ -483,6 +489,7 @@ impl HandFile {
             mu: self.contact.mu,
             edges: self.contact.edges,
             couplings: Vec::new(),
+            warnings,
         })
     }
 

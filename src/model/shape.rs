@@ -227,8 +227,8 @@ fn check_segments(s: u32, min: u32) -> Result<(), ShapeError> {
 impl Shape {
     /// Compiles the shape (meshes relative to `dir`) into its collision shape and
     /// render mesh, both in the shape's own frame. Mesh files lose degenerate
-    /// triangles (their count is returned as the third value).
-    pub fn compile(&self, dir: &Path) -> Result<(ConvexShape, TriMesh, usize), ShapeError> {
+    /// triangles; the third value holds warnings (dropped triangles, open meshes).
+    pub fn compile(&self, dir: &Path) -> Result<(ConvexShape, TriMesh, Vec<String>), ShapeError> {
         Ok(match self {
             Shape::Box { size } => {
                 for (k, v) in size.iter().enumerate() {
@@ -239,7 +239,7 @@ impl Shape {
                         half: size.map(|v| v / 2.0),
                     },
                     TriMesh::cuboid(size[0], size[1], size[2]),
-                    0,
+                    Vec::new(),
                 )
             }
             Shape::RoundedBox {
@@ -264,7 +264,7 @@ impl Shape {
                         radius: *radius,
                     },
                     rounded_box(*size, *radius, *segments),
-                    0,
+                    Vec::new(),
                 )
             }
             Shape::Sphere { radius, segments } => {
@@ -273,7 +273,7 @@ impl Shape {
                 (
                     ConvexShape::Ball { radius: *radius },
                     TriMesh::uv_sphere(*radius, *segments, (*segments / 2).max(3)),
-                    0,
+                    Vec::new(),
                 )
             }
             Shape::Cylinder {
@@ -291,7 +291,7 @@ impl Shape {
                         radius: r,
                     },
                     revolve(&[[0.0, -h], [r, -h], [r, h], [0.0, h]], *segments),
-                    0,
+                    Vec::new(),
                 )
             }
             Shape::Capsule {
@@ -323,7 +323,7 @@ impl Shape {
                         radius: r,
                     },
                     revolve(&prof, *segments),
-                    0,
+                    Vec::new(),
                 )
             }
             Shape::Mesh { file, scale } => {
@@ -337,12 +337,25 @@ impl Shape {
                     }
                     .into());
                 }
+                let mut warn = Vec::new();
+                if dropped > 0 {
+                    warn.push(format!(
+                        "{}: dropped {dropped} degenerate triangles",
+                        path.display()
+                    ));
+                }
+                if !m.is_closed() {
+                    warn.push(format!(
+                        "{}: mesh is not closed (it collides as its convex hull; inside tests on it are unreliable)",
+                        path.display()
+                    ));
+                }
                 (
                     ConvexShape::Hull {
                         points: hull_vertices(&m.vertices),
                     },
                     m,
-                    dropped,
+                    warn,
                 )
             }
         })
@@ -360,13 +373,13 @@ pub fn hull_vertices(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
 }
 
 /// Compiles pieces into a link's two views; `dir` resolves mesh files. Returns
-/// the geometry and the number of degenerate mesh-file triangles dropped.
+/// the geometry and warnings, each starting with the piece index (`[i]: …`).
 pub fn compile_pieces(
     pieces: &[Piece],
     dir: &Path,
-) -> Result<(LinkGeometry, usize), (usize, ShapeError)> {
+) -> Result<(LinkGeometry, Vec<String>), (usize, ShapeError)> {
     let mut g = LinkGeometry::default();
-    let mut dropped = 0;
+    let mut warnings = Vec::new();
     for (i, p) in pieces.iter().enumerate() {
         let (shape, mut mesh, d) = p.shape.compile(dir).map_err(|e| (i, e))?;
         let pose = p.pose.matrix();
@@ -376,9 +389,9 @@ pub fn compile_pieces(
         mesh.transform(&pose);
         g.mesh.append(&mesh);
         g.collision.push(ConvexPiece { pose, shape });
-        dropped += d;
+        warnings.extend(d.into_iter().map(|w| format!("[{i}]: {w}")));
     }
-    Ok((g, dropped))
+    Ok((g, warnings))
 }
 
 /// A surface of revolution about z: `profile` is a list of `(r, z)` from one

@@ -94,6 +94,7 @@ fn link_geometry(
     t: &Mat4,
     dirs: (&Path, &Path),
     file: &str,
+    warnings: &mut Vec<String>,
 ) -> Result<LinkGeometry, HandError> {
     let col: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if link.collision.is_empty() {
         link.visual
@@ -118,7 +119,7 @@ fn link_geometry(
     let place = |kind: &str, i: usize| format!("link {:?} {kind}[{i}]", link.name);
     let compile = |o: &urdf_rs::Pose, geo: &urdf_rs::Geometry| {
         let (shape, s) = shape_of(geo, dirs);
-        let (c, mut m, _) = shape.compile(Path::new("."))?;
+        let (c, mut m, w) = shape.compile(Path::new("."))?;
         let c = match c {
             ConvexShape::Hull { points } if s != [1.0; 3] => ConvexShape::Hull {
                 points: points
@@ -131,16 +132,20 @@ fn link_geometry(
         if s != [1.0; 3] {
             m.transform(&scale_m(s));
         }
-        Ok::<_, crate::model::shape::ShapeError>((mul(t, &pose(o)), c, m))
+        Ok::<_, crate::model::shape::ShapeError>((mul(t, &pose(o)), c, m, w))
     };
     for (i, (o, geo)) in col.iter().enumerate() {
-        let (p, c, _) = compile(o, geo)
+        let (p, c, _, _) = compile(o, geo)
             .map_err(|e| HandError::new(file, place("collision", i), e.to_string()))?;
         g.collision.push(ConvexPiece { pose: p, shape: c });
     }
     for (i, (o, geo)) in vis.iter().enumerate() {
-        let (p, _, mut m) =
+        let (p, _, mut m, w) =
             compile(o, geo).map_err(|e| HandError::new(file, place("visual", i), e.to_string()))?;
+        warnings.extend(
+            w.into_iter()
+                .map(|w| format!("{file}: {}: {w}", place("visual", i))),
+        );
         m.transform(&p);
         g.mesh.append(&m);
     }
@@ -158,6 +163,7 @@ pub fn hand_from_urdf(
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| HandError::new(file, "", format!("invalid URDF: {e}")))?;
     let dirs = (urdf_dir, package_root);
+    let mut warnings = Vec::new();
     let mut links: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if links.insert(&l.name, i).is_some() {
@@ -259,7 +265,7 @@ pub fn hand_from_urdf(
     let mut palm = LinkGeometry::default();
     let mut starts = Vec::new();
     while let Some((l, t)) = stack.pop() {
-        let g = link_geometry(&robot.links[l], &t, dirs, file)?;
+        let g = link_geometry(&robot.links[l], &t, dirs, file, &mut warnings)?;
         palm.collision.extend(g.collision);
         palm.mesh.append(&g.mesh);
         palm_t.insert(l, t);
@@ -338,7 +344,13 @@ pub fn hand_from_urdf(
             });
             names.push(j.name.clone());
             let child = links[j.child.link.as_str()];
-            geo.push(link_geometry(&robot.links[child], &IDENTITY, dirs, file)?);
+            geo.push(link_geometry(
+                &robot.links[child],
+                &IDENTITY,
+                dirs,
+                file,
+                &mut warnings,
+            )?);
             match children[child].len() {
                 0 => break,
                 1 => ji = children[child][0],
@@ -462,5 +474,6 @@ pub fn hand_from_urdf(
         mu: 0.5,
         edges: 8,
         couplings,
+        warnings,
     })
 }
