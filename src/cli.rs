@@ -237,3 +237,158 @@ pub fn hand(
     }
     Ok(0)
 }
+
+fn write_json(out: &Path, v: &serde_json::Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(v)
+        .map_err(|e| CliError(format!("cannot encode result: {e}")))?;
+    crate::util::write_atomic(out, format!("{text}\n").as_bytes())
+        .map_err(|e| CliError(format!("{}: cannot write: {e}", out.display())))
+}
+
+fn stage_line(st: &crate::synthesis::StageReport) -> String {
+    format!(
+        "stage {}: {} ε {:.4} in {:.3} s, fingers searched {}, {} CCD sweeps, {} candidates, {} quality evaluations",
+        st.stage,
+        if st.force_closure { "FC" } else { "not FC" },
+        st.epsilon,
+        st.time_s,
+        st.fingers_searched,
+        st.ccd_sweeps,
+        st.candidates,
+        st.quality_evaluations
+    )
+}
+
+/// `simrun grasp SCENE.ron [--json OUT]`: exit 0 with a force-closure grasp, 1 without.
+pub fn grasp(scene: &Path, json: Option<&Path>, volume: bool) -> Result<u8, CliError> {
+    use crate::synthesis::scene::LoadedScene;
+    let s = LoadedScene::load(scene).map_err(|e| CliError(e.to_string()))?;
+    let r = s
+        .run(volume)
+        .map_err(|e| CliError(format!("{}: {e}", scene.display())))?;
+    for st in &r.stages {
+        println!("{}", stage_line(st));
+    }
+    for (f, o) in s.hand.fingers.iter().zip(&r.fingers) {
+        match &o.joints {
+            Some(q) => println!(
+                "  {}: {:?}",
+                f.name,
+                q.iter()
+                    .map(|v| (v * 1e4).round() / 1e4)
+                    .collect::<Vec<_>>()
+            ),
+            None if o.stage > 0 => println!("  {}: not used ({})", f.name, o.note),
+            None => println!("  {}: not searched", f.name),
+        }
+    }
+    if let Some(out) = json {
+        write_json(out, &s.result_json(&r))?;
+    }
+    if let Some(why) = &r.failure {
+        eprintln!("simrun: {}: {why}", scene.display());
+        return Ok(1);
+    }
+    Ok(0)
+}
+
+/// The experiment scenes in `dir`, sorted by file name.
+pub fn experiment_scenes(dir: &Path) -> Result<Vec<std::path::PathBuf>, CliError> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|e| CliError(format!("{}: {e}", dir.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    v.sort();
+    if v.is_empty() {
+        return Err(CliError(format!("{}: no .ron scenes", dir.display())));
+    }
+    Ok(v)
+}
+
+/// `simrun experiments [--dir DIR] [--json OUT]`: every experiment scene, with a
+/// table in the thesis's form beside the thesis's values. Exit 1 if any run
+/// finds no force-closure grasp.
+pub fn experiments(dir: &Path, json: Option<&Path>, volume: bool) -> Result<u8, CliError> {
+    use crate::synthesis::scene::LoadedScene;
+    let mut runs = Vec::new();
+    let mut failed = 0;
+    println!(
+        "{:<24} {:<10} {:>7} {:<26} {:<17} {:>9} {:>9} {:>8} | {:>8} {:>8} {:>7}",
+        "experiment",
+        "object",
+        "tri.",
+        "order",
+        "stage",
+        "quality",
+        "time (s)",
+        "fingers",
+        "thesis q",
+        "time (s)",
+        "fingers"
+    );
+    for p in experiment_scenes(dir)? {
+        let s = LoadedScene::load(&p).map_err(|e| CliError(e.to_string()))?;
+        let r = s
+            .run(volume)
+            .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
+        let order: Vec<String> = s.order.iter().map(|&i| (i + 1).to_string()).collect();
+        let obj = Path::new(&s.scene.object.file)
+            .file_stem()
+            .map(|x| x.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        for (k, st) in r.stages.iter().enumerate() {
+            let th = s.scene.thesis.map(|t| if k == 0 { t.0 } else { t.1 });
+            println!(
+                "{:<24} {:<10} {:>7} {:<26} {:<17} {:>9.4} {:>9.3} {:>8} | {:>8} {:>8} {:>7}",
+                if k == 0 { s.scene.name.as_str() } else { "" },
+                if k == 0 { obj.as_str() } else { "" },
+                if k == 0 {
+                    s.object.triangles.len().to_string()
+                } else {
+                    String::new()
+                },
+                if k == 0 {
+                    format!("[{}]", order.join(" "))
+                } else {
+                    String::new()
+                },
+                if st.stage == 1 {
+                    "1 - Find FC"
+                } else {
+                    "2 - Improve Grasp"
+                },
+                st.epsilon,
+                st.time_s,
+                st.fingers_searched,
+                th.map(|t| format!("{:.4}", t.quality)).unwrap_or_default(),
+                th.map(|t| format!("{:.2}", t.time_s)).unwrap_or_default(),
+                th.map(|t| t.fingers.to_string()).unwrap_or_default(),
+            );
+        }
+        if let Some(why) = &r.failure {
+            failed += 1;
+            eprintln!("simrun: {}: {why}", p.display());
+        }
+        let mut v = s.result_json(&r);
+        v["name"] = serde_json::json!(s.scene.name);
+        runs.push(v);
+    }
+    if let Some(out) = json {
+        write_json(out, &serde_json::json!({ "runs": runs }))?;
+    }
+    Ok(if failed > 0 { 1 } else { 0 })
+}
+
+/// `simrun generate-scenes DIR`: the experiment scenes (touching palm poses computed
+/// from the hands and objects under the current folder).
+pub fn generate_scenes(dir: &Path) -> Result<u8, CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
+    for (name, s) in crate::synthesis::experiments::scenes(Path::new(".")).map_err(CliError)? {
+        let p = dir.join(name);
+        crate::util::write_atomic(&p, crate::synthesis::experiments::to_ron(&s).as_bytes())
+            .map_err(|e| CliError(format!("{}: {e}", p.display())))?;
+        println!("{}", p.display());
+    }
+    Ok(0)
+}

@@ -28,7 +28,9 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cli;
+pub mod collision;
 pub mod convex;
 pub mod mechanics;
 pub mod model;
+pub mod synthesis;
 pub mod util;

@@ -55,6 +55,37 @@ enum Command {
         #[arg(default_value = "hands")]
         dir: PathBuf,
     },
+    /// Two-stage grasp synthesis (thesis Ch. 5) on a grasp scene; exit 1 when no
+    /// force-closure grasp is found.
+    Grasp {
+        /// Grasp scene (`.ron`, see README "Grasp scenes").
+        scene: PathBuf,
+        /// Write the result JSON here (atomically).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Also compute each stage's wrench-space volume (full hull; slower).
+        #[arg(long)]
+        volume: bool,
+    },
+    /// Runs every experiment scene (the thesis's nine and the Ch. 7 block grasp)
+    /// and prints the table of Tables 5.3/5.5/5.7 beside the thesis's values.
+    Experiments {
+        /// Folder of experiment scenes.
+        #[arg(long, default_value = "scenes/experiments")]
+        dir: PathBuf,
+        /// Write `{"runs":[…]}` here (atomically).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Also compute wrench-space volumes.
+        #[arg(long)]
+        volume: bool,
+    },
+    /// Writes the experiment scenes (the thesis's nine and the Ch. 7 block grasp) into DIR.
+    GenerateScenes {
+        /// Output folder (created if missing).
+        #[arg(default_value = "scenes/experiments")]
+        dir: PathBuf,
+    },
     /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
     Hand {
         /// Hand file.
@@ -85,6 +116,15 @@ fn main() -> ExitCode {
         Command::Mesh { file, json } => cli::mesh(&file, json),
         Command::GenerateObjects { dir } => cli::generate_objects(&dir),
         Command::GenerateHands { dir } => cli::generate_hands(&dir),
+        Command::GenerateScenes { dir } => cli::generate_scenes(&dir),
+        Command::Grasp {
+            scene,
+            json,
+            volume,
+        } => cli::grasp(&scene, json.as_deref(), volume),
+        Command::Experiments { dir, json, volume } => {
+            cli::experiments(&dir, json.as_deref(), volume)
+        }
         Command::Hand {
             file,
             joints,

@@ -756,3 +756,57 @@ pub fn largest_ball(set: &PointSet, opts: HullOptions) -> Result<BallResult, Hul
         },
     })
 }
+
+/// The `max` facets of `conv(set)` nearest the origin, in increasing offset
+/// `(unit outward normal, offset)`, without the full hull: the expanding
+/// polytope of [`largest_ball`] continued past the first supporting facet.
+/// Each reported facet's plane supports `conv(set)` (no point beyond it by more
+/// than the tolerance). For a set whose hull contains the origin the offsets
+/// come out non-decreasing (the inner polytope's distance to its boundary only
+/// grows). Empty when the set is not full-dimensional.
+pub fn nearest_facets(
+    set: &PointSet,
+    max: usize,
+    opts: HullOptions,
+) -> Result<Vec<(Vec<f64>, f64)>, HullError> {
+    let d = set.dim();
+    check_dim(d)?;
+    let scale = set.scale().max(f64::MIN_POSITIVE);
+    let tol = opts.rel_tol * scale;
+    let res = with_joggle(set.as_flat(), scale, |pts| {
+        let mut poly = Polytope::new_seeded(pts, d, tol, opts.max_facets)?;
+        let mut heap = BinaryHeap::new();
+        for f in 0..=d as u32 {
+            heap.push(HeapItem(poly.offset[f as usize], f));
+        }
+        let n = pts.len() / d;
+        let mut out = Vec::new();
+        while out.len() < max {
+            let Some(HeapItem(off, f)) = heap.pop() else {
+                break;
+            };
+            if !poly.alive[f as usize] {
+                continue;
+            }
+            let nrm = &poly.normal[f as usize * d..(f as usize + 1) * d];
+            let (mut bi, mut bh) = (0u32, f64::NEG_INFINITY);
+            for i in 0..n {
+                let h = dot(&pts[i * d..(i + 1) * d], nrm);
+                if h > bh {
+                    bh = h;
+                    bi = i as u32;
+                }
+            }
+            if bh <= off + tol {
+                out.push((nrm.to_vec(), off));
+                continue;
+            }
+            poly.add_point(bi, f)?;
+            for &nf in &poly.last_new {
+                heap.push(HeapItem(poly.offset[nf as usize], nf));
+            }
+        }
+        Ok(out)
+    });
+    Ok(res?.map(|(v, _)| v).unwrap_or_default())
+}

@@ -9,7 +9,9 @@ pub mod ray;
 pub mod support;
 
 pub use gjk::{gjk_distance, GjkOptions, GjkResult};
-pub use hull::{convex_hull, largest_ball, BallResult, Facet, Hull, HullError, HullOptions};
+pub use hull::{
+    convex_hull, largest_ball, nearest_facets, BallResult, Facet, Hull, HullError, HullOptions,
+};
 pub use hyperplane::{Halfspace, Hyperplane};
 pub use linalg::rank;
 pub use ray::{ray_shoot, RayResult};

@@ -1,0 +1,570 @@
+//! The two-stage grasp synthesis of thesis Ch. 5: stage 1 (Alg. 5.1) finds a
+//! force-closure grasp with as few fingers as possible using the hyperplanes of
+//! `T = conv(W ∪ O)` through the origin and support points; stage 2 (Alg. 5.2)
+//! improves it with the facets of `W` nearest the origin. Fingers are searched
+//! in the given order with the recursive CCD search (Alg. 4.3), each placed
+//! finger joining the obstacle environment. Choices where the text is silent
+//! are in `docs/synthesis.md`.
+//!
+//! Frames: the palm and the object are placed in the world; contacts are in
+//! object coordinates with inward normals; torques about the object frame's
+//! origin, scaled by the torque scale.
+
+pub mod experiments;
+pub mod scene;
+
+use crate::collision::search::{
+    finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
+};
+use crate::collision::{pose_of, ConvexBody, Environment, Target};
+use crate::convex::{convex_hull, nearest_facets, HullOptions, PointSet};
+use crate::mechanics::json::{parse_quality_request, request_json};
+use crate::mechanics::quality::force_closure_points;
+use crate::mechanics::{
+    evaluate, ConeSpec, Contact, QualityOptions, TorqueScale, WrenchSet, WrenchSpace,
+};
+use crate::model::hand::{Hand, JointProfile};
+use crate::model::kinematics::Mat4;
+use crate::model::TriMesh;
+use std::time::Instant;
+
+/// Everything a synthesis run needs.
+#[derive(Debug, Clone)]
+pub struct PlanInput<'a> {
+    /// The hand model.
+    pub hand: &'a Hand,
+    /// The object mesh (object frame).
+    pub object: &'a TriMesh,
+    /// Object pose in the world.
+    pub object_pose: Mat4,
+    /// Palm pose in the world.
+    pub palm: Mat4,
+    /// Finger search order (finger indices).
+    pub order: Vec<usize>,
+    /// Joint profiles per finger (one per actuated joint).
+    pub profiles: Vec<Vec<JointProfile>>,
+    /// Friction cone linearisation.
+    pub spec: ConeSpec,
+    /// Friction coefficient μ.
+    pub mu: f64,
+    /// Torque scale (`MaxRadius` uses the object's largest vertex radius from its origin).
+    pub torque_scale: TorqueScale,
+    /// Search tolerances.
+    pub search: SearchOptions,
+    /// Whether to compute each stage's wrench-space volume (full hull; not timed).
+    pub volume: bool,
+}
+
+/// Where a contact comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The palm.
+    Palm,
+    /// A finger link: `(finger index, link index in its chain)`.
+    Finger(usize, usize),
+}
+
+/// A contact of the grasp (object coordinates, inward normal).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspContact {
+    /// Palm or finger link.
+    pub source: Source,
+    /// Point on the object surface.
+    pub p: [f64; 3],
+    /// Unit inward normal.
+    pub n: [f64; 3],
+}
+
+/// One stage's outcome and work.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct StageReport {
+    /// 1 or 2.
+    pub stage: u32,
+    /// Force closure of the stage's grasp.
+    pub force_closure: bool,
+    /// Largest-ball quality ε (exact, as `simrun quality` computes it).
+    pub epsilon: f64,
+    /// Volume of W (null when not computed).
+    pub volume: Option<f64>,
+    /// Wall time of the stage (search + selection + its final ε), seconds.
+    pub time_s: f64,
+    /// Fingers searched so far (cumulative, as the thesis's tables count).
+    pub fingers_searched: usize,
+    /// Fingers whose candidate this stage added.
+    pub fingers_added: Vec<String>,
+    /// Contacts in the grasp at the end of the stage.
+    pub contacts: usize,
+    /// CCD sweeps of this stage.
+    pub ccd_sweeps: u64,
+    /// Conservative-advancement iterations of this stage.
+    pub ccd_iterations: u64,
+    /// Finger configuration candidates considered.
+    pub candidates: u64,
+    /// Hull constructions (T in stage 1, nearest facets of W in stage 2).
+    pub hull_evaluations: u64,
+    /// Quality / force-closure evaluations (exact FC checks and ε).
+    pub quality_evaluations: u64,
+    /// Support-point queries against hyperplanes.
+    pub support_queries: u64,
+}
+
+/// Per-finger outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FingerOutcome {
+    /// Stage in which it was searched (0: never).
+    pub stage: u32,
+    /// Chosen joint values (None: not used; the finger stays at its profile start).
+    pub joints: Option<Vec<f64>>,
+    /// Candidates found.
+    pub candidates: usize,
+    /// Why it was not used, if so.
+    pub note: String,
+}
+
+/// The result of a synthesis run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspResult {
+    /// Stage 1 and (when stage 1 succeeded) stage 2.
+    pub stages: Vec<StageReport>,
+    /// Per finger (hand order).
+    pub fingers: Vec<FingerOutcome>,
+    /// Final contacts.
+    pub contacts: Vec<GraspContact>,
+    /// Contacts at the end of stage 1.
+    pub stage1_contacts: Vec<GraspContact>,
+    /// Torque scale used.
+    pub torque_scale: f64,
+    /// Set when no force-closure grasp was found.
+    pub failure: Option<String>,
+    /// Joint values for every finger at the end (profile start for unused fingers).
+    pub final_joints: Vec<Vec<f64>>,
+}
+
+/// A synthesis error (bad input, not a negative result).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct PlanError(pub String);
+
+struct State<'a> {
+    input: &'a PlanInput<'a>,
+    target: Target,
+    env: Environment,
+    bodies: Vec<Vec<ConvexBody>>,
+    sets: Vec<WrenchSet>,
+    contacts: Vec<GraspContact>,
+    s: f64,
+}
+
+impl State<'_> {
+    fn wrench_sets(&self, cs: &[GraspContact]) -> Vec<WrenchSet> {
+        cs.iter()
+            .filter_map(|c| {
+                let contact = Contact {
+                    p: c.p,
+                    n: c.n,
+                    t: None,
+                    mu: self.input.mu,
+                    gamma: 0.0,
+                };
+                WrenchSet::new(&contact, self.input.spec, [0.0; 3], self.s).ok()
+            })
+            .collect()
+    }
+
+    fn points(sets: &[WrenchSet]) -> PointSet {
+        PointSet::new(
+            6,
+            sets.iter()
+                .flat_map(|s| s.wrenches.iter().flat_map(|w| w.iter().copied()))
+                .collect(),
+        )
+    }
+
+    fn place(&mut self, f: usize, q: &[f64]) {
+        let frames = self.input.hand.fingers[f].frames(&self.input.palm, q);
+        for (b, fr) in self.bodies[f].iter().zip(&frames) {
+            self.env.push(pose_of(fr), b.clone());
+        }
+    }
+
+    fn search(&self, f: usize) -> (Vec<Candidate>, SearchStats) {
+        recursive_ccd_search(
+            &self.input.hand.fingers[f],
+            &self.bodies[f],
+            &self.input.palm,
+            &self.input.profiles[f],
+            &self.target,
+            &self.env,
+            &self.input.search,
+        )
+    }
+
+    fn group(&self, f: usize, c: &Candidate) -> Vec<GraspContact> {
+        c.contacts
+            .iter()
+            .map(|fc| GraspContact {
+                source: Source::Finger(f, fc.link),
+                p: fc.p,
+                n: fc.n,
+            })
+            .collect()
+    }
+}
+
+/// Contacts in the `simrun quality` request schema (each contact's `t` written out).
+pub fn contacts_json(cs: &[GraspContact], spec: ConeSpec, mu: f64, s: f64) -> serde_json::Value {
+    let contacts: Vec<Contact> = cs
+        .iter()
+        .map(|c| Contact {
+            p: c.p,
+            n: c.n,
+            t: None,
+            mu,
+            gamma: 0.0,
+        })
+        .collect();
+    request_json(&contacts, spec, s, [0.0; 3])
+}
+
+/// ε, FC and (optionally) the volume exactly as `simrun quality` computes them
+/// from [`contacts_json`]'s output (the JSON round trip included).
+pub fn quality_of(
+    cs: &[GraspContact],
+    spec: ConeSpec,
+    mu: f64,
+    s: f64,
+    volume: bool,
+) -> Result<(bool, f64, Option<f64>), PlanError> {
+    let text = contacts_json(cs, spec, mu, s).to_string();
+    let req = parse_quality_request(&text).map_err(|e| PlanError(format!("internal: {e}")))?;
+    let ws = WrenchSpace::new(&req.contacts, req.spec, req.center, req.torque_scale, None)
+        .map_err(|(i, e)| PlanError(format!("internal: contact {i}: {e}")))?;
+    let q = evaluate(
+        &ws,
+        QualityOptions {
+            volume,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| PlanError(format!("quality: {e}")))?;
+    Ok((q.force_closure, q.epsilon, q.volume))
+}
+
+fn wrench_count(sets: &[WrenchSet]) -> usize {
+    sets.iter().map(|s| s.wrenches.len()).sum()
+}
+
+/// Runs both stages.
+pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
+    let hand = input.hand;
+    let n = hand.fingers.len();
+    if input.profiles.len() != n {
+        return Err(PlanError(format!(
+            "{} profile lists for {n} fingers",
+            input.profiles.len()
+        )));
+    }
+    for (f, p) in input.profiles.iter().enumerate() {
+        if p.len() != hand.fingers[f].dof() {
+            return Err(PlanError(format!(
+                "finger {:?}: {} joint profiles for {} actuated joints",
+                hand.fingers[f].name,
+                p.len(),
+                hand.fingers[f].dof()
+            )));
+        }
+    }
+    let target = Target::new(input.object, &input.object_pose).map_err(PlanError)?;
+    let max_radius = input
+        .object
+        .vertices
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max);
+    let s = input.torque_scale.resolve(max_radius);
+    let mut st = State {
+        input,
+        target,
+        env: Environment::default(),
+        bodies: hand.fingers.iter().map(finger_bodies).collect(),
+        sets: Vec::new(),
+        contacts: Vec::new(),
+        s,
+    };
+    let mut fingers: Vec<FingerOutcome> = (0..n)
+        .map(|_| FingerOutcome {
+            stage: 0,
+            joints: None,
+            candidates: 0,
+            note: String::new(),
+        })
+        .collect();
+    let hull_opts = HullOptions::default();
+    // ---------------- Stage 1 (Alg. 5.1) ----------------
+    let t1 = Instant::now();
+    let mut r1 = StageReport {
+        stage: 1,
+        ..Default::default()
+    };
+    let palm_body = ConvexBody::from_geometry(&hand.palm);
+    let palm_pose = pose_of(&input.palm);
+    for (p, nrm) in st
+        .target
+        .contacts(&palm_body, &palm_pose, input.search.contact_distance)
+    {
+        st.contacts.push(GraspContact {
+            source: Source::Palm,
+            p,
+            n: nrm,
+        });
+    }
+    st.sets = st.wrench_sets(&st.contacts);
+    st.env.push(palm_pose, palm_body);
+    let mut searched = 0;
+    let mut next = 0;
+    let mut closed = false;
+    if !st.sets.is_empty() {
+        r1.quality_evaluations += 1;
+        closed = force_closure_points(&State::points(&st.sets)).force_closure;
+    }
+    while !closed && next < input.order.len() {
+        let f = input.order[next];
+        next += 1;
+        searched += 1;
+        fingers[f].stage = 1;
+        let (cands, stats) = st.search(f);
+        r1.ccd_sweeps += stats.ccd_sweeps;
+        r1.ccd_iterations += stats.ccd_iterations;
+        r1.candidates += cands.len() as u64;
+        fingers[f].candidates = cands.len();
+        let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
+        if cands.is_empty() {
+            fingers[f].note = "no contact candidates".into();
+            st.place(f, &start);
+            continue;
+        }
+        let groups: Vec<Vec<GraspContact>> = cands.iter().map(|c| st.group(f, c)).collect();
+        let gsets: Vec<Vec<WrenchSet>> = groups.iter().map(|g| st.wrench_sets(g)).collect();
+        let most = |ids: &mut dyn Iterator<Item = usize>| -> Option<usize> {
+            // Most wrenches; ties to the first found (deterministic).
+            let mut best: Option<(usize, usize)> = None;
+            for i in ids {
+                let w = wrench_count(&gsets[i]);
+                if best.is_none_or(|(_, bw)| w > bw) {
+                    best = Some((i, w));
+                }
+            }
+            best.map(|b| b.0)
+        };
+        let chosen = if st.sets.is_empty() {
+            most(&mut (0..gsets.len()))
+        } else {
+            // T = conv(W ∪ O) and its facets through the origin.
+            let mut pts = State::points(&st.sets).as_flat().to_vec();
+            pts.extend_from_slice(&[0.0; 6]);
+            let tset = PointSet::new(6, pts);
+            r1.hull_evaluations += 1;
+            let hull =
+                convex_hull(&tset, hull_opts).map_err(|e| PlanError(format!("hull of T: {e}")))?;
+            if !hull.full_dimensional {
+                // No region R yet: prefer the group that raises the rank of W ∪ O the most.
+                let mut best: Option<(usize, usize, usize)> = None;
+                for (i, g) in gsets.iter().enumerate() {
+                    let mut all = st.sets.clone();
+                    all.extend(g.iter().cloned());
+                    let mut p = State::points(&all).as_flat().to_vec();
+                    p.extend_from_slice(&[0.0; 6]);
+                    r1.quality_evaluations += 1;
+                    let fc = force_closure_points(&PointSet::new(6, p[..p.len() - 6].to_vec()));
+                    if fc.force_closure {
+                        best = Some((i, usize::MAX, 0));
+                        break;
+                    }
+                    let rank = crate::convex::rank(&p, 6, 1e-10);
+                    let w = wrench_count(g);
+                    if best.is_none_or(|(_, br, bw)| (rank, w) > (br, bw)) {
+                        best = Some((i, rank, w));
+                    }
+                }
+                best.map(|b| b.0)
+            } else {
+                let scale = tset.scale().max(f64::MIN_POSITIVE);
+                let tol = 1e-9 * scale;
+                let planes: Vec<&crate::convex::Facet> = hull
+                    .facets
+                    .iter()
+                    .filter(|f| f.offset.abs() <= tol)
+                    .collect();
+                // Groups with a support point beyond every plane through O (eq. 5.3 by support mapping).
+                let mut reach: Vec<usize> = Vec::new();
+                for (i, g) in gsets.iter().enumerate() {
+                    let ok = planes.iter().all(|h| {
+                        let nrm: [f64; 6] = h.normal[..6].try_into().unwrap();
+                        g.iter().any(|s| {
+                            r1.support_queries += 1;
+                            s.support(&nrm).1 > tol
+                        })
+                    });
+                    if ok {
+                        reach.push(i);
+                    }
+                }
+                // Most wrenches first; the support test is necessary, so verify FC exactly.
+                reach.sort_by_key(|&i| std::cmp::Reverse(wrench_count(&gsets[i])));
+                let mut pick = None;
+                for &i in &reach {
+                    let mut all = st.sets.clone();
+                    all.extend(gsets[i].iter().cloned());
+                    r1.quality_evaluations += 1;
+                    if force_closure_points(&State::points(&all)).force_closure {
+                        pick = Some(i);
+                        break;
+                    }
+                }
+                pick.or_else(|| most(&mut (0..gsets.len())))
+            }
+        };
+        let Some(i) = chosen else {
+            st.place(f, &start);
+            continue;
+        };
+        st.contacts.extend(groups[i].iter().cloned());
+        st.sets.extend(gsets[i].iter().cloned());
+        st.place(f, &cands[i].q);
+        fingers[f].joints = Some(cands[i].q.clone());
+        r1.fingers_added.push(hand.fingers[f].name.clone());
+        r1.quality_evaluations += 1;
+        closed = force_closure_points(&State::points(&st.sets)).force_closure;
+    }
+    let (fc1, eps1, _) = quality_of(&st.contacts, input.spec, input.mu, s, false)?;
+    r1.quality_evaluations += 1;
+    r1.time_s = t1.elapsed().as_secs_f64();
+    r1.force_closure = fc1;
+    r1.epsilon = eps1;
+    r1.fingers_searched = searched;
+    r1.contacts = st.contacts.len();
+    if input.volume {
+        r1.volume = quality_of(&st.contacts, input.spec, input.mu, s, true)?.2;
+    }
+    let stage1_contacts = st.contacts.clone();
+    let mut stages = vec![r1];
+    let mut failure = None;
+    if !fc1 {
+        let mut why: Vec<String> = Vec::new();
+        for &f in &input.order {
+            if fingers[f].stage == 1 && fingers[f].joints.is_none() {
+                why.push(format!(
+                    "finger {:?}: {}",
+                    hand.fingers[f].name, fingers[f].note
+                ));
+            }
+        }
+        failure = Some(format!(
+            "no force-closure grasp after searching {searched} fingers ({} contacts){}",
+            st.contacts.len(),
+            if why.is_empty() {
+                String::new()
+            } else {
+                format!("; {}", why.join("; "))
+            }
+        ));
+    } else {
+        // ---------------- Stage 2 (Alg. 5.2) ----------------
+        let t2 = Instant::now();
+        let mut r2 = StageReport {
+            stage: 2,
+            ..Default::default()
+        };
+        while next < input.order.len() {
+            let f = input.order[next];
+            next += 1;
+            searched += 1;
+            fingers[f].stage = 2;
+            let (cands, stats) = st.search(f);
+            r2.ccd_sweeps += stats.ccd_sweeps;
+            r2.ccd_iterations += stats.ccd_iterations;
+            r2.candidates += cands.len() as u64;
+            fingers[f].candidates = cands.len();
+            let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
+            if cands.is_empty() {
+                fingers[f].note = "no contact candidates".into();
+                st.place(f, &start);
+                continue;
+            }
+            let groups: Vec<Vec<GraspContact>> = cands.iter().map(|c| st.group(f, c)).collect();
+            let gsets: Vec<Vec<WrenchSet>> = groups.iter().map(|g| st.wrench_sets(g)).collect();
+            let wset = State::points(&st.sets);
+            let tol = 1e-9 * wset.scale().max(f64::MIN_POSITIVE);
+            r2.hull_evaluations += 1;
+            let facets = nearest_facets(&wset, 64, hull_opts)
+                .map_err(|e| PlanError(format!("hull of W: {e}")))?;
+            // Keep the groups with a support point beyond H_e1, then H_e2, … while any remain.
+            let mut alive: Vec<usize> = (0..gsets.len()).collect();
+            let mut levels = 0;
+            for (nrm, off) in &facets {
+                let nrm: [f64; 6] = nrm[..6].try_into().unwrap();
+                let survivors: Vec<usize> = alive
+                    .iter()
+                    .copied()
+                    .filter(|&i| {
+                        gsets[i].iter().any(|s| {
+                            r2.support_queries += 1;
+                            s.support(&nrm).1 > off + tol
+                        })
+                    })
+                    .collect();
+                if survivors.is_empty() {
+                    break;
+                }
+                alive = survivors;
+                levels += 1;
+            }
+            if levels == 0 {
+                fingers[f].note = "no candidate reaches beyond the nearest facet of W".into();
+                st.place(f, &start);
+                continue;
+            }
+            let mut best: Option<(usize, usize)> = None;
+            for &i in &alive {
+                let w = wrench_count(&gsets[i]);
+                if best.is_none_or(|(_, bw)| w > bw) {
+                    best = Some((i, w));
+                }
+            }
+            let i = best.unwrap().0;
+            st.contacts.extend(groups[i].iter().cloned());
+            st.sets.extend(gsets[i].iter().cloned());
+            st.place(f, &cands[i].q);
+            fingers[f].joints = Some(cands[i].q.clone());
+            r2.fingers_added.push(hand.fingers[f].name.clone());
+        }
+        let (fc2, eps2, _) = quality_of(&st.contacts, input.spec, input.mu, s, false)?;
+        r2.quality_evaluations += 1;
+        r2.time_s = t2.elapsed().as_secs_f64();
+        r2.force_closure = fc2;
+        r2.epsilon = eps2;
+        r2.fingers_searched = searched;
+        r2.contacts = st.contacts.len();
+        if input.volume {
+            r2.volume = quality_of(&st.contacts, input.spec, input.mu, s, true)?.2;
+        }
+        stages.push(r2);
+    }
+    let final_joints = (0..n)
+        .map(|f| {
+            fingers[f]
+                .joints
+                .clone()
+                .unwrap_or_else(|| input.profiles[f].iter().map(|p| p.start).collect())
+        })
+        .collect();
+    Ok(GraspResult {
+        stages,
+        fingers,
+        contacts: st.contacts,
+        stage1_contacts,
+        torque_scale: s,
+        failure,
+        final_joints,
+    })
+}

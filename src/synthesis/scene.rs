@@ -1,0 +1,310 @@
+//! Grasp scenes (`scenes/experiments/*.ron`): which hand, which object where,
+//! the palm pose, search order, joint profiles, contact model and torque scale
+//! of one synthesis run. Paths are relative to the scene file.
+
+use super::{plan, GraspResult, PlanError, PlanInput, Source};
+use crate::collision::search::SearchOptions;
+use crate::mechanics::{ConeSpec, ContactModel, TorqueScale};
+use crate::model::hand::{Hand, JointProfile};
+use crate::model::shape::Pose;
+use crate::model::TriMesh;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The object of a scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// STL or OBJ file, relative to the scene.
+    pub file: String,
+    /// Uniform scale on load.
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Pose of the object frame in the world.
+    #[serde(default)]
+    pub pose: Pose,
+}
+
+/// Contact model of a scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// `"FPC"`, `"PF"`, `"SFCL"` or `"SFCE"`.
+    pub model: String,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Cone edges.
+    pub edges: usize,
+}
+
+/// How torques are scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub enum TorqueScaleSpec {
+    /// The object's largest vertex distance from its frame origin (GraspIt!'s choice).
+    #[default]
+    MaxRadius,
+    /// No scaling (s = 1).
+    None,
+    /// A given length.
+    Value(f64),
+}
+
+/// A thesis reference value (for the experiments table).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThesisStage {
+    /// Reported grasp quality.
+    pub quality: f64,
+    /// Reported time, seconds.
+    pub time_s: f64,
+    /// Reported fingers searched.
+    pub fingers: usize,
+}
+
+/// A grasp scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspScene {
+    /// Display name.
+    pub name: String,
+    /// Hand file (`.ron` or `.urdf`), relative to the scene.
+    pub hand: String,
+    /// The object.
+    pub object: ObjectSpec,
+    /// Palm pose in the world.
+    #[serde(default)]
+    pub palm: Pose,
+    /// Finger names in search order (default: the hand's).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub search_order: Vec<String>,
+    /// Profile overrides per finger name (one per actuated joint).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub profiles: BTreeMap<String, Vec<JointProfile>>,
+    /// Contact model (default: the hand's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactSpec>,
+    /// Torque scaling (default `MaxRadius`).
+    #[serde(default)]
+    pub torque_scale: TorqueScaleSpec,
+    /// The thesis's values for this experiment, if it is one: stage 1 and 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thesis: Option<(ThesisStage, ThesisStage)>,
+}
+
+/// A loaded scene: parsed file plus the hand and object it names.
+pub struct LoadedScene {
+    /// The file.
+    pub scene: GraspScene,
+    /// Scene path.
+    pub path: PathBuf,
+    /// The hand.
+    pub hand: Hand,
+    /// The object mesh.
+    pub object: TriMesh,
+    /// Search order (indices).
+    pub order: Vec<usize>,
+    /// Profiles per finger.
+    pub profiles: Vec<Vec<JointProfile>>,
+    /// Cone spec and μ.
+    pub spec: ConeSpec,
+    /// μ.
+    pub mu: f64,
+}
+
+fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> PlanError {
+    if place.is_empty() {
+        PlanError(format!("{file}: {msg}"))
+    } else {
+        PlanError(format!("{file}: {place}: {msg}"))
+    }
+}
+
+impl LoadedScene {
+    /// Loads a scene file and everything it names; errors name the file and place.
+    pub fn load(path: &Path) -> Result<Self, PlanError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| err(&file, "", format!("cannot read: {e}")))?;
+        let opts = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let scene: GraspScene = opts.from_str(&text).map_err(|e| {
+            err(
+                &file,
+                &format!("line {}, column {}", e.span.start.line, e.span.start.col),
+                e.code,
+            )
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let hand = Hand::load(&dir.join(&scene.hand), None).map_err(|e| err(&file, "hand", e))?;
+        if !(scene.object.scale.is_finite() && scene.object.scale > 0.0) {
+            return Err(err(&file, "object.scale", "must be finite and positive"));
+        }
+        let object = TriMesh::load(&dir.join(&scene.object.file), scene.object.scale)
+            .map_err(|e| err(&file, "object", e))?;
+        if !object.is_closed() {
+            return Err(err(
+                &file,
+                "object",
+                format!(
+                    "{} is not closed: inside tests would be unreliable",
+                    scene.object.file
+                ),
+            ));
+        }
+        let order = if scene.search_order.is_empty() {
+            hand.search_order.clone()
+        } else {
+            let mut o = Vec::new();
+            for (i, n) in scene.search_order.iter().enumerate() {
+                let f = hand.finger(n).ok_or_else(|| {
+                    err(
+                        &file,
+                        &format!("search_order[{i}]"),
+                        format!("no finger named {n:?}"),
+                    )
+                })?;
+                if o.contains(&f) {
+                    return Err(err(
+                        &file,
+                        &format!("search_order[{i}]"),
+                        format!("{n:?} listed twice"),
+                    ));
+                }
+                o.push(f);
+            }
+            o
+        };
+        let mut profiles: Vec<Vec<JointProfile>> =
+            hand.fingers.iter().map(|f| f.profiles.clone()).collect();
+        for (name, ps) in &scene.profiles {
+            let f = hand
+                .finger(name)
+                .ok_or_else(|| err(&file, &format!("profiles[{name:?}]"), "no such finger"))?;
+            let fin = &hand.fingers[f];
+            if ps.len() != fin.dof() {
+                return Err(err(
+                    &file,
+                    &format!("profiles[{name:?}]"),
+                    format!("{} profiles for {} actuated joints", ps.len(), fin.dof()),
+                ));
+            }
+            for (k, (p, l)) in ps.iter().zip(fin.limits()).enumerate() {
+                let inside = |v: f64| v.is_finite() && v >= l.0 - 1e-12 && v <= l.1 + 1e-12;
+                if !inside(p.start) || !inside(p.end) || p.steps == 0 {
+                    return Err(err(
+                        &file,
+                        &format!("profiles[{name:?}][{k}]"),
+                        format!(
+                            "({}, {}, {} steps) must lie in the limits ({}, {}) with ≥ 1 step",
+                            p.start, p.end, p.steps, l.0, l.1
+                        ),
+                    ));
+                }
+            }
+            profiles[f] = ps.clone();
+        }
+        let (model, mu, edges) = match &scene.contact {
+            Some(c) => (
+                ContactModel::parse(&c.model).ok_or_else(|| {
+                    err(
+                        &file,
+                        "contact.model",
+                        format!("unknown contact model {:?}", c.model),
+                    )
+                })?,
+                c.mu,
+                c.edges,
+            ),
+            None => (hand.contact_model, hand.mu, hand.edges),
+        };
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(err(&file, "contact.mu", "must be finite and ≥ 0"));
+        }
+        if model != ContactModel::Fpc && !(3..=1000).contains(&edges) {
+            return Err(err(&file, "contact.edges", "must be in 3..=1000"));
+        }
+        if let TorqueScaleSpec::Value(v) = scene.torque_scale {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(err(&file, "torque_scale", "must be finite and positive"));
+            }
+        }
+        Ok(LoadedScene {
+            spec: ConeSpec { model, edges, q: 2 },
+            mu,
+            scene,
+            path: path.to_path_buf(),
+            hand,
+            object,
+            order,
+            profiles,
+        })
+    }
+
+    /// Runs the synthesis on this scene.
+    pub fn run(&self, volume: bool) -> Result<GraspResult, PlanError> {
+        let input = PlanInput {
+            hand: &self.hand,
+            object: &self.object,
+            object_pose: self.scene.object.pose.matrix(),
+            palm: self.scene.palm.matrix(),
+            order: self.order.clone(),
+            profiles: self.profiles.clone(),
+            spec: self.spec,
+            mu: self.mu,
+            torque_scale: match self.scene.torque_scale {
+                TorqueScaleSpec::MaxRadius => TorqueScale::MaxRadius,
+                TorqueScaleSpec::None => TorqueScale::None,
+                TorqueScaleSpec::Value(v) => TorqueScale::Value(v),
+            },
+            search: SearchOptions::default(),
+            volume,
+        };
+        plan(&input)
+    }
+
+    /// The result as the JSON `simrun grasp --json` writes.
+    pub fn result_json(&self, r: &GraspResult) -> serde_json::Value {
+        use serde_json::json;
+        let joints: serde_json::Map<String, serde_json::Value> = self
+            .hand
+            .fingers
+            .iter()
+            .zip(&r.fingers)
+            .map(|(f, o)| (f.name.clone(), json!(o.joints)))
+            .collect();
+        let sources = |cs: &[super::GraspContact]| -> Vec<serde_json::Value> {
+            cs.iter()
+                .map(|c| match c.source {
+                    Source::Palm => json!({"body": "palm"}),
+                    Source::Finger(f, l) => json!({"body": self.hand.fingers[f].name, "link": l}),
+                })
+                .collect()
+        };
+        json!({
+            "scene": self.scene.name,
+            "hand": self.hand.name,
+            "object": self.scene.object.file,
+            "triangles": self.object.triangles.len(),
+            "search_order": self.order.iter().map(|&i| self.hand.fingers[i].name.clone()).collect::<Vec<_>>(),
+            "force_closure": r.failure.is_none(),
+            "failure": r.failure,
+            "stages": r.stages,
+            "joints": joints,
+            "final_joints": r.final_joints,
+            "fingers": self.hand.fingers.iter().zip(&r.fingers).map(|(f, o)| json!({
+                "name": f.name, "stage": o.stage, "candidates": o.candidates, "used": o.joints.is_some(), "note": o.note,
+            })).collect::<Vec<_>>(),
+            "contacts": super::contacts_json(&r.contacts, self.spec, self.mu, r.torque_scale),
+            "contact_sources": sources(&r.contacts),
+            "stage1_contacts": super::contacts_json(&r.stage1_contacts, self.spec, self.mu, r.torque_scale),
+            "stage1_contact_sources": sources(&r.stage1_contacts),
+            "torque_scale": r.torque_scale,
+            "thesis": self.scene.thesis,
+        })
+    }
+}
