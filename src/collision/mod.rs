@@ -435,6 +435,8 @@ impl Obstacle for Target {
 pub struct Environment {
     /// Bodies and their world poses.
     pub bodies: Vec<(Pose, ConvexBody)>,
+    /// Who owns each body (e.g. a finger index), for [`Environment::remove_owned`].
+    pub owners: Vec<Option<usize>>,
     /// Query counters.
     pub counters: Counters,
 }
@@ -442,9 +444,23 @@ pub struct Environment {
 impl Environment {
     /// Adds a body at a world pose (empty bodies are skipped).
     pub fn push(&mut self, pose: Pose, body: ConvexBody) {
+        self.push_owned(pose, body, None);
+    }
+
+    /// Adds a body owned by `owner`.
+    pub fn push_owned(&mut self, pose: Pose, body: ConvexBody, owner: Option<usize>) {
         if !body.is_empty() {
             self.bodies.push((pose, body));
+            self.owners.push(owner);
         }
+    }
+
+    /// Removes every body owned by `owner`.
+    pub fn remove_owned(&mut self, owner: usize) {
+        let keep: Vec<bool> = self.owners.iter().map(|o| *o != Some(owner)).collect();
+        let mut k = keep.iter();
+        self.bodies.retain(|_| *k.next().unwrap());
+        self.owners.retain(|o| *o != Some(owner));
     }
 }
 

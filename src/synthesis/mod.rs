@@ -180,14 +180,17 @@ impl State<'_> {
         )
     }
 
+    /// Puts finger `f` into the environment at `q` (replacing where it was).
     fn place(&mut self, f: usize, q: &[f64]) {
+        self.env.remove_owned(f);
         let frames = self.input.hand.fingers[f].frames(&self.input.palm, q);
         for (b, fr) in self.bodies[f].iter().zip(&frames) {
-            self.env.push(pose_of(fr), b.clone());
+            self.env.push_owned(pose_of(fr), b.clone(), Some(f));
         }
     }
 
-    fn search(&self, f: usize) -> (Vec<Candidate>, SearchStats) {
+    fn search(&mut self, f: usize) -> (Vec<Candidate>, SearchStats) {
+        self.env.remove_owned(f);
         recursive_ccd_search(
             &self.input.hand.fingers[f],
             &self.bodies[f],
@@ -197,6 +200,28 @@ impl State<'_> {
             &self.env,
             &self.input.search,
         )
+    }
+
+    /// Why a finger has no candidates: its start posture already overlaps the
+    /// object or an obstacle, or its sweeps never touch the object.
+    fn no_candidate_note(&self, f: usize, start: &[f64]) -> String {
+        use crate::collision::Obstacle;
+        let frames = self.input.hand.fingers[f].frames(&self.input.palm, start);
+        for (k, (b, fr)) in self.bodies[f].iter().zip(&frames).enumerate() {
+            if b.is_empty() {
+                continue;
+            }
+            let p = pose_of(fr);
+            if self.target.intersects(b, &p) {
+                return format!(
+                    "no contact candidates: link {k} overlaps the object at the profile start"
+                );
+            }
+            if self.env.intersects(b, &p) {
+                return format!("no contact candidates: link {k} overlaps the palm or a placed finger at the profile start");
+            }
+        }
+        "no contact candidates".into()
     }
 
     fn group(&self, f: usize, c: &Candidate) -> Vec<GraspContact> {
@@ -320,6 +345,12 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     }
     st.sets = st.wrench_sets(&st.contacts);
     st.env.push(palm_pose, palm_body);
+    // Fingers not searched yet stand at their profile starts and are obstacles
+    // too (docs/synthesis.md); a finger leaves the environment while it is searched.
+    for f in 0..n {
+        let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
+        st.place(f, &start);
+    }
     let mut searched = 0;
     let mut next = 0;
     let mut closed = false;
@@ -339,7 +370,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
         fingers[f].candidates = cands.len();
         let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
         if cands.is_empty() {
-            fingers[f].note = "no contact candidates".into();
+            fingers[f].note = st.no_candidate_note(f, &start);
             st.place(f, &start);
             continue;
         }
@@ -487,7 +518,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             fingers[f].candidates = cands.len();
             let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
             if cands.is_empty() {
-                fingers[f].note = "no contact candidates".into();
+                fingers[f].note = st.no_candidate_note(f, &start);
                 st.place(f, &start);
                 continue;
             }
