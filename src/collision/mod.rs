@@ -78,6 +78,47 @@ pub struct Piece {
     pub full: SharedShape,
     /// Radius of a sphere about the piece's origin containing it.
     pub bound: f64,
+    /// Spheres `(centre, radius)` in the piece frame covering the core, for
+    /// pruning BVH nodes in mesh distance queries (tighter than the rotated
+    /// core's axis-aligned box, which is what parry prunes with).
+    pub cover: Vec<([f64; 3], f64)>,
+}
+
+/// Spheres covering a shape's core: along the longest axis of a cuboid or a
+/// segment, one bounding sphere otherwise.
+fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
+    use parry3d_f64::shape::TypedShape;
+    let along = |axis: usize, half_len: f64, cross: f64| -> Vec<([f64; 3], f64)> {
+        let k = ((half_len / cross.max(1e-9)).ceil() as usize).clamp(1, 16);
+        let step = half_len / k as f64;
+        let rho = (step * step + cross * cross).sqrt();
+        (0..k)
+            .map(|i| {
+                let mut c = [0.0; 3];
+                c[axis] = -half_len + step * (2 * i + 1) as f64;
+                (c, rho)
+            })
+            .collect()
+    };
+    match shape.as_typed_shape() {
+        TypedShape::Cuboid(c) => {
+            let h = [c.half_extents.x, c.half_extents.y, c.half_extents.z];
+            let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
+            let cross = (0..3).filter(|&i| i != a).map(|i| h[i] * h[i]).sum::<f64>().sqrt();
+            along(a, h[a], cross)
+        }
+        TypedShape::Segment(sg) => {
+            let half = (sg.b - sg.a).length() / 2.0;
+            // Segments are built along z, centred.
+            along(2, half, half.max(1e-9) / 4.0)
+        }
+        TypedShape::Ball(b) => vec![([0.0; 3], b.radius)],
+        _ => {
+            let bb = shape.compute_local_aabb();
+            let c = (bb.mins + bb.maxs) / 2.0;
+            vec![([c.x, c.y, c.z], (bb.maxs - c).length())]
+        }
+    }
 }
 
 /// A link's convex collision pieces in the link frame, with a bounding sphere.
@@ -162,12 +203,14 @@ impl ConvexBody {
             };
             let bb = shape.compute_local_aabb();
             let bound = bb.mins.length().max(bb.maxs.length()) + margin;
+            let cover = sphere_cover(&shape);
             pieces.push(Piece {
                 pose,
                 shape,
                 margin,
                 full,
                 bound,
+                cover,
             });
         }
         // Bounding sphere: centre of the pieces' AABB union, radius to its corners.
@@ -225,7 +268,10 @@ impl Counters {
 /// Something a moving body can hit: answers distance and intersection queries
 /// for a body at a world pose.
 pub trait Obstacle {
-    /// A lower bound on the distance, exact when below `cutoff` (0 when touching or overlapping).
+    /// A lower bound on the distance (0 when touching or overlapping). It is exact
+    /// near contact; farther away (beyond `cutoff`, or for a mesh beyond 2 % of
+    /// its radius) it may be any conservative bound, which is all conservative
+    /// advancement needs.
     fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64;
     /// Whether the body overlaps the obstacle (including lying wholly inside it).
     fn intersects(&self, body: &ConvexBody, pose: &Pose) -> bool;
@@ -354,6 +400,84 @@ impl Target {
         reduce_patches(out)
     }
 
+    /// Distance from the core of piece `pc` (world pose `p`) to the mesh, exact
+    /// when below `max` (otherwise some value ≥ `max`): best-first over the BVH,
+    /// nodes pruned by the piece's sphere cover.
+    fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, exact: bool) -> f64 {
+        use parry3d_f64::shape::TypedShape;
+        let rel = self.pose.inv_mul(p);
+        let shape = pc.shape.as_ref();
+        // An oriented box core gets separating-axis lower bounds (node boxes and
+        // triangles against the box's and the world's axes); other cores the
+        // sphere cover.
+        if let TypedShape::Cuboid(cub) = pc.shape.as_typed_shape() {
+            let c = rel.translation;
+            let u = [rel.rotation * Vector::X, rel.rotation * Vector::Y, rel.rotation * Vector::Z];
+            let h = [cub.half_extents.x, cub.half_extents.y, cub.half_extents.z];
+            // OBB radius projected on each world axis.
+            let rw = [0, 1, 2].map(|k| (0..3).map(|i| h[i] * u[i][k].abs()).sum::<f64>());
+            let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+                let (lo, hi) = (node.mins(), node.maxs());
+                let m = (lo + hi) * 0.5;
+                let e = (hi - lo) * 0.5;
+                let d = c - m;
+                let mut gap = f64::NEG_INFINITY;
+                for k in 0..3 {
+                    gap = gap.max(d[k].abs() - e[k] - rw[k]);
+                }
+                for i in 0..3 {
+                    let re = e.x * u[i].x.abs() + e.y * u[i].y.abs() + e.z * u[i].z.abs();
+                    gap = gap.max(d.dot(u[i]).abs() - h[i] - re);
+                }
+                gap.max(0.0)
+            };
+            let leaf_cost = |id: u32, best: f64| -> Option<f64> {
+                let tri = self.shape.triangle(id);
+                // Triangle normal and the box axes first.
+                let mut gap = f64::NEG_INFINITY;
+                if let Some(n) = tri.normal() {
+                    let r = (0..3).map(|i| h[i] * n.dot(u[i]).abs()).sum::<f64>();
+                    gap = gap.max((c - tri.a).dot(n).abs() - r);
+                }
+                for i in 0..3 {
+                    let (pa, pb, pcv) = (tri.a.dot(u[i]), tri.b.dot(u[i]), tri.c.dot(u[i]));
+                    let (tlo, thi) = (pa.min(pb).min(pcv), pa.max(pb).max(pcv));
+                    let cc = c.dot(u[i]);
+                    gap = gap.max((tlo - (cc + h[i])).max((cc - h[i]) - thi));
+                }
+                if gap >= best {
+                    return None;
+                }
+                if !exact {
+                    return Some(gap.max(0.0));
+                }
+                query::distance(&rel, shape, &Pose::IDENTITY, &tri).ok().map(|d| d.distance)
+            };
+            return match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
+                Some((_, d)) => d,
+                None => max,
+            };
+        }
+        let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
+        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+            let (lo, hi) = (node.mins(), node.maxs());
+            let mut best = f64::MAX;
+            for (c, r) in &cover {
+                let d = (c.max(lo).min(hi) - *c).length() - r;
+                best = best.min(d);
+            }
+            best.max(0.0)
+        };
+        let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
+            let tri = self.shape.triangle(id);
+            query::distance(&rel, shape, &Pose::IDENTITY, &tri).ok().map(|d| d.distance)
+        };
+        match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
+            Some((_, d)) => d,
+            None => max,
+        }
+    }
+
     /// The outward normal (object frame) of piece `pc` at the object-frame point
     /// `p_obj` on its surface; `to_obj` maps the piece frame to the object frame.
     fn link_normal(&self, pc: &Piece, to_obj: &Pose, p_obj: Vector) -> Option<Vector> {
@@ -396,9 +520,15 @@ impl Obstacle for Target {
                 best = best.min(lb);
                 continue;
             }
-            if let Ok(d) = query::distance(&p, pc.shape.as_ref(), &self.pose, &self.shape) {
-                best = best.min(d.distance - pc.margin);
+            let limit = (cutoff + pc.margin).max(pc.margin + 1e-12) + 1e-9;
+            // A separating-axis lower bound is enough while the piece is not close;
+            // exact GJK distances only near contact.
+            let rough = self.core_distance(pc, &p, limit, false) - pc.margin;
+            if rough > 0.02 * self.radius {
+                best = best.min(rough);
+                continue;
             }
+            best = best.min(self.core_distance(pc, &p, limit, true) - pc.margin);
         }
         best.max(0.0)
     }
@@ -410,9 +540,13 @@ impl Obstacle for Target {
         for pc in &body.pieces {
             let p = pose * pc.pose;
             Counters::bump(&self.counters.intersection);
-            let hit = query::intersection_test(&p, pc.full.as_ref(), &self.pose, &self.shape)
-                .map(|r| r.intersecting)
-                .unwrap_or(false);
+            let hit = if pc.margin > 0.0 {
+                self.core_distance(pc, &p, pc.margin, true) < pc.margin
+            } else {
+                query::intersection_test(&p, pc.full.as_ref(), &self.pose, &self.shape)
+                    .map(|r| r.intersecting)
+                    .unwrap_or(false)
+            };
             if hit {
                 return true;
             }
