@@ -108,7 +108,10 @@ fn a_link_wholly_inside_the_object_interferes_at_start() {
     assert!(lb <= 5.5 + 1e-9 && lb > 0.9 * 5.5, "{lb}");
     let near = pose_of(&translation(4.55, 0.0, 0.0));
     let d = target.distance(&small, &near, f64::INFINITY);
-    assert!(d >= 0.05 - 1e-9 && d < 0.05 + 0.006, "{d} (the mesh lies up to 0.0055 inside the sphere)");
+    assert!(
+        (0.05 - 1e-9..0.05 + 0.006).contains(&d),
+        "{d} (the mesh lies up to 0.0055 inside the sphere)"
+    );
 }
 
 /// Reference: step by `h` (5e-4 of the sweep) with intersection tests, bisect the first hit to 1e-10.

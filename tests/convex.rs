@@ -271,3 +271,56 @@ fn largest_ball_reports_origin_outside() {
     assert_eq!(b.epsilon, 0.0);
     assert!(b.min_offset < 0.0);
 }
+
+#[test]
+fn nearest_facets_are_true_facets_in_increasing_offset_starting_with_the_closest() {
+    use grasplab::convex::{convex_hull, nearest_facets, HullOptions, PointSet};
+    let mut rng = grasplab::util::SplitMix64::new(99);
+    for d in [3usize, 4, 6] {
+        for _ in 0..20 {
+            // Points in general position around the origin (origin inside).
+            let n = 3 * d + 10;
+            let data: Vec<f64> = (0..n * d).map(|_| rng.range(-1.0, 1.0)).collect();
+            let set = PointSet::new(d, data);
+            let hull = convex_hull(&set, HullOptions::default()).unwrap();
+            let mut offs: Vec<f64> = hull.facets.iter().map(|f| f.offset).collect();
+            offs.sort_by(|a, b| a.total_cmp(b));
+            if offs[0] <= 0.0 {
+                continue;
+            }
+            let near = nearest_facets(&set, 5, HullOptions::default()).unwrap();
+            assert_eq!(near.len(), 5);
+            for (k, (nrm, off)) in near.iter().enumerate() {
+                // Supporting plane of the set, in increasing order, equal to the hull's k-th offset.
+                let max = (0..n)
+                    .map(|i| {
+                        set.point(i)
+                            .iter()
+                            .zip(nrm)
+                            .map(|(a, b)| a * b)
+                            .sum::<f64>()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!(
+                    (max - off).abs() < 1e-9,
+                    "d {d}: facet {k} does not support the set"
+                );
+                // A facet of the full hull, and the first one is the closest.
+                assert!(
+                    offs.iter().any(|o| (o - off).abs() < 1e-9),
+                    "d {d}: facet {k} not a hull facet"
+                );
+                if k == 0 {
+                    assert!(
+                        (off - offs[0]).abs() < 1e-9,
+                        "d {d}: {off} vs closest {}",
+                        offs[0]
+                    );
+                }
+                if k > 0 {
+                    assert!(*off >= near[k - 1].1 - 1e-12);
+                }
+            }
+        }
+    }
+}

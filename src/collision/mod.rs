@@ -104,7 +104,11 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
         TypedShape::Cuboid(c) => {
             let h = [c.half_extents.x, c.half_extents.y, c.half_extents.z];
             let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
-            let cross = (0..3).filter(|&i| i != a).map(|i| h[i] * h[i]).sum::<f64>().sqrt();
+            let cross = (0..3)
+                .filter(|&i| i != a)
+                .map(|i| h[i] * h[i])
+                .sum::<f64>()
+                .sqrt();
             along(a, h[a], cross)
         }
         TypedShape::Segment(sg) => {
@@ -269,7 +273,7 @@ impl Counters {
 /// for a body at a world pose.
 pub trait Obstacle {
     /// A lower bound on the distance (0 when touching or overlapping). It is exact
-    /// near contact; farther away (beyond `cutoff`, or for a mesh beyond 2 % of
+    /// near contact; farther away (beyond `cutoff`, or for a mesh beyond 0.5 % of
     /// its radius) it may be any conservative bound, which is all conservative
     /// advancement needs.
     fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64;
@@ -412,7 +416,11 @@ impl Target {
         // sphere cover.
         if let TypedShape::Cuboid(cub) = pc.shape.as_typed_shape() {
             let c = rel.translation;
-            let u = [rel.rotation * Vector::X, rel.rotation * Vector::Y, rel.rotation * Vector::Z];
+            let u = [
+                rel.rotation * Vector::X,
+                rel.rotation * Vector::Y,
+                rel.rotation * Vector::Z,
+            ];
             let h = [cub.half_extents.x, cub.half_extents.y, cub.half_extents.z];
             // OBB radius projected on each world axis.
             let rw = [0, 1, 2].map(|k| (0..3).map(|i| h[i] * u[i][k].abs()).sum::<f64>());
@@ -451,7 +459,9 @@ impl Target {
                 if !exact {
                     return Some(gap.max(0.0));
                 }
-                query::distance(&rel, shape, &Pose::IDENTITY, &tri).ok().map(|d| d.distance)
+                query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                    .ok()
+                    .map(|d| d.distance)
             };
             return match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
                 Some((_, d)) => d,
@@ -470,7 +480,9 @@ impl Target {
         };
         let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
-            query::distance(&rel, shape, &Pose::IDENTITY, &tri).ok().map(|d| d.distance)
+            query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                .ok()
+                .map(|d| d.distance)
         };
         match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
             Some((_, d)) => d,
@@ -524,7 +536,7 @@ impl Obstacle for Target {
             // A separating-axis lower bound is enough while the piece is not close;
             // exact GJK distances only near contact.
             let rough = self.core_distance(pc, &p, limit, false) - pc.margin;
-            if rough > 0.02 * self.radius {
+            if rough > 0.005 * self.radius {
                 best = best.min(rough);
                 continue;
             }

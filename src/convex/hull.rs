@@ -757,13 +757,14 @@ pub fn largest_ball(set: &PointSet, opts: HullOptions) -> Result<BallResult, Hul
     })
 }
 
-/// The `max` facets of `conv(set)` nearest the origin, in increasing offset
-/// `(unit outward normal, offset)`, without the full hull: the expanding
-/// polytope of [`largest_ball`] continued past the first supporting facet.
-/// Each reported facet's plane supports `conv(set)` (no point beyond it by more
-/// than the tolerance). For a set whose hull contains the origin the offsets
-/// come out non-decreasing (the inner polytope's distance to its boundary only
-/// grows). Empty when the set is not full-dimensional.
+/// Up to `max` facets of `conv(set)` near the origin, `(unit outward normal,
+/// offset)`, without the full hull: the expanding polytope of [`largest_ball`]
+/// continued past the first supporting facet, reporting each facet as it is
+/// verified (no point beyond it by more than the tolerance). Every reported
+/// plane is a facet plane of `conv(set)`, returned sorted by offset; the first
+/// is the closest (ε's facet, found first). The others are not guaranteed to be
+/// the 2nd, 3rd … closest of the full hull: a closer facet can still be hidden
+/// under an unrefined inner facet. Empty when the set is not full-dimensional.
 pub fn nearest_facets(
     set: &PointSet,
     max: usize,
@@ -806,6 +807,9 @@ pub fn nearest_facets(
                 heap.push(HeapItem(poly.offset[nf as usize], nf));
             }
         }
+        // Verification order is not offset order (facets created later can be
+        // closer than ones verified earlier): sort.
+        out.sort_by(|a, b| a.1.total_cmp(&b.1));
         Ok(out)
     });
     Ok(res?.map(|(v, _)| v).unwrap_or_default())
