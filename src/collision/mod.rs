@@ -295,6 +295,9 @@ pub struct Target {
     pub radius: f64,
     /// Query counters.
     pub counters: Counters,
+    /// Last closest triangle per piece (keyed by the piece's address): its
+    /// distance at the next pose seeds the best-first search's bound.
+    hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
 }
 
 impl Target {
@@ -317,6 +320,7 @@ impl Target {
             pose,
             radius,
             counters: Counters::default(),
+            hints: Default::default(),
         })
     }
 
@@ -463,9 +467,41 @@ impl Target {
                     .ok()
                     .map(|d| d.distance)
             };
-            return match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
-                Some((_, d)) => d,
-                None => max,
+            // Seed the bound with the last closest triangle of this piece.
+            let key = pc as *const Piece as usize;
+            let hint = if exact {
+                self.hints.borrow().get(&key).copied()
+            } else {
+                None
+            };
+            let (seed, seed_d) = match hint {
+                Some(id) => {
+                    let d = query::distance(&rel, shape, &Pose::IDENTITY, &self.shape.triangle(id))
+                        .map(|d| d.distance)
+                        .unwrap_or(f64::MAX);
+                    (Some(id), d)
+                }
+                None => (None, f64::MAX),
+            };
+            let bound = if seed_d < max {
+                seed_d * (1.0 + 1e-12) + 1e-15
+            } else {
+                max
+            };
+            return match self.shape.bvh().find_best(bound, aabb_cost, leaf_cost) {
+                Some((id, d)) => {
+                    if exact {
+                        self.hints.borrow_mut().insert(key, id);
+                    }
+                    d.min(seed_d)
+                }
+                None => {
+                    if seed.is_some() && seed_d < max {
+                        seed_d
+                    } else {
+                        max
+                    }
+                }
             };
         }
         let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
@@ -785,7 +821,7 @@ pub struct SweepOptions {
     /// Smallest advancement step (fraction of the sweep); below it the sweep steps
     /// by this much and tests intersection, then bisects.
     pub min_step: f64,
-    /// Bisection precision in `t`.
+    /// Bisection precision in `t` (1e-6: the tests ask for agreement to 1e-5).
     pub t_tol: f64,
     /// Distance at which the bodies count as touching (length units).
     pub touch: f64,
@@ -795,7 +831,7 @@ impl Default for SweepOptions {
     fn default() -> Self {
         Self {
             min_step: 2.5e-4,
-            t_tol: 1e-7,
+            t_tol: 1e-6,
             touch: 1e-7,
         }
     }
