@@ -392,3 +392,222 @@ pub fn generate_scenes(dir: &Path) -> Result<u8, CliError> {
     }
     Ok(0)
 }
+
+/// The frames of a synthesis result: start posture, the stage-1 grasp and the
+/// improved grasp, each from two viewpoints, with contact overlays.
+/// Returns the frame descriptions written to `DIR/frames/index.json`.
+pub fn grasp_frames(
+    s: &crate::synthesis::scene::LoadedScene,
+    r: &crate::synthesis::GraspResult,
+    dir: &Path,
+    writer: &crate::render::frames::FrameWriter,
+    size: (u32, u32),
+) -> Result<Vec<serde_json::Value>, CliError> {
+    use crate::render::grasp::{grasp_scene, GraspMeshes, Overlay};
+    let frames = dir.join("frames");
+    std::fs::create_dir_all(&frames).map_err(|e| CliError(format!("{}: {e}", frames.display())))?;
+    let meshes = GraspMeshes::new(&s.hand, &s.object);
+    let palm = s.scene.palm.matrix();
+    let start: Vec<Vec<f64>> = s
+        .profiles
+        .iter()
+        .map(|p| p.iter().map(|j| j.start).collect())
+        .collect();
+    let stage1: Vec<Vec<f64>> = (0..s.hand.fingers.len())
+        .map(|f| match (&r.fingers[f].joints, r.fingers[f].stage) {
+            (Some(q), 1) => q.clone(),
+            _ => start[f].clone(),
+        })
+        .collect();
+    let ov = |cs: &[crate::synthesis::GraspContact]| {
+        cs.iter()
+            .map(|c| Overlay { p: c.p, n: c.n })
+            .collect::<Vec<_>>()
+    };
+    let mut states = vec![
+        ("start posture", start, Vec::new()),
+        ("stage 1: force closure", stage1, ov(&r.stage1_contacts)),
+    ];
+    if r.stages.len() > 1 {
+        states.push((
+            "stage 2: improved grasp",
+            r.final_joints.clone(),
+            ov(&r.contacts),
+        ));
+    }
+    let mut index = Vec::new();
+    let mut n = 0;
+    for (label, joints, overlays) in &states {
+        let state = crate::model::HandState {
+            palm,
+            joints: joints.clone(),
+        };
+        for view in 0..2 {
+            let scene = grasp_scene(
+                &s.hand,
+                &meshes,
+                &state,
+                &s.scene.object.pose.matrix(),
+                overlays,
+                s.spec,
+                s.mu,
+                view,
+                size,
+            );
+            let name = format!("frame_{n:06}.png");
+            writer
+                .submit(frames.join(&name), scene)
+                .map_err(|e| CliError(e.to_string()))?;
+            index.push(serde_json::json!({"file": name, "what": label, "view": view, "contacts": overlays.len()}));
+            n += 1;
+        }
+    }
+    Ok(index)
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), CliError> {
+    let (w, h) = s
+        .split_once('x')
+        .ok_or_else(|| CliError(format!("--size {s:?}: expected WIDTHxHEIGHT")))?;
+    let p = |v: &str| {
+        v.parse::<u32>()
+            .ok()
+            .filter(|x| (16..=8192).contains(x))
+            .ok_or_else(|| CliError(format!("--size {s:?}: sides must be 16..=8192 pixels")))
+    };
+    Ok((p(w)?, p(h)?))
+}
+
+/// Opens the frame writer, logging the adapter.
+pub fn open_writer(backend: Option<&str>) -> Result<crate::render::frames::FrameWriter, CliError> {
+    let b = crate::render::Backend::from_env(backend).map_err(|e| CliError(e.to_string()))?;
+    let w = crate::render::frames::FrameWriter::new(b, 4).map_err(|e| CliError(e.to_string()))?;
+    eprintln!("simrun: rendering with {}", w.adapter_info);
+    Ok(w)
+}
+
+/// `simrun grasp SCENE --frames DIR`: run, then write the thesis's views.
+pub fn grasp_with_frames(
+    scene: &Path,
+    json: Option<&Path>,
+    volume: bool,
+    frames: &Path,
+    backend: Option<&str>,
+    size: &str,
+) -> Result<u8, CliError> {
+    use crate::synthesis::scene::LoadedScene;
+    let size = parse_size(size)?;
+    let writer = open_writer(backend)?;
+    let s = LoadedScene::load(scene).map_err(|e| CliError(e.to_string()))?;
+    let r = s
+        .run(volume)
+        .map_err(|e| CliError(format!("{}: {e}", scene.display())))?;
+    for st in &r.stages {
+        println!("{}", stage_line(st));
+    }
+    if let Some(out) = json {
+        write_json(out, &s.result_json(&r))?;
+    }
+    let index = grasp_frames(&s, &r, frames, &writer, size)?;
+    let n = writer.finish().map_err(|e| CliError(e.to_string()))?;
+    write_json(
+        &frames.join("frames/index.json"),
+        &serde_json::json!({"frames": index}),
+    )?;
+    println!("{n} frames in {}", frames.join("frames").display());
+    if let Some(why) = &r.failure {
+        eprintln!("simrun: {}: {why}", scene.display());
+        return Ok(1);
+    }
+    Ok(0)
+}
+
+/// `simrun diff A.png B.png [--out DIFF.png]`: 0 within tolerance, 1 not, 2 unreadable/mismatched.
+pub fn diff(
+    a: &Path,
+    b: &Path,
+    out: Option<&Path>,
+    tol: crate::render::diff::Tolerance,
+) -> Result<u8, CliError> {
+    use crate::render::Image;
+    let ia = Image::load(a).map_err(CliError)?;
+    let ib = Image::load(b).map_err(CliError)?;
+    let r = crate::render::diff::diff(&ia, &ib, tol)
+        .map_err(|e| CliError(format!("{} vs {}: {e}", a.display(), b.display())))?;
+    if let Some(o) = out {
+        r.image.save(o).map_err(|e| CliError(e.to_string()))?;
+    }
+    println!(
+        "{}",
+        serde_json::json!({
+            "differing_pixels": r.differing,
+            "fraction": r.fraction,
+            "max_delta": r.max_delta,
+            "threshold": tol.threshold,
+            "max_pixels": tol.max_pixels,
+            "within_tolerance": r.within,
+        })
+    );
+    Ok(if r.within { 0 } else { 1 })
+}
+
+/// The golden scenes (`tests/golden/`): a hand and an object at fixed joint
+/// values, and a grasp with overlays, 320×240.
+pub fn golden_scenes() -> Result<Vec<(&'static str, crate::render::frames::OwnedScene)>, CliError> {
+    use crate::model::hand::Hand;
+    use crate::render::grasp::{grasp_scene, GraspMeshes, Overlay};
+    let hand =
+        Hand::load(Path::new("hands/rowdy.ron"), None).map_err(|e| CliError(e.to_string()))?;
+    let sphere = crate::model::TriMesh::load(Path::new("objects/sphere.stl"), 1.0)
+        .map_err(|e| CliError(e.to_string()))?;
+    let meshes = GraspMeshes::new(&hand, &sphere);
+    let mut state = hand.rest_state(crate::model::kinematics::IDENTITY);
+    state.joints[3] = vec![0.0, 0.6, 0.5, 0.4];
+    state.joints[1] = vec![0.2, 0.3, 0.3, 0.3];
+    let obj = crate::model::kinematics::translation(0.0, 0.0, 4.0);
+    let spec = crate::mechanics::ConeSpec::pf(8);
+    let plain = grasp_scene(&hand, &meshes, &state, &obj, &[], spec, 0.5, 0, (320, 240));
+    let overlays = [
+        Overlay {
+            p: [0.0, 0.0, -4.0],
+            n: [0.0, 0.0, 1.0],
+        },
+        Overlay {
+            p: [0.0, -4.0, 0.0],
+            n: [0.0, 1.0, 0.0],
+        },
+        Overlay {
+            p: [0.0, 2.828427, 2.828427],
+            n: [0.0, -0.7071068, -0.7071068],
+        },
+    ];
+    let grasp = grasp_scene(
+        &hand,
+        &meshes,
+        &state,
+        &obj,
+        &overlays,
+        spec,
+        0.5,
+        1,
+        (320, 240),
+    );
+    Ok(vec![
+        ("rowdy_sphere.png", plain),
+        ("rowdy_sphere_contacts.png", grasp),
+    ])
+}
+
+/// `simrun golden DIR`: renders the golden scenes into DIR (deliberate refresh only).
+pub fn golden(dir: &Path, backend: Option<&str>) -> Result<u8, CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| CliError(format!("{}: {e}", dir.display())))?;
+    let writer = open_writer(backend)?;
+    for (name, s) in golden_scenes()? {
+        writer
+            .submit(dir.join(name), s)
+            .map_err(|e| CliError(e.to_string()))?;
+        println!("{}", dir.join(name).display());
+    }
+    writer.finish().map_err(|e| CliError(e.to_string()))?;
+    Ok(0)
+}

@@ -32,5 +32,6 @@ pub mod collision;
 pub mod convex;
 pub mod mechanics;
 pub mod model;
+pub mod render;
 pub mod synthesis;
 pub mod util;

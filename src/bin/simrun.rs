@@ -66,6 +66,16 @@ enum Command {
         /// Also compute each stage's wrench-space volume (full hull; slower).
         #[arg(long)]
         volume: bool,
+        /// Write the views (start posture, stage-1 and improved grasp, two viewpoints
+        /// each, with contacts and friction cones) to DIR/frames/frame_NNNNNN.png.
+        #[arg(long, value_name = "DIR")]
+        frames: Option<PathBuf>,
+        /// Graphics backend: auto (Vulkan, else GL), vulkan or gl (default: $WGPU_BACKEND or auto).
+        #[arg(long)]
+        backend: Option<String>,
+        /// Frame size WIDTHxHEIGHT.
+        #[arg(long, default_value = "640x480")]
+        size: String,
     },
     /// Runs every experiment scene (the thesis's nine and the Ch. 7 block grasp)
     /// and prints the table of Tables 5.3/5.5/5.7 beside the thesis's values.
@@ -85,6 +95,34 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(default_value = "scenes/experiments")]
         dir: PathBuf,
+    },
+    /// Compares two PNG frames: a pixel differs when a channel differs by more than
+    /// --threshold; exit 0 when at most --max-pixels differ, 1 when more, 2 when
+    /// unreadable or of different sizes. Prints JSON.
+    Diff {
+        /// First image.
+        a: PathBuf,
+        /// Second image.
+        b: PathBuf,
+        /// Write a difference image here (differing pixels red).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Channel difference (0–255) above which a pixel differs.
+        #[arg(long, default_value_t = 8)]
+        threshold: u8,
+        /// Differing pixels tolerated.
+        #[arg(long, default_value_t = 16)]
+        max_pixels: usize,
+    },
+    /// Renders the golden frames of tests/golden into DIR (refresh them deliberately:
+    /// scripts/refresh-goldens.sh; tests never write them).
+    Golden {
+        /// Output folder.
+        #[arg(default_value = "tests/golden")]
+        dir: PathBuf,
+        /// Graphics backend (auto, vulkan, gl).
+        #[arg(long)]
+        backend: Option<String>,
     },
     /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
     Hand {
@@ -121,7 +159,36 @@ fn main() -> ExitCode {
             scene,
             json,
             volume,
-        } => cli::grasp(&scene, json.as_deref(), volume),
+            frames,
+            backend,
+            size,
+        } => match frames {
+            Some(dir) => cli::grasp_with_frames(
+                &scene,
+                json.as_deref(),
+                volume,
+                &dir,
+                backend.as_deref(),
+                &size,
+            ),
+            None => cli::grasp(&scene, json.as_deref(), volume),
+        },
+        Command::Diff {
+            a,
+            b,
+            out,
+            threshold,
+            max_pixels,
+        } => cli::diff(
+            &a,
+            &b,
+            out.as_deref(),
+            grasplab::render::diff::Tolerance {
+                threshold,
+                max_pixels,
+            },
+        ),
+        Command::Golden { dir, backend } => cli::golden(&dir, backend.as_deref()),
         Command::Experiments { dir, json, volume } => {
             cli::experiments(&dir, json.as_deref(), volume)
         }

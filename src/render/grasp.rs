@@ -1,0 +1,234 @@
+//! Pictures of grasps (thesis Figs 3.2–3.5, 5.3–5.11): the hand at a state,
+//! the object, and overlays for the contacts — a dot at each contact, its
+//! normal and its friction-cone edges drawn outside the object.
+
+use super::frames::{OwnedItem, OwnedScene};
+use super::Camera;
+use crate::mechanics::{cone_edges, ConeSpec, ContactFrame};
+use crate::model::hand::{Hand, HandState};
+use crate::model::kinematics::{mul, Mat4, IDENTITY};
+use crate::model::TriMesh;
+use std::sync::Arc;
+
+/// Colours (linear RGB).
+pub const HAND: [f32; 3] = [0.62, 0.66, 0.74];
+/// Object colour.
+pub const OBJECT: [f32; 3] = [0.85, 0.55, 0.25];
+/// Ground colour.
+pub const GROUND: [f32; 3] = [0.78, 0.78, 0.76];
+/// Contact dots.
+pub const CONTACT: [f32; 3] = [0.85, 0.05, 0.05];
+/// Contact normals.
+pub const NORMAL: [f32; 3] = [0.95, 0.85, 0.1];
+/// Friction-cone edges.
+pub const CONE: [f32; 3] = [0.15, 0.45, 0.95];
+
+/// Meshes of a hand and an object, shared between frames.
+pub struct GraspMeshes {
+    palm: Arc<TriMesh>,
+    links: Vec<Vec<Arc<TriMesh>>>,
+    object: Arc<TriMesh>,
+    dot: Arc<TriMesh>,
+    rod: Arc<TriMesh>,
+}
+
+impl GraspMeshes {
+    /// Shares the hand's render meshes and the object's.
+    pub fn new(hand: &Hand, object: &TriMesh) -> Self {
+        GraspMeshes {
+            palm: Arc::new(hand.palm.mesh.clone()),
+            links: hand
+                .fingers
+                .iter()
+                .map(|f| f.links.iter().map(|l| Arc::new(l.mesh.clone())).collect())
+                .collect(),
+            object: Arc::new(object.clone()),
+            dot: Arc::new(TriMesh::uv_sphere(1.0, 12, 6)),
+            rod: Arc::new(TriMesh::cuboid(1.0, 1.0, 1.0)),
+        }
+    }
+}
+
+/// A contact to overlay: point and inward normal in object coordinates.
+#[derive(Debug, Clone, Copy)]
+pub struct Overlay {
+    /// Point.
+    pub p: [f64; 3],
+    /// Inward normal.
+    pub n: [f64; 3],
+}
+
+fn scale(s: [f64; 3]) -> Mat4 {
+    [
+        [s[0], 0.0, 0.0, 0.0],
+        [0.0, s[1], 0.0, 0.0],
+        [0.0, 0.0, s[2], 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// A pose taking the unit cube's z axis (centred) to the segment `a → b` with thickness `w`.
+fn rod_pose(a: [f64; 3], b: [f64; 3], w: f64) -> Mat4 {
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-9);
+    let z = d.map(|x| x / l);
+    let f = ContactFrame::new(z, None).expect("unit direction");
+    let m = [
+        [f.t1[0], f.t2[0], z[0], (a[0] + b[0]) / 2.0],
+        [f.t1[1], f.t2[1], z[1], (a[1] + b[1]) / 2.0],
+        [f.t1[2], f.t2[2], z[2], (a[2] + b[2]) / 2.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    mul(&m, &scale([w, w, l]))
+}
+
+/// One of the standard viewpoints around a scene centred at `c` with radius `r`:
+/// 0 front-left-above, 1 back-right-above, 2 side, 3 top.
+pub fn viewpoint(k: usize, c: [f64; 3], r: f64, width: u32, height: u32) -> Camera {
+    let dirs: [[f64; 3]; 4] = [
+        [1.0, -1.2, 0.8],
+        [-1.0, 1.2, 0.8],
+        [0.0, -1.5, 0.3],
+        [0.2, -0.3, 1.5],
+    ];
+    let d = dirs[k % dirs.len()];
+    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let dist = 2.6 * r;
+    Camera {
+        eye: [0, 1, 2].map(|i| c[i] + d[i] / l * dist),
+        target: c,
+        up: [0.0, 0.0, 1.0],
+        fov_y_deg: 45.0,
+        width,
+        height,
+    }
+}
+
+/// The scene of a hand at `state`, the object at `object_pose`, and contact
+/// overlays (`spec`, `mu` for the cone edges), seen from viewpoint `view`.
+#[allow(clippy::too_many_arguments)]
+pub fn grasp_scene(
+    hand: &Hand,
+    meshes: &GraspMeshes,
+    state: &HandState,
+    object_pose: &Mat4,
+    overlays: &[Overlay],
+    spec: ConeSpec,
+    mu: f64,
+    view: usize,
+    size: (u32, u32),
+) -> OwnedScene {
+    let mut items = vec![
+        OwnedItem {
+            mesh: meshes.palm.clone(),
+            pose: state.palm,
+            color: HAND,
+            unlit: false,
+        },
+        OwnedItem {
+            mesh: meshes.object.clone(),
+            pose: *object_pose,
+            color: OBJECT,
+            unlit: false,
+        },
+    ];
+    for (f, (fin, q)) in hand.fingers.iter().zip(&state.joints).enumerate() {
+        for (k, fr) in fin.frames(&state.palm, q).iter().enumerate() {
+            items.push(OwnedItem {
+                mesh: meshes.links[f][k].clone(),
+                pose: *fr,
+                color: HAND,
+                unlit: false,
+            });
+        }
+    }
+    // Scene size for overlay scale and the camera.
+    let (lo, hi) = bounds(&items);
+    let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+    let r = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt() / 2.0;
+    let dot_r = 0.025 * r;
+    let len = 0.2 * r;
+    let w = 0.006 * r;
+    let tp = |m: &Mat4, v: [f64; 3]| {
+        [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] + m[i][3])
+    };
+    let tv =
+        |m: &Mat4, v: [f64; 3]| [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2]);
+    for o in overlays {
+        let p = tp(object_pose, o.p);
+        let n = tv(object_pose, o.n);
+        items.push(OwnedItem {
+            mesh: meshes.dot.clone(),
+            pose: mul(
+                &crate::model::kinematics::translation(p[0], p[1], p[2]),
+                &scale([dot_r; 3]),
+            ),
+            color: CONTACT,
+            unlit: true,
+        });
+        // Outside the object: along −n.
+        let tip = [0, 1, 2].map(|i| p[i] - n[i] * len);
+        items.push(OwnedItem {
+            mesh: meshes.rod.clone(),
+            pose: rod_pose(p, tip, 1.5 * w),
+            color: NORMAL,
+            unlit: true,
+        });
+        if let Ok(frame) = ContactFrame::new(n, None) {
+            for e in cone_edges(spec, mu, 0.0) {
+                let f = frame.force(e[0], e[1], e[2]);
+                let fl = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt().max(1e-12);
+                let end = [0, 1, 2].map(|i| p[i] - f[i] / fl * len * 0.8);
+                items.push(OwnedItem {
+                    mesh: meshes.rod.clone(),
+                    pose: rod_pose(p, end, w),
+                    color: CONE,
+                    unlit: true,
+                });
+            }
+        }
+    }
+    OwnedScene {
+        items,
+        camera: viewpoint(view, c, r, size.0, size.1),
+        light_dir: [-0.4, 0.3, -1.0],
+        ground: Some((lo[2] - 0.02 * r, GROUND)),
+        grid: grid_spacing(r),
+        background: [0.93, 0.94, 0.96],
+        shadows: true,
+        msaa: false,
+    }
+}
+
+fn grid_spacing(r: f64) -> f64 {
+    let raw = r / 4.0;
+    let p = 10f64.powf(raw.log10().floor());
+    if raw / p >= 5.0 {
+        5.0 * p
+    } else if raw / p >= 2.0 {
+        2.0 * p
+    } else {
+        p
+    }
+}
+
+fn bounds(items: &[OwnedItem]) -> ([f64; 3], [f64; 3]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for it in items {
+        let m = &it.pose;
+        for v in &it.mesh.vertices {
+            let p = [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] + m[i][3]);
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    if lo[0] > hi[0] {
+        return ([-1.0; 3], [1.0; 3]);
+    }
+    (lo, hi)
+}
+
+/// The identity pose (object at the world origin).
+pub const AT_ORIGIN: Mat4 = IDENTITY;

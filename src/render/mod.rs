@@ -1,0 +1,789 @@
+//! Offscreen rendering with wgpu (no window, no surface): a list of
+//! (mesh, pose, colour) items and a camera become an RGBA image, read back and
+//! encoded as PNG. Knows nothing of physics or planners: callers hand it what
+//! to draw ([`RenderScene`]).
+//!
+//! Frames: world space, z up, lengths in the scene's units. Lighting: one
+//! directional key light with a 1024² shadow map (3×3 PCF), ambient fill,
+//! flat per-face normals, a ground plane with a subtle grid. Optional 4× MSAA.
+
+pub mod diff;
+pub mod frames;
+pub mod grasp;
+
+use crate::model::kinematics::Mat4;
+use crate::model::TriMesh;
+use std::path::Path;
+
+/// Which graphics backend to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// Vulkan if an adapter exists (lavapipe on CPU machines), else GL.
+    Auto,
+    /// Vulkan only.
+    Vulkan,
+    /// OpenGL (ES) only (llvmpipe on CPU machines).
+    Gl,
+}
+
+impl Backend {
+    /// Parses `auto | vulkan | gl`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "auto" => Some(Self::Auto),
+            "vulkan" | "vk" => Some(Self::Vulkan),
+            "gl" | "gles" | "opengl" => Some(Self::Gl),
+            _ => None,
+        }
+    }
+
+    /// `--backend` if given, else `WGPU_BACKEND`, else auto.
+    pub fn from_env(cli: Option<&str>) -> Result<Self, RenderError> {
+        let v = cli
+            .map(str::to_string)
+            .or_else(|| std::env::var("WGPU_BACKEND").ok());
+        match v {
+            None => Ok(Self::Auto),
+            Some(s) => Self::parse(&s).ok_or_else(|| {
+                RenderError::Setup(format!(
+                    "unknown backend {s:?} (expected auto, vulkan or gl)"
+                ))
+            }),
+        }
+    }
+}
+
+/// A perspective camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Eye position (world).
+    pub eye: [f64; 3],
+    /// Point looked at (world).
+    pub target: [f64; 3],
+    /// Up direction (world).
+    pub up: [f64; 3],
+    /// Vertical field of view, degrees.
+    pub fov_y_deg: f64,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+}
+
+/// One thing to draw: a mesh placed by a pose, in a colour. `kind` says how it is lit.
+#[derive(Debug, Clone)]
+pub struct Item<'a> {
+    /// Mesh in its own frame.
+    pub mesh: &'a TriMesh,
+    /// Pose of the mesh frame in the world.
+    pub pose: Mat4,
+    /// Linear RGB in [0, 1].
+    pub color: [f32; 3],
+    /// Lit body, or an unlit overlay (contacts, normals, cone edges).
+    pub unlit: bool,
+}
+
+/// What to draw.
+#[derive(Debug, Clone)]
+pub struct RenderScene<'a> {
+    /// Items.
+    pub items: Vec<Item<'a>>,
+    /// Camera.
+    pub camera: Camera,
+    /// Direction the key light travels (world), need not be unit.
+    pub light_dir: [f64; 3],
+    /// Ground plane height (z) and colour; `None` for no ground.
+    pub ground: Option<(f64, [f32; 3])>,
+    /// Grid spacing on the ground.
+    pub grid: f64,
+    /// Background colour.
+    pub background: [f32; 3],
+    /// Shadows on.
+    pub shadows: bool,
+    /// 4× multisampling.
+    pub msaa: bool,
+}
+
+/// A rendering failure.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter or device.
+    #[error("{0}")]
+    Setup(String),
+    /// Rendering or readback failed.
+    #[error("render failed: {0}")]
+    Gpu(String),
+    /// Writing the PNG failed.
+    #[error("{0}")]
+    Io(String),
+}
+
+/// An RGBA8 image, rows top to bottom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// `width · height · 4` bytes.
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    /// PNG bytes (deterministic: same pixels, same bytes).
+    pub fn png(&self) -> Result<Vec<u8>, RenderError> {
+        let mut out = Vec::new();
+        let enc = image::codecs::png::PngEncoder::new(&mut out);
+        use image::ImageEncoder;
+        enc.write_image(
+            &self.rgba,
+            self.width,
+            self.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| RenderError::Io(format!("PNG encoding: {e}")))?;
+        Ok(out)
+    }
+
+    /// Writes a PNG atomically (temporary file, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), RenderError> {
+        let bytes = self.png()?;
+        crate::util::write_atomic(path, &bytes)
+            .map_err(|e| RenderError::Io(format!("{}: {e}", path.display())))
+    }
+
+    /// Loads a PNG as RGBA8.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let img =
+            image::open(path).map_err(|e| format!("{}: cannot read image: {e}", path.display()))?;
+        let rgba = img.to_rgba8();
+        Ok(Image {
+            width: rgba.width(),
+            height: rgba.height(),
+            rgba: rgba.into_raw(),
+        })
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Vertex {
+    pos: [f32; 3],
+    normal: [f32; 3],
+    color: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Globals {
+    view_proj: [[f32; 4]; 4],
+    light_view_proj: [[f32; 4]; 4],
+    light_dir: [f32; 4],
+    params: [f32; 4],
+}
+
+const SHADOW_SIZE: u32 = 1024;
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A headless renderer: one adapter and device, pipelines built once.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// Adapter description (name and backend), for logs.
+    pub adapter_info: String,
+    /// The backend in use.
+    pub backend: wgpu::Backend,
+    layout: wgpu::BindGroupLayout,
+    shadow_layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+    pipeline_msaa: wgpu::RenderPipeline,
+    shadow_pipeline: wgpu::RenderPipeline,
+    shadow_view: wgpu::TextureView,
+    shadow_sampler: wgpu::Sampler,
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let l = dot(a, a).sqrt().max(1e-300);
+    a.map(|x| x / l)
+}
+
+/// Row-major 4×4 product.
+fn mm(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    crate::model::kinematics::mul(a, b)
+}
+
+/// Right-handed look-at view matrix (row-major).
+fn look_at(eye: [f64; 3], target: [f64; 3], up: [f64; 3]) -> [[f64; 4]; 4] {
+    let f = unit(sub(target, eye));
+    let mut s = cross(f, up);
+    if dot(s, s) < 1e-18 {
+        s = cross(f, [0.0, 1.0, 0.0]);
+    }
+    let s = unit(s);
+    let u = cross(s, f);
+    [
+        [s[0], s[1], s[2], -dot(s, eye)],
+        [u[0], u[1], u[2], -dot(u, eye)],
+        [-f[0], -f[1], -f[2], dot(f, eye)],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Perspective projection to wgpu clip space (depth 0..1), row-major.
+fn perspective(fov_y: f64, aspect: f64, near: f64, far: f64) -> [[f64; 4]; 4] {
+    let f = 1.0 / (fov_y / 2.0).tan();
+    [
+        [f / aspect, 0.0, 0.0, 0.0],
+        [0.0, f, 0.0, 0.0],
+        [0.0, 0.0, far / (near - far), near * far / (near - far)],
+        [0.0, 0.0, -1.0, 0.0],
+    ]
+}
+
+/// Orthographic projection (depth 0..1), row-major.
+fn ortho(half: f64, near: f64, far: f64) -> [[f64; 4]; 4] {
+    [
+        [1.0 / half, 0.0, 0.0, 0.0],
+        [0.0, 1.0 / half, 0.0, 0.0],
+        [0.0, 0.0, 1.0 / (near - far), near / (near - far)],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Row-major f64 to column-major f32 (WGSL's layout).
+fn gpu(m: &[[f64; 4]; 4]) -> [[f32; 4]; 4] {
+    let mut o = [[0f32; 4]; 4];
+    for c in 0..4 {
+        for r in 0..4 {
+            o[c][r] = m[r][c] as f32;
+        }
+    }
+    o
+}
+
+impl Renderer {
+    /// Requests an adapter (Vulkan preferred, GL fallback for `Auto`) and builds
+    /// the pipelines. No adapter: an error naming the packages to install.
+    pub fn new(backend: Backend) -> Result<Self, RenderError> {
+        let tries: Vec<wgpu::Backends> = match backend {
+            Backend::Auto => vec![wgpu::Backends::VULKAN, wgpu::Backends::GL],
+            Backend::Vulkan => vec![wgpu::Backends::VULKAN],
+            Backend::Gl => vec![wgpu::Backends::GL],
+        };
+        let mut last = String::new();
+        for b in tries {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+            desc.backends = b;
+            let instance = wgpu::Instance::new(desc);
+            let adapter =
+                pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::None,
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                }));
+            match adapter {
+                Ok(a) => return Self::with_adapter(a),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        Err(RenderError::Setup(format!(
+            "no graphics adapter ({last}); on Debian/Ubuntu install a software renderer: \
+             apt-get install -y mesa-vulkan-drivers libvulkan1 (Vulkan/lavapipe) or libegl1 libgl1-mesa-dri (GL/llvmpipe)"
+        )))
+    }
+
+    fn with_adapter(adapter: wgpu::Adapter) -> Result<Self, RenderError> {
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("grasplab"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| {
+            RenderError::Setup(format!("cannot open the {:?} device: {e}", info.backend))
+        })?;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene"),
+            bind_group_layouts: &[Some(&layout)],
+            ..Default::default()
+        });
+        // The shadow pass binds only the uniforms: the shadow map is its depth target.
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let spl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow"),
+            bind_group_layouts: &[Some(&shadow_layout)],
+            ..Default::default()
+        });
+        let vbl = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4],
+        };
+        let make = |samples: u32| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("scene"),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vbl.clone())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipeline = make(1);
+        let pipeline_msaa = make(4);
+        let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&spl),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_shadow"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vbl.clone())],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d {
+                width: SHADOW_SIZE,
+                height: SHADOW_SIZE,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_tex.create_view(&Default::default());
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        Ok(Renderer {
+            adapter_info: format!("{} ({:?}, {})", info.name, info.backend, info.driver),
+            backend: info.backend,
+            device,
+            queue,
+            layout,
+            shadow_layout,
+            pipeline,
+            pipeline_msaa,
+            shadow_pipeline,
+            shadow_view,
+            shadow_sampler,
+        })
+    }
+
+    /// Renders `scene` and reads the image back.
+    pub fn render(&self, scene: &RenderScene) -> Result<Image, RenderError> {
+        let cam = &scene.camera;
+        let (w, h) = (cam.width.max(1), cam.height.max(1));
+        // Vertices in world space, one face normal per triangle.
+        let mut verts: Vec<Vertex> = Vec::new();
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for it in &scene.items {
+            let m = &it.pose;
+            let tp = |v: [f64; 3]| {
+                [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2] + m[r][3])
+            };
+            let world: Vec<[f64; 3]> = it.mesh.vertices.iter().map(|v| tp(*v)).collect();
+            for p in &world {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            let color = [
+                it.color[0],
+                it.color[1],
+                it.color[2],
+                if it.unlit { 2.0 } else { 1.0 },
+            ];
+            for t in &it.mesh.triangles {
+                let [a, b, c] = t.map(|i| world[i as usize]);
+                let n = unit(cross(sub(b, a), sub(c, a)));
+                for p in [a, b, c] {
+                    verts.push(Vertex {
+                        pos: p.map(|x| x as f32),
+                        normal: n.map(|x| x as f32),
+                        color,
+                    });
+                }
+            }
+        }
+        if verts.is_empty() {
+            lo = [-1.0; 3];
+            hi = [1.0; 3];
+        }
+        let center = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+        let mut radius = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt() / 2.0;
+        if let Some((z, color)) = scene.ground {
+            // A ground quad three scene radii across under the scene.
+            let r = 3.0 * radius.max(1.0);
+            let q = [
+                [center[0] - r, center[1] - r, z],
+                [center[0] + r, center[1] - r, z],
+                [center[0] + r, center[1] + r, z],
+                [center[0] - r, center[1] + r, z],
+            ];
+            for idx in [0, 1, 2, 0, 2, 3] {
+                verts.push(Vertex {
+                    pos: q[idx].map(|x| x as f32),
+                    normal: [0.0, 0.0, 1.0],
+                    color: [color[0], color[1], color[2], 0.0],
+                });
+            }
+            radius = radius.max(1.0);
+        }
+        // Camera.
+        let view = look_at(cam.eye, cam.target, cam.up);
+        let dist = dot(sub(center, cam.eye), sub(center, cam.eye)).sqrt();
+        let near = (dist - 4.0 * radius).max(dist * 0.01).max(1e-3);
+        let far = dist + 4.0 * radius;
+        let proj = perspective(cam.fov_y_deg.to_radians(), w as f64 / h as f64, near, far);
+        let view_proj = mm(&proj, &view);
+        // Light: orthographic along light_dir, fitted to the scene's bounding sphere.
+        let ld = unit(scene.light_dir);
+        let leye = [0, 1, 2].map(|k| center[k] - ld[k] * 3.0 * radius);
+        let lup = if ld[2].abs() > 0.9 {
+            [0.0, 1.0, 0.0]
+        } else {
+            [0.0, 0.0, 1.0]
+        };
+        let lview = look_at(leye, center, lup);
+        let lproj = ortho(radius * 1.05, 0.5 * radius, 5.0 * radius);
+        let light_view_proj = mm(&lproj, &lview);
+        let globals = Globals {
+            view_proj: gpu(&view_proj),
+            light_view_proj: gpu(&light_view_proj),
+            light_dir: [ld[0] as f32, ld[1] as f32, ld[2] as f32, 0.0],
+            params: [
+                0.3,
+                1.0 / SHADOW_SIZE as f32,
+                scene.grid as f32,
+                if scene.shadows { 1.0 } else { 0.0 },
+            ],
+        };
+        use wgpu::util::DeviceExt;
+        let gbuf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("globals"),
+                contents: bytemuck::bytes_of(&globals),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        if verts.is_empty() {
+            verts.push(Vertex {
+                pos: [0.0; 3],
+                normal: [0.0, 0.0, 1.0],
+                color: [0.0; 4],
+            });
+        }
+        let vbuf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("vertices"),
+                contents: bytemuck::cast_slice(&verts),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+        let n = verts.len() as u32;
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: gbuf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&self.shadow_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&self.shadow_sampler),
+                },
+            ],
+        });
+        let shadow_bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow globals"),
+            layout: &self.shadow_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: gbuf.as_entire_binding(),
+            }],
+        });
+        let samples = if scene.msaa { 4 } else { 1 };
+        let tex = |label: &str, format, samples: u32, usage| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = tex(
+            "color",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let color_view = color.create_view(&Default::default());
+        let msaa_tex = (samples > 1).then(|| {
+            tex(
+                "msaa",
+                COLOR_FORMAT,
+                samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+        });
+        let msaa_view = msaa_tex
+            .as_ref()
+            .map(|t| t.create_view(&Default::default()));
+        let depth = tex(
+            "depth",
+            DEPTH_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let depth_view = depth.create_view(&Default::default());
+        let row = 4 * w;
+        let padded = row.div_ceil(256) * 256;
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: (padded * h) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            if scene.shadows {
+                pass.set_pipeline(&self.shadow_pipeline);
+                pass.set_bind_group(0, &shadow_bind, &[]);
+                pass.set_vertex_buffer(0, vbuf.slice(..));
+                pass.draw(0..n, 0..1);
+            }
+        }
+        {
+            let bg = scene.background;
+            let (view, resolve) = match &msaa_view {
+                Some(v) => (v, Some(&color_view)),
+                None => (&color_view, None),
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: bg[0] as f64,
+                            g: bg[1] as f64,
+                            b: bg[2] as f64,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            pass.set_pipeline(if samples > 1 {
+                &self.pipeline_msaa
+            } else {
+                &self.pipeline
+            });
+            pass.set_bind_group(0, &bind, &[]);
+            pass.set_vertex_buffer(0, vbuf.slice(..));
+            pass.draw(0..n, 0..1);
+        }
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &color,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Gpu(e.to_string()))?
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        let data = readback
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| RenderError::Gpu(format!("{e:?}")))?;
+        let mut rgba = Vec::with_capacity((row * h) as usize);
+        for y in 0..h {
+            let s = (y * padded) as usize;
+            rgba.extend_from_slice(&data[s..s + row as usize]);
+        }
+        drop(data);
+        readback.unmap();
+        Ok(Image {
+            width: w,
+            height: h,
+            rgba,
+        })
+    }
+}
