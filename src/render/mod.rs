@@ -198,6 +198,8 @@ pub struct Renderer {
     shadow_layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
     pipeline_msaa: wgpu::RenderPipeline,
+    overlay: wgpu::RenderPipeline,
+    overlay_msaa: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     shadow_view: wgpu::TextureView,
     shadow_sampler: wgpu::Sampler,
@@ -382,7 +384,7 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4],
         };
-        let make = |samples: u32| {
+        let make = |samples: u32, on_top: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("scene"),
                 layout: Some(&pl),
@@ -398,8 +400,12 @@ impl Renderer {
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    depth_write_enabled: Some(!on_top),
+                    depth_compare: Some(if on_top {
+                        wgpu::CompareFunction::Always
+                    } else {
+                        wgpu::CompareFunction::Less
+                    }),
                     stencil: Default::default(),
                     bias: Default::default(),
                 }),
@@ -421,8 +427,11 @@ impl Renderer {
                 cache: None,
             })
         };
-        let pipeline = make(1);
-        let pipeline_msaa = make(4);
+        let pipeline = make(1, false);
+        let pipeline_msaa = make(4, false);
+        // Overlays (contacts, normals, cone edges) are drawn over the bodies.
+        let overlay = make(1, true);
+        let overlay_msaa = make(4, true);
         let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),
             layout: Some(&spl),
@@ -479,6 +488,8 @@ impl Renderer {
             shadow_layout,
             pipeline,
             pipeline_msaa,
+            overlay,
+            overlay_msaa,
             shadow_pipeline,
             shadow_view,
             shadow_sampler,
@@ -491,8 +502,10 @@ impl Renderer {
         let (w, h) = (cam.width.max(1), cam.height.max(1));
         // Vertices in world space, one face normal per triangle.
         let mut verts: Vec<Vertex> = Vec::new();
+        let mut over: Vec<Vertex> = Vec::new();
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for it in &scene.items {
+            let out = if it.unlit { &mut over } else { &mut verts };
             let m = &it.pose;
             let tp = |v: [f64; 3]| {
                 [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2] + m[r][3])
@@ -514,7 +527,7 @@ impl Renderer {
                 let [a, b, c] = t.map(|i| world[i as usize]);
                 let n = unit(cross(sub(b, a), sub(c, a)));
                 for p in [a, b, c] {
-                    verts.push(Vertex {
+                    out.push(Vertex {
                         pos: p.map(|x| x as f32),
                         normal: n.map(|x| x as f32),
                         color,
@@ -522,7 +535,7 @@ impl Renderer {
                 }
             }
         }
-        if verts.is_empty() {
+        if verts.is_empty() && over.is_empty() {
             lo = [-1.0; 3];
             hi = [1.0; 3];
         }
@@ -590,6 +603,9 @@ impl Renderer {
                 color: [0.0; 4],
             });
         }
+        let n = verts.len() as u32;
+        let n_over = over.len() as u32;
+        verts.extend_from_slice(&over);
         let vbuf = self
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -597,7 +613,6 @@ impl Renderer {
                 contents: bytemuck::cast_slice(&verts),
                 usage: wgpu::BufferUsages::VERTEX,
             });
-        let n = verts.len() as u32;
         let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("globals"),
             layout: &self.layout,
@@ -736,6 +751,14 @@ impl Renderer {
             pass.set_bind_group(0, &bind, &[]);
             pass.set_vertex_buffer(0, vbuf.slice(..));
             pass.draw(0..n, 0..1);
+            if n_over > 0 {
+                pass.set_pipeline(if samples > 1 {
+                    &self.overlay_msaa
+                } else {
+                    &self.overlay
+                });
+                pass.draw(n..n + n_over, 0..1);
+            }
         }
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {

@@ -1,0 +1,200 @@
+//! Offscreen rendering: goldens, determinism across processes, the diff
+//! metric's two promises (backend differences pass, a one-pixel move fails),
+//! `simrun diff` exit codes, and `simrun grasp --frames`.
+
+use grasplab::render::diff::{diff, Tolerance};
+use grasplab::render::{Backend, Image, Renderer};
+use std::path::Path;
+use std::process::Command;
+
+fn simrun(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_simrun"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", runtime_dir())
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn runtime_dir() -> String {
+    let d = std::env::temp_dir().join("grasplab-xdg-test");
+    std::fs::create_dir_all(&d).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    d.display().to_string()
+}
+
+fn renderer(b: Backend) -> Option<Renderer> {
+    std::env::set_var("XDG_RUNTIME_DIR", runtime_dir());
+    Renderer::new(b).ok()
+}
+
+fn tmp(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("grasplab-render-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn goldens_match_within_the_documented_tolerance() {
+    let r =
+        renderer(Backend::Auto).expect("a software adapter (scripts/ensure-deps.sh installs one)");
+    for (name, scene) in grasplab::cli::golden_scenes().unwrap() {
+        let img = r.render(&scene.view()).unwrap();
+        let golden = Image::load(&Path::new("tests/golden").join(name)).unwrap();
+        let d = diff(&img, &golden, Tolerance::default()).unwrap();
+        assert!(
+            d.within,
+            "{name} on {}: {} pixels differ (max delta {}); refresh deliberately with scripts/refresh-goldens.sh",
+            r.adapter_info, d.differing, d.max_delta
+        );
+    }
+}
+
+#[test]
+fn two_processes_write_byte_identical_pngs() {
+    let (a, b) = (tmp("det-a"), tmp("det-b"));
+    for d in [&a, &b] {
+        let (code, _, err) = simrun(&["golden", d.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+    }
+    for name in ["rowdy_sphere.png", "rowdy_sphere_contacts.png"] {
+        assert_eq!(
+            std::fs::read(a.join(name)).unwrap(),
+            std::fs::read(b.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+#[test]
+fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
+    let r = renderer(Backend::Auto).expect("a software adapter");
+    let (_, scene) = grasplab::cli::golden_scenes().unwrap().remove(0);
+    let base = r.render(&scene.view()).unwrap();
+    let again = r.render(&scene.view()).unwrap();
+    assert_eq!(base, again, "the same render twice differs");
+    // One pixel at the object's distance, perpendicular to the view direction.
+    let cam = scene.camera;
+    let obj = scene.items[1].pose;
+    let c = [obj[0][3], obj[1][3], obj[2][3]];
+    let d = [c[0] - cam.eye[0], c[1] - cam.eye[1], c[2] - cam.eye[2]];
+    let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let px = 2.0 * dist * (cam.fov_y_deg.to_radians() / 2.0).tan() / cam.height as f64;
+    let side = [d[1], -d[0], 0.0];
+    let sl = (side[0] * side[0] + side[1] * side[1]).sqrt();
+    let mut moved = scene.clone();
+    moved.items[1].pose[0][3] += side[0] / sl * px;
+    moved.items[1].pose[1][3] += side[1] / sl * px;
+    let m = r.render(&moved.view()).unwrap();
+    let dm = diff(&base, &m, Tolerance::default()).unwrap();
+    assert!(
+        !dm.within,
+        "a one-pixel move passed: {} pixels differ",
+        dm.differing
+    );
+    // Vulkan vs GL, when both are present, pass.
+    if let (Some(vk), Some(gl)) = (renderer(Backend::Vulkan), renderer(Backend::Gl)) {
+        for (name, s) in grasplab::cli::golden_scenes().unwrap() {
+            let a = vk.render(&s.view()).unwrap();
+            let b = gl.render(&s.view()).unwrap();
+            let d = diff(&a, &b, Tolerance::default()).unwrap();
+            assert!(
+                d.within,
+                "{name}: Vulkan vs GL: {} pixels differ",
+                d.differing
+            );
+            eprintln!(
+                "{name}: Vulkan vs GL {} pixels over the threshold, max delta {}",
+                d.differing, d.max_delta
+            );
+        }
+    }
+}
+
+#[test]
+fn simrun_diff_exit_codes() {
+    let dir = tmp("diff");
+    let r = renderer(Backend::Auto).expect("a software adapter");
+    let (_, scene) = grasplab::cli::golden_scenes().unwrap().remove(0);
+    let base = r.render(&scene.view()).unwrap();
+    base.save(&dir.join("a.png")).unwrap();
+    base.save(&dir.join("b.png")).unwrap();
+    let mut moved = scene.clone();
+    moved.items[1].pose[2][3] += 0.5;
+    r.render(&moved.view())
+        .unwrap()
+        .save(&dir.join("c.png"))
+        .unwrap();
+    let mut small = scene.clone();
+    small.camera.width = 160;
+    small.camera.height = 120;
+    r.render(&small.view())
+        .unwrap()
+        .save(&dir.join("small.png"))
+        .unwrap();
+    std::fs::write(dir.join("bad.png"), b"not a png").unwrap();
+    let p = |n: &str| dir.join(n).display().to_string();
+    let (code, out, _) = simrun(&["diff", &p("a.png"), &p("b.png")]);
+    assert_eq!(code, 0);
+    assert!(out.contains("\"differing_pixels\":0"));
+    let (code, _, _) = simrun(&["diff", &p("a.png"), &p("c.png"), "--out", &p("d.png")]);
+    assert_eq!(code, 1);
+    let d = Image::load(&dir.join("d.png")).unwrap();
+    assert!(d.rgba.chunks(4).any(|px| px == [255, 0, 0, 255]));
+    let (code, _, err) = simrun(&["diff", &p("a.png"), &p("small.png")]);
+    assert!(code == 2 && err.contains("sizes differ"), "{err}");
+    let (code, _, err) = simrun(&["diff", &p("a.png"), &p("bad.png")]);
+    assert!(code == 2 && err.contains("bad.png"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn grasp_frames_show_the_three_postures_from_two_viewpoints() {
+    let dir = tmp("frames");
+    let (code, out, err) = simrun(&[
+        "grasp",
+        "scenes/experiments/10_rowdy_block.ron",
+        "--frames",
+        dir.to_str().unwrap(),
+        "--size",
+        "160x120",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("6 frames"), "{out}");
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("frames/index.json")).unwrap())
+            .unwrap();
+    let frames = index["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 6);
+    for (k, f) in frames.iter().enumerate() {
+        let img = Image::load(&dir.join("frames").join(f["file"].as_str().unwrap())).unwrap();
+        assert_eq!((img.width, img.height), (160, 120));
+        assert_eq!(f["file"], format!("frame_{k:06}.png"));
+    }
+    // The grasp differs from the start posture.
+    let a = Image::load(&dir.join("frames/frame_000000.png")).unwrap();
+    let b = Image::load(&dir.join("frames/frame_000004.png")).unwrap();
+    assert!(!diff(&a, &b, Tolerance::default()).unwrap().within);
+    assert!(
+        err.contains("rendering with"),
+        "the adapter is logged: {err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unknown_backend_is_a_clear_error() {
+    let (code, _, err) = simrun(&["golden", "/tmp/x", "--backend", "metal2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown backend"), "{err}");
+}
