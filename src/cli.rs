@@ -567,6 +567,7 @@ pub fn golden_scenes() -> Result<Vec<(&'static str, crate::render::frames::Owned
     let obj = crate::model::kinematics::translation(0.0, 0.0, 4.0);
     let spec = crate::mechanics::ConeSpec::pf(8);
     let plain = grasp_scene(&hand, &meshes, &state, &obj, &[], spec, 0.5, 0, (320, 240));
+    let h = std::f64::consts::FRAC_1_SQRT_2;
     let overlays = [
         Overlay {
             p: [0.0, 0.0, -4.0],
@@ -577,8 +578,8 @@ pub fn golden_scenes() -> Result<Vec<(&'static str, crate::render::frames::Owned
             n: [0.0, 1.0, 0.0],
         },
         Overlay {
-            p: [0.0, 2.828427, 2.828427],
-            n: [0.0, -0.7071068, -0.7071068],
+            p: [0.0, 4.0 * h, 4.0 * h],
+            n: [0.0, -h, -h],
         },
     ];
     let grasp = grasp_scene(
