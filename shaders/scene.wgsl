@@ -1,4 +1,4 @@
-// grasplab scene shader: Lambert key light with a 3×3 PCF shadow map, ambient
+// grasplab scene shader: Lambert key light with a PCF shadow map (2×2 bilinear taps), ambient
 // fill, flat per-face normals, and a procedural grid on the ground plane.
 // World space is z-up; vertices arrive already in world coordinates.
 
@@ -9,15 +9,18 @@ struct Globals {
     light_dir: vec4<f32>,
     // x: ambient, y: shadow map texel size, z: grid spacing, w: shadows on (1) / off (0)
     params: vec4<f32>,
+    // camera position (world), w unused
+    eye: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 
+// Flat shading: the face normal comes from screen-space derivatives of the
+// world position, so meshes are drawn indexed with shared vertices.
 struct VIn {
     @location(0) pos: vec3<f32>,
-    @location(1) normal: vec3<f32>,
     // rgb colour; a = 1 for bodies, 0 for the ground (gets the grid), 2 for unlit overlays
     @location(2) color: vec4<f32>,
 };
@@ -25,7 +28,6 @@ struct VIn {
 struct VOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
-    @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,
 };
 
@@ -34,7 +36,6 @@ fn vs_main(v: VIn) -> VOut {
     var o: VOut;
     o.clip = g.view_proj * vec4<f32>(v.pos, 1.0);
     o.world = v.pos;
-    o.normal = v.normal;
     o.color = v.color;
     return o;
 }
@@ -48,23 +49,27 @@ fn shadow_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
     if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || lp.z > 1.0) {
         return 1.0;
     }
+    // 2×2 taps of a bilinear comparison sampler: a 3×3-texel soft edge.
     let texel = g.params.y;
     var vis = 0.0;
-    for (var dx = -1; dx <= 1; dx = dx + 1) {
-        for (var dy = -1; dy <= 1; dy = dy + 1) {
-            let o = vec2<f32>(f32(dx), f32(dy)) * texel;
-            vis = vis + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, lp.z - 0.002);
-        }
+    for (var k = 0; k < 4; k = k + 1) {
+        let o = vec2<f32>(f32(k % 2) - 0.5, f32(k / 2) - 0.5) * texel;
+        vis = vis + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, lp.z - 0.002);
     }
-    return vis / 9.0;
+    return vis / 4.0;
 }
 
 @fragment
 fn fs_main(i: VOut) -> @location(0) vec4<f32> {
+    // Derivatives first: they must be taken in uniform control flow.
+    let face = cross(dpdx(i.world), dpdy(i.world));
     if (i.color.a > 1.5) {
         return vec4<f32>(i.color.rgb, 1.0);
     }
-    let n = normalize(i.normal);
+    var n = normalize(face);
+    if (dot(n, g.eye.xyz - i.world) < 0.0) {
+        n = -n;
+    }
     let l = normalize(-g.light_dir.xyz);
     let diffuse = max(dot(n, l), 0.0);
     var base = i.color.rgb;

@@ -309,8 +309,17 @@ pub fn experiment_scenes(dir: &Path) -> Result<Vec<std::path::PathBuf>, CliError
 /// `simrun experiments [--dir DIR] [--json OUT]`: every experiment scene, with a
 /// table in the thesis's form beside the thesis's values. Exit 1 if any run
 /// finds no force-closure grasp.
-pub fn experiments(dir: &Path, json: Option<&Path>, volume: bool) -> Result<u8, CliError> {
+pub fn experiments(
+    dir: &Path,
+    json: Option<&Path>,
+    volume: bool,
+    frames: Option<(&Path, Option<&str>, &str)>,
+) -> Result<u8, CliError> {
     use crate::synthesis::scene::LoadedScene;
+    let writer = match frames {
+        Some((_, backend, _)) => Some(open_writer(backend)?),
+        None => None,
+    };
     let mut runs = Vec::new();
     let mut failed = 0;
     println!(
@@ -372,7 +381,31 @@ pub fn experiments(dir: &Path, json: Option<&Path>, volume: bool) -> Result<u8, 
         }
         let mut v = s.result_json(&r);
         v["name"] = serde_json::json!(s.scene.name);
+        if let (Some(w), Some((root, _, size))) = (&writer, frames) {
+            let stem = p
+                .file_stem()
+                .map(|x| x.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let sub = root.join(stem);
+            let size = parse_size(size)?;
+            let index = grasp_frames(&s, &r, &sub, w, size)?;
+            wrench_pictures(&s, &r, &sub, w, size)?;
+            write_json(
+                &sub.join("frames/index.json"),
+                &serde_json::json!({ "frames": index }),
+            )?;
+            v["frames"] = serde_json::json!(sub.join("frames").display().to_string());
+        }
         runs.push(v);
+    }
+    if let Some(w) = writer {
+        let n = w.finish().map_err(|e| CliError(e.to_string()))?;
+        println!(
+            "{n} images written under {}",
+            frames
+                .map(|f| f.0.display().to_string())
+                .unwrap_or_default()
+        );
     }
     if let Some(out) = json {
         write_json(out, &serde_json::json!({ "runs": runs }))?;
@@ -465,6 +498,43 @@ pub fn grasp_frames(
     Ok(index)
 }
 
+/// `DIR/wrench_stage1.png`, `DIR/wrench_stage2.png`: the grasp wrench space of each stage.
+pub fn wrench_pictures(
+    s: &crate::synthesis::scene::LoadedScene,
+    r: &crate::synthesis::GraspResult,
+    dir: &Path,
+    writer: &crate::render::frames::FrameWriter,
+    size: (u32, u32),
+) -> Result<(), CliError> {
+    let mut lists = vec![(1, &r.stage1_contacts)];
+    if r.stages.len() > 1 {
+        lists.push((2, &r.contacts));
+    }
+    for ((stage, cs), st) in lists.into_iter().zip(&r.stages) {
+        let text = crate::synthesis::contacts_json(cs, s.spec, s.mu, r.torque_scale).to_string();
+        let req = crate::mechanics::json::parse_quality_request(&text)
+            .map_err(|e| CliError(e.to_string()))?;
+        let ws = crate::mechanics::WrenchSpace::new(
+            &req.contacts,
+            req.spec,
+            req.center,
+            req.torque_scale,
+            None,
+        )
+        .map_err(|(i, e)| CliError(format!("contact {i}: {e}")))?;
+        let w: Vec<[f64; 6]> = ws
+            .sets
+            .iter()
+            .flat_map(|s| s.wrenches.iter().copied())
+            .collect();
+        let scene = crate::render::grasp::wrench_scene(&w, st.epsilon, size);
+        writer
+            .submit(dir.join(format!("wrench_stage{stage}.png")), scene)
+            .map_err(|e| CliError(e.to_string()))?;
+    }
+    Ok(())
+}
+
 fn parse_size(s: &str) -> Result<(u32, u32), CliError> {
     let (w, h) = s
         .split_once('x')
@@ -509,12 +579,16 @@ pub fn grasp_with_frames(
         write_json(out, &s.result_json(&r))?;
     }
     let index = grasp_frames(&s, &r, frames, &writer, size)?;
+    wrench_pictures(&s, &r, frames, &writer, size)?;
     let n = writer.finish().map_err(|e| CliError(e.to_string()))?;
     write_json(
         &frames.join("frames/index.json"),
         &serde_json::json!({"frames": index}),
     )?;
-    println!("{n} frames in {}", frames.join("frames").display());
+    println!(
+        "{n} images in {} (frames/ and the wrench-space pictures)",
+        frames.display()
+    );
     if let Some(why) = &r.failure {
         eprintln!("simrun: {}: {why}", scene.display());
         return Ok(1);

@@ -170,7 +170,11 @@ fn grasp_frames_show_the_three_postures_from_two_viewpoints() {
         "160x120",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("6 frames"), "{out}");
+    assert!(out.contains("8 images"), "{out}");
+    for st in [1, 2] {
+        let w = Image::load(&dir.join(format!("wrench_stage{st}.png"))).unwrap();
+        assert_eq!((w.width, w.height), (160, 120));
+    }
     let index: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("frames/index.json")).unwrap())
             .unwrap();

@@ -89,6 +89,15 @@ enum Command {
         /// Also compute wrench-space volumes.
         #[arg(long)]
         volume: bool,
+        /// Write each run's views and wrench-space pictures under DIR/<scene>/.
+        #[arg(long, value_name = "DIR")]
+        frames: Option<PathBuf>,
+        /// Graphics backend: auto, vulkan or gl.
+        #[arg(long)]
+        backend: Option<String>,
+        /// Frame size WIDTHxHEIGHT.
+        #[arg(long, default_value = "640x480")]
+        size: String,
     },
     /// Writes the experiment scenes (the thesis's nine and the Ch. 7 block grasp) into DIR.
     GenerateScenes {
@@ -189,9 +198,21 @@ fn main() -> ExitCode {
             },
         ),
         Command::Golden { dir, backend } => cli::golden(&dir, backend.as_deref()),
-        Command::Experiments { dir, json, volume } => {
-            cli::experiments(&dir, json.as_deref(), volume)
-        }
+        Command::Experiments {
+            dir,
+            json,
+            volume,
+            frames,
+            backend,
+            size,
+        } => cli::experiments(
+            &dir,
+            json.as_deref(),
+            volume,
+            frames
+                .as_deref()
+                .map(|f| (f, backend.as_deref(), size.as_str())),
+        ),
         Command::Hand {
             file,
             joints,

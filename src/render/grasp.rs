@@ -232,3 +232,97 @@ fn bounds(items: &[OwnedItem]) -> ([f64; 3], [f64; 3]) {
 
 /// The identity pose (object at the world origin).
 pub const AT_ORIGIN: Mat4 = IDENTITY;
+
+/// A closed, outward mesh of the convex hull of 3-D points (empty when flat).
+pub fn hull_mesh(points: &[[f64; 3]]) -> TriMesh {
+    use crate::convex::{convex_hull, HullOptions, PointSet};
+    let set = PointSet::from_rows(points);
+    let Ok(h) = convex_hull(&set, HullOptions::default()) else {
+        return TriMesh::default();
+    };
+    let mut m = TriMesh {
+        vertices: points.to_vec(),
+        triangles: Vec::new(),
+    };
+    for f in &h.facets {
+        let [a, b, c] = [f.vertices[0], f.vertices[1], f.vertices[2]];
+        let (pa, pb, pc) = (points[a], points[b], points[c]);
+        let u = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
+        let v = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let out = n[0] * f.normal[0] + n[1] * f.normal[1] + n[2] * f.normal[2] > 0.0;
+        m.triangles.push(if out {
+            [a as u32, b as u32, c as u32]
+        } else {
+            [a as u32, c as u32, b as u32]
+        });
+    }
+    m
+}
+
+/// The grasp wrench space picture (GraspIt!'s view): the 3-D projections of W
+/// onto its force (left) and torque (right) subspaces as shaded hulls, each
+/// with the origin (black) and the largest ball's projection, a ball of radius
+/// ε (green), drawn over the hull.
+pub fn wrench_scene(wrenches: &[[f64; 6]], epsilon: f64, size: (u32, u32)) -> OwnedScene {
+    let force: Vec<[f64; 3]> = wrenches.iter().map(|w| [w[0], w[1], w[2]]).collect();
+    let torque: Vec<[f64; 3]> = wrenches.iter().map(|w| [w[3], w[4], w[5]]).collect();
+    let ext = |p: &[[f64; 3]]| {
+        p.iter()
+            .flat_map(|v| v.iter())
+            .fold(0f64, |a, x| a.max(x.abs()))
+            .max(1e-9)
+    };
+    let (ef, et) = (ext(&force), ext(&torque));
+    let gap = 1.3 * (ef + et);
+    let dot = Arc::new(TriMesh::uv_sphere(1.0, 16, 8));
+    let mut items = Vec::new();
+    for (pts, e, x, color) in [
+        (&force, ef, -gap / 2.0, [0.35f32, 0.55, 0.85]),
+        (&torque, et, gap / 2.0, [0.85f32, 0.45, 0.35]),
+    ] {
+        let t = crate::model::kinematics::translation(x, 0.0, 0.0);
+        items.push(OwnedItem {
+            mesh: Arc::new(hull_mesh(pts)),
+            pose: t,
+            color,
+            unlit: false,
+        });
+        items.push(OwnedItem {
+            mesh: dot.clone(),
+            pose: mul(&t, &scale([0.03 * e; 3])),
+            color: [0.0, 0.0, 0.0],
+            unlit: true,
+        });
+        if epsilon > 0.0 {
+            items.push(OwnedItem {
+                mesh: dot.clone(),
+                pose: mul(&t, &scale([epsilon; 3])),
+                color: [0.2, 0.75, 0.3],
+                unlit: true,
+            });
+        }
+    }
+    let r = gap / 2.0 + ef.max(et);
+    OwnedScene {
+        items,
+        camera: Camera {
+            eye: [0.3 * r, -2.4 * r, 1.2 * r],
+            target: [0.0; 3],
+            up: [0.0, 0.0, 1.0],
+            fov_y_deg: 40.0,
+            width: size.0,
+            height: size.1,
+        },
+        light_dir: [-0.4, 0.6, -1.0],
+        ground: None,
+        grid: 1.0,
+        background: [0.97, 0.97, 0.97],
+        shadows: false,
+        msaa: false,
+    }
+}

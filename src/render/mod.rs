@@ -133,7 +133,12 @@ impl Image {
     /// PNG bytes (deterministic: same pixels, same bytes).
     pub fn png(&self) -> Result<Vec<u8>, RenderError> {
         let mut out = Vec::new();
-        let enc = image::codecs::png::PngEncoder::new(&mut out);
+        // Fast deflate: ≈4× faster than the default level on frames like ours, still lossless.
+        let enc = image::codecs::png::PngEncoder::new_with_quality(
+            &mut out,
+            image::codecs::png::CompressionType::Fast,
+            image::codecs::png::FilterType::Sub,
+        );
         use image::ImageEncoder;
         enc.write_image(
             &self.rgba,
@@ -169,7 +174,6 @@ impl Image {
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Vertex {
     pos: [f32; 3],
-    normal: [f32; 3],
     color: [f32; 4],
 }
 
@@ -180,6 +184,7 @@ struct Globals {
     light_view_proj: [[f32; 4]; 4],
     light_dir: [f32; 4],
     params: [f32; 4],
+    eye: [f32; 4],
 }
 
 const SHADOW_SIZE: u32 = 1024;
@@ -382,7 +387,7 @@ impl Renderer {
         let vbl = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<Vertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4],
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 2 => Float32x4],
         };
         let make = |samples: u32, on_top: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -502,40 +507,36 @@ impl Renderer {
         let (w, h) = (cam.width.max(1), cam.height.max(1));
         // Vertices in world space, one face normal per triangle.
         let mut verts: Vec<Vertex> = Vec::new();
-        let mut over: Vec<Vertex> = Vec::new();
+        let mut idx: Vec<u32> = Vec::new();
+        let mut over_idx: Vec<u32> = Vec::new();
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for it in &scene.items {
-            let out = if it.unlit { &mut over } else { &mut verts };
             let m = &it.pose;
-            let tp = |v: [f64; 3]| {
-                [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2] + m[r][3])
-            };
-            let world: Vec<[f64; 3]> = it.mesh.vertices.iter().map(|v| tp(*v)).collect();
-            for p in &world {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-            }
+            let base = verts.len() as u32;
             let color = [
                 it.color[0],
                 it.color[1],
                 it.color[2],
                 if it.unlit { 2.0 } else { 1.0 },
             ];
-            for t in &it.mesh.triangles {
-                let [a, b, c] = t.map(|i| world[i as usize]);
-                let n = unit(cross(sub(b, a), sub(c, a)));
-                for p in [a, b, c] {
-                    out.push(Vertex {
-                        pos: p.map(|x| x as f32),
-                        normal: n.map(|x| x as f32),
-                        color,
-                    });
+            for v in &it.mesh.vertices {
+                let p =
+                    [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2] + m[r][3]);
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
                 }
+                verts.push(Vertex {
+                    pos: p.map(|x| x as f32),
+                    color,
+                });
+            }
+            let out = if it.unlit { &mut over_idx } else { &mut idx };
+            for t in &it.mesh.triangles {
+                out.extend(t.iter().map(|&i| base + i));
             }
         }
-        if verts.is_empty() && over.is_empty() {
+        if verts.is_empty() {
             lo = [-1.0; 3];
             hi = [1.0; 3];
         }
@@ -550,13 +551,14 @@ impl Renderer {
                 [center[0] + r, center[1] + r, z],
                 [center[0] - r, center[1] + r, z],
             ];
-            for idx in [0, 1, 2, 0, 2, 3] {
+            let base = verts.len() as u32;
+            for c in q {
                 verts.push(Vertex {
-                    pos: q[idx].map(|x| x as f32),
-                    normal: [0.0, 0.0, 1.0],
+                    pos: c.map(|x| x as f32),
                     color: [color[0], color[1], color[2], 0.0],
                 });
             }
+            idx.extend([0, 1, 2, 0, 2, 3].map(|k| base + k));
             radius = radius.max(1.0);
         }
         // Camera.
@@ -587,6 +589,7 @@ impl Renderer {
                 scene.grid as f32,
                 if scene.shadows { 1.0 } else { 0.0 },
             ],
+            eye: [cam.eye[0] as f32, cam.eye[1] as f32, cam.eye[2] as f32, 1.0],
         };
         use wgpu::util::DeviceExt;
         let gbuf = self
@@ -599,13 +602,22 @@ impl Renderer {
         if verts.is_empty() {
             verts.push(Vertex {
                 pos: [0.0; 3],
-                normal: [0.0, 0.0, 1.0],
                 color: [0.0; 4],
             });
         }
-        let n = verts.len() as u32;
-        let n_over = over.len() as u32;
-        verts.extend_from_slice(&over);
+        let n = idx.len() as u32;
+        let n_over = over_idx.len() as u32;
+        idx.extend_from_slice(&over_idx);
+        if idx.is_empty() {
+            idx.extend([0, 0, 0]);
+        }
+        let ibuf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("indices"),
+                contents: bytemuck::cast_slice(&idx),
+                usage: wgpu::BufferUsages::INDEX,
+            });
         let vbuf = self
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -708,7 +720,8 @@ impl Renderer {
                 pass.set_pipeline(&self.shadow_pipeline);
                 pass.set_bind_group(0, &shadow_bind, &[]);
                 pass.set_vertex_buffer(0, vbuf.slice(..));
-                pass.draw(0..n, 0..1);
+                pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..n, 0, 0..1);
             }
         }
         {
@@ -750,14 +763,15 @@ impl Renderer {
             });
             pass.set_bind_group(0, &bind, &[]);
             pass.set_vertex_buffer(0, vbuf.slice(..));
-            pass.draw(0..n, 0..1);
+            pass.set_index_buffer(ibuf.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..n, 0, 0..1);
             if n_over > 0 {
                 pass.set_pipeline(if samples > 1 {
                     &self.overlay_msaa
                 } else {
                     &self.overlay
                 });
-                pass.draw(n..n + n_over, 0..1);
+                pass.draw_indexed(n..n + n_over, 0, 0..1);
             }
         }
         enc.copy_texture_to_buffer(
