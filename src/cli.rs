@@ -686,3 +686,33 @@ pub fn golden(dir: &Path, backend: Option<&str>) -> Result<u8, CliError> {
     writer.finish().map_err(|e| CliError(e.to_string()))?;
     Ok(0)
 }
+
+/// `simrun run SCENE.ron [--out DIR]` (also `simrun SCENE.ron`): exit 0 when every check passes, 1 when not.
+pub fn run_scene(
+    scene: &Path,
+    out: Option<&Path>,
+    no_render: bool,
+    fps: Option<f64>,
+    size: Option<&str>,
+    backend: Option<&str>,
+) -> Result<u8, CliError> {
+    let name = crate::scene::load(scene).map_err(CliError)?.0.name;
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(&name));
+    let opts = crate::scene::RunOptions {
+        out: out.clone(),
+        no_render,
+        fps,
+        size: size.map(parse_size).transpose()?,
+        backend: backend.map(str::to_string),
+    };
+    let passed = crate::scene::run(scene, &opts).map_err(CliError)?;
+    println!(
+        "{}: {} — {}",
+        scene.display(),
+        if passed { "passed" } else { "FAILED" },
+        out.join("result.json").display()
+    );
+    Ok(if passed { 0 } else { 1 })
+}

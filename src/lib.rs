@@ -32,6 +32,8 @@ pub mod collision;
 pub mod convex;
 pub mod mechanics;
 pub mod model;
+pub mod physics;
 pub mod render;
+pub mod scene;
 pub mod synthesis;
 pub mod util;

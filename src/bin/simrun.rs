@@ -133,6 +133,29 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
     },
+    /// Runs a task scene (`scenes/*.ron`): frames in DIR/frames/, verdicts in
+    /// DIR/result.json; exit 0 only when every check passes. `simrun SCENE.ron` is the same.
+    Run {
+        /// Task scene.
+        scene: PathBuf,
+        /// Output folder (default out/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Skip rendering frames.
+        #[arg(long)]
+        no_render: bool,
+        /// Frames per simulated second (default: the scene's).
+        #[arg(long)]
+        fps: Option<f64>,
+        /// Frame size WIDTHxHEIGHT (default: the scene's).
+        #[arg(long)]
+        size: Option<String>,
+        /// Graphics backend (auto, vulkan, gl).
+        #[arg(long)]
+        backend: Option<String>,
+    },
+    #[command(external_subcommand)]
+    External(Vec<String>),
     /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
     Hand {
         /// Hand file.
@@ -153,7 +176,21 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let mut args = Args::parse();
+    // `simrun SCENE.ron …` means `simrun run SCENE.ron …`.
+    if let Command::External(v) = &args.command {
+        if v.first().is_some_and(|s| s.ends_with(".ron")) {
+            let mut argv = vec!["simrun".to_string(), "run".to_string()];
+            argv.extend(v.iter().cloned());
+            args = Args::parse_from(argv);
+        } else {
+            eprintln!(
+                "simrun: error: unknown subcommand {:?} (see simrun --help)",
+                v.first().cloned().unwrap_or_default()
+            );
+            return ExitCode::from(2);
+        }
+    }
     let res = match args.command {
         Command::Quality {
             file,
@@ -198,6 +235,22 @@ fn main() -> ExitCode {
             },
         ),
         Command::Golden { dir, backend } => cli::golden(&dir, backend.as_deref()),
+        Command::Run {
+            scene,
+            out,
+            no_render,
+            fps,
+            size,
+            backend,
+        } => cli::run_scene(
+            &scene,
+            out.as_deref(),
+            no_render,
+            fps,
+            size.as_deref(),
+            backend.as_deref(),
+        ),
+        Command::External(_) => unreachable!("handled above"),
         Command::Experiments {
             dir,
             json,
