@@ -313,11 +313,11 @@ pub fn experiments(
     dir: &Path,
     json: Option<&Path>,
     volume: bool,
-    frames: Option<(&Path, Option<&str>, &str)>,
+    frames: Option<(&Path, Option<&str>, &str, bool)>,
 ) -> Result<u8, CliError> {
     use crate::synthesis::scene::LoadedScene;
     let writer = match frames {
-        Some((_, backend, _)) => Some(open_writer(backend)?),
+        Some((_, backend, _, _)) => Some(open_writer(backend)?),
         None => None,
     };
     let mut runs = Vec::new();
@@ -381,15 +381,15 @@ pub fn experiments(
         }
         let mut v = s.result_json(&r);
         v["name"] = serde_json::json!(s.scene.name);
-        if let (Some(w), Some((root, _, size))) = (&writer, frames) {
+        if let (Some(w), Some((root, _, size, msaa))) = (&writer, frames) {
             let stem = p
                 .file_stem()
                 .map(|x| x.to_string_lossy().into_owned())
                 .unwrap_or_default();
             let sub = root.join(stem);
             let size = parse_size(size)?;
-            let index = grasp_frames(&s, &r, &sub, w, size)?;
-            wrench_pictures(&s, &r, &sub, w, size)?;
+            let index = grasp_frames(&s, &r, &sub, w, size, msaa)?;
+            wrench_pictures(&s, &r, &sub, w, size, msaa)?;
             write_json(
                 &sub.join("frames/index.json"),
                 &serde_json::json!({ "frames": index }),
@@ -435,6 +435,7 @@ pub fn grasp_frames(
     dir: &Path,
     writer: &crate::render::frames::FrameWriter,
     size: (u32, u32),
+    msaa: bool,
 ) -> Result<Vec<serde_json::Value>, CliError> {
     use crate::render::grasp::{grasp_scene, GraspMeshes, Overlay};
     let frames = dir.join("frames");
@@ -476,7 +477,7 @@ pub fn grasp_frames(
             joints: joints.clone(),
         };
         for view in 0..2 {
-            let scene = grasp_scene(
+            let mut scene = grasp_scene(
                 &s.hand,
                 &meshes,
                 &state,
@@ -487,6 +488,7 @@ pub fn grasp_frames(
                 view,
                 size,
             );
+            scene.msaa = msaa;
             let name = format!("frame_{n:06}.png");
             writer
                 .submit(frames.join(&name), scene)
@@ -505,6 +507,7 @@ pub fn wrench_pictures(
     dir: &Path,
     writer: &crate::render::frames::FrameWriter,
     size: (u32, u32),
+    msaa: bool,
 ) -> Result<(), CliError> {
     let mut lists = vec![(1, &r.stage1_contacts)];
     if r.stages.len() > 1 {
@@ -527,7 +530,8 @@ pub fn wrench_pictures(
             .iter()
             .flat_map(|s| s.wrenches.iter().copied())
             .collect();
-        let scene = crate::render::grasp::wrench_scene(&w, st.epsilon, size);
+        let mut scene = crate::render::grasp::wrench_scene(&w, st.epsilon, size);
+        scene.msaa = msaa;
         writer
             .submit(dir.join(format!("wrench_stage{stage}.png")), scene)
             .map_err(|e| CliError(e.to_string()))?;
@@ -564,6 +568,7 @@ pub fn grasp_with_frames(
     frames: &Path,
     backend: Option<&str>,
     size: &str,
+    msaa: bool,
 ) -> Result<u8, CliError> {
     use crate::synthesis::scene::LoadedScene;
     let size = parse_size(size)?;
@@ -578,8 +583,8 @@ pub fn grasp_with_frames(
     if let Some(out) = json {
         write_json(out, &s.result_json(&r))?;
     }
-    let index = grasp_frames(&s, &r, frames, &writer, size)?;
-    wrench_pictures(&s, &r, frames, &writer, size)?;
+    let index = grasp_frames(&s, &r, frames, &writer, size, msaa)?;
+    wrench_pictures(&s, &r, frames, &writer, size, msaa)?;
     let n = writer.finish().map_err(|e| CliError(e.to_string()))?;
     write_json(
         &frames.join("frames/index.json"),

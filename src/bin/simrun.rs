@@ -76,6 +76,9 @@ enum Command {
         /// Frame size WIDTHxHEIGHT.
         #[arg(long, default_value = "640x480")]
         size: String,
+        /// 4× multisampling.
+        #[arg(long)]
+        msaa: bool,
     },
     /// Runs every experiment scene (the thesis's nine and the Ch. 7 block grasp)
     /// and prints the table of Tables 5.3/5.5/5.7 beside the thesis's values.
@@ -98,6 +101,9 @@ enum Command {
         /// Frame size WIDTHxHEIGHT.
         #[arg(long, default_value = "640x480")]
         size: String,
+        /// 4× multisampling.
+        #[arg(long)]
+        msaa: bool,
     },
     /// Writes the experiment scenes (the thesis's nine and the Ch. 7 block grasp) into DIR.
     GenerateScenes {
@@ -208,6 +214,7 @@ fn main() -> ExitCode {
             frames,
             backend,
             size,
+            msaa,
         } => match frames {
             Some(dir) => cli::grasp_with_frames(
                 &scene,
@@ -216,6 +223,7 @@ fn main() -> ExitCode {
                 &dir,
                 backend.as_deref(),
                 &size,
+                msaa,
             ),
             None => cli::grasp(&scene, json.as_deref(), volume),
         },
@@ -258,13 +266,14 @@ fn main() -> ExitCode {
             frames,
             backend,
             size,
+            msaa,
         } => cli::experiments(
             &dir,
             json.as_deref(),
             volume,
             frames
                 .as_deref()
-                .map(|f| (f, backend.as_deref(), size.as_str())),
+                .map(|f| (f, backend.as_deref(), size.as_str(), msaa)),
         ),
         Command::Hand {
             file,
