@@ -224,6 +224,82 @@ impl State<'_> {
         "no contact candidates".into()
     }
 
+    /// Searches finger `f` (Alg. 4.3) and accounts for it in `report` and
+    /// `outcome`. Without candidates the finger stays at its profile start (as
+    /// an obstacle) and `None` comes back; otherwise the candidates with their
+    /// contact groups and wrench groups.
+    #[allow(clippy::type_complexity)]
+    fn search_finger(
+        &mut self,
+        f: usize,
+        stage: u32,
+        report: &mut StageReport,
+        outcome: &mut FingerOutcome,
+    ) -> Option<(Vec<Candidate>, Vec<Vec<GraspContact>>, Vec<Vec<WrenchSet>>)> {
+        outcome.stage = stage;
+        let (cands, stats) = self.search(f);
+        report.ccd_sweeps += stats.ccd_sweeps;
+        report.ccd_iterations += stats.ccd_iterations;
+        report.candidates += cands.len() as u64;
+        outcome.candidates = cands.len();
+        if cands.is_empty() {
+            let start = self.start(f);
+            outcome.note = self.no_candidate_note(f, &start);
+            self.place(f, &start);
+            return None;
+        }
+        let groups: Vec<Vec<GraspContact>> = cands.iter().map(|c| self.group(f, c)).collect();
+        let gsets: Vec<Vec<WrenchSet>> = groups.iter().map(|g| self.wrench_sets(g)).collect();
+        Some((cands, groups, gsets))
+    }
+
+    /// The profile-start joint values of finger `f`.
+    fn start(&self, f: usize) -> Vec<f64> {
+        self.input.profiles[f].iter().map(|p| p.start).collect()
+    }
+
+    /// Adds candidate `c` of finger `f` (its contacts and wrench sets) to the grasp
+    /// and places the finger there.
+    fn add(
+        &mut self,
+        f: usize,
+        c: &Candidate,
+        group: &[GraspContact],
+        sets: &[WrenchSet],
+        report: &mut StageReport,
+        outcome: &mut FingerOutcome,
+    ) {
+        self.contacts.extend(group.iter().cloned());
+        self.sets.extend(sets.iter().cloned());
+        self.place(f, &c.q);
+        outcome.joints = Some(c.q.clone());
+        report
+            .fingers_added
+            .push(self.input.hand.fingers[f].name.clone());
+    }
+
+    /// Closes a stage's report: its ε and FC through the `simrun quality` path,
+    /// the time since `t0`, and (untimed) the volume when asked.
+    fn finish(
+        &self,
+        report: &mut StageReport,
+        t0: Instant,
+        searched: usize,
+    ) -> Result<(), PlanError> {
+        let (spec, mu) = (self.input.spec, self.input.mu);
+        let (fc, eps, _) = quality_of(&self.contacts, spec, mu, self.s, false)?;
+        report.quality_evaluations += 1;
+        report.time_s = t0.elapsed().as_secs_f64();
+        report.force_closure = fc;
+        report.epsilon = eps;
+        report.fingers_searched = searched;
+        report.contacts = self.contacts.len();
+        if self.input.volume {
+            report.volume = quality_of(&self.contacts, spec, mu, self.s, true)?.2;
+        }
+        Ok(())
+    }
+
     fn group(&self, f: usize, c: &Candidate) -> Vec<GraspContact> {
         c.contacts
             .iter()
@@ -277,6 +353,18 @@ pub fn quality_of(
 
 fn wrench_count(sets: &[WrenchSet]) -> usize {
     sets.iter().map(|s| s.wrenches.len()).sum()
+}
+
+/// Of the groups `ids`, the one with the most wrenches; ties to the first (deterministic).
+fn most_wrenches(ids: impl IntoIterator<Item = usize>, gsets: &[Vec<WrenchSet>]) -> Option<usize> {
+    let mut best: Option<(usize, usize)> = None;
+    for i in ids {
+        let w = wrench_count(&gsets[i]);
+        if best.is_none_or(|(_, bw)| w > bw) {
+            best = Some((i, w));
+        }
+    }
+    best.map(|b| b.0)
 }
 
 /// Runs both stages.
@@ -348,7 +436,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     // Fingers not searched yet stand at their profile starts and are obstacles
     // too (docs/synthesis.md); a finger leaves the environment while it is searched.
     for f in 0..n {
-        let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
+        let start = st.start(f);
         st.place(f, &start);
     }
     let mut searched = 0;
@@ -362,33 +450,11 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
         let f = input.order[next];
         next += 1;
         searched += 1;
-        fingers[f].stage = 1;
-        let (cands, stats) = st.search(f);
-        r1.ccd_sweeps += stats.ccd_sweeps;
-        r1.ccd_iterations += stats.ccd_iterations;
-        r1.candidates += cands.len() as u64;
-        fingers[f].candidates = cands.len();
-        let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
-        if cands.is_empty() {
-            fingers[f].note = st.no_candidate_note(f, &start);
-            st.place(f, &start);
+        let Some((cands, groups, gsets)) = st.search_finger(f, 1, &mut r1, &mut fingers[f]) else {
             continue;
-        }
-        let groups: Vec<Vec<GraspContact>> = cands.iter().map(|c| st.group(f, c)).collect();
-        let gsets: Vec<Vec<WrenchSet>> = groups.iter().map(|g| st.wrench_sets(g)).collect();
-        let most = |ids: &mut dyn Iterator<Item = usize>| -> Option<usize> {
-            // Most wrenches; ties to the first found (deterministic).
-            let mut best: Option<(usize, usize)> = None;
-            for i in ids {
-                let w = wrench_count(&gsets[i]);
-                if best.is_none_or(|(_, bw)| w > bw) {
-                    best = Some((i, w));
-                }
-            }
-            best.map(|b| b.0)
         };
         let chosen = if st.sets.is_empty() {
-            most(&mut (0..gsets.len()))
+            most_wrenches(0..gsets.len(), &gsets)
         } else {
             // T = conv(W ∪ O) and its facets through the origin.
             let mut pts = State::points(&st.sets).as_flat().to_vec();
@@ -452,31 +518,27 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
                         break;
                     }
                 }
-                pick.or_else(|| most(&mut (0..gsets.len())))
+                pick.or_else(|| most_wrenches(0..gsets.len(), &gsets))
             }
         };
         let Some(i) = chosen else {
+            let start = st.start(f);
             st.place(f, &start);
             continue;
         };
-        st.contacts.extend(groups[i].iter().cloned());
-        st.sets.extend(gsets[i].iter().cloned());
-        st.place(f, &cands[i].q);
-        fingers[f].joints = Some(cands[i].q.clone());
-        r1.fingers_added.push(hand.fingers[f].name.clone());
+        st.add(
+            f,
+            &cands[i],
+            &groups[i],
+            &gsets[i],
+            &mut r1,
+            &mut fingers[f],
+        );
         r1.quality_evaluations += 1;
         closed = force_closure_points(&State::points(&st.sets)).force_closure;
     }
-    let (fc1, eps1, _) = quality_of(&st.contacts, input.spec, input.mu, s, false)?;
-    r1.quality_evaluations += 1;
-    r1.time_s = t1.elapsed().as_secs_f64();
-    r1.force_closure = fc1;
-    r1.epsilon = eps1;
-    r1.fingers_searched = searched;
-    r1.contacts = st.contacts.len();
-    if input.volume {
-        r1.volume = quality_of(&st.contacts, input.spec, input.mu, s, true)?.2;
-    }
+    st.finish(&mut r1, t1, searched)?;
+    let fc1 = r1.force_closure;
     let stage1_contacts = st.contacts.clone();
     let mut stages = vec![r1];
     let mut failure = None;
@@ -510,20 +572,10 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             let f = input.order[next];
             next += 1;
             searched += 1;
-            fingers[f].stage = 2;
-            let (cands, stats) = st.search(f);
-            r2.ccd_sweeps += stats.ccd_sweeps;
-            r2.ccd_iterations += stats.ccd_iterations;
-            r2.candidates += cands.len() as u64;
-            fingers[f].candidates = cands.len();
-            let start: Vec<f64> = input.profiles[f].iter().map(|p| p.start).collect();
-            if cands.is_empty() {
-                fingers[f].note = st.no_candidate_note(f, &start);
-                st.place(f, &start);
+            let Some((cands, groups, gsets)) = st.search_finger(f, 2, &mut r2, &mut fingers[f])
+            else {
                 continue;
-            }
-            let groups: Vec<Vec<GraspContact>> = cands.iter().map(|c| st.group(f, c)).collect();
-            let gsets: Vec<Vec<WrenchSet>> = groups.iter().map(|g| st.wrench_sets(g)).collect();
+            };
             let wset = State::points(&st.sets);
             let tol = 1e-9 * wset.scale().max(f64::MIN_POSITIVE);
             r2.hull_evaluations += 1;
@@ -552,42 +604,25 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             }
             if levels == 0 {
                 fingers[f].note = "no candidate reaches beyond the nearest facet of W".into();
+                let start = st.start(f);
                 st.place(f, &start);
                 continue;
             }
-            let mut best: Option<(usize, usize)> = None;
-            for &i in &alive {
-                let w = wrench_count(&gsets[i]);
-                if best.is_none_or(|(_, bw)| w > bw) {
-                    best = Some((i, w));
-                }
-            }
-            let i = best.unwrap().0;
-            st.contacts.extend(groups[i].iter().cloned());
-            st.sets.extend(gsets[i].iter().cloned());
-            st.place(f, &cands[i].q);
-            fingers[f].joints = Some(cands[i].q.clone());
-            r2.fingers_added.push(hand.fingers[f].name.clone());
+            let i = most_wrenches(alive.iter().copied(), &gsets).expect("alive is not empty");
+            st.add(
+                f,
+                &cands[i],
+                &groups[i],
+                &gsets[i],
+                &mut r2,
+                &mut fingers[f],
+            );
         }
-        let (fc2, eps2, _) = quality_of(&st.contacts, input.spec, input.mu, s, false)?;
-        r2.quality_evaluations += 1;
-        r2.time_s = t2.elapsed().as_secs_f64();
-        r2.force_closure = fc2;
-        r2.epsilon = eps2;
-        r2.fingers_searched = searched;
-        r2.contacts = st.contacts.len();
-        if input.volume {
-            r2.volume = quality_of(&st.contacts, input.spec, input.mu, s, true)?.2;
-        }
+        st.finish(&mut r2, t2, searched)?;
         stages.push(r2);
     }
     let final_joints = (0..n)
-        .map(|f| {
-            fingers[f]
-                .joints
-                .clone()
-                .unwrap_or_else(|| input.profiles[f].iter().map(|p| p.start).collect())
-        })
+        .map(|f| fingers[f].joints.clone().unwrap_or_else(|| st.start(f)))
         .collect();
     Ok(GraspResult {
         stages,
