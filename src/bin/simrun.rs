@@ -18,6 +18,20 @@ struct Args {
     command: Command,
 }
 
+/// How frames are rendered (`grasp` and `experiments`).
+#[derive(clap::Args)]
+struct FrameArgs {
+    /// Graphics backend: auto (Vulkan, else GL), vulkan or gl (default: $WGPU_BACKEND or auto).
+    #[arg(long)]
+    backend: Option<String>,
+    /// Frame size WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480")]
+    size: String,
+    /// 4× multisampling.
+    #[arg(long)]
+    msaa: bool,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Force closure, largest-ball quality ε and volume of a grasp given as contacts JSON.
@@ -70,15 +84,8 @@ enum Command {
         /// each, with contacts and friction cones) to DIR/frames/frame_NNNNNN.png.
         #[arg(long, value_name = "DIR")]
         frames: Option<PathBuf>,
-        /// Graphics backend: auto (Vulkan, else GL), vulkan or gl (default: $WGPU_BACKEND or auto).
-        #[arg(long)]
-        backend: Option<String>,
-        /// Frame size WIDTHxHEIGHT.
-        #[arg(long, default_value = "640x480")]
-        size: String,
-        /// 4× multisampling.
-        #[arg(long)]
-        msaa: bool,
+        #[command(flatten)]
+        view: FrameArgs,
     },
     /// Runs every experiment scene (the thesis's nine and the Ch. 7 block grasp)
     /// and prints the table of Tables 5.3/5.5/5.7 beside the thesis's values.
@@ -95,15 +102,8 @@ enum Command {
         /// Write each run's views and wrench-space pictures under DIR/<scene>/.
         #[arg(long, value_name = "DIR")]
         frames: Option<PathBuf>,
-        /// Graphics backend: auto, vulkan or gl.
-        #[arg(long)]
-        backend: Option<String>,
-        /// Frame size WIDTHxHEIGHT.
-        #[arg(long, default_value = "640x480")]
-        size: String,
-        /// 4× multisampling.
-        #[arg(long)]
-        msaa: bool,
+        #[command(flatten)]
+        view: FrameArgs,
     },
     /// Writes the experiment scenes (the thesis's nine and the Ch. 7 block grasp) into DIR.
     GenerateScenes {
@@ -212,18 +212,16 @@ fn main() -> ExitCode {
             json,
             volume,
             frames,
-            backend,
-            size,
-            msaa,
+            view,
         } => match frames {
             Some(dir) => cli::grasp_with_frames(
                 &scene,
                 json.as_deref(),
                 volume,
                 &dir,
-                backend.as_deref(),
-                &size,
-                msaa,
+                view.backend.as_deref(),
+                &view.size,
+                view.msaa,
             ),
             None => cli::grasp(&scene, json.as_deref(), volume),
         },
@@ -264,16 +262,14 @@ fn main() -> ExitCode {
             json,
             volume,
             frames,
-            backend,
-            size,
-            msaa,
+            view,
         } => cli::experiments(
             &dir,
             json.as_deref(),
             volume,
             frames
                 .as_deref()
-                .map(|f| (f, backend.as_deref(), size.as_str(), msaa)),
+                .map(|f| (f, view.backend.as_deref(), view.size.as_str(), view.msaa)),
         ),
         Command::Hand {
             file,
