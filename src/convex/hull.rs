@@ -687,6 +687,19 @@ impl Ord for HeapItem {
     }
 }
 
+/// The support point of the flat `d`-dimensional points along `dir`: (index, height).
+fn support(pts: &[f64], d: usize, dir: &[f64]) -> (u32, f64) {
+    let (mut bi, mut bh) = (0u32, f64::NEG_INFINITY);
+    for (i, p) in pts.chunks_exact(d).enumerate() {
+        let h = dot(p, dir);
+        if h > bh {
+            bh = h;
+            bi = i as u32;
+        }
+    }
+    (bi, bh)
+}
+
 /// Largest origin-centred ball in `conv(set)` without the full hull (module doc).
 ///
 /// Exact to the tolerance `rel_tol · scale`: equals [`Hull::epsilon`] of
@@ -704,21 +717,13 @@ pub fn largest_ball(set: &PointSet, opts: HullOptions) -> Result<BallResult, Hul
         }
         let mut added = 0;
         let mut queries = 0;
-        let n = pts.len() / d;
         loop {
             let HeapItem(off, f) = heap.pop().ok_or(BuildError::Topology)?;
             if !poly.alive[f as usize] {
                 continue;
             }
             let nrm = &poly.normal[f as usize * d..(f as usize + 1) * d];
-            let (mut bi, mut bh) = (0u32, f64::NEG_INFINITY);
-            for i in 0..n {
-                let h = dot(&pts[i * d..(i + 1) * d], nrm);
-                if h > bh {
-                    bh = h;
-                    bi = i as u32;
-                }
-            }
+            let (bi, bh) = support(pts, d, nrm);
             queries += 1;
             if bh <= off + tol {
                 return Ok(BallResult {
@@ -780,7 +785,6 @@ pub fn nearest_facets(
         for f in 0..=d as u32 {
             heap.push(HeapItem(poly.offset[f as usize], f));
         }
-        let n = pts.len() / d;
         let mut out = Vec::new();
         while out.len() < max {
             let Some(HeapItem(off, f)) = heap.pop() else {
@@ -790,14 +794,7 @@ pub fn nearest_facets(
                 continue;
             }
             let nrm = &poly.normal[f as usize * d..(f as usize + 1) * d];
-            let (mut bi, mut bh) = (0u32, f64::NEG_INFINITY);
-            for i in 0..n {
-                let h = dot(&pts[i * d..(i + 1) * d], nrm);
-                if h > bh {
-                    bh = h;
-                    bi = i as u32;
-                }
-            }
+            let (bi, bh) = support(pts, d, nrm);
             if bh <= off + tol {
                 out.push((nrm.to_vec(), off));
                 continue;
