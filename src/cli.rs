@@ -700,6 +700,7 @@ pub fn run_scene(
     fps: Option<f64>,
     size: Option<&str>,
     backend: Option<&str>,
+    quiet: bool,
 ) -> Result<u8, CliError> {
     let name = crate::scene::load(scene).map_err(CliError)?.0.name;
     let out = out
@@ -711,6 +712,7 @@ pub fn run_scene(
         fps,
         size: size.map(parse_size).transpose()?,
         backend: backend.map(str::to_string),
+        quiet,
     };
     let passed = crate::scene::run(scene, &opts).map_err(CliError)?;
     println!(

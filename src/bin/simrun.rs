@@ -159,6 +159,9 @@ enum Command {
         /// Graphics backend (auto, vulkan, gl).
         #[arg(long)]
         backend: Option<String>,
+        /// No progress bar (it is shown only when standard error is a terminal).
+        #[arg(long, short)]
+        quiet: bool,
     },
     #[command(external_subcommand)]
     External(Vec<String>),
@@ -248,6 +251,7 @@ fn main() -> ExitCode {
             fps,
             size,
             backend,
+            quiet,
         } => cli::run_scene(
             &scene,
             out.as_deref(),
@@ -255,6 +259,7 @@ fn main() -> ExitCode {
             fps,
             size.as_deref(),
             backend.as_deref(),
+            quiet,
         ),
         Command::External(_) => unreachable!("handled above"),
         Command::Experiments {

@@ -5,13 +5,15 @@
 //! naming the body and the time). Units: the scene's (≈ cm, g = 981 by
 //! default, as measured in `shared/guide/dependency-facts.md`).
 //!
-//! Not here yet (see README "Status"): the kinematically driven hand, grip
-//! readout, task actions.
+//! The hand is [`hand::SimHand`]: one kinematic position-based body per link,
+//! placed by forward kinematics every step; objects are held by friction only.
 
 use crate::collision::pose_of;
 use crate::model::kinematics::Mat4;
-use crate::model::shape::Shape;
+use crate::model::shape::{ConvexPiece, ConvexShape, Shape};
 use rapier3d_f64::prelude::*;
+
+pub mod hand;
 
 /// How a body moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -20,6 +22,9 @@ pub enum BodyKind {
     Static,
     /// Moved by the solver.
     Dynamic,
+    /// Moved by the program (position-based: [`World::set_kinematic`]); pushes
+    /// dynamic bodies, ignores static and kinematic ones.
+    Kinematic,
 }
 
 /// World settings (defaults from the measured facts: 120 Hz, 4 solver
@@ -50,21 +55,45 @@ pub struct Watchdog {
     pub what: String,
 }
 
+/// One body of a [`World`].
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Unique name.
+    pub name: String,
+    /// rapier handle.
+    pub handle: RigidBodyHandle,
+    /// How it moves.
+    pub kind: BodyKind,
+    /// Its colliders (one per convex piece).
+    pub colliders: Vec<ColliderHandle>,
+}
+
+/// Material of a body's colliders.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// Density (mass per cubic length unit).
+    pub density: f64,
+    /// Friction coefficient (rapier combines pairs by their average).
+    pub friction: f64,
+    /// Restitution.
+    pub restitution: f64,
+}
+
 /// A rapier world with named bodies.
 pub struct World {
     world: PhysicsWorld,
     settings: WorldSettings,
-    /// Body names, handles and kinds, in insertion order.
-    pub bodies: Vec<(String, RigidBodyHandle, BodyKind)>,
+    /// Bodies in insertion order (index = body id).
+    pub bodies: Vec<Body>,
     /// Simulated time, seconds.
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
 }
 
-fn collider_for(shape: &Shape, dir: &std::path::Path) -> Result<(ColliderBuilder, Pose), String> {
-    use crate::model::shape::ConvexShape;
-    let (c, _, _) = shape.compile(dir).map_err(|e| e.to_string())?;
+/// The rapier collider of one convex piece (cylinders turned from rapier's y
+/// axis to our z axis).
+fn collider_of(c: &ConvexShape) -> Result<(ColliderBuilder, Pose), String> {
     let v = |p: [f64; 3]| Vector::new(p[0], p[1], p[2]);
     Ok(match c {
         ConvexShape::Cuboid { half } => (
@@ -72,22 +101,22 @@ fn collider_for(shape: &Shape, dir: &std::path::Path) -> Result<(ColliderBuilder
             Pose::IDENTITY,
         ),
         ConvexShape::RoundCuboid { half, radius } => (
-            ColliderBuilder::round_cuboid(half[0], half[1], half[2], radius),
+            ColliderBuilder::round_cuboid(half[0], half[1], half[2], *radius),
             Pose::IDENTITY,
         ),
-        ConvexShape::Ball { radius } => (ColliderBuilder::ball(radius), Pose::IDENTITY),
+        ConvexShape::Ball { radius } => (ColliderBuilder::ball(*radius), Pose::IDENTITY),
         ConvexShape::Capsule {
             half_length,
             radius,
         } => (
-            ColliderBuilder::capsule_z(half_length, radius),
+            ColliderBuilder::capsule_z(*half_length, *radius),
             Pose::IDENTITY,
         ),
         ConvexShape::Cylinder {
             half_length,
             radius,
         } => (
-            ColliderBuilder::cylinder(half_length, radius),
+            ColliderBuilder::cylinder(*half_length, *radius),
             Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2)),
         ),
         ConvexShape::Hull { points } => {
@@ -122,7 +151,7 @@ impl World {
     }
 
     /// Adds a body of `shape` at `pose` (world); `dir` resolves mesh files.
-    #[allow(clippy::too_many_arguments)]
+    /// Returns the body id.
     pub fn add(
         &mut self,
         name: &str,
@@ -130,30 +159,138 @@ impl World {
         dir: &std::path::Path,
         pose: &Mat4,
         kind: BodyKind,
-        density: f64,
-        friction: f64,
-        restitution: f64,
-    ) -> Result<RigidBodyHandle, String> {
+        material: Material,
+    ) -> Result<usize, String> {
+        let (c, _, _) = shape.compile(dir).map_err(|e| e.to_string())?;
+        let piece = ConvexPiece {
+            pose: crate::model::kinematics::translation(0.0, 0.0, 0.0),
+            shape: c,
+        };
+        self.add_pieces(name, std::slice::from_ref(&piece), pose, kind, material)
+    }
+
+    /// Adds a body made of convex pieces (poses in the body frame) at `pose`
+    /// (world), e.g. a hand link's collision view. Returns the body id.
+    pub fn add_pieces(
+        &mut self,
+        name: &str,
+        pieces: &[ConvexPiece],
+        pose: &Mat4,
+        kind: BodyKind,
+        material: Material,
+    ) -> Result<usize, String> {
         let rb = match kind {
             BodyKind::Static => RigidBodyBuilder::fixed(),
             BodyKind::Dynamic => RigidBodyBuilder::dynamic(),
+            BodyKind::Kinematic => RigidBodyBuilder::kinematic_position_based(),
         }
         .pose(pose_of(pose))
         .can_sleep(false)
         .build();
+        let mut cols = Vec::new();
+        let mut built = Vec::new();
+        for p in pieces {
+            let (cb, local) = collider_of(&p.shape)?;
+            built.push(
+                cb.position(pose_of(&p.pose) * local)
+                    .density(material.density)
+                    .friction(material.friction)
+                    .restitution(material.restitution)
+                    .build(),
+            );
+        }
         let h = self.world.bodies.insert(rb);
-        let (cb, local) = collider_for(shape, dir)?;
-        let col = cb
-            .position(local)
-            .density(density)
-            .friction(friction)
-            .restitution(restitution)
-            .build();
-        self.world
-            .colliders
-            .insert_with_parent(col, h, &mut self.world.bodies);
-        self.bodies.push((name.to_string(), h, kind));
-        Ok(h)
+        for col in built {
+            cols.push(
+                self.world
+                    .colliders
+                    .insert_with_parent(col, h, &mut self.world.bodies),
+            );
+        }
+        self.bodies.push(Body {
+            name: name.to_string(),
+            handle: h,
+            kind,
+            colliders: cols,
+        });
+        Ok(self.bodies.len() - 1)
+    }
+
+    /// Sets where kinematic body `id` is at the end of the next step (world pose).
+    pub fn set_kinematic(&mut self, id: usize, pose: &Mat4) {
+        let h = self.bodies[id].handle;
+        let mut next = pose_of(pose);
+        // q and −q are the same rotation, but rapier derives the kinematic
+        // angular velocity from the quaternion difference: keep the sign
+        // continuous or a flip reads as a full turn in one step.
+        if next.rotation.dot(self.world.bodies[h].position().rotation) < 0.0 {
+            next.rotation = -next.rotation;
+        }
+        self.world.bodies[h].set_next_kinematic_position(next);
+    }
+
+    /// The normal contact force (length·mass/s² units) between bodies `a` and
+    /// `b` in the last step: the solver's accumulated normal impulses of the
+    /// step ÷ dt (checked against m·g for a resting box in the tests).
+    pub fn contact_force(&self, a: usize, b: usize) -> f64 {
+        let mut sum = 0.0;
+        for &ca in &self.bodies[a].colliders {
+            for &cb in &self.bodies[b].colliders {
+                if let Some(p) = self.world.narrow_phase.contact_pair(ca, cb) {
+                    sum += p.total_impulse_magnitude();
+                }
+            }
+        }
+        sum / self.settings.dt
+    }
+
+    /// Mass of a body.
+    pub fn mass(&self, id: usize) -> f64 {
+        self.world.bodies[self.bodies[id].handle].mass()
+    }
+
+    /// Pairs of bodies whose colliders overlap deeper than `tol` now (static or
+    /// kinematic pairs aside): `(a, b, depth)`. Run before simulating.
+    pub fn overlaps(&self, tol: f64) -> Vec<(usize, usize, f64)> {
+        let mut aabbs = Vec::new();
+        for (i, b) in self.bodies.iter().enumerate() {
+            for &c in &b.colliders {
+                aabbs.push((i, c, self.world.colliders[c].compute_aabb()));
+            }
+        }
+        let mut out: Vec<(usize, usize, f64)> = Vec::new();
+        for x in 0..aabbs.len() {
+            for y in x + 1..aabbs.len() {
+                let (i, ci, ai) = &aabbs[x];
+                let (j, cj, aj) = &aabbs[y];
+                if i == j
+                    || (self.bodies[*i].kind != BodyKind::Dynamic
+                        && self.bodies[*j].kind != BodyKind::Dynamic)
+                    || !ai.intersects(aj)
+                {
+                    continue;
+                }
+                let (c1, c2) = (&self.world.colliders[*ci], &self.world.colliders[*cj]);
+                let (p1, p2) = (c1.position(), c2.position());
+                let depth = match parry3d_f64::query::contact(p1, c1.shape(), p2, c2.shape(), 0.0) {
+                    Ok(Some(c)) => -c.dist,
+                    Ok(None) => 0.0,
+                    // Pairs without a contact query (e.g. round shapes): an
+                    // intersection counts as an overlap of unknown depth.
+                    Err(_) => {
+                        match parry3d_f64::query::intersection_test(p1, c1.shape(), p2, c2.shape())
+                        {
+                            Ok(r) if r.intersecting => f64::INFINITY,
+                            _ => 0.0,
+                        }
+                    }
+                };
+                if depth > tol && !out.iter().any(|o| o.0 == *i && o.1 == *j) {
+                    out.push((*i, *j, depth));
+                }
+            }
+        }
+        out
     }
 
     /// One step, then the watchdogs.
@@ -162,11 +299,12 @@ impl World {
         self.time += self.settings.dt;
         self.steps += 1;
         let (lo, hi) = self.settings.bounds;
-        for (name, h, kind) in &self.bodies {
-            if *kind != BodyKind::Dynamic {
+        for body in &self.bodies {
+            if body.kind != BodyKind::Dynamic {
                 continue;
             }
-            let b = &self.world.bodies[*h];
+            let name = &body.name;
+            let b = &self.world.bodies[body.handle];
             let t = b.translation();
             let v = b.linvel();
             let bad = |what: String| Watchdog {
@@ -201,13 +339,23 @@ impl World {
         Ok(())
     }
 
-    /// The world pose of a body.
-    pub fn pose(&self, h: RigidBodyHandle) -> Mat4 {
-        crate::collision::mat_of(self.world.bodies[h].position())
+    /// The world pose of body `id`.
+    pub fn pose(&self, id: usize) -> Mat4 {
+        crate::collision::mat_of(self.world.bodies[self.bodies[id].handle].position())
     }
 
-    /// The linear speed of a body.
-    pub fn speed(&self, h: RigidBodyHandle) -> f64 {
-        self.world.bodies[h].linvel().length()
+    /// The linear speed of body `id`.
+    pub fn speed(&self, id: usize) -> f64 {
+        self.world.bodies[self.bodies[id].handle].linvel().length()
+    }
+
+    /// Body id by name.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &WorldSettings {
+        &self.settings
     }
 }

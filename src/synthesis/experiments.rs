@@ -242,6 +242,7 @@ pub fn scenes(root: &Path) -> Result<Vec<(&'static str, GraspScene)>, String> {
                     edges: 8,
                 }),
                 torque_scale: TorqueScaleSpec::MaxRadius,
+                floor: None,
                 thesis: s.thesis,
             },
         ));

@@ -25,6 +25,7 @@ use crate::mechanics::{
 };
 use crate::model::hand::{Hand, JointProfile};
 use crate::model::kinematics::Mat4;
+use crate::model::shape::LinkGeometry;
 use crate::model::TriMesh;
 use std::time::Instant;
 
@@ -53,6 +54,9 @@ pub struct PlanInput<'a> {
     pub search: SearchOptions,
     /// Whether to compute each stage's wrench-space volume (full hull; not timed).
     pub volume: bool,
+    /// Extra obstacles at world poses (e.g. the floor under the object): no
+    /// link may touch them, and they give no contacts.
+    pub obstacles: Vec<(Mat4, LinkGeometry)>,
 }
 
 /// Where a contact comes from.
@@ -433,6 +437,9 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     }
     st.sets = st.wrench_sets(&st.contacts);
     st.env.push(palm_pose, palm_body);
+    for (pose, g) in &input.obstacles {
+        st.env.push(pose_of(pose), ConvexBody::from_geometry(g));
+    }
     // Fingers not searched yet stand at their profile starts and are obstacles
     // too (docs/synthesis.md); a finger leaves the environment while it is searched.
     for f in 0..n {

@@ -91,6 +91,10 @@ pub struct GraspScene {
     /// Torque scaling (default `MaxRadius`).
     #[serde(default)]
     pub torque_scale: TorqueScaleSpec,
+    /// Height of a floor (world z) that no link may reach below (an obstacle,
+    /// not a contact source); none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor: Option<f64>,
     /// The thesis's values for this experiment, if it is one: stage 1 and 2.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thesis: Option<(ThesisStage, ThesisStage)>,
@@ -122,6 +126,54 @@ fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> PlanError {
     } else {
         PlanError(format!("{file}: {place}: {msg}"))
     }
+}
+
+/// Finger indices of `names` (the hand's default order when empty); an error
+/// gives the place (`search_order[i]`) and what is wrong.
+pub fn search_order(hand: &Hand, names: &[String]) -> Result<Vec<usize>, (String, String)> {
+    if names.is_empty() {
+        return Ok(hand.search_order.clone());
+    }
+    let mut o = Vec::new();
+    for (i, n) in names.iter().enumerate() {
+        let place = format!("search_order[{i}]");
+        let f = hand
+            .finger(n)
+            .ok_or_else(|| (place.clone(), format!("no finger named {n:?}")))?;
+        if o.contains(&f) {
+            return Err((place, format!("{n:?} listed twice")));
+        }
+        o.push(f);
+    }
+    Ok(o)
+}
+
+/// The cone linearisation and μ of `contact` (the hand's defaults when none);
+/// an error gives the place and what is wrong.
+pub fn cone_spec(
+    hand: &Hand,
+    contact: Option<&ContactSpec>,
+) -> Result<(ConeSpec, f64), (String, String)> {
+    let (model, mu, edges) = match contact {
+        Some(c) => (
+            ContactModel::parse(&c.model).ok_or_else(|| {
+                (
+                    "contact.model".to_string(),
+                    format!("unknown contact model {:?}", c.model),
+                )
+            })?,
+            c.mu,
+            c.edges,
+        ),
+        None => (hand.contact_model, hand.mu, hand.edges),
+    };
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(("contact.mu".into(), "must be finite and ≥ 0".into()));
+    }
+    if model != ContactModel::Fpc && !(3..=1000).contains(&edges) {
+        return Err(("contact.edges".into(), "must be in 3..=1000".into()));
+    }
+    Ok((ConeSpec { model, edges, q: 2 }, mu))
 }
 
 impl LoadedScene {
@@ -156,29 +208,7 @@ impl LoadedScene {
                 ),
             ));
         }
-        let order = if scene.search_order.is_empty() {
-            hand.search_order.clone()
-        } else {
-            let mut o = Vec::new();
-            for (i, n) in scene.search_order.iter().enumerate() {
-                let f = hand.finger(n).ok_or_else(|| {
-                    err(
-                        &file,
-                        &format!("search_order[{i}]"),
-                        format!("no finger named {n:?}"),
-                    )
-                })?;
-                if o.contains(&f) {
-                    return Err(err(
-                        &file,
-                        &format!("search_order[{i}]"),
-                        format!("{n:?} listed twice"),
-                    ));
-                }
-                o.push(f);
-            }
-            o
-        };
+        let order = search_order(&hand, &scene.search_order).map_err(|(p, m)| err(&file, &p, m))?;
         let mut profiles: Vec<Vec<JointProfile>> =
             hand.fingers.iter().map(|f| f.profiles.clone()).collect();
         for (name, ps) in &scene.profiles {
@@ -208,33 +238,15 @@ impl LoadedScene {
             }
             profiles[f] = ps.clone();
         }
-        let (model, mu, edges) = match &scene.contact {
-            Some(c) => (
-                ContactModel::parse(&c.model).ok_or_else(|| {
-                    err(
-                        &file,
-                        "contact.model",
-                        format!("unknown contact model {:?}", c.model),
-                    )
-                })?,
-                c.mu,
-                c.edges,
-            ),
-            None => (hand.contact_model, hand.mu, hand.edges),
-        };
-        if !(mu.is_finite() && mu >= 0.0) {
-            return Err(err(&file, "contact.mu", "must be finite and ≥ 0"));
-        }
-        if model != ContactModel::Fpc && !(3..=1000).contains(&edges) {
-            return Err(err(&file, "contact.edges", "must be in 3..=1000"));
-        }
+        let (spec, mu) =
+            cone_spec(&hand, scene.contact.as_ref()).map_err(|(p, m)| err(&file, &p, m))?;
         if let TorqueScaleSpec::Value(v) = scene.torque_scale {
             if !(v.is_finite() && v > 0.0) {
                 return Err(err(&file, "torque_scale", "must be finite and positive"));
             }
         }
         Ok(LoadedScene {
-            spec: ConeSpec { model, edges, q: 2 },
+            spec,
             mu,
             scene,
             path: path.to_path_buf(),
@@ -263,6 +275,7 @@ impl LoadedScene {
             },
             search: SearchOptions::default(),
             volume,
+            obstacles: self.scene.floor.map(floor_obstacle).into_iter().collect(),
         };
         plan(&input)
     }
@@ -307,4 +320,24 @@ impl LoadedScene {
             "thesis": self.scene.thesis,
         })
     }
+}
+
+/// A floor slab whose top face is the plane z = `z` (world): 2,000 × 2,000 × 10.
+pub fn floor_obstacle(
+    z: f64,
+) -> (
+    crate::model::kinematics::Mat4,
+    crate::model::shape::LinkGeometry,
+) {
+    use crate::model::shape::{ConvexPiece, ConvexShape, LinkGeometry};
+    let g = LinkGeometry {
+        collision: vec![ConvexPiece {
+            pose: crate::model::kinematics::translation(0.0, 0.0, -5.0),
+            shape: ConvexShape::Cuboid {
+                half: [1000.0, 1000.0, 5.0],
+            },
+        }],
+        mesh: TriMesh::default(),
+    };
+    (crate::model::kinematics::translation(0.0, 0.0, z), g)
 }

@@ -1,0 +1,890 @@
+//! Task actions of a scene and the controller that turns them into hand
+//! states step by step. Actions are expanded into primitives (palm motions,
+//! joint motions, waits, carry marks); a primitive resolves its goal from the
+//! world when it starts (so "grasp block_3" uses the block's pose at that
+//! moment) and is interpolated with a smoothstep in time (zero speed at both
+//! ends): palm position linearly or on an arc about a pivot, palm rotation by
+//! slerp, joints linearly (clamped into their limits by the hand).
+
+use crate::model::hand::{Hand, HandState};
+use crate::model::kinematics::{inverse, mul, rot_axis, translation, Mat4};
+use crate::model::shape::Pose;
+use crate::physics::hand::SimHand;
+use crate::physics::World;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+fn d_clearance() -> f64 {
+    5.0
+}
+fn d_speed() -> f64 {
+    40.0
+}
+fn d_slow() -> f64 {
+    4.0
+}
+fn d_turn() -> f64 {
+    90.0
+}
+fn d_close() -> f64 {
+    0.6
+}
+fn d_squeeze() -> f64 {
+    0.05
+}
+fn d_settle() -> f64 {
+    0.25
+}
+fn d_gap() -> f64 {
+    0.05
+}
+fn d_accel() -> f64 {
+    200.0
+}
+
+/// Motion settings of pick-and-place actions (all have documented defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    /// Palm height (world z) at which everything is carried; required by
+    /// pick-and-place.
+    #[serde(default)]
+    pub safe_z: Option<f64>,
+    /// Distance above the grasp (or place) pose where the slow descent starts (default 5).
+    #[serde(default = "d_clearance")]
+    pub clearance: f64,
+    /// Palm speed of free moves, length units / s (default 40).
+    #[serde(default = "d_speed")]
+    pub speed: f64,
+    /// Palm speed of the final descents (default 4).
+    #[serde(default = "d_slow")]
+    pub slow_speed: f64,
+    /// Palm turn rate, degrees / s (default 90).
+    #[serde(default = "d_turn")]
+    pub turn_speed_deg: f64,
+    /// Time to close or open the fingers, s (default 0.6).
+    #[serde(default = "d_close")]
+    pub close_time: f64,
+    /// Extra closing past the planned joint values, as fingertip travel in
+    /// length units (default 0.05).
+    #[serde(default = "d_squeeze")]
+    pub squeeze: f64,
+    /// Pause after closing and after opening, s (default 0.25).
+    #[serde(default = "d_settle")]
+    pub settle: f64,
+    /// Height above the place pose at which the fingers open (default 0.05).
+    #[serde(default = "d_gap")]
+    pub release_gap: f64,
+    /// Peak palm acceleration, length units / s² (default 200 ≈ 0.2 g): a move
+    /// of length d lasts at least √(6d / max_accel) (the smoothstep's peak).
+    #[serde(default = "d_accel")]
+    pub max_accel: f64,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Motion {
+            safe_z: None,
+            clearance: d_clearance(),
+            speed: d_speed(),
+            slow_speed: d_slow(),
+            turn_speed_deg: d_turn(),
+            close_time: d_close(),
+            squeeze: d_squeeze(),
+            settle: d_settle(),
+            release_gap: d_gap(),
+            max_accel: d_accel(),
+        }
+    }
+}
+
+/// The contact model of a synthesis (as in grasp scenes).
+pub use crate::synthesis::scene::ContactSpec;
+
+/// One task action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Action {
+    /// Runs the grasp planner (issue 4's two stages) for the scene's hand and
+    /// the body `object`, with the palm at `palm` in the object's frame; the
+    /// grasp (palm relative to the object, joint values) is stored as `name`.
+    /// Runs before the simulation starts (it depends only on the models).
+    Synthesize {
+        /// Name of the stored grasp.
+        name: String,
+        /// Body planned on (its shape; its pose is ignored).
+        object: String,
+        /// Palm pose in the object frame.
+        palm: Pose,
+        /// Finger search order (default: the hand's).
+        #[serde(default)]
+        search_order: Vec<String>,
+        /// Contact model (default: the hand's).
+        #[serde(default)]
+        contact: Option<ContactSpec>,
+        /// A floor (object-frame z) that no link may reach below.
+        #[serde(default)]
+        floor: Option<f64>,
+    },
+    /// Moves the palm to a world pose.
+    Move {
+        /// Palm pose (world).
+        to: Pose,
+        /// Duration, s (default: from the motion speeds).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Moves the palm by a world offset.
+    Translate {
+        /// Offset (world).
+        by: [f64; 3],
+        /// Duration, s (default: from the motion speeds).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Turns the palm about a world axis through `about` (default: the palm origin).
+    Rotate {
+        /// Axis (world; normalised).
+        axis: [f64; 3],
+        /// Angle, degrees.
+        angle_deg: f64,
+        /// A point on the axis (world).
+        #[serde(default)]
+        about: Option<[f64; 3]>,
+        /// Duration, s (default: from the turn rate).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Raises the palm by `height`.
+    Lift {
+        /// Height.
+        height: f64,
+        /// Duration, s (default: from the motion speeds).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Moves the palm to the stored grasp on `object` at its current pose:
+    /// fingers open, over it at the current (or safe) height, down to
+    /// `clearance` above it, then slowly down.
+    Approach {
+        /// Stored grasp.
+        grasp: String,
+        /// Body.
+        object: String,
+    },
+    /// Closes the fingers to the stored grasp's joint values plus the squeeze;
+    /// `object` is held from then on (slip and grip are recorded).
+    Close {
+        /// Stored grasp.
+        grasp: String,
+        /// The body being grasped.
+        object: String,
+    },
+    /// Opens the fingers (to the search's start posture) and ends a carry.
+    Open,
+    /// The same as `Open`.
+    Release,
+    /// Keeps the hand still.
+    Wait {
+        /// Duration, s.
+        duration: f64,
+    },
+    /// Lowers the held `object` onto `target` (rotate about vertical to its
+    /// yaw at the safe height, move over it, descend slowly), releases it and
+    /// retracts to the safe height.
+    Place {
+        /// Stored grasp.
+        grasp: String,
+        /// The body held.
+        object: String,
+        /// Target pose of the body (default: the body's `target`).
+        #[serde(default)]
+        target: Option<Pose>,
+    },
+    /// For each body: approach, close, lift to the safe height, then `Place`.
+    /// A name ending in `*` stands for every body with that prefix and a target,
+    /// in file order.
+    PickPlace {
+        /// Stored grasp.
+        grasp: String,
+        /// Bodies (names or `prefix*`).
+        objects: Vec<String>,
+    },
+}
+
+/// Where a palm motion goes, resolved when it starts.
+#[derive(Debug, Clone)]
+enum PalmGoal {
+    World(Mat4),
+    Translate([f64; 3]),
+    Rotate {
+        axis: [f64; 3],
+        angle: f64,
+        about: Option<[f64; 3]>,
+    },
+    UpTo(f64),
+    /// Stored grasp on the body's current pose, raised by `up` (NaN: at the
+    /// safe height, or the palm's current height when higher).
+    AtGrasp {
+        grasp: usize,
+        object: usize,
+        up: f64,
+    },
+    /// The palm pose that puts the held body at `target`, raised by `up`.
+    PlaceAt {
+        grasp: usize,
+        target: Mat4,
+        up: f64,
+    },
+    /// Turn about the vertical through the held body's planned centre to the
+    /// orientation of `PlaceAt { target }`.
+    YawFor {
+        grasp: usize,
+        target: Mat4,
+    },
+}
+
+#[derive(Debug, Clone)]
+enum JointGoal {
+    Open,
+    Grasp(usize),
+}
+
+#[derive(Debug, Clone)]
+enum Prim {
+    Palm {
+        goal: PalmGoal,
+        slow: bool,
+        duration: Option<f64>,
+    },
+    Joints(JointGoal),
+    Wait(f64),
+    CarryStart(usize),
+    CarryEnd,
+    /// The fingers are open and the hand is clear: poses for drift checks.
+    Released,
+}
+
+/// A stored grasp.
+#[derive(Debug, Clone)]
+pub struct Grasp {
+    /// Name.
+    pub name: String,
+    /// Palm pose in the object frame.
+    pub palm_in_object: Mat4,
+    /// Joint values per finger (planner's final values).
+    pub joints: Vec<Vec<f64>>,
+    /// The closed state used in the simulation: joints plus the squeeze.
+    pub squeezed: Vec<Vec<f64>>,
+    /// Open joint values (profile starts).
+    pub open: Vec<Vec<f64>>,
+    /// What the planner reported (for result.json).
+    pub summary: serde_json::Value,
+}
+
+/// Joint values `q` pushed further along each used finger's closing direction
+/// (`q − open`) until its fingertip (last joint frame origin) has travelled
+/// `squeeze` length units (first-order; unused fingers unchanged).
+pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) -> Vec<Vec<f64>> {
+    let palm = crate::model::kinematics::IDENTITY;
+    hand.fingers
+        .iter()
+        .enumerate()
+        .map(|(f, fin)| {
+            let d: Vec<f64> = q[f].iter().zip(&open[f]).map(|(a, b)| a - b).collect();
+            let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if n < 1e-9 || squeeze == 0.0 {
+                return q[f].clone();
+            }
+            let tip = |qq: &[f64]| {
+                let fr = fin.frames(&palm, qq);
+                let m = fr.last().copied().unwrap_or(palm);
+                [m[0][3], m[1][3], m[2][3]]
+            };
+            let h = 1e-4;
+            let q2: Vec<f64> = q[f].iter().zip(&d).map(|(a, b)| a + h * b / n).collect();
+            let (a, b) = (tip(&q[f]), tip(&q2));
+            let rate =
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() / h;
+            if rate < 1e-9 {
+                return q[f].clone();
+            }
+            let k = squeeze / rate;
+            q[f].iter().zip(&d).map(|(a, b)| a + k * b / n).collect()
+        })
+        .collect()
+}
+
+/// One carry: from closing on a body to opening.
+#[derive(Debug, Clone, Serialize)]
+pub struct Carry {
+    /// The body.
+    pub object: String,
+    /// Simulated time at the start and end, s.
+    pub from_s: f64,
+    /// End, s.
+    pub to_s: f64,
+    /// Largest drift of the body relative to the palm, length units.
+    pub max_slip: f64,
+    /// Largest rotation of the body relative to the palm, degrees.
+    pub max_slip_deg: f64,
+    /// Mean normal force per hand link on the body over the carry (force units).
+    pub grip: Vec<(String, f64)>,
+    /// The body's weight (m·|g|), for comparison.
+    pub weight: f64,
+}
+
+struct CarryState {
+    object: usize,
+    from: f64,
+    rel0: Mat4,
+    max_slip: f64,
+    max_deg: f64,
+    grip: std::collections::BTreeMap<String, f64>,
+    samples: u64,
+}
+
+struct Active {
+    from: HandState,
+    to: HandState,
+    pivot: Option<([f64; 3], [f64; 3], f64)>,
+    duration: f64,
+    t: f64,
+}
+
+/// Turns actions into hand states, one step at a time.
+pub struct Controller {
+    queue: VecDeque<Prim>,
+    active: Option<Active>,
+    motion: Motion,
+    /// Stored grasps (index = grasp id).
+    pub grasps: Vec<Grasp>,
+    carrying: Option<CarryState>,
+    /// Finished carries.
+    pub carries: Vec<Carry>,
+    /// Dynamic body poses at the last release (for drift checks) and its time.
+    pub last_release: Option<(f64, Vec<Mat4>)>,
+}
+
+/// A task list that cannot be carried out, found before simulating.
+pub type TaskError = String;
+
+fn world_z(m: &Mat4, up: f64) -> Mat4 {
+    let mut r = *m;
+    r[2][3] += up;
+    r
+}
+
+fn angle_of(m: &Mat4) -> f64 {
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
+}
+
+fn smooth(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+fn interp_palm(a: &Mat4, b: &Mat4, s: f64) -> Mat4 {
+    use crate::collision::{mat_of, pose_of};
+    let (pa, pb) = (pose_of(a), pose_of(b));
+    let rot = pa.rotation.slerp(pb.rotation, s);
+    let t = pa.translation + (pb.translation - pa.translation) * s;
+    mat_of(&rapier3d_f64::prelude::Pose::from_parts(t, rot))
+}
+
+impl Controller {
+    /// Expands `actions` (Synthesize entries already resolved into `grasps`;
+    /// `grasp_id` and `body_id` map names; `targets` gives body targets).
+    pub fn new(
+        actions: &[Action],
+        motion: Motion,
+        grasps: Vec<Grasp>,
+        body_id: &dyn Fn(&str) -> Option<usize>,
+        body_names: &[String],
+        targets: &dyn Fn(usize) -> Option<Mat4>,
+    ) -> Result<Self, TaskError> {
+        let gid = |g: &str, i: usize| -> Result<usize, TaskError> {
+            grasps
+                .iter()
+                .position(|x| x.name == g)
+                .ok_or_else(|| format!("tasks[{i}]: no grasp named {g:?} was synthesized before"))
+        };
+        let bid = |o: &str, i: usize| -> Result<usize, TaskError> {
+            body_id(o).ok_or_else(|| format!("tasks[{i}]: no dynamic body named {o:?}"))
+        };
+        let safe = |i: usize| -> Result<f64, TaskError> {
+            motion
+                .safe_z
+                .ok_or_else(|| format!("tasks[{i}]: pick and place needs motion.safe_z"))
+        };
+        let mut q = VecDeque::new();
+        let palm = |goal, slow| Prim::Palm {
+            goal,
+            slow,
+            duration: None,
+        };
+        for (i, a) in actions.iter().enumerate() {
+            match a {
+                Action::Synthesize { .. } => {}
+                Action::Move { to, duration } => q.push_back(Prim::Palm {
+                    goal: PalmGoal::World(to.matrix()),
+                    slow: false,
+                    duration: *duration,
+                }),
+                Action::Translate { by, duration } => q.push_back(Prim::Palm {
+                    goal: PalmGoal::Translate(*by),
+                    slow: false,
+                    duration: *duration,
+                }),
+                Action::Lift { height, duration } => q.push_back(Prim::Palm {
+                    goal: PalmGoal::Translate([0.0, 0.0, *height]),
+                    slow: false,
+                    duration: *duration,
+                }),
+                Action::Rotate {
+                    axis,
+                    angle_deg,
+                    about,
+                    duration,
+                } => {
+                    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+                    if !(n > 1e-12) {
+                        return Err(format!("tasks[{i}]: Rotate axis is zero"));
+                    }
+                    q.push_back(Prim::Palm {
+                        goal: PalmGoal::Rotate {
+                            axis: axis.map(|v| v / n),
+                            angle: angle_deg.to_radians(),
+                            about: *about,
+                        },
+                        slow: false,
+                        duration: *duration,
+                    })
+                }
+                Action::Wait { duration } => {
+                    if !(*duration >= 0.0 && duration.is_finite()) {
+                        return Err(format!("tasks[{i}]: Wait duration must be ≥ 0"));
+                    }
+                    q.push_back(Prim::Wait(*duration))
+                }
+                Action::Open | Action::Release => {
+                    q.push_back(Prim::CarryEnd);
+                    q.push_back(Prim::Joints(JointGoal::Open));
+                    q.push_back(Prim::Wait(motion.settle));
+                    q.push_back(Prim::Released);
+                }
+                Action::Approach { grasp, object } => {
+                    let (g, o) = (gid(grasp, i)?, bid(object, i)?);
+                    q.push_back(Prim::Joints(JointGoal::Open));
+                    q.push_back(palm(
+                        PalmGoal::AtGrasp {
+                            grasp: g,
+                            object: o,
+                            up: f64::NAN,
+                        },
+                        false,
+                    ));
+                    let up = motion.clearance;
+                    q.push_back(palm(
+                        PalmGoal::AtGrasp {
+                            grasp: g,
+                            object: o,
+                            up,
+                        },
+                        false,
+                    ));
+                    q.push_back(palm(
+                        PalmGoal::AtGrasp {
+                            grasp: g,
+                            object: o,
+                            up: 0.0,
+                        },
+                        true,
+                    ));
+                }
+                Action::Close { grasp, object } => {
+                    let (g, o) = (gid(grasp, i)?, bid(object, i)?);
+                    q.push_back(Prim::Joints(JointGoal::Grasp(g)));
+                    q.push_back(Prim::Wait(motion.settle));
+                    q.push_back(Prim::CarryStart(o));
+                }
+                Action::Place {
+                    grasp,
+                    object,
+                    target,
+                } => {
+                    let (g, o) = (gid(grasp, i)?, bid(object, i)?);
+                    let t = match target {
+                        Some(p) => p.matrix(),
+                        None => targets(o)
+                            .ok_or_else(|| format!("tasks[{i}]: body {object:?} has no target"))?,
+                    };
+                    Self::place(&mut q, &motion, g, t, safe(i)?);
+                }
+                Action::PickPlace { grasp, objects } => {
+                    let g = gid(grasp, i)?;
+                    let s = safe(i)?;
+                    let mut ids = Vec::new();
+                    for o in objects {
+                        if let Some(prefix) = o.strip_suffix('*') {
+                            let before = ids.len();
+                            for (b, n) in body_names.iter().enumerate() {
+                                if n.starts_with(prefix)
+                                    && targets(b).is_some()
+                                    && body_id(n).is_some()
+                                {
+                                    ids.push(b);
+                                }
+                            }
+                            if ids.len() == before {
+                                return Err(format!(
+                                    "tasks[{i}]: no body with a target matches {o:?}"
+                                ));
+                            }
+                        } else {
+                            ids.push(bid(o, i)?);
+                        }
+                    }
+                    for o in ids {
+                        let t = targets(o).ok_or_else(|| {
+                            format!("tasks[{i}]: body {:?} has no target", body_names[o])
+                        })?;
+                        q.push_back(Prim::Joints(JointGoal::Open));
+                        q.push_back(palm(PalmGoal::UpTo(s), false));
+                        q.push_back(palm(
+                            PalmGoal::AtGrasp {
+                                grasp: g,
+                                object: o,
+                                up: f64::NAN, // = to the safe height
+                            },
+                            false,
+                        ));
+                        q.push_back(palm(
+                            PalmGoal::AtGrasp {
+                                grasp: g,
+                                object: o,
+                                up: motion.clearance,
+                            },
+                            false,
+                        ));
+                        q.push_back(palm(
+                            PalmGoal::AtGrasp {
+                                grasp: g,
+                                object: o,
+                                up: 0.0,
+                            },
+                            true,
+                        ));
+                        q.push_back(Prim::Joints(JointGoal::Grasp(g)));
+                        q.push_back(Prim::Wait(motion.settle));
+                        q.push_back(Prim::CarryStart(o));
+                        q.push_back(palm(PalmGoal::UpTo(s), false));
+                        Self::place(&mut q, &motion, g, t, s);
+                    }
+                }
+            }
+        }
+        Ok(Controller {
+            queue: q,
+            active: None,
+            motion,
+            grasps,
+            carrying: None,
+            carries: Vec::new(),
+            last_release: None,
+        })
+    }
+
+    fn place(q: &mut VecDeque<Prim>, m: &Motion, g: usize, t: Mat4, safe: f64) {
+        let palm = |goal, slow| Prim::Palm {
+            goal,
+            slow,
+            duration: None,
+        };
+        q.push_back(palm(PalmGoal::UpTo(safe), false));
+        q.push_back(palm(
+            PalmGoal::YawFor {
+                grasp: g,
+                target: t,
+            },
+            false,
+        ));
+        q.push_back(palm(
+            PalmGoal::PlaceAt {
+                grasp: g,
+                target: t,
+                up: f64::NAN,
+            },
+            false,
+        ));
+        q.push_back(palm(
+            PalmGoal::PlaceAt {
+                grasp: g,
+                target: t,
+                up: m.clearance,
+            },
+            false,
+        ));
+        q.push_back(palm(
+            PalmGoal::PlaceAt {
+                grasp: g,
+                target: t,
+                up: m.release_gap,
+            },
+            true,
+        ));
+        q.push_back(Prim::CarryEnd);
+        q.push_back(Prim::Joints(JointGoal::Open));
+        q.push_back(Prim::Wait(m.settle));
+        q.push_back(palm(PalmGoal::UpTo(safe), false));
+        q.push_back(Prim::Released);
+    }
+
+    /// Whether every action is done.
+    pub fn done(&self) -> bool {
+        self.queue.is_empty() && self.active.is_none()
+    }
+
+    /// Simulated time the queued primitives need at least (waits and
+    /// fixed durations only), s.
+    pub fn remaining_primitives(&self) -> usize {
+        self.queue.len() + self.active.is_some() as usize
+    }
+
+    /// The hand state for the end of the next step of length `dt` (the
+    /// current state when idle). `time` is the simulated time now.
+    pub fn next(&mut self, world: &World, hand: &SimHand, dt: f64, time: f64) -> HandState {
+        let cur = hand.state.clone();
+        while self.active.is_none() {
+            let Some(p) = self.queue.pop_front() else {
+                return cur;
+            };
+            self.start(p, world, hand, &cur, time);
+        }
+        let a = self.active.as_mut().expect("set above");
+        a.t += dt;
+        let u = if a.duration > 0.0 {
+            a.t / a.duration
+        } else {
+            1.0
+        };
+        let s = smooth(u);
+        let mut st = HandState {
+            palm: match a.pivot {
+                Some((c, axis, angle)) => {
+                    let r = rot_axis(axis, angle * s);
+                    let m = mul(
+                        &translation(c[0], c[1], c[2]),
+                        &mul(&r, &translation(-c[0], -c[1], -c[2])),
+                    );
+                    mul(&m, &a.from.palm)
+                }
+                None => interp_palm(&a.from.palm, &a.to.palm, s),
+            },
+            joints: a
+                .from
+                .joints
+                .iter()
+                .zip(&a.to.joints)
+                .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p + (q - p) * s).collect())
+                .collect(),
+        };
+        if u >= 1.0 - 1e-12 {
+            if a.pivot.is_none() {
+                st = a.to.clone();
+            }
+            self.active = None;
+        }
+        st
+    }
+
+    fn start(&mut self, p: Prim, world: &World, hand: &SimHand, cur: &HandState, time: f64) {
+        let m = self.motion;
+        let mut to = cur.clone();
+        let mut pivot = None;
+        let duration = match p {
+            Prim::Wait(d) => d,
+            Prim::Joints(g) => {
+                to.joints = match g {
+                    JointGoal::Open => self
+                        .grasps
+                        .first()
+                        .map(|g| g.open.clone())
+                        .unwrap_or_else(|| hand.hand.rest_state(cur.palm).joints),
+                    JointGoal::Grasp(g) => self.grasps[g].squeezed.clone(),
+                };
+                let moved = to
+                    .joints
+                    .iter()
+                    .flatten()
+                    .zip(cur.joints.iter().flatten())
+                    .any(|(a, b)| (a - b).abs() > 1e-9);
+                if moved {
+                    m.close_time
+                } else {
+                    0.0
+                }
+            }
+            Prim::CarryStart(o) => {
+                self.carrying = Some(CarryState {
+                    object: o,
+                    from: time,
+                    rel0: hand.relative(world, o),
+                    max_slip: 0.0,
+                    max_deg: 0.0,
+                    grip: Default::default(),
+                    samples: 0,
+                });
+                return;
+            }
+            Prim::Released => {
+                let poses = (0..world.bodies.len()).map(|i| world.pose(i)).collect();
+                self.last_release = Some((time, poses));
+                return;
+            }
+            Prim::CarryEnd => {
+                if let Some(c) = self.carrying.take() {
+                    let g = world.settings().gravity;
+                    let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                    self.carries.push(Carry {
+                        object: world.bodies[c.object].name.clone(),
+                        from_s: c.from,
+                        to_s: time,
+                        max_slip: c.max_slip,
+                        max_slip_deg: c.max_deg,
+                        grip: c
+                            .grip
+                            .iter()
+                            .map(|(k, v)| (k.clone(), v / c.samples.max(1) as f64))
+                            .collect(),
+                        weight: world.mass(c.object) * gn,
+                    });
+                }
+                return;
+            }
+            Prim::Palm {
+                goal,
+                slow,
+                duration,
+            } => {
+                let p0 = cur.palm;
+                let pos = |m: &Mat4| [m[0][3], m[1][3], m[2][3]];
+                // Placing aims the body's measured pose in the hand (not the
+                // planned one: closing shifts it a little) at the target.
+                let held = |g: usize| match &self.carrying {
+                    Some(c) => inverse(&hand.relative(world, c.object)),
+                    None => self.grasps[g].palm_in_object,
+                };
+                let grasp_of = |g: usize, obj: &Mat4, up: f64, placing: bool| {
+                    let rel = if placing {
+                        held(g)
+                    } else {
+                        self.grasps[g].palm_in_object
+                    };
+                    let p = mul(obj, &rel);
+                    if up.is_nan() {
+                        // Over the pose at the safe height (or the current one when higher).
+                        let mut r = p;
+                        r[2][3] = m.safe_z.unwrap_or(f64::NEG_INFINITY).max(p0[2][3]);
+                        r
+                    } else {
+                        world_z(&p, up)
+                    }
+                };
+                let p1 = match goal {
+                    PalmGoal::World(x) => x,
+                    PalmGoal::Translate(d) => {
+                        let mut r = p0;
+                        for k in 0..3 {
+                            r[k][3] += d[k];
+                        }
+                        r
+                    }
+                    PalmGoal::UpTo(z) => {
+                        let mut r = p0;
+                        r[2][3] = z.max(p0[2][3]);
+                        r
+                    }
+                    PalmGoal::Rotate { axis, angle, about } => {
+                        let c = about.unwrap_or(pos(&p0));
+                        pivot = Some((c, axis, angle));
+                        let r = mul(
+                            &translation(c[0], c[1], c[2]),
+                            &mul(&rot_axis(axis, angle), &translation(-c[0], -c[1], -c[2])),
+                        );
+                        mul(&r, &p0)
+                    }
+                    PalmGoal::AtGrasp { grasp, object, up } => {
+                        grasp_of(grasp, &world.pose(object), up, false)
+                    }
+                    PalmGoal::PlaceAt { grasp, target, up } => grasp_of(grasp, &target, up, true),
+                    PalmGoal::YawFor { grasp, target } => {
+                        let rel = held(grasp);
+                        let want = mul(&target, &rel);
+                        let obj = mul(&p0, &inverse(&rel));
+                        let c = pos(&obj);
+                        // Δ = R_want · R_p0ᵀ, taken as a turn about world z.
+                        let mut d = [[0.0; 4]; 4];
+                        for i in 0..3 {
+                            for j in 0..3 {
+                                d[i][j] = (0..3).map(|k| want[i][k] * p0[j][k]).sum();
+                            }
+                        }
+                        let yaw = d[1][0].atan2(d[0][0]);
+                        pivot = Some((c, [0.0, 0.0, 1.0], yaw));
+                        let r = mul(
+                            &translation(c[0], c[1], c[2]),
+                            &mul(
+                                &crate::model::kinematics::rot_z(yaw),
+                                &translation(-c[0], -c[1], -c[2]),
+                            ),
+                        );
+                        mul(&r, &p0)
+                    }
+                };
+                to.palm = p1;
+                let (a, b) = (pos(&p0), pos(&p1));
+                let dist =
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+                let rel = mul(&inverse(&p0), &p1);
+                let ang = match pivot {
+                    Some((_, _, t)) => t.abs(),
+                    None => angle_of(&rel),
+                };
+                duration.unwrap_or_else(|| {
+                    let v = if slow { m.slow_speed } else { m.speed };
+                    (dist / v)
+                        .max(ang.to_degrees() / m.turn_speed_deg)
+                        .max((6.0 * dist / m.max_accel).sqrt())
+                })
+            }
+        };
+        self.active = Some(Active {
+            from: cur.clone(),
+            to,
+            pivot,
+            duration: duration.max(0.0),
+            t: 0.0,
+        });
+    }
+
+    /// Records slip and grip of the carried body after a step.
+    pub fn observe(&mut self, world: &World, hand: &SimHand) {
+        if let Some(c) = &mut self.carrying {
+            let rel = hand.relative(world, c.object);
+            let d = mul(&inverse(&c.rel0), &rel);
+            let slip = (d[0][3].powi(2) + d[1][3].powi(2) + d[2][3].powi(2)).sqrt();
+            c.max_slip = c.max_slip.max(slip);
+            c.max_deg = c.max_deg.max(angle_of(&d).to_degrees());
+            for (n, f) in hand.grip(world, c.object) {
+                *c.grip.entry(n).or_insert(0.0) += f;
+            }
+            c.samples += 1;
+        }
+    }
+
+    /// Whether a carry ended in the last call of [`Controller::next`] (count of carries).
+    pub fn carry_count(&self) -> usize {
+        self.carries.len()
+    }
+}

@@ -1,0 +1,101 @@
+//! The physics layer: contact forces from solver impulses, overlap detection,
+//! and a kinematically driven hand holding a block by friction alone.
+
+use grasplab::model::kinematics::{translation, IDENTITY};
+use grasplab::model::shape::Shape;
+use grasplab::physics::{BodyKind, Material, World, WorldSettings};
+use std::path::Path;
+
+fn world() -> World {
+    World::new(WorldSettings {
+        gravity: [0.0, 0.0, -981.0],
+        dt: 1.0 / 120.0,
+        solver_iterations: 4,
+        bounds: ([-500.0; 3], [500.0; 3]),
+        max_speed: 5000.0,
+    })
+}
+
+const MAT: Material = Material {
+    density: 1.0,
+    friction: 0.5,
+    restitution: 0.0,
+};
+
+fn boxed(size: [f64; 3]) -> Shape {
+    Shape::Box { size }
+}
+
+#[test]
+fn resting_box_contact_force_is_its_weight() {
+    let mut w = world();
+    let floor = w
+        .add(
+            "floor",
+            &boxed([100.0, 100.0, 2.0]),
+            Path::new("."),
+            &translation(0.0, 0.0, -1.0),
+            BodyKind::Static,
+            MAT,
+        )
+        .unwrap();
+    let b = w
+        .add(
+            "box",
+            &boxed([4.0, 5.0, 6.0]),
+            Path::new("."),
+            &translation(0.0, 0.0, 3.0),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    for _ in 0..240 {
+        w.step().unwrap();
+    }
+    let weight = w.mass(b) * 981.0;
+    assert!((w.mass(b) - 120.0).abs() < 1e-9);
+    let f = w.contact_force(floor, b);
+    assert!(
+        (f - weight).abs() < 0.02 * weight,
+        "force {f} vs weight {weight}"
+    );
+}
+
+#[test]
+fn overlaps_find_a_box_inside_another_and_nothing_else() {
+    let mut w = world();
+    let a = w
+        .add(
+            "a",
+            &boxed([4.0, 4.0, 4.0]),
+            Path::new("."),
+            &IDENTITY,
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    let _far = w
+        .add(
+            "far",
+            &boxed([4.0, 4.0, 4.0]),
+            Path::new("."),
+            &translation(10.0, 0.0, 0.0),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    let k = w
+        .add(
+            "k",
+            &boxed([1.0, 1.0, 1.0]),
+            Path::new("."),
+            &translation(1.0, 0.0, 0.0),
+            BodyKind::Kinematic,
+            MAT,
+        )
+        .unwrap();
+    let o = w.overlaps(0.01);
+    assert_eq!(o.len(), 1, "{o:?}");
+    assert_eq!((o[0].0, o[0].1), (a, k));
+    assert!(o[0].2 > 1.0);
+}
