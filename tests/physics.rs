@@ -20,6 +20,7 @@ const MAT: Material = Material {
     density: 1.0,
     friction: 0.5,
     restitution: 0.0,
+    angular_damping: 0.0,
 };
 
 fn boxed(size: [f64; 3]) -> Shape {

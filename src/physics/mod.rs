@@ -77,6 +77,9 @@ pub struct Material {
     pub friction: f64,
     /// Restitution.
     pub restitution: f64,
+    /// Angular velocity damping, 1/s (0: none; rapier has no rolling
+    /// friction, so a ball released on a flat top rolls on without it).
+    pub angular_damping: f64,
 }
 
 /// A rapier world with named bodies.
@@ -185,6 +188,7 @@ impl World {
             BodyKind::Kinematic => RigidBodyBuilder::kinematic_position_based(),
         }
         .pose(pose_of(pose))
+        .angular_damping(material.angular_damping)
         .can_sleep(false)
         .build();
         let mut cols = Vec::new();

@@ -105,6 +105,10 @@ pub struct BodySpec {
     /// Colour, linear RGB.
     #[serde(default = "d_color")]
     pub color: [f32; 3],
+    /// Angular velocity damping, 1/s (default 0; a stand-in for rolling
+    /// resistance, which rapier does not model).
+    #[serde(default)]
+    pub angular_damping: f64,
     /// Where the tasks should leave this body (checked by `AtTarget`).
     #[serde(default)]
     pub target: Option<Pose>,
@@ -438,11 +442,15 @@ pub fn load(path: &Path) -> Result<(TaskScene, Vec<BodySpec>), String> {
                 "duplicate body name",
             ));
         }
-        if !(b.density > 0.0 && b.friction >= 0.0 && b.restitution >= 0.0) {
+        if !(b.density > 0.0
+            && b.friction >= 0.0
+            && b.restitution >= 0.0
+            && b.angular_damping >= 0.0)
+        {
             return Err(err(
                 &file,
                 &format!("body {:?}", b.name),
-                "density must be > 0, friction and restitution ≥ 0",
+                "density must be > 0; friction, restitution and angular_damping ≥ 0",
             ));
         }
     }
@@ -481,6 +489,7 @@ fn synthesize(
             search_order: names,
             contact,
             floor,
+            avoid,
         } = a
         else {
             continue;
@@ -513,6 +522,24 @@ fn synthesize(
             volume: false,
             obstacles: floor.map(floor_obstacle).into_iter().collect(),
         };
+        let mut input = input;
+        let to_object = crate::model::kinematics::inverse(&b.pose.matrix());
+        for n in avoid {
+            let o = bodies
+                .iter()
+                .find(|o| &o.name == n)
+                .ok_or_else(|| err(file, &place, format!("avoid: no body named {n:?}")))?;
+            let (c, _, _) = o.shape.compile(dir).map_err(|e| err(file, &place, e))?;
+            let g = crate::model::shape::LinkGeometry {
+                collision: vec![crate::model::shape::ConvexPiece {
+                    pose: crate::model::kinematics::IDENTITY,
+                    shape: c,
+                }],
+                mesh: TriMesh::default(),
+            };
+            let pose = crate::model::kinematics::mul(&to_object, &o.pose.matrix());
+            input.obstacles.push((pose, g));
+        }
         let r = plan(&input).map_err(|e| err(file, &place, e))?;
         if let Some(f) = &r.failure {
             return Err(err(file, &place, format!("no force-closure grasp: {f}")));
@@ -582,6 +609,7 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
             density: b.density,
             friction: b.friction,
             restitution: b.restitution,
+            angular_damping: b.angular_damping,
         };
         let id = world
             .add(&b.name, &b.shape, dir, &b.pose.matrix(), b.kind, material)
@@ -620,6 +648,7 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
             density: 1.0,
             friction: spec.friction,
             restitution: 0.0,
+            angular_damping: 0.0,
         };
         let h = SimHand::add(&mut world, model, state, "hand", material)
             .map_err(|e| err(&file, "hand", e))?;

@@ -124,6 +124,10 @@ pub enum Action {
         /// A floor (object-frame z) that no link may reach below.
         #[serde(default)]
         floor: Option<f64>,
+        /// Bodies the grasp must keep clear of, where they stand relative to
+        /// the object at the start (e.g. the pedestal it rests on).
+        #[serde(default)]
+        avoid: Vec<String>,
     },
     /// Moves the palm to a world pose.
     Move {

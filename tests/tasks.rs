@@ -1,0 +1,228 @@
+//! Task scenes with the kinematically driven hand: the tower (Ch. 7) and
+//! pick-and-place (Fig. 6.9) pass their checks, are deterministic, match
+//! their golden frames; bad task lists are clear errors before simulating.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn simrun(args: &[&str]) -> (i32, String, String) {
+    let rt = std::env::temp_dir().join("grasplab-xdg-test");
+    std::fs::create_dir_all(&rt).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&rt, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_simrun"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", rt)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("grasplab-tasks-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn result(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap()
+}
+
+/// The result without its wall times (the only thing allowed to differ).
+fn without_wall(mut v: serde_json::Value) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !k.contains("wall_time"));
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+fn check<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    r["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap_or_else(|| panic!("no check {name} in {r}"))
+}
+
+fn diff_golden(frame: &Path, golden: &str) {
+    let (code, out, err) = simrun(&[
+        "diff",
+        frame.to_str().unwrap(),
+        &format!("tests/golden/{golden}"),
+    ]);
+    assert_eq!(code, 0, "{golden}: {out}{err}");
+}
+
+#[test]
+fn tower_is_built_stands_and_is_deterministic() {
+    let (a, b) = (tmp("tower-a"), tmp("tower-b"));
+    // Once with a few small frames (goldens), once physics only: rendering
+    // must not change a number.
+    let (code, out, err) = simrun(&[
+        "scenes/tower.ron",
+        "--out",
+        a.to_str().unwrap(),
+        "--fps",
+        "0.1",
+        "--size",
+        "320x240",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = simrun(&[
+        "run",
+        "scenes/tower.ron",
+        "--out",
+        b.to_str().unwrap(),
+        "--no-render",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (ra, rb) = (result(&a), result(&b));
+    assert_eq!(ra["passed"], true);
+    let (mut fa, mut fb) = (ra.clone(), rb.clone());
+    fa["frames"] = 0.into();
+    fb["frames"] = 0.into();
+    assert_eq!(without_wall(fa), without_wall(fb));
+    // Ch. 7: 16 blocks, each carried once, none dropped; the tower stands.
+    assert_eq!(ra["carries"].as_array().unwrap().len(), 16);
+    assert!(check(&ra, "at_target_position")["value"].as_f64().unwrap() <= 0.5);
+    assert!(check(&ra, "at_target_yaw_deg")["value"].as_f64().unwrap() <= 3.0);
+    assert!(check(&ra, "held")["value"].as_f64().unwrap() <= 1.0);
+    let drift = check(&ra, "max_drift");
+    assert!(drift["since_release_s"].as_f64().unwrap() >= 2.0 - 1e-6);
+    assert!(drift["value"].as_f64().unwrap() <= 0.3);
+    // The grasp was synthesized in-process and is force closure.
+    let g = &ra["grasp"]["block"];
+    assert_eq!(g["force_closure"], true);
+    assert!(g["epsilon"].as_f64().unwrap() > 0.0);
+    // Friction alone holds: during every carry the hand's normal forces on the
+    // block exceed its weight (μ < 1 needs more than m·g of normal force).
+    for c in ra["carries"].as_array().unwrap() {
+        let n: f64 = c["grip"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x[1].as_f64().unwrap())
+            .sum();
+        assert!(n > c["weight"].as_f64().unwrap(), "{c}");
+    }
+    let frames = ra["frames"].as_u64().unwrap();
+    assert!(frames >= 20);
+    diff_golden(&a.join("frames/frame_000008.png"), "tower_mid.png");
+    diff_golden(
+        &a.join(format!("frames/frame_{:06}.png", frames - 1)),
+        "tower_end.png",
+    );
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+#[test]
+fn pick_and_place_carries_the_sphere_with_identical_frames() {
+    let (a, b) = (tmp("pp-a"), tmp("pp-b"));
+    for d in [&a, &b] {
+        let (code, out, err) = simrun(&[
+            "scenes/pick_place.ron",
+            "--out",
+            d.to_str().unwrap(),
+            "--fps",
+            "2",
+            "--size",
+            "320x240",
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{out}{err}");
+    }
+    let (ra, rb) = (result(&a), result(&b));
+    assert_eq!(ra["passed"], true);
+    assert_eq!(without_wall(ra.clone()), without_wall(rb));
+    assert_eq!(ra["carries"].as_array().unwrap().len(), 1);
+    assert!(check(&ra, "held")["value"].as_f64().unwrap() <= 1.0);
+    assert!(check(&ra, "at_target_position")["value"].as_f64().unwrap() <= 0.5);
+    let frames = ra["frames"].as_u64().unwrap();
+    assert!(frames >= 15);
+    for i in 0..frames {
+        let f = format!("frames/frame_{i:06}.png");
+        assert_eq!(
+            std::fs::read(a.join(&f)).unwrap(),
+            std::fs::read(b.join(&f)).unwrap(),
+            "{f}"
+        );
+    }
+    diff_golden(&a.join("frames/frame_000008.png"), "pick_place_carry.png");
+    diff_golden(
+        &a.join(format!("frames/frame_{:06}.png", frames - 1)),
+        "pick_place_end.png",
+    );
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+#[test]
+fn bad_task_lists_are_reported_before_simulating() {
+    let base = tmp("bad");
+    let scene = std::fs::read_to_string("scenes/pick_place.ron").unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            scene.replace(r#"PickPlace(grasp: "sphere""#, r#"PickPlace(grasp: "nope""#),
+            "no grasp named \"nope\"",
+        ),
+        (
+            scene.replace(r#"objects: ["sphere"]"#, r#"objects: ["ghost"]"#),
+            "no dynamic body named \"ghost\"",
+        ),
+        (
+            scene.replace(r#"object: "sphere","#, r#"object: "ghost","#),
+            "no body named \"ghost\"",
+        ),
+        (
+            scene.replace("xyz: (-20.0, 0.0, 16.0))", "xyz: (-20.0, 0.0, 12.0))"),
+            "overlap",
+        ),
+        (
+            scene.replace("../hands/three_finger.ron", "../hands/missing.ron"),
+            "hand",
+        ),
+        (scene.replace("safe_z: 45.0, ", ""), "safe_z"),
+    ];
+    for (i, (text, want)) in cases.iter().enumerate() {
+        assert_ne!(text, &scene, "case {i} did not change the scene");
+        let f = Path::new("scenes").join(format!(".bad_{}_{i}.ron", std::process::id()));
+        std::fs::write(&f, text).unwrap();
+        let out = base.join(format!("out{i}"));
+        let (code, o, err) = simrun(&[
+            "run",
+            f.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-render",
+        ]);
+        let _ = std::fs::remove_file(&f);
+        assert_eq!(code, 2, "case {i}: {o}{err}");
+        assert!(err.contains(f.to_str().unwrap()), "case {i}: {err}");
+        assert!(err.contains(want), "case {i}: want {want:?} in {err}");
+        assert!(
+            !out.join("result.json").exists(),
+            "case {i}: simulated anyway"
+        );
+        assert!(!err.contains("panicked"), "case {i}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
