@@ -303,6 +303,19 @@ impl Chain {
     }
 }
 
+/// The inverse of a rigid transform (rotation + translation).
+pub fn inverse(m: &Mat4) -> Mat4 {
+    let mut r = [[0.0; 4]; 4];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = m[j][i];
+        }
+        r[i][3] = -(0..3).map(|k| m[k][i] * m[k][3]).sum::<f64>();
+    }
+    r[3][3] = 1.0;
+    r
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -406,17 +419,4 @@ mod tests {
         let (p0, d0) = chain.joint_axis(&IDENTITY, &q, 0);
         assert_eq!((p0, d0), ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]));
     }
-}
-
-/// The inverse of a rigid transform (rotation + translation).
-pub fn inverse(m: &Mat4) -> Mat4 {
-    let mut r = [[0.0; 4]; 4];
-    for i in 0..3 {
-        for j in 0..3 {
-            r[i][j] = m[j][i];
-        }
-        r[i][3] = -(0..3).map(|k| m[k][i] * m[k][3]).sum::<f64>();
-    }
-    r[3][3] = 1.0;
-    r
 }

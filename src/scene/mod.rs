@@ -743,7 +743,7 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
     let mut failure = None;
     let mut step = 0u64;
     loop {
-        if step % frame_every == 0 {
+        if step.is_multiple_of(frame_every) {
             if let Some(wr) = &writer {
                 wr.submit(
                     frames_dir.join(format!("frame_{frame:06}.png")),
