@@ -92,6 +92,9 @@ pub struct World {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
+    /// Whether bodies added from now on may sleep (rapier's islands: bodies
+    /// at rest stop being simulated until touched).
+    pub sleep: bool,
 }
 
 /// The rapier collider of one convex piece (cylinders turned from rapier's y
@@ -150,6 +153,7 @@ impl World {
             bodies: Vec::new(),
             time: 0.0,
             steps: 0,
+            sleep: false,
         }
     }
 
@@ -189,7 +193,7 @@ impl World {
         }
         .pose(pose_of(pose))
         .angular_damping(material.angular_damping)
-        .can_sleep(false)
+        .can_sleep(self.sleep)
         .build();
         let mut cols = Vec::new();
         let mut built = Vec::new();

@@ -78,6 +78,10 @@ pub struct WorldSpec {
     /// Speed limit of the runaway watchdog (default 5000).
     #[serde(default = "d_max_speed")]
     pub max_speed: f64,
+    /// Let bodies at rest sleep (rapier islands; default false). Faster for
+    /// scenes where most bodies stand still, e.g. a finished tower level.
+    #[serde(default)]
+    pub sleep: bool,
 }
 
 /// One body.
@@ -600,6 +604,7 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
         bounds: w.bounds,
         max_speed: w.max_speed,
     });
+    world.sleep = w.sleep;
     // Render meshes: one per distinct shape.
     let mut meshes: Vec<(Shape, Arc<TriMesh>)> = Vec::new();
     let mut items: Vec<(usize, Arc<TriMesh>, [f32; 3])> = Vec::new();
