@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# The main job of grasplab at this stage: builds simrun (release) and runs the
-# thesis's grasp-synthesis experiments (scenes/experiments/: Tables 5.3/5.5/5.7
-# and the Ch. 7 block grasp), printing the table beside the thesis's values and
-# writing every run to target/experiments.json.
-# With arguments, evaluates a contacts file instead: `scripts/main.sh FILE` runs
-# `simrun quality FILE` (e.g. tests/data/tetra_pf.json; `-` reads standard input).
+# The main job of grasplab: builds simrun (release) and runs the Ch. 7 tower,
+# `simrun scenes/tower.ron`: frames in out/tower/frames/, verdicts in
+# out/tower/result.json, exit 0 only when every check passes. Extra arguments
+# pass through to `simrun run` (e.g. --no-render, --fps 2, --size 320x240).
+# `scripts/main.sh experiments` runs the ten grasp-synthesis experiments
+# instead (table + target/experiments.json); `scripts/main.sh quality FILE`
+# evaluates a contacts file (`-` reads standard input).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/ensure-deps.sh
 cargo build --release --locked --bin simrun
-if [ $# -eq 0 ]; then
-  exec ./target/release/simrun experiments --json target/experiments.json
-fi
-exec ./target/release/simrun quality "$@"
+case "${1:-}" in
+  experiments) exec ./target/release/simrun experiments --json target/experiments.json ;;
+  quality) shift; exec ./target/release/simrun quality "$@" ;;
+esac
+exec ./target/release/simrun run scenes/tower.ron "$@"
