@@ -100,3 +100,63 @@ fn overlaps_find_a_box_inside_another_and_nothing_else() {
     assert_eq!((o[0].0, o[0].1), (a, k));
     assert!(o[0].2 > 1.0);
 }
+
+#[test]
+fn bodies_are_added_and_removed_while_running_and_pause_stops_time() {
+    let mut w = world();
+    let floor = w
+        .add(
+            "floor",
+            &boxed([100.0, 100.0, 2.0]),
+            Path::new("."),
+            &translation(0.0, 0.0, -1.0),
+            BodyKind::Static,
+            MAT,
+        )
+        .unwrap();
+    let a = w
+        .add(
+            "a",
+            &boxed([2.0, 2.0, 2.0]),
+            Path::new("."),
+            &translation(0.0, 0.0, 1.0),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    for _ in 0..60 {
+        w.step().unwrap();
+    }
+    // A box dropped from 20 while running lands on the floor.
+    let b = w
+        .add(
+            "b",
+            &boxed([2.0, 2.0, 2.0]),
+            Path::new("."),
+            &translation(5.0, 0.0, 20.0),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    for _ in 0..240 {
+        w.step().unwrap();
+    }
+    assert!((w.pose(b)[2][3] - 1.0).abs() < 0.05, "{}", w.pose(b)[2][3]);
+    assert!(w.contact_force(floor, b) > 0.0);
+    // Paused: nothing moves, time stands still.
+    w.paused = true;
+    let (t, steps, p) = (w.time, w.steps, w.pose(b));
+    w.step().unwrap();
+    assert_eq!((w.time, w.steps, w.pose(b)), (t, steps, p));
+    w.paused = false;
+    // Removed: no more contact, its last pose kept; the rest goes on.
+    w.remove(a);
+    let last = w.pose(a);
+    for _ in 0..60 {
+        w.step().unwrap();
+    }
+    assert_eq!(w.pose(a), last);
+    assert_eq!(w.contact_force(floor, a), 0.0);
+    assert_eq!(w.steps, steps + 60);
+    assert!((w.pose(b)[2][3] - 1.0).abs() < 0.05);
+}

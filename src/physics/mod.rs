@@ -66,6 +66,8 @@ pub struct Body {
     pub kind: BodyKind,
     /// Its colliders (one per convex piece).
     pub colliders: Vec<ColliderHandle>,
+    /// Set when the body was removed: its last world pose (ids stay stable).
+    pub removed: Option<Mat4>,
 }
 
 /// Material of a body's colliders.
@@ -95,6 +97,8 @@ pub struct World {
     /// Whether bodies added from now on may sleep (rapier's islands: bodies
     /// at rest stop being simulated until touched).
     pub sleep: bool,
+    /// While set, [`World::step`] does nothing (time stands still).
+    pub paused: bool,
 }
 
 /// The rapier collider of one convex piece (cylinders turned from rapier's y
@@ -154,6 +158,7 @@ impl World {
             time: 0.0,
             steps: 0,
             sleep: false,
+            paused: false,
         }
     }
 
@@ -220,12 +225,16 @@ impl World {
             handle: h,
             kind,
             colliders: cols,
+            removed: None,
         });
         Ok(self.bodies.len() - 1)
     }
 
     /// Sets where kinematic body `id` is at the end of the next step (world pose).
     pub fn set_kinematic(&mut self, id: usize, pose: &Mat4) {
+        if self.bodies[id].removed.is_some() {
+            return;
+        }
         let h = self.bodies[id].handle;
         let mut next = pose_of(pose);
         // q and −q are the same rotation, but rapier derives the kinematic
@@ -254,7 +263,10 @@ impl World {
 
     /// Mass of a body.
     pub fn mass(&self, id: usize) -> f64 {
-        self.world.bodies[self.bodies[id].handle].mass()
+        match self.bodies[id].removed {
+            Some(_) => 0.0,
+            None => self.world.bodies[self.bodies[id].handle].mass(),
+        }
     }
 
     /// Pairs of bodies whose colliders overlap deeper than `tol` now (static or
@@ -301,14 +313,29 @@ impl World {
         out
     }
 
-    /// One step, then the watchdogs.
+    /// Removes body `id` and its colliders while running (its id stays
+    /// reserved; [`World::pose`] keeps answering its last pose).
+    pub fn remove(&mut self, id: usize) {
+        if self.bodies[id].removed.is_some() {
+            return;
+        }
+        let last = self.pose(id);
+        self.world.remove_body(self.bodies[id].handle);
+        self.bodies[id].removed = Some(last);
+        self.bodies[id].colliders.clear();
+    }
+
+    /// One step, then the watchdogs (nothing while [`World::paused`]).
     pub fn step(&mut self) -> Result<(), Watchdog> {
+        if self.paused {
+            return Ok(());
+        }
         self.world.step();
         self.time += self.settings.dt;
         self.steps += 1;
         let (lo, hi) = self.settings.bounds;
         for body in &self.bodies {
-            if body.kind != BodyKind::Dynamic {
+            if body.kind != BodyKind::Dynamic || body.removed.is_some() {
                 continue;
             }
             let name = &body.name;
@@ -349,12 +376,18 @@ impl World {
 
     /// The world pose of body `id`.
     pub fn pose(&self, id: usize) -> Mat4 {
-        crate::collision::mat_of(self.world.bodies[self.bodies[id].handle].position())
+        match self.bodies[id].removed {
+            Some(p) => p,
+            None => crate::collision::mat_of(self.world.bodies[self.bodies[id].handle].position()),
+        }
     }
 
     /// The linear speed of body `id`.
     pub fn speed(&self, id: usize) -> f64 {
-        self.world.bodies[self.bodies[id].handle].linvel().length()
+        match self.bodies[id].removed {
+            Some(_) => 0.0,
+            None => self.world.bodies[self.bodies[id].handle].linvel().length(),
+        }
     }
 
     /// Body id by name.

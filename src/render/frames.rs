@@ -97,13 +97,40 @@ impl FrameWriter {
                     return Err(e);
                 }
             };
-            let mut n = 0;
+            // PNG encoding and the atomic write run on a third thread, so
+            // the renderer starts the next frame meanwhile.
+            let (etx, erx) = crossbeam_channel::bounded::<(PathBuf, Image)>(2);
+            let encoder = std::thread::spawn(move || -> Result<usize, RenderError> {
+                let mut n = 0;
+                for (path, img) in erx {
+                    img.save(&path)?;
+                    n += 1;
+                }
+                Ok(n)
+            });
+            let mut failed = None;
             for Job::Frame(path, scene) in rx {
-                let img: Image = r.render(&scene.view())?;
-                img.save(&path)?;
-                n += 1;
+                match r.render(&scene.view()) {
+                    Ok(img) => {
+                        if etx.send((path, img)).is_err() {
+                            break; // the encoder stopped: its error is reported below
+                        }
+                    }
+                    Err(e) => {
+                        failed = Some(e);
+                        break;
+                    }
+                }
             }
-            Ok(n)
+            drop(etx);
+            let written = match encoder.join() {
+                Ok(r) => r?,
+                Err(_) => return Err(RenderError::Gpu("the PNG thread panicked".into())),
+            };
+            match failed {
+                Some(e) => Err(e),
+                None => Ok(written),
+            }
         });
         match irx.recv() {
             Ok(Ok(info)) => Ok(FrameWriter {

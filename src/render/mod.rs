@@ -400,7 +400,7 @@ impl Renderer {
                     buffers: &[Some(vbl.clone())],
                 },
                 primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
+                    cull_mode: if on_top { None } else { Some(wgpu::Face::Back) },
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {

@@ -649,12 +649,6 @@ impl Controller {
         self.queue.is_empty() && self.active.is_none()
     }
 
-    /// Simulated time the queued primitives need at least (waits and
-    /// fixed durations only), s.
-    pub fn remaining_primitives(&self) -> usize {
-        self.queue.len() + self.active.is_some() as usize
-    }
-
     /// The hand state for the end of the next step of length `dt` (the
     /// current state when idle). `time` is the simulated time now.
     pub fn next(&mut self, world: &World, hand: &SimHand, dt: f64, time: f64) -> HandState {
@@ -885,10 +879,5 @@ impl Controller {
             }
             c.samples += 1;
         }
-    }
-
-    /// Whether a carry ended in the last call of [`Controller::next`] (count of carries).
-    pub fn carry_count(&self) -> usize {
-        self.carries.len()
     }
 }
