@@ -447,7 +447,7 @@ impl Renderer {
                 buffers: &[Some(vbl.clone())],
             },
             primitive: wgpu::PrimitiveState {
-                cull_mode: None,
+                cull_mode: Some(wgpu::Face::Back),
                 ..Default::default()
             },
             depth_stencil: Some(wgpu::DepthStencilState {
