@@ -31,15 +31,23 @@ fn result(dir: &std::path::Path) -> serde_json::Value {
 fn falling_boxes_come_to_rest_deterministically() {
     let base = std::env::temp_dir().join(format!("grasplab-scene-{}", std::process::id()));
     let (a, b) = (base.join("a"), base.join("b"));
-    for d in [&a, &b] {
-        let (code, out, err) = simrun(&[
+    // Once headless with a few small frames, once physics only.
+    for (d, extra) in [
+        (&a, ["--fps", "1", "--size", "160x120"].as_slice()),
+        (&b, ["--no-render"].as_slice()),
+    ] {
+        let mut args = vec![
             "scenes/falling_boxes.ron",
             "--out",
             d.to_str().unwrap(),
-            "--no-render",
-        ]);
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        let (code, out, err) = simrun(&args);
         assert_eq!(code, 0, "{out}{err}");
     }
+    assert_eq!(result(&a)["frames"], 13);
+    assert!(a.join("frames/frame_000012.png").exists());
     let (ra, rb) = (result(&a), result(&b));
     assert_eq!(ra["passed"], true);
     assert_eq!(ra["bodies"], 502);

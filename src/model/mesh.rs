@@ -207,13 +207,29 @@ impl TriMesh {
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
             .unwrap_or_default();
-        match ext.as_str() {
+        let mut m = match ext.as_str() {
             "stl" => Self::load_stl(path, scale),
             "obj" => Self::load_obj(path, scale),
             _ => Err(MeshError::Read {
                 file: path.display().to_string(),
                 msg: format!("unknown mesh extension {ext:?} (expected .stl or .obj)"),
             }),
+        }?;
+        m.orient_outward();
+        Ok(m)
+    }
+
+    /// Reverses every triangle of a closed mesh wound inward (negative signed
+    /// volume), so inside tests and back-face culling see outward faces.
+    /// Returns whether it flipped.
+    pub fn orient_outward(&mut self) -> bool {
+        if self.is_closed() && self.signed_volume() < 0.0 {
+            for t in &mut self.triangles {
+                t.swap(1, 2);
+            }
+            true
+        } else {
+            false
         }
     }
 
@@ -422,5 +438,14 @@ mod tests {
         let mut open = b.clone();
         open.triangles.pop();
         assert!(!open.is_closed());
+        // An inward-wound closed mesh is turned outward; an outward one is left alone.
+        let mut inward = TriMesh::uv_sphere(2.0, 12, 6);
+        for t in &mut inward.triangles {
+            t.swap(0, 1);
+        }
+        assert!(inward.signed_volume() < 0.0);
+        assert!(inward.orient_outward());
+        assert!(inward.signed_volume() > 0.0);
+        assert!(!inward.orient_outward());
     }
 }
