@@ -7,13 +7,7 @@ use grasplab::physics::{BodyKind, Material, World, WorldSettings};
 use std::path::Path;
 
 fn world() -> World {
-    World::new(WorldSettings {
-        gravity: [0.0, 0.0, -981.0],
-        dt: 1.0 / 120.0,
-        solver_iterations: 4,
-        bounds: ([-500.0; 3], [500.0; 3]),
-        max_speed: 5000.0,
-    })
+    World::new(WorldSettings::cm())
 }
 
 const MAT: Material = Material {
@@ -21,6 +15,7 @@ const MAT: Material = Material {
     friction: 0.5,
     restitution: 0.0,
     angular_damping: 0.0,
+    mass: None,
 };
 
 fn boxed(size: [f64; 3]) -> Shape {
@@ -55,6 +50,22 @@ fn resting_box_contact_force_is_its_weight() {
     }
     let weight = w.mass(b) * 981.0;
     assert!((w.mass(b) - 120.0).abs() < 1e-9);
+    // A given mass overrides the density.
+    let heavy = Material {
+        mass: Some(7.5),
+        ..MAT
+    };
+    let c = w
+        .add(
+            "c",
+            &boxed([1.0, 1.0, 1.0]),
+            Path::new("."),
+            &translation(20.0, 0.0, 0.5),
+            BodyKind::Dynamic,
+            heavy,
+        )
+        .unwrap();
+    assert!((w.mass(c) - 7.5).abs() < 1e-9);
     let f = w.contact_force(floor, b);
     assert!(
         (f - weight).abs() < 0.02 * weight,

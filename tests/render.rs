@@ -5,31 +5,9 @@
 use grasplab::render::diff::{diff, Tolerance};
 use grasplab::render::{Backend, Image, Renderer};
 use std::path::Path;
-use std::process::Command;
 
-fn simrun(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_simrun"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", runtime_dir())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn runtime_dir() -> String {
-    let d = std::env::temp_dir().join("grasplab-xdg-test");
-    std::fs::create_dir_all(&d).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    d.display().to_string()
-}
+mod common;
+use common::{runtime_dir, simrun};
 
 fn renderer(b: Backend) -> Option<Renderer> {
     std::env::set_var("XDG_RUNTIME_DIR", runtime_dir());

@@ -1,31 +1,8 @@
 //! Task scenes: Fig. 6.7's falling boxes come to rest, the run is
 //! deterministic, frames are written, bad scenes are clear errors.
 
-use std::process::Command;
-
-fn simrun(args: &[&str]) -> (i32, String, String) {
-    let rt = std::env::temp_dir().join("grasplab-xdg-test");
-    std::fs::create_dir_all(&rt).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&rt, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let out = Command::new(env!("CARGO_BIN_EXE_simrun"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", rt)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn result(dir: &std::path::Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap()
-}
+mod common;
+use common::{result, simrun};
 
 #[test]
 fn falling_boxes_come_to_rest_deterministically() {

@@ -3,37 +3,15 @@
 //! their golden frames; bad task lists are clear errors before simulating.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn simrun(args: &[&str]) -> (i32, String, String) {
-    let rt = std::env::temp_dir().join("grasplab-xdg-test");
-    std::fs::create_dir_all(&rt).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&rt, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let out = Command::new(env!("CARGO_BIN_EXE_simrun"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", rt)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{result, simrun};
 
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("grasplab-tasks-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn result(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap()
 }
 
 /// The result without its wall times (the only thing allowed to differ).

@@ -41,6 +41,31 @@ pub struct WorldSettings {
     pub bounds: ([f64; 3], [f64; 3]),
     /// Speed above which a body is "exploding" (length units / s).
     pub max_speed: f64,
+    /// rapier's contact recycling (keep a pair's contact frame while the two
+    /// bodies do not move relative to each other). Off by default: a held
+    /// object never moves relative to the fingers, so its contact normals
+    /// would go stale while the hand turns (measured: twice the slip).
+    pub contact_recycling: bool,
+    /// Warm-start coefficient (default 1; 0 drops held objects: the grip is
+    /// built up by warm-started impulses).
+    pub warmstart: f64,
+}
+
+impl WorldSettings {
+    /// The measured defaults: g = (0, 0, −981) (cm), 120 Hz, 4 solver
+    /// iterations, bounds ±1000, speed limit 5000, contact recycling off,
+    /// warm start 1.
+    pub fn cm() -> Self {
+        WorldSettings {
+            gravity: [0.0, 0.0, -981.0],
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+            bounds: ([-1000.0; 3], [1000.0; 3]),
+            max_speed: 5000.0,
+            contact_recycling: false,
+            warmstart: 1.0,
+        }
+    }
 }
 
 /// A simulation failure.
@@ -82,6 +107,8 @@ pub struct Material {
     /// Angular velocity damping, 1/s (0: none; rapier has no rolling
     /// friction, so a ball released on a flat top rolls on without it).
     pub angular_damping: f64,
+    /// Total mass of the body (overrides `density`, split over its pieces by volume).
+    pub mass: Option<f64>,
 }
 
 /// A rapier world with named bodies.
@@ -150,7 +177,8 @@ impl World {
         );
         world.integration_parameters.dt = settings.dt;
         world.integration_parameters.num_solver_iterations = settings.solver_iterations.max(1);
-        world.integration_parameters.contact_recycling = false;
+        world.integration_parameters.contact_recycling = settings.contact_recycling;
+        world.integration_parameters.warmstart_coefficient = settings.warmstart;
         World {
             world,
             settings,
@@ -211,6 +239,18 @@ impl World {
                     .restitution(material.restitution)
                     .build(),
             );
+        }
+        if let Some(m) = material.mass {
+            let total: f64 = built.iter().map(|c| c.mass()).sum();
+            if !(m > 0.0 && m.is_finite() && total > 0.0) {
+                return Err(format!(
+                    "mass {m} must be finite and > 0 (and the shape have a volume)"
+                ));
+            }
+            for c in &mut built {
+                let share = c.mass() / total;
+                c.set_mass(m * share);
+            }
         }
         let h = self.world.bodies.insert(rb);
         for col in built {

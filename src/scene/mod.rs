@@ -82,6 +82,16 @@ pub struct WorldSpec {
     /// scenes where most bodies stand still, e.g. a finished tower level.
     #[serde(default)]
     pub sleep: bool,
+    /// rapier's contact recycling (default false: stale normals on held bodies).
+    #[serde(default)]
+    pub contact_recycling: bool,
+    /// Warm-start coefficient (default 1).
+    #[serde(default = "d_warm")]
+    pub warmstart: f64,
+}
+
+fn d_warm() -> f64 {
+    1.0
 }
 
 /// One body.
@@ -100,6 +110,9 @@ pub struct BodySpec {
     /// Density (default 1).
     #[serde(default = "d_density")]
     pub density: f64,
+    /// Mass (overrides `density` when given).
+    #[serde(default)]
+    pub mass: Option<f64>,
     /// Friction coefficient (default 0.5).
     #[serde(default = "d_friction")]
     pub friction: f64,
@@ -127,6 +140,11 @@ pub struct HandSpec {
     /// Initial palm pose (world).
     #[serde(default)]
     pub palm: Pose,
+    /// Initial joint values per finger name (default: the search's start
+    /// posture, i.e. the profile starts, when the scene synthesizes a grasp;
+    /// else 0 clamped into the limits).
+    #[serde(default)]
+    pub joints: std::collections::BTreeMap<String, Vec<f64>>,
     /// Friction of the links (default 0.5).
     #[serde(default = "d_friction")]
     pub friction: f64,
@@ -603,6 +621,8 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
         solver_iterations: w.solver_iterations,
         bounds: w.bounds,
         max_speed: w.max_speed,
+        contact_recycling: w.contact_recycling,
+        warmstart: w.warmstart,
     });
     world.sleep = w.sleep;
     // Render meshes: one per distinct shape.
@@ -615,6 +635,7 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
             friction: b.friction,
             restitution: b.restitution,
             angular_damping: b.angular_damping,
+            mass: b.mass,
         };
         let id = world
             .add(&b.name, &b.shape, dir, &b.pose.matrix(), b.kind, material)
@@ -649,11 +670,25 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
         if let Some(g) = grasps.first() {
             state.joints = g.open.clone();
         }
+        for (name, q) in &spec.joints {
+            let f = model
+                .finger(name)
+                .ok_or_else(|| err(&file, &format!("hand.joints[{name:?}]"), "no such finger"))?;
+            if q.len() != model.fingers[f].dof() || q.iter().any(|v| !v.is_finite()) {
+                return Err(err(
+                    &file,
+                    &format!("hand.joints[{name:?}]"),
+                    format!("needs {} finite values", model.fingers[f].dof()),
+                ));
+            }
+            state.joints[f] = q.clone();
+        }
         let material = Material {
             density: 1.0,
             friction: spec.friction,
             restitution: 0.0,
             angular_damping: 0.0,
+            mass: None,
         };
         let h = SimHand::add(&mut world, model, state, "hand", material)
             .map_err(|e| err(&file, "hand", e))?;
