@@ -110,6 +110,36 @@ fn overlaps_find_a_box_inside_another_and_nothing_else() {
     assert_eq!(o.len(), 1, "{o:?}");
     assert_eq!((o[0].0, o[0].1), (a, k));
     assert!(o[0].2 > 1.0);
+    // A row of 60 unit boxes 1.5 apart (added in reverse x order) overlaps
+    // nothing; one more box half-way into the 40th is found, and only it.
+    let first = w.bodies.len();
+    for i in (0..60).rev() {
+        w.add(
+            &format!("r{i}"),
+            &boxed([1.0; 3]),
+            Path::new("."),
+            &translation(-100.0 + 1.5 * i as f64, 50.0, 0.0),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    }
+    let extra = w
+        .add(
+            "x",
+            &boxed([1.0; 3]),
+            Path::new("."),
+            &translation(-100.0 + 1.5 * 40.0 + 0.5, 50.0, 0.0),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    let o = w.overlaps(0.01);
+    assert_eq!(o.len(), 2, "{o:?}");
+    let r40 = w.find("r40").unwrap();
+    assert!(r40 >= first);
+    assert_eq!((o[1].0, o[1].1), (r40, extra));
+    assert!((o[1].2 - 0.5).abs() < 1e-6, "{o:?}");
 }
 
 #[test]

@@ -319,10 +319,20 @@ impl World {
             }
         }
         let mut out: Vec<(usize, usize, f64)> = Vec::new();
+        // Sweep and prune along x: only boxes whose x ranges overlap are compared.
+        aabbs.sort_by(|a, b| a.2.mins.x.total_cmp(&b.2.mins.x));
         for x in 0..aabbs.len() {
             for y in x + 1..aabbs.len() {
                 let (i, ci, ai) = &aabbs[x];
                 let (j, cj, aj) = &aabbs[y];
+                if aj.mins.x > ai.maxs.x {
+                    break;
+                }
+                let (i, j, ci, cj) = if i < j {
+                    (i, j, ci, cj)
+                } else {
+                    (j, i, cj, ci)
+                };
                 if i == j
                     || (self.bodies[*i].kind != BodyKind::Dynamic
                         && self.bodies[*j].kind != BodyKind::Dynamic)
@@ -350,6 +360,8 @@ impl World {
                 }
             }
         }
+        // Report in body order, whatever the sweep order was.
+        out.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
         out
     }
 
