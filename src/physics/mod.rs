@@ -361,7 +361,7 @@ impl World {
             }
         }
         // Report in body order, whatever the sweep order was.
-        out.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        out.sort_by_key(|o| (o.0, o.1));
         out
     }
 
