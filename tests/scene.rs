@@ -49,7 +49,7 @@ fn frames_are_written_and_bad_scenes_name_the_place() {
             generators: [Grid(name: "b", body: (name: "b", shape: Box(size: (1.0, 1.0, 1.0)), kind: Dynamic), origin: (0.0, 0.0, 1.0), counts: (2, 1, 2), spacing: (1.5, 1.0, 1.5))],
             camera: (eye: (10.0, -10.0, 6.0), target: (0.0, 0.0, 0.0)),
             frames: (fps: 4.0, size: (160, 120)),
-            checks: [NoneBelow(z_min: 0.0)])"#,
+            checks: [NoneBelow(z_min: 0.0, during: true)])"#,
     )
     .unwrap();
     let out = base.join("out");

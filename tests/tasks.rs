@@ -83,6 +83,8 @@ fn tower_is_built_stands_and_is_deterministic() {
     assert!(check(&ra, "at_target_position")["value"].as_f64().unwrap() <= 0.5);
     assert!(check(&ra, "at_target_yaw_deg")["value"].as_f64().unwrap() <= 3.0);
     assert!(check(&ra, "held")["value"].as_f64().unwrap() <= 1.0);
+    // No block ever tipped over or fell (checked at every step).
+    assert!(check(&ra, "none_below")["value"].as_f64().unwrap() >= 3.5);
     let drift = check(&ra, "max_drift");
     assert!(drift["since_release_s"].as_f64().unwrap() >= 2.0 - 1e-6);
     assert!(drift["value"].as_f64().unwrap() <= 0.3);

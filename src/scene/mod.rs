@@ -283,10 +283,14 @@ pub enum Check {
         /// Speed limit.
         max_speed: f64,
     },
-    /// Every dynamic body's centre lies above `z_min` (nothing fell through).
+    /// Every dynamic body's centre lies above `z_min` (nothing fell through):
+    /// at the end, or with `during: true` at every step of the run.
     NoneBelow {
         /// Height limit.
         z_min: f64,
+        /// Check every step, not only the end (default false).
+        #[serde(default)]
+        during: bool,
     },
 }
 
@@ -778,6 +782,18 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
     };
     let frame_every = ((1.0 / fps) / w.dt).round().max(1.0) as u64;
     let progress = !opts.quiet && std::io::stderr().is_terminal();
+    // The lowest dynamic body centre now, and over the run when a check asks.
+    let lowest = |world: &World| {
+        (0..world.bodies.len())
+            .filter(|&i| world.bodies[i].kind == BodyKind::Dynamic)
+            .map(|i| world.pose(i)[2][3])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let track_lowest = s
+        .checks
+        .iter()
+        .any(|c| matches!(c, Check::NoneBelow { during: true, .. }));
+    let mut lowest_ever = lowest(&world);
     let mut last_report = std::time::Instant::now();
     let mut frame = 0u64;
     let mut failure = None;
@@ -811,6 +827,9 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
         step += 1;
         if let Some(h) = &hand {
             ctrl.observe(&world, h);
+        }
+        if track_lowest {
+            lowest_ever = lowest_ever.min(lowest(&world));
         }
         if progress && last_report.elapsed().as_secs_f64() > 0.25 {
             last_report = std::time::Instant::now();
@@ -848,11 +867,8 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
                 let v = dynamic.iter().map(|&b| world.speed(b)).fold(0.0, f64::max);
                 checks.push(check("all_at_rest", v <= *max_speed, v.into(), *max_speed));
             }
-            Check::NoneBelow { z_min } => {
-                let z = dynamic
-                    .iter()
-                    .map(|&b| world.pose(b)[2][3])
-                    .fold(f64::INFINITY, f64::min);
+            Check::NoneBelow { z_min, during } => {
+                let z = if *during { lowest_ever } else { lowest(&world) };
                 checks.push(check("none_below", z >= *z_min, z.into(), *z_min));
             }
             Check::AtTarget {
