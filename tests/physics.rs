@@ -1,7 +1,7 @@
 //! The physics layer: contact forces from solver impulses, overlap detection,
 //! and a kinematically driven hand holding a block by friction alone.
 
-use grasplab::model::kinematics::{translation, IDENTITY};
+use grasplab::model::kinematics::{translation, Mat4, IDENTITY};
 use grasplab::model::shape::Shape;
 use grasplab::physics::{BodyKind, Material, World, WorldSettings};
 use std::path::Path;
@@ -18,33 +18,38 @@ const MAT: Material = Material {
     mass: None,
 };
 
-fn boxed(size: [f64; 3]) -> Shape {
-    Shape::Box { size }
+/// Adds a box of `size` at `pose` (world).
+fn add_box(
+    w: &mut World,
+    name: &str,
+    size: [f64; 3],
+    pose: &Mat4,
+    kind: BodyKind,
+    m: Material,
+) -> usize {
+    w.add(name, &Shape::Box { size }, Path::new("."), pose, kind, m)
+        .unwrap()
 }
 
 #[test]
 fn resting_box_contact_force_is_its_weight() {
     let mut w = world();
-    let floor = w
-        .add(
-            "floor",
-            &boxed([100.0, 100.0, 2.0]),
-            Path::new("."),
-            &translation(0.0, 0.0, -1.0),
-            BodyKind::Static,
-            MAT,
-        )
-        .unwrap();
-    let b = w
-        .add(
-            "box",
-            &boxed([4.0, 5.0, 6.0]),
-            Path::new("."),
-            &translation(0.0, 0.0, 3.0),
-            BodyKind::Dynamic,
-            MAT,
-        )
-        .unwrap();
+    let floor = add_box(
+        &mut w,
+        "floor",
+        [100.0, 100.0, 2.0],
+        &translation(0.0, 0.0, -1.0),
+        BodyKind::Static,
+        MAT,
+    );
+    let b = add_box(
+        &mut w,
+        "box",
+        [4.0, 5.0, 6.0],
+        &translation(0.0, 0.0, 3.0),
+        BodyKind::Dynamic,
+        MAT,
+    );
     for _ in 0..240 {
         w.step().unwrap();
     }
@@ -55,16 +60,14 @@ fn resting_box_contact_force_is_its_weight() {
         mass: Some(7.5),
         ..MAT
     };
-    let c = w
-        .add(
-            "c",
-            &boxed([1.0, 1.0, 1.0]),
-            Path::new("."),
-            &translation(20.0, 0.0, 0.5),
-            BodyKind::Dynamic,
-            heavy,
-        )
-        .unwrap();
+    let c = add_box(
+        &mut w,
+        "c",
+        [1.0, 1.0, 1.0],
+        &translation(20.0, 0.0, 0.5),
+        BodyKind::Dynamic,
+        heavy,
+    );
     assert!((w.mass(c) - 7.5).abs() < 1e-9);
     let f = w.contact_force(floor, b);
     assert!(
@@ -76,36 +79,30 @@ fn resting_box_contact_force_is_its_weight() {
 #[test]
 fn overlaps_find_a_box_inside_another_and_nothing_else() {
     let mut w = world();
-    let a = w
-        .add(
-            "a",
-            &boxed([4.0, 4.0, 4.0]),
-            Path::new("."),
-            &IDENTITY,
-            BodyKind::Dynamic,
-            MAT,
-        )
-        .unwrap();
-    let _far = w
-        .add(
-            "far",
-            &boxed([4.0, 4.0, 4.0]),
-            Path::new("."),
-            &translation(10.0, 0.0, 0.0),
-            BodyKind::Dynamic,
-            MAT,
-        )
-        .unwrap();
-    let k = w
-        .add(
-            "k",
-            &boxed([1.0, 1.0, 1.0]),
-            Path::new("."),
-            &translation(1.0, 0.0, 0.0),
-            BodyKind::Kinematic,
-            MAT,
-        )
-        .unwrap();
+    let a = add_box(
+        &mut w,
+        "a",
+        [4.0, 4.0, 4.0],
+        &IDENTITY,
+        BodyKind::Dynamic,
+        MAT,
+    );
+    let _far = add_box(
+        &mut w,
+        "far",
+        [4.0, 4.0, 4.0],
+        &translation(10.0, 0.0, 0.0),
+        BodyKind::Dynamic,
+        MAT,
+    );
+    let k = add_box(
+        &mut w,
+        "k",
+        [1.0, 1.0, 1.0],
+        &translation(1.0, 0.0, 0.0),
+        BodyKind::Kinematic,
+        MAT,
+    );
     let o = w.overlaps(0.01);
     assert_eq!(o.len(), 1, "{o:?}");
     assert_eq!((o[0].0, o[0].1), (a, k));
@@ -114,26 +111,23 @@ fn overlaps_find_a_box_inside_another_and_nothing_else() {
     // nothing; one more box half-way into the 40th is found, and only it.
     let first = w.bodies.len();
     for i in (0..60).rev() {
-        w.add(
+        add_box(
+            &mut w,
             &format!("r{i}"),
-            &boxed([1.0; 3]),
-            Path::new("."),
+            [1.0; 3],
             &translation(-100.0 + 1.5 * i as f64, 50.0, 0.0),
             BodyKind::Dynamic,
             MAT,
-        )
-        .unwrap();
+        );
     }
-    let extra = w
-        .add(
-            "x",
-            &boxed([1.0; 3]),
-            Path::new("."),
-            &translation(-100.0 + 1.5 * 40.0 + 0.5, 50.0, 0.0),
-            BodyKind::Dynamic,
-            MAT,
-        )
-        .unwrap();
+    let extra = add_box(
+        &mut w,
+        "x",
+        [1.0; 3],
+        &translation(-100.0 + 1.5 * 40.0 + 0.5, 50.0, 0.0),
+        BodyKind::Dynamic,
+        MAT,
+    );
     let o = w.overlaps(0.01);
     assert_eq!(o.len(), 2, "{o:?}");
     let r40 = w.find("r40").unwrap();
@@ -145,40 +139,34 @@ fn overlaps_find_a_box_inside_another_and_nothing_else() {
 #[test]
 fn bodies_are_added_and_removed_while_running_and_pause_stops_time() {
     let mut w = world();
-    let floor = w
-        .add(
-            "floor",
-            &boxed([100.0, 100.0, 2.0]),
-            Path::new("."),
-            &translation(0.0, 0.0, -1.0),
-            BodyKind::Static,
-            MAT,
-        )
-        .unwrap();
-    let a = w
-        .add(
-            "a",
-            &boxed([2.0, 2.0, 2.0]),
-            Path::new("."),
-            &translation(0.0, 0.0, 1.0),
-            BodyKind::Dynamic,
-            MAT,
-        )
-        .unwrap();
+    let floor = add_box(
+        &mut w,
+        "floor",
+        [100.0, 100.0, 2.0],
+        &translation(0.0, 0.0, -1.0),
+        BodyKind::Static,
+        MAT,
+    );
+    let a = add_box(
+        &mut w,
+        "a",
+        [2.0, 2.0, 2.0],
+        &translation(0.0, 0.0, 1.0),
+        BodyKind::Dynamic,
+        MAT,
+    );
     for _ in 0..60 {
         w.step().unwrap();
     }
     // A box dropped from 20 while running lands on the floor.
-    let b = w
-        .add(
-            "b",
-            &boxed([2.0, 2.0, 2.0]),
-            Path::new("."),
-            &translation(5.0, 0.0, 20.0),
-            BodyKind::Dynamic,
-            MAT,
-        )
-        .unwrap();
+    let b = add_box(
+        &mut w,
+        "b",
+        [2.0, 2.0, 2.0],
+        &translation(5.0, 0.0, 20.0),
+        BodyKind::Dynamic,
+        MAT,
+    );
     for _ in 0..240 {
         w.step().unwrap();
     }

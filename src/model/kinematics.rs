@@ -303,6 +303,17 @@ impl Chain {
     }
 }
 
+/// The translation (origin) of a transform.
+pub fn origin(m: &Mat4) -> [f64; 3] {
+    [m[0][3], m[1][3], m[2][3]]
+}
+
+/// Distance between the origins of two transforms.
+pub fn origin_distance(a: &Mat4, b: &Mat4) -> f64 {
+    let (p, q) = (origin(a), origin(b));
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
 /// The inverse of a rigid transform (rotation + translation).
 pub fn inverse(m: &Mat4) -> Mat4 {
     let mut r = [[0.0; 4]; 4];

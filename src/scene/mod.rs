@@ -6,6 +6,7 @@
 //! [`crate::physics::hand`]) and a task list ([`task::Action`]): grasps
 //! synthesized in-process, palm and finger motions, pick-and-place.
 
+use crate::model::kinematics::origin_distance;
 use crate::model::shape::{Pose, Shape};
 use crate::model::TriMesh;
 use crate::physics::{BodyKind, World, WorldSettings};
@@ -883,11 +884,7 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
                     };
                     n += 1;
                     let p = world.pose(b);
-                    let d = ((p[0][3] - t[0][3]).powi(2)
-                        + (p[1][3] - t[1][3]).powi(2)
-                        + (p[2][3] - t[2][3]).powi(2))
-                    .sqrt();
-                    worst = worst.max(d);
+                    worst = worst.max(origin_distance(&p, &t));
                     let mut dy = (yaw_of(&p) - yaw_of(&t)).to_degrees().rem_euclid(360.0);
                     if dy > 180.0 {
                         dy = 360.0 - dy;
@@ -918,35 +915,25 @@ pub fn run(path: &Path, opts: &RunOptions) -> Result<bool, String> {
                 bodies: pat,
                 max_drift,
             } => {
-                let v = ctrl.last_release.as_ref().map(|(_, poses)| {
+                // The largest drift and the body that made it.
+                let worst = ctrl.last_release.as_ref().map(|(_, poses)| {
                     dynamic
                         .iter()
                         .filter(|&&b| matches(pat, &names[b]))
-                        .map(|&b| {
-                            let (p, q) = (world.pose(b), poses[b]);
-                            ((p[0][3] - q[0][3]).powi(2)
-                                + (p[1][3] - q[1][3]).powi(2)
-                                + (p[2][3] - q[2][3]).powi(2))
-                            .sqrt()
-                        })
-                        .fold(0.0, f64::max)
+                        .map(|&b| (origin_distance(&world.pose(b), &poses[b]), b))
+                        .fold(
+                            (0.0, None),
+                            |acc, (d, b)| {
+                                if d >= acc.0 {
+                                    (d, Some(b))
+                                } else {
+                                    acc
+                                }
+                            },
+                        )
                 });
-                let worst = ctrl.last_release.as_ref().and_then(|(_, poses)| {
-                    dynamic
-                        .iter()
-                        .filter(|&&b| matches(pat, &names[b]))
-                        .map(|&b| {
-                            let (p, q) = (world.pose(b), poses[b]);
-                            let d = ((p[0][3] - q[0][3]).powi(2)
-                                + (p[1][3] - q[1][3]).powi(2)
-                                + (p[2][3] - q[2][3]).powi(2))
-                            .sqrt();
-                            (d, b)
-                        })
-                        .max_by(|a, b| a.0.total_cmp(&b.0))
-                        .map(|x| names[x.1].clone())
-                });
-                let v = v.map(|v: f64| v);
+                let v = worst.map(|w| w.0);
+                let worst = worst.and_then(|w| w.1).map(|b| names[b].clone());
                 let ok = v.is_some_and(|v| v <= *max_drift);
                 let stood = ctrl.last_release.as_ref().map(|(t, _)| world.time - t);
                 let mut c = check("max_drift", ok, v.into(), *max_drift);

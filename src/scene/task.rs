@@ -7,7 +7,9 @@
 //! slerp, joints linearly (clamped into their limits by the hand).
 
 use crate::model::hand::{Hand, HandState};
-use crate::model::kinematics::{inverse, mul, rot_axis, translation, Mat4};
+use crate::model::kinematics::{
+    inverse, mul, origin, origin_distance, rot_axis, translation, Mat4,
+};
 use crate::model::shape::Pose;
 use crate::physics::hand::SimHand;
 use crate::physics::World;
@@ -299,16 +301,10 @@ pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) ->
             if n < 1e-9 || squeeze == 0.0 {
                 return q[f].clone();
             }
-            let tip = |qq: &[f64]| {
-                let fr = fin.frames(&palm, qq);
-                let m = fr.last().copied().unwrap_or(palm);
-                [m[0][3], m[1][3], m[2][3]]
-            };
+            let tip = |qq: &[f64]| fin.frames(&palm, qq).last().copied().unwrap_or(palm);
             let h = 1e-4;
             let q2: Vec<f64> = q[f].iter().zip(&d).map(|(a, b)| a + h * b / n).collect();
-            let (a, b) = (tip(&q[f]), tip(&q2));
-            let rate =
-                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() / h;
+            let rate = origin_distance(&tip(&q[f]), &tip(&q2)) / h;
             if rate < 1e-9 {
                 return q[f].clone();
             }
@@ -381,6 +377,15 @@ fn world_z(m: &Mat4, up: f64) -> Mat4 {
 fn angle_of(m: &Mat4) -> f64 {
     let tr = m[0][0] + m[1][1] + m[2][2];
     ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
+}
+
+/// `m` turned by rotation `r` about the point `c` (world): T(c) · r · T(−c) · m.
+fn turned(c: [f64; 3], r: &Mat4, m: &Mat4) -> Mat4 {
+    let about = mul(
+        &translation(c[0], c[1], c[2]),
+        &mul(r, &translation(-c[0], -c[1], -c[2])),
+    );
+    mul(&about, m)
 }
 
 fn smooth(u: f64) -> f64 {
@@ -669,14 +674,7 @@ impl Controller {
         let s = smooth(u);
         let mut st = HandState {
             palm: match a.pivot {
-                Some((c, axis, angle)) => {
-                    let r = rot_axis(axis, angle * s);
-                    let m = mul(
-                        &translation(c[0], c[1], c[2]),
-                        &mul(&r, &translation(-c[0], -c[1], -c[2])),
-                    );
-                    mul(&m, &a.from.palm)
-                }
+                Some((c, axis, angle)) => turned(c, &rot_axis(axis, angle * s), &a.from.palm),
                 None => interp_palm(&a.from.palm, &a.to.palm, s),
             },
             joints: a
@@ -766,7 +764,6 @@ impl Controller {
                 duration,
             } => {
                 let p0 = cur.palm;
-                let pos = |m: &Mat4| [m[0][3], m[1][3], m[2][3]];
                 // Placing aims the body's measured pose in the hand (not the
                 // planned one: closing shifts it a little) at the target.
                 let held = |g: usize| match &self.carrying {
@@ -804,13 +801,9 @@ impl Controller {
                         r
                     }
                     PalmGoal::Rotate { axis, angle, about } => {
-                        let c = about.unwrap_or(pos(&p0));
+                        let c = about.unwrap_or(origin(&p0));
                         pivot = Some((c, axis, angle));
-                        let r = mul(
-                            &translation(c[0], c[1], c[2]),
-                            &mul(&rot_axis(axis, angle), &translation(-c[0], -c[1], -c[2])),
-                        );
-                        mul(&r, &p0)
+                        turned(c, &rot_axis(axis, angle), &p0)
                     }
                     PalmGoal::AtGrasp { grasp, object, up } => {
                         grasp_of(grasp, &world.pose(object), up, false)
@@ -820,7 +813,7 @@ impl Controller {
                         let rel = held(grasp);
                         let want = mul(&target, &rel);
                         let obj = mul(&p0, &inverse(&rel));
-                        let c = pos(&obj);
+                        let c = origin(&obj);
                         // Δ = R_want · R_p0ᵀ, taken as a turn about world z.
                         let mut d = [[0.0; 4]; 4];
                         for i in 0..3 {
@@ -830,20 +823,11 @@ impl Controller {
                         }
                         let yaw = d[1][0].atan2(d[0][0]);
                         pivot = Some((c, [0.0, 0.0, 1.0], yaw));
-                        let r = mul(
-                            &translation(c[0], c[1], c[2]),
-                            &mul(
-                                &crate::model::kinematics::rot_z(yaw),
-                                &translation(-c[0], -c[1], -c[2]),
-                            ),
-                        );
-                        mul(&r, &p0)
+                        turned(c, &crate::model::kinematics::rot_z(yaw), &p0)
                     }
                 };
                 to.palm = p1;
-                let (a, b) = (pos(&p0), pos(&p1));
-                let dist =
-                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+                let dist = origin_distance(&p0, &p1);
                 let rel = mul(&inverse(&p0), &p1);
                 let ang = match pivot {
                     Some((_, _, t)) => t.abs(),
@@ -871,7 +855,7 @@ impl Controller {
         if let Some(c) = &mut self.carrying {
             let rel = hand.relative(world, c.object);
             let d = mul(&inverse(&c.rel0), &rel);
-            let slip = (d[0][3].powi(2) + d[1][3].powi(2) + d[2][3].powi(2)).sqrt();
+            let slip = origin_distance(&d, &crate::model::kinematics::IDENTITY);
             c.max_slip = c.max_slip.max(slip);
             c.max_deg = c.max_deg.max(angle_of(&d).to_degrees());
             for (n, f) in hand.grip(world, c.object) {
