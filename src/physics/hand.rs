@@ -20,6 +20,9 @@ pub struct SimHand {
     pub links: Vec<Vec<Option<usize>>>,
     /// The state last commanded (limits and couplings applied).
     pub state: HandState,
+    /// Every hand body id with its link name (`"palm"`, `"<finger>/<link>"`),
+    /// named once here rather than on every grip readout.
+    pub names: Vec<(String, usize)>,
 }
 
 impl SimHand {
@@ -63,11 +66,21 @@ impl SimHand {
             }
             links.push(ids);
         }
+        let mut names: Vec<(String, usize)> =
+            palm.map(|p| ("palm".into(), p)).into_iter().collect();
+        for (f, ids) in links.iter().enumerate() {
+            for (l, id) in ids.iter().enumerate() {
+                if let Some(id) = id {
+                    names.push((format!("{}/{l}", hand.fingers[f].name), *id));
+                }
+            }
+        }
         Ok(SimHand {
             hand,
             palm,
             links,
             state,
+            names,
         })
     }
 
@@ -88,27 +101,15 @@ impl SimHand {
         }
     }
 
-    /// Every hand body id with its link name (`"palm"`, `"<finger>/<link>"`).
-    pub fn bodies(&self) -> Vec<(String, usize)> {
-        let mut out: Vec<(String, usize)> =
-            self.palm.map(|p| ("palm".into(), p)).into_iter().collect();
-        for (f, ids) in self.links.iter().enumerate() {
-            for (l, id) in ids.iter().enumerate() {
-                if let Some(id) = id {
-                    out.push((format!("{}/{l}", self.hand.fingers[f].name), *id));
-                }
-            }
-        }
-        out
-    }
-
     /// Normal contact force of every hand body on body `object` in the last
     /// step, by link name (zero forces left out).
     pub fn grip(&self, world: &World, object: usize) -> Vec<(String, f64)> {
-        self.bodies()
-            .into_iter()
-            .map(|(n, id)| (n, world.contact_force(id, object)))
-            .filter(|(_, f)| *f > 0.0)
+        self.names
+            .iter()
+            .filter_map(|(n, id)| {
+                let f = world.contact_force(*id, object);
+                (f > 0.0).then(|| (n.clone(), f))
+            })
             .collect()
     }
 
