@@ -30,6 +30,8 @@
 pub mod cli;
 pub mod collision;
 pub mod convex;
+pub mod error;
+pub mod geom;
 pub mod mechanics;
 pub mod model;
 pub mod physics;

@@ -2,8 +2,9 @@
 //! with dense stepping + bisection on 1,000 seeded sweeps.
 
 use grasplab::collision::{
-    pose_of, sweep, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions, Target,
+    sweep, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions, Target,
 };
+use grasplab::geom::pose_of;
 use grasplab::model::kinematics::{translation, IDENTITY};
 use grasplab::model::shape::{ConvexPiece, ConvexShape, LinkGeometry};
 use grasplab::model::TriMesh;

@@ -4,7 +4,8 @@
 //! the negative results (unreachable object, no force closure).
 
 use grasplab::collision::search::finger_bodies;
-use grasplab::collision::{pose_of, ConvexBody, Obstacle, Target};
+use grasplab::collision::{ConvexBody, Obstacle, Target};
+use grasplab::geom::pose_of;
 use grasplab::mechanics::json::parse_quality_request;
 use grasplab::mechanics::{evaluate, QualityOptions, WrenchSpace};
 use grasplab::synthesis::scene::LoadedScene;

@@ -22,9 +22,8 @@
 //! tested there), so every candidate is physically valid. Self-collision
 //! between the links of one finger is not tested.
 
-use super::{
-    pose_of, sweep, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions, Target,
-};
+use super::{sweep, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions, Target};
+use crate::geom::pose_of;
 use crate::model::hand::{Finger, JointProfile};
 use crate::model::kinematics::{JointKind, Mat4};
 

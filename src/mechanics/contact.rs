@@ -112,20 +112,7 @@ pub struct ContactFrame {
     pub n: [f64; 3],
 }
 
-/// 3-D helpers.
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-pub(crate) fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-pub(crate) fn norm3(a: [f64; 3]) -> f64 {
-    dot3(a, a).sqrt()
-}
+pub(crate) use crate::geom::{cross, dot as dot3, norm as norm3};
 
 /// Why a contact frame cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -268,13 +268,7 @@ pub fn objects() -> Vec<(&'static str, TriMesh)> {
 // Hands
 // ---------------------------------------------------------------------------
 
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
+use crate::geom::cross;
 
 /// A finger's base pose in the palm frame: at `origin`, pointing along `dir` at
 /// zero joint values, its flexion bending `dir` toward `inward`. `first_alpha`

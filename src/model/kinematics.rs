@@ -7,8 +7,7 @@
 //! 4×4 homogeneous matrices, row-major; lengths in the hand's units (the thesis
 //! uses centimetres), angles in radians.
 
-/// A 4×4 homogeneous transform, row-major.
-pub type Mat4 = [[f64; 4]; 4];
+pub use crate::geom::Mat4;
 
 /// The identity transform.
 pub const IDENTITY: Mat4 = [

@@ -8,7 +8,7 @@
 //! The hand is [`hand::SimHand`]: one kinematic position-based body per link,
 //! placed by forward kinematics every step; objects are held by friction only.
 
-use crate::collision::pose_of;
+use crate::geom::pose_of;
 use crate::model::kinematics::Mat4;
 use crate::model::shape::{ConvexPiece, ConvexShape, Shape};
 use rapier3d_f64::prelude::*;
@@ -430,7 +430,7 @@ impl World {
     pub fn pose(&self, id: usize) -> Mat4 {
         match self.bodies[id].removed {
             Some(p) => p,
-            None => crate::collision::mat_of(self.world.bodies[self.bodies[id].handle].position()),
+            None => crate::geom::mat_of(self.world.bodies[self.bodies[id].handle].position()),
         }
     }
 

@@ -394,7 +394,7 @@ fn smooth(u: f64) -> f64 {
 }
 
 fn interp_palm(a: &Mat4, b: &Mat4, s: f64) -> Mat4 {
-    use crate::collision::{mat_of, pose_of};
+    use crate::geom::{mat_of, pose_of};
     let (pa, pb) = (pose_of(a), pose_of(b));
     let rot = pa.rotation.slerp(pb.rotation, s);
     let t = pa.translation + (pb.translation - pa.translation) * s;

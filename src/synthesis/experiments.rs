@@ -5,7 +5,8 @@
 //! until contact (bisection to 1e-9 on intersection tests).
 
 use super::scene::{ContactSpec, GraspScene, ObjectSpec, ThesisStage, TorqueScaleSpec};
-use crate::collision::{pose_of, ConvexBody, Obstacle, Target};
+use crate::collision::{ConvexBody, Obstacle, Target};
+use crate::geom::pose_of;
 use crate::model::hand::Hand;
 use crate::model::kinematics::{mul, translation, Mat4};
 use crate::model::shape::Pose;

@@ -16,8 +16,9 @@ pub mod scene;
 use crate::collision::search::{
     finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
 };
-use crate::collision::{pose_of, ConvexBody, Environment, Target};
+use crate::collision::{ConvexBody, Environment, Target};
 use crate::convex::{convex_hull, nearest_facets, HullOptions, PointSet};
+use crate::geom::pose_of;
 use crate::mechanics::json::{parse_quality_request, request_json};
 use crate::mechanics::quality::force_closure_points;
 use crate::mechanics::{

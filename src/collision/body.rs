@@ -1,0 +1,198 @@
+//! Convex collision bodies: a link's convex pieces as parry shapes (core +
+//! margin) in the link frame, with a bounding sphere. Built from the model's
+//! [`LinkGeometry`] (the same description physics and rendering use).
+
+use crate::geom::{pose_of, v3};
+use crate::model::shape::{ConvexShape, LinkGeometry};
+use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::shape::SharedShape;
+
+/// One convex piece: a core shape dilated by `margin` (a rounded box is a cuboid
+/// core with its border radius as margin, a capsule a segment with its radius).
+/// Queries run on the polyhedral core and subtract the margin: parry's GJK on
+/// round shapes against triangle meshes measured ≈100× slower than on the core.
+#[derive(Clone)]
+pub struct Piece {
+    /// Pose in the body frame.
+    pub pose: Pose,
+    /// Core shape.
+    pub shape: SharedShape,
+    /// Dilation radius (0 for plain shapes).
+    pub margin: f64,
+    /// The whole (dilated) shape, for intersection tests.
+    pub full: SharedShape,
+    /// Radius of a sphere about the piece's origin containing it.
+    pub bound: f64,
+    /// Spheres `(centre, radius)` in the piece frame covering the core, for
+    /// pruning BVH nodes in mesh distance queries (tighter than the rotated
+    /// core's axis-aligned box, which is what parry prunes with).
+    pub cover: Vec<([f64; 3], f64)>,
+}
+
+/// Spheres covering a shape's core: along the longest axis of a cuboid or a
+/// segment, one bounding sphere otherwise.
+fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
+    use parry3d_f64::shape::TypedShape;
+    let along = |axis: usize, half_len: f64, cross: f64| -> Vec<([f64; 3], f64)> {
+        let k = ((half_len / cross.max(1e-9)).ceil() as usize).clamp(1, 16);
+        let step = half_len / k as f64;
+        let rho = (step * step + cross * cross).sqrt();
+        (0..k)
+            .map(|i| {
+                let mut c = [0.0; 3];
+                c[axis] = -half_len + step * (2 * i + 1) as f64;
+                (c, rho)
+            })
+            .collect()
+    };
+    match shape.as_typed_shape() {
+        TypedShape::Cuboid(c) => {
+            let h = [c.half_extents.x, c.half_extents.y, c.half_extents.z];
+            let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
+            let cross = (0..3)
+                .filter(|&i| i != a)
+                .map(|i| h[i] * h[i])
+                .sum::<f64>()
+                .sqrt();
+            along(a, h[a], cross)
+        }
+        TypedShape::Segment(sg) => {
+            let half = (sg.b - sg.a).length() / 2.0;
+            // Segments are built along z, centred.
+            along(2, half, half.max(1e-9) / 4.0)
+        }
+        TypedShape::Ball(b) => vec![([0.0; 3], b.radius)],
+        _ => {
+            let bb = shape.compute_local_aabb();
+            let c = (bb.mins + bb.maxs) / 2.0;
+            vec![([c.x, c.y, c.z], (bb.maxs - c).length())]
+        }
+    }
+}
+
+/// A link's convex collision pieces in the link frame, with a bounding sphere.
+#[derive(Clone)]
+pub struct ConvexBody {
+    /// Pieces in the body frame.
+    pub pieces: Vec<Piece>,
+    /// Bounding-sphere centre (body frame).
+    pub center: [f64; 3],
+    /// Bounding-sphere radius.
+    pub radius: f64,
+}
+
+impl std::fmt::Debug for ConvexBody {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "ConvexBody({} pieces, r {})",
+            self.pieces.len(),
+            self.radius
+        )
+    }
+}
+
+impl ConvexBody {
+    /// The collision view of a link's geometry (parry shapes; cylinders are turned
+    /// from parry's y axis to our z axis).
+    pub fn from_geometry(g: &LinkGeometry) -> Self {
+        let mut pieces = Vec::new();
+        for p in &g.collision {
+            let pose = pose_of(&p.pose);
+            let (shape, pose, margin) = match &p.shape {
+                ConvexShape::Cuboid { half } => {
+                    (SharedShape::cuboid(half[0], half[1], half[2]), pose, 0.0)
+                }
+                ConvexShape::RoundCuboid { half, radius } => (
+                    SharedShape::cuboid(half[0], half[1], half[2]),
+                    pose,
+                    *radius,
+                ),
+                ConvexShape::Ball { radius } => (SharedShape::ball(*radius), pose, 0.0),
+                ConvexShape::Capsule {
+                    half_length,
+                    radius,
+                } => (
+                    SharedShape::segment(
+                        Vector::new(0.0, 0.0, -half_length),
+                        Vector::new(0.0, 0.0, *half_length),
+                    ),
+                    pose,
+                    *radius,
+                ),
+                ConvexShape::Cylinder {
+                    half_length,
+                    radius,
+                } => (
+                    SharedShape::cylinder(*half_length, *radius),
+                    pose * Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2),
+                    0.0,
+                ),
+                ConvexShape::Hull { points } => {
+                    let pts: Vec<Vector> = points.iter().map(|p| v3(*p)).collect();
+                    match SharedShape::convex_hull(&pts) {
+                        Some(s) => (s, pose, 0.0),
+                        None => continue,
+                    }
+                }
+            };
+            let full = if margin > 0.0 {
+                match &p.shape {
+                    ConvexShape::RoundCuboid { half, radius } => {
+                        SharedShape::round_cuboid(half[0], half[1], half[2], *radius)
+                    }
+                    ConvexShape::Capsule {
+                        half_length,
+                        radius,
+                    } => SharedShape::capsule_z(*half_length, *radius),
+                    _ => shape.clone(),
+                }
+            } else {
+                shape.clone()
+            };
+            let bb = shape.compute_local_aabb();
+            let bound = bb.mins.length().max(bb.maxs.length()) + margin;
+            let cover = sphere_cover(&shape);
+            pieces.push(Piece {
+                pose,
+                shape,
+                margin,
+                full,
+                bound,
+                cover,
+            });
+        }
+        // Bounding sphere: centre of the pieces' AABB union, radius to its corners.
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &pieces {
+            let bb = p.shape.compute_aabb(&p.pose);
+            for k in 0..3 {
+                lo[k] = lo[k].min(bb.mins[k] - p.margin);
+                hi[k] = hi[k].max(bb.maxs[k] + p.margin);
+            }
+        }
+        let (center, radius) = if pieces.is_empty() {
+            ([0.0; 3], 0.0)
+        } else {
+            let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+            let r = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2))
+                .sqrt()
+                / 2.0;
+            (c, r)
+        };
+        ConvexBody {
+            pieces,
+            center,
+            radius,
+        }
+    }
+
+    /// Whether the body has no collision pieces.
+    pub fn is_empty(&self) -> bool {
+        self.pieces.is_empty()
+    }
+
+    pub(crate) fn world_center(&self, pose: &Pose) -> Vector {
+        pose * v3(self.center)
+    }
+}

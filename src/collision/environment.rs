@@ -1,0 +1,99 @@
+//! Obstacles as convex bodies at world poses (the palm, placed fingers, floors).
+
+use super::{ConvexBody, Counters, Obstacle};
+use parry3d_f64::math::Pose;
+use parry3d_f64::query;
+
+/// Obstacles: convex bodies at world poses (the palm, fingers already placed).
+#[derive(Default)]
+pub struct Environment {
+    /// Bodies and their world poses.
+    pub bodies: Vec<(Pose, ConvexBody)>,
+    /// Who owns each body (e.g. a finger index), for [`Environment::remove_owned`].
+    pub owners: Vec<Option<usize>>,
+    /// Query counters.
+    pub counters: Counters,
+}
+
+impl Environment {
+    /// Adds a body at a world pose (empty bodies are skipped).
+    pub fn push(&mut self, pose: Pose, body: ConvexBody) {
+        self.push_owned(pose, body, None);
+    }
+
+    /// Adds a body owned by `owner`.
+    pub fn push_owned(&mut self, pose: Pose, body: ConvexBody, owner: Option<usize>) {
+        if !body.is_empty() {
+            self.bodies.push((pose, body));
+            self.owners.push(owner);
+        }
+    }
+
+    /// Removes every body owned by `owner`.
+    pub fn remove_owned(&mut self, owner: usize) {
+        let keep: Vec<bool> = self.owners.iter().map(|o| *o != Some(owner)).collect();
+        let mut k = keep.iter();
+        self.bodies.retain(|_| *k.next().unwrap());
+        self.owners.retain(|o| *o != Some(owner));
+    }
+}
+
+impl Obstacle for Environment {
+    fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64 {
+        let mut best = f64::INFINITY;
+        let c = body.world_center(pose);
+        for (ep, eb) in &self.bodies {
+            let lb = (c - eb.world_center(ep)).length() - body.radius - eb.radius;
+            if lb > cutoff {
+                best = best.min(lb);
+                continue;
+            }
+            for a in &body.pieces {
+                for b in &eb.pieces {
+                    Counters::bump(&self.counters.distance);
+                    if let Ok(d) = query::distance(
+                        &(pose * a.pose),
+                        a.shape.as_ref(),
+                        &(ep * b.pose),
+                        b.shape.as_ref(),
+                    ) {
+                        best = best.min(d.distance - a.margin - b.margin);
+                    }
+                }
+            }
+        }
+        best.max(0.0)
+    }
+
+    fn intersects(&self, body: &ConvexBody, pose: &Pose) -> bool {
+        let c = body.world_center(pose);
+        for (ep, eb) in &self.bodies {
+            if (c - eb.world_center(ep)).length() > body.radius + eb.radius {
+                continue;
+            }
+            for a in &body.pieces {
+                for b in &eb.pieces {
+                    Counters::bump(&self.counters.intersection);
+                    let (pa, pb) = (pose * a.pose, ep * b.pose);
+                    let hit = if a.margin + b.margin > 0.0 {
+                        query::distance(&pa, a.shape.as_ref(), &pb, b.shape.as_ref())
+                            .map(|r| r.distance < a.margin + b.margin)
+                            .unwrap_or(false)
+                    } else {
+                        query::intersection_test(&pa, a.shape.as_ref(), &pb, b.shape.as_ref())
+                            .map(|r| r.intersecting)
+                            .unwrap_or(false)
+                    };
+                    if hit {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+}

@@ -1,0 +1,202 @@
+//! The CCDTest (thesis §4.5.1): bodies swept about one joint axis (or along
+//! it), conservative advancement specialised to rotation, finished by bisection.
+
+use super::{ConvexBody, Obstacle};
+use crate::geom::v3;
+use parry3d_f64::math::{Pose, Rotation};
+
+/// The three outcomes of a CCD test (thesis §4.5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepFlag {
+    /// Some body overlaps (or lies inside) the obstacle at the start.
+    InterferenceAtStart,
+    /// No contact over the whole sweep.
+    CollisionFree,
+    /// First contact at `t`.
+    TocFound,
+}
+
+/// Result of a sweep: the flag and the time of contact `t ∈ [0, 1]` (1 when free).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepResult {
+    /// Outcome.
+    pub flag: SweepFlag,
+    /// Time of contact (fraction of the sweep); the last separated time found.
+    pub t: f64,
+    /// Conservative-advancement iterations.
+    pub iterations: u32,
+}
+
+/// Sweep tolerances.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepOptions {
+    /// Smallest advancement step (fraction of the sweep); below it the sweep steps
+    /// by this much and tests intersection, then bisects.
+    pub min_step: f64,
+    /// Bisection precision in `t` (1e-6: the tests ask for agreement to 1e-5).
+    pub t_tol: f64,
+    /// Distance at which the bodies count as touching (length units).
+    pub touch: f64,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        Self {
+            min_step: 2.5e-4,
+            t_tol: 1e-6,
+            touch: 1e-7,
+        }
+    }
+}
+
+/// A one-joint motion: a rotation about a world axis through `point` along unit
+/// `axis` (revolute), or a translation along `axis` (prismatic, `slide`).
+#[derive(Debug, Clone, Copy)]
+pub struct Hinge {
+    /// A point on the axis (world).
+    pub point: [f64; 3],
+    /// Unit axis direction (world).
+    pub axis: [f64; 3],
+    /// Translation along the axis instead of rotation about it.
+    pub slide: bool,
+}
+
+impl Hinge {
+    /// The rigid motion for joint displacement `amount` (radians, or length when sliding).
+    pub fn motion(&self, amount: f64) -> Pose {
+        if self.slide {
+            return Pose::from_translation(v3(self.axis) * amount);
+        }
+        let c = v3(self.point);
+        let r = Rotation::from_axis_angle(v3(self.axis), amount);
+        Pose::from_translation(c) * Pose::from_rotation(r) * Pose::from_translation(-c)
+    }
+
+    /// Largest speed of any point of a body (bounding sphere) at `pose` per unit
+    /// displacement: its greatest distance from the axis (1 when sliding).
+    fn reach(&self, body: &ConvexBody, pose: &Pose) -> f64 {
+        if self.slide {
+            return 1.0;
+        }
+        let c = body.world_center(pose) - v3(self.point);
+        let a = v3(self.axis);
+        (c - a * c.dot(a)).length() + body.radius
+    }
+}
+
+/// CCDTest (thesis §4.5.1): `bodies` (each at its world pose at the start)
+/// rotate together by `angle` radians about `hinge`; the first contact with `obstacle`.
+///
+/// Conservative advancement specialised to rotation: a point at distance `r`
+/// from the axis moves at most `r·|angle|` per unit `t`, so with the current
+/// distance `d_i` of body `i` the step `min_i d_i / (r_i·|angle|)` cannot pass
+/// through a contact. When that step falls below `min_step` the sweep steps by
+/// `min_step` and tests intersection; the first intersecting step is bisected to
+/// `t_tol`. A contact missed this way would have to enter and leave within one
+/// `min_step` (a graze shallower than `r·|angle|·min_step`).
+pub fn sweep(
+    bodies: &[(&ConvexBody, Pose)],
+    hinge: &Hinge,
+    angle: f64,
+    obstacle: &dyn Obstacle,
+    opts: &SweepOptions,
+) -> SweepResult {
+    let bodies: Vec<&(&ConvexBody, Pose)> = bodies.iter().filter(|(b, _)| !b.is_empty()).collect();
+    if obstacle.is_empty() || bodies.is_empty() {
+        return SweepResult {
+            flag: SweepFlag::CollisionFree,
+            t: 1.0,
+            iterations: 0,
+        };
+    }
+    let at = |t: f64| -> Vec<Pose> {
+        let m = hinge.motion(angle * t);
+        bodies.iter().map(|(_, p)| m * p).collect()
+    };
+    let hit = |poses: &[Pose]| {
+        bodies
+            .iter()
+            .zip(poses)
+            .any(|((b, _), p)| obstacle.intersects(b, p))
+    };
+    if hit(&at(0.0)) {
+        return SweepResult {
+            flag: SweepFlag::InterferenceAtStart,
+            t: 0.0,
+            iterations: 0,
+        };
+    }
+    let rates: Vec<f64> = bodies
+        .iter()
+        .map(|(b, p)| hinge.reach(b, p) * angle.abs())
+        .collect();
+    let mut t = 0.0;
+    let mut it = 0;
+    loop {
+        it += 1;
+        let poses = at(t);
+        // Step each body could take safely; a far body's bound is cut off at the remaining sweep.
+        let mut step = f64::INFINITY;
+        let mut touching = false;
+        for (((b, _), p), r) in bodies.iter().zip(&poses).zip(&rates) {
+            let cutoff = r * (1.0 - t);
+            let d = obstacle.distance(b, p, cutoff);
+            if d <= opts.touch {
+                touching = true;
+            }
+            if *r > 0.0 {
+                step = step.min(d / r);
+            }
+        }
+        if touching {
+            return SweepResult {
+                flag: SweepFlag::TocFound,
+                t,
+                iterations: it,
+            };
+        }
+        if t + step >= 1.0 {
+            return SweepResult {
+                flag: SweepFlag::CollisionFree,
+                t: 1.0,
+                iterations: it,
+            };
+        }
+        if step >= opts.min_step {
+            t += step;
+            continue;
+        }
+        let next = (t + opts.min_step).min(1.0);
+        if hit(&at(next)) {
+            let (mut lo, mut hi) = (t, next);
+            while hi - lo > opts.t_tol {
+                let mid = 0.5 * (lo + hi);
+                if hit(&at(mid)) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return SweepResult {
+                flag: SweepFlag::TocFound,
+                t: lo,
+                iterations: it,
+            };
+        }
+        if next >= 1.0 {
+            return SweepResult {
+                flag: SweepFlag::CollisionFree,
+                t: 1.0,
+                iterations: it,
+            };
+        }
+        t = next;
+        if it > 100_000 {
+            return SweepResult {
+                flag: SweepFlag::CollisionFree,
+                t: 1.0,
+                iterations: it,
+            };
+        }
+    }
+}

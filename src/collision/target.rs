@@ -1,0 +1,340 @@
+//! The object as a CCD target: a closed, outward-oriented parry triangle mesh
+//! with a BVH, placed in the world; distance, intersection, inside-ness and
+//! contact-manifold queries against convex bodies (mesh-target distances).
+
+use super::patches::reduce_patches;
+use super::{ConvexBody, Counters, Obstacle, Piece};
+use crate::geom::{a3, pose_of, v3, Mat4};
+use crate::model::TriMesh;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::{self, DefaultQueryDispatcher, PersistentQueryDispatcher};
+use parry3d_f64::shape::{TriMesh as PMesh, TriMeshFlags};
+
+/// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
+pub struct Target {
+    /// parry mesh (object frame), with pseudo-normals for inside tests.
+    pub shape: PMesh,
+    /// Object pose in the world.
+    pub pose: Pose,
+    /// World bounding-sphere centre.
+    pub center: [f64; 3],
+    /// Bounding-sphere radius.
+    pub radius: f64,
+    /// Query counters.
+    pub counters: Counters,
+    /// Last closest triangle per piece (keyed by the piece's address): its
+    /// distance at the next pose seeds the best-first search's bound.
+    hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
+}
+
+impl Target {
+    /// Builds the target from a mesh (object frame) and its world pose.
+    pub fn new(mesh: &TriMesh, pose: &Mat4) -> Result<Self, String> {
+        let verts: Vec<Vector> = mesh.vertices.iter().map(|v| v3(*v)).collect();
+        let shape = PMesh::with_flags(verts, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
+            .map_err(|e| format!("cannot build the object's collision mesh: {e:?}"))?;
+        let (lo, hi) = mesh.bbox();
+        let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+        let radius = mesh
+            .vertices
+            .iter()
+            .map(|v| ((v[0] - c[0]).powi(2) + (v[1] - c[1]).powi(2) + (v[2] - c[2]).powi(2)).sqrt())
+            .fold(0.0, f64::max);
+        let pose = pose_of(pose);
+        Ok(Target {
+            shape,
+            center: a3(pose * v3(c)),
+            pose,
+            radius,
+            counters: Counters::default(),
+            hints: Default::default(),
+        })
+    }
+
+    /// Contacts between a body at `pose` and the object within `prediction`:
+    /// `(point, inward normal)` in object coordinates, duplicates merged and each
+    /// flat patch reduced to the corners of its convex hull.
+    pub fn contacts(
+        &self,
+        body: &ConvexBody,
+        pose: &Pose,
+        prediction: f64,
+    ) -> Vec<([f64; 3], [f64; 3])> {
+        let mut out: Vec<([f64; 3], [f64; 3])> = Vec::new();
+        let merge = 1e-6 * self.radius.max(1.0);
+        for pc in &body.pieces {
+            let p1 = pose * pc.pose;
+            let pos12 = p1.inv_mul(&self.pose);
+            let mut manifolds: Vec<query::ContactManifold<(), ()>> = Vec::new();
+            let mut ws = None;
+            Counters::bump(&self.counters.manifold);
+            if DefaultQueryDispatcher
+                .contact_manifolds(
+                    &pos12,
+                    pc.shape.as_ref(),
+                    &self.shape,
+                    prediction + pc.margin,
+                    &mut manifolds,
+                    &mut ws,
+                )
+                .is_err()
+            {
+                continue;
+            }
+            // Piece frame → object frame.
+            let to_obj = self.pose.inv_mul(&p1);
+            for m in &manifolds {
+                for c in &m.points {
+                    if c.dist - pc.margin > prediction {
+                        continue;
+                    }
+                    let p = a3(c.local_p2);
+                    // The contact normal: the object's face normal when the contact lies
+                    // inside a triangle; at an object edge or vertex, the link's outward
+                    // surface normal there (a flat palm on the rim of a base pushes along
+                    // the palm's normal, not along the wall triangle's).
+                    // Both must agree in sign: a face normal pointing back into the link
+                    // (a two-sided triangle's back face at zero distance) is replaced.
+                    let link_n = self.link_normal(pc, &to_obj, c.local_p2);
+                    let n_obj = match (c.fid2.is_face(), link_n) {
+                        (true, Some(l)) if (-m.local_n2).dot(l) > 0.0 => -m.local_n2,
+                        (true, None) => -m.local_n2,
+                        (_, Some(l)) => l,
+                        (false, None) => -m.local_n2,
+                    };
+                    let l = n_obj.length();
+                    if !(l > 0.5) {
+                        continue;
+                    }
+                    let n_obj = n_obj / l;
+                    // Probe: just behind the contact along −n must be the link's inside.
+                    let delta = 2.0 * prediction + 1e-9;
+                    let behind = |n: Vector| {
+                        pc.full.contains_local_point(
+                            to_obj.inverse_transform_point(c.local_p2 - n * delta),
+                        )
+                    };
+                    let n_obj = if behind(n_obj) {
+                        n_obj
+                    } else if behind(-n_obj) {
+                        -n_obj
+                    } else {
+                        continue;
+                    };
+                    let n = a3(n_obj);
+                    if out
+                        .iter()
+                        .any(|(q, _)| (0..3).all(|k| (q[k] - p[k]).abs() <= merge))
+                    {
+                        continue;
+                    }
+                    out.push((p, n));
+                }
+            }
+        }
+        reduce_patches(out)
+    }
+
+    /// Distance from the core of piece `pc` (world pose `p`) to the mesh, exact
+    /// when below `max` (otherwise some value ≥ `max`): best-first over the BVH,
+    /// nodes pruned by the piece's sphere cover.
+    fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, exact: bool) -> f64 {
+        use parry3d_f64::shape::TypedShape;
+        let rel = self.pose.inv_mul(p);
+        let shape = pc.shape.as_ref();
+        // An oriented box core gets separating-axis lower bounds (node boxes and
+        // triangles against the box's and the world's axes); other cores the
+        // sphere cover.
+        if let TypedShape::Cuboid(cub) = pc.shape.as_typed_shape() {
+            let c = rel.translation;
+            let u = [
+                rel.rotation * Vector::X,
+                rel.rotation * Vector::Y,
+                rel.rotation * Vector::Z,
+            ];
+            let h = [cub.half_extents.x, cub.half_extents.y, cub.half_extents.z];
+            // OBB radius projected on each world axis.
+            let rw = [0, 1, 2].map(|k| (0..3).map(|i| h[i] * u[i][k].abs()).sum::<f64>());
+            let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+                let (lo, hi) = (node.mins(), node.maxs());
+                let m = (lo + hi) * 0.5;
+                let e = (hi - lo) * 0.5;
+                let d = c - m;
+                let mut gap = f64::NEG_INFINITY;
+                for k in 0..3 {
+                    gap = gap.max(d[k].abs() - e[k] - rw[k]);
+                }
+                for i in 0..3 {
+                    let re = e.x * u[i].x.abs() + e.y * u[i].y.abs() + e.z * u[i].z.abs();
+                    gap = gap.max(d.dot(u[i]).abs() - h[i] - re);
+                }
+                gap.max(0.0)
+            };
+            let leaf_cost = |id: u32, best: f64| -> Option<f64> {
+                let tri = self.shape.triangle(id);
+                // Triangle normal and the box axes first.
+                let mut gap = f64::NEG_INFINITY;
+                if let Some(n) = tri.normal() {
+                    let r = (0..3).map(|i| h[i] * n.dot(u[i]).abs()).sum::<f64>();
+                    gap = gap.max((c - tri.a).dot(n).abs() - r);
+                }
+                for i in 0..3 {
+                    let (pa, pb, pcv) = (tri.a.dot(u[i]), tri.b.dot(u[i]), tri.c.dot(u[i]));
+                    let (tlo, thi) = (pa.min(pb).min(pcv), pa.max(pb).max(pcv));
+                    let cc = c.dot(u[i]);
+                    gap = gap.max((tlo - (cc + h[i])).max((cc - h[i]) - thi));
+                }
+                if gap >= best {
+                    return None;
+                }
+                if !exact {
+                    return Some(gap.max(0.0));
+                }
+                query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                    .ok()
+                    .map(|d| d.distance)
+            };
+            // Seed the bound with the last closest triangle of this piece.
+            let key = pc as *const Piece as usize;
+            let hint = if exact {
+                self.hints.borrow().get(&key).copied()
+            } else {
+                None
+            };
+            let (seed, seed_d) = match hint {
+                Some(id) => {
+                    let d = query::distance(&rel, shape, &Pose::IDENTITY, &self.shape.triangle(id))
+                        .map(|d| d.distance)
+                        .unwrap_or(f64::MAX);
+                    (Some(id), d)
+                }
+                None => (None, f64::MAX),
+            };
+            let bound = if seed_d < max {
+                seed_d * (1.0 + 1e-12) + 1e-15
+            } else {
+                max
+            };
+            return match self.shape.bvh().find_best(bound, aabb_cost, leaf_cost) {
+                Some((id, d)) => {
+                    if exact {
+                        self.hints.borrow_mut().insert(key, id);
+                    }
+                    d.min(seed_d)
+                }
+                None => {
+                    if seed.is_some() && seed_d < max {
+                        seed_d
+                    } else {
+                        max
+                    }
+                }
+            };
+        }
+        let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
+        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+            let (lo, hi) = (node.mins(), node.maxs());
+            let mut best = f64::MAX;
+            for (c, r) in &cover {
+                let d = (c.max(lo).min(hi) - *c).length() - r;
+                best = best.min(d);
+            }
+            best.max(0.0)
+        };
+        let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
+            let tri = self.shape.triangle(id);
+            query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                .ok()
+                .map(|d| d.distance)
+        };
+        match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
+            Some((_, d)) => d,
+            None => max,
+        }
+    }
+
+    /// The outward normal (object frame) of piece `pc` at the object-frame point
+    /// `p_obj` on its surface; `to_obj` maps the piece frame to the object frame.
+    fn link_normal(&self, pc: &Piece, to_obj: &Pose, p_obj: Vector) -> Option<Vector> {
+        let local = to_obj.inverse_transform_point(p_obj);
+        let n_local = if pc.margin > 0.0 {
+            let q = pc.shape.project_local_point(local, false).point;
+            let d = local - q;
+            (d.length() > 1e-9).then(|| d / d.length())?
+        } else {
+            let (proj, feature) = pc.shape.project_local_point_and_get_feature(local);
+            pc.shape.feature_normal_at_point(0, feature, proj.point)?
+        };
+        Some(to_obj.rotation * n_local)
+    }
+
+    fn lower_bound(&self, body: &ConvexBody, pose: &Pose) -> f64 {
+        let c = body.world_center(pose);
+        let d = (c - v3(self.center)).length();
+        d - body.radius - self.radius
+    }
+}
+
+impl Obstacle for Target {
+    fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64 {
+        let lb = self.lower_bound(body, pose);
+        if lb > cutoff {
+            return lb;
+        }
+        let mut best = f64::INFINITY;
+        for pc in &body.pieces {
+            Counters::bump(&self.counters.distance);
+            let p = pose * pc.pose;
+            // Cheap lower bound first: the distance from the piece's centre to the
+            // surface less the piece's bounding radius (a point query is ~100× cheaper
+            // than a shape query against the mesh).
+            use parry3d_f64::query::PointQuery;
+            let proj = self.shape.project_point(&self.pose, p.translation, false);
+            let lb = (proj.point - p.translation).length() - pc.bound;
+            if lb > cutoff.min(pc.bound) {
+                best = best.min(lb);
+                continue;
+            }
+            let limit = (cutoff + pc.margin).max(pc.margin + 1e-12) + 1e-9;
+            // A separating-axis lower bound is enough while the piece is not close;
+            // exact GJK distances only near contact.
+            let rough = self.core_distance(pc, &p, limit, false) - pc.margin;
+            if rough > 0.005 * self.radius {
+                best = best.min(rough);
+                continue;
+            }
+            best = best.min(self.core_distance(pc, &p, limit, true) - pc.margin);
+        }
+        best.max(0.0)
+    }
+
+    fn intersects(&self, body: &ConvexBody, pose: &Pose) -> bool {
+        if self.lower_bound(body, pose) > 0.0 {
+            return false;
+        }
+        for pc in &body.pieces {
+            let p = pose * pc.pose;
+            Counters::bump(&self.counters.intersection);
+            let hit = if pc.margin > 0.0 {
+                self.core_distance(pc, &p, pc.margin, true) < pc.margin
+            } else {
+                query::intersection_test(&p, pc.full.as_ref(), &self.pose, &self.shape)
+                    .map(|r| r.intersecting)
+                    .unwrap_or(false)
+            };
+            if hit {
+                return true;
+            }
+            // Wholly inside: the piece's centre lies inside the closed mesh.
+            use parry3d_f64::query::PointQuery;
+            if self.shape.contains_point(&self.pose, p.translation) {
+                return true;
+            }
+        }
+        false
+    }
+
+    fn is_empty(&self) -> bool {
+        false
+    }
+}

@@ -1,0 +1,98 @@
+//! The one error of refused input ([`LoadError`]: file, place, message) and the
+//! one RON reader that produces it with line and column ([`parse_ron`],
+//! [`read_ron`]). Hand files, grasp scenes and task scenes all read through
+//! here, so every message has the form `FILE: PLACE: MESSAGE`.
+
+use serde::de::DeserializeOwned;
+use std::path::Path;
+
+/// Input that was refused: the file, where in it (`"line 3, column 7"`,
+/// `"bodies[2] \"block\""`, `"fingers[1].joints[0]"`; may be empty) and what
+/// is wrong. Displayed as `FILE: PLACE: MESSAGE` (`FILE: MESSAGE` without a place).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{file}: {}{message}", if place.is_empty() { String::new() } else { format!("{place}: ") })]
+pub struct LoadError {
+    /// The file (as given, or `<stdin>`).
+    pub file: String,
+    /// Where in the file; empty when the whole file is meant.
+    pub place: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl LoadError {
+    /// An error at `place` of `file`.
+    pub fn new(
+        file: impl Into<String>,
+        place: impl Into<String>,
+        message: impl std::fmt::Display,
+    ) -> Self {
+        LoadError {
+            file: file.into(),
+            place: place.into(),
+            message: message.to_string(),
+        }
+    }
+
+    /// An error about the whole file (no place).
+    pub fn file(file: impl Into<String>, message: impl std::fmt::Display) -> Self {
+        Self::new(file, "", message)
+    }
+
+    /// The same error with `outer` put before its place (`outer.place`), e.g. a
+    /// task's name before the field that failed.
+    pub fn within(mut self, outer: &str) -> Self {
+        self.place = match (outer.is_empty(), self.place.is_empty()) {
+            (true, _) => self.place,
+            (false, true) => outer.to_string(),
+            (false, false) => format!("{outer}.{}", self.place),
+        };
+        self
+    }
+}
+
+/// Parses RON text (with the `implicit_some` extension) into `T`; a syntax or
+/// schema error names `file` and the line and column.
+pub fn parse_ron<T: DeserializeOwned>(file: &str, text: &str) -> Result<T, LoadError> {
+    let opts =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    opts.from_str(text).map_err(|e| {
+        LoadError::new(
+            file,
+            format!("line {}, column {}", e.span.start.line, e.span.start.col),
+            e.code,
+        )
+    })
+}
+
+/// Reads a file as UTF-8 text; the error names the file.
+pub fn read_text(path: &Path) -> Result<String, LoadError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| LoadError::file(path.display().to_string(), format!("cannot read: {e}")))
+}
+
+/// Reads and parses a RON file (see [`parse_ron`]).
+pub fn read_ron<T: DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
+    parse_ron(&path.display().to_string(), &read_text(path)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_file_and_place() {
+        assert_eq!(
+            LoadError::new("a.ron", "world", "bad").to_string(),
+            "a.ron: world: bad"
+        );
+        assert_eq!(LoadError::file("a.ron", "bad").to_string(), "a.ron: bad");
+        let e = LoadError::new("a.ron", "contact", "bad").within("tasks[0]");
+        assert_eq!(e.to_string(), "a.ron: tasks[0].contact: bad");
+        let e: LoadError = parse_ron::<(u32, u32)>("s.ron", "(1,\n x)").unwrap_err();
+        assert!(
+            e.to_string().starts_with("s.ron: line 2, column 2: "),
+            "{e}"
+        );
+    }
+}
