@@ -18,7 +18,7 @@ fn main() {
     let bench = std::env::args().any(|a| a == "--bench");
     let (warm, n) = if bench { (2, 15) } else { (0, 1) };
     let scenes: Vec<LoadedScene> =
-        grasplab::cli::experiment_scenes(Path::new("scenes/experiments"))
+        grasplab::synthesis::experiments::scene_files(Path::new("scenes/experiments"))
             .unwrap()
             .iter()
             .map(|p| LoadedScene::load(p).unwrap())

@@ -9,7 +9,7 @@
 //! VmHWM after the runs. `cargo bench --bench tower` measures (N = 5);
 //! `cargo test --benches` runs the tower once, physics only.
 
-use grasplab::scene::{run, RunOptions};
+use grasplab::scene::{run, RunOptions, Scene};
 use std::path::Path;
 use std::time::Instant;
 
@@ -38,7 +38,8 @@ fn measure(scene: &str, n: usize, warm: usize, no_render: bool) -> (f64, f64, u6
     let mut steps = 0;
     for i in 0..warm + n {
         let t = Instant::now();
-        let passed = run(Path::new(scene), &opts).expect("scene runs");
+        let loaded = Scene::load(Path::new(scene)).expect("scene loads");
+        let passed = run(&loaded, &opts).expect("scene runs");
         let dt = t.elapsed().as_secs_f64();
         assert!(passed, "{scene} failed its checks");
         let r: serde_json::Value =

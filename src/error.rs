@@ -76,6 +76,67 @@ pub fn read_ron<T: DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
     parse_ron(&path.display().to_string(), &read_text(path)?)
 }
 
+/// Any error of the library's top-level calls (scenes, experiments, golden
+/// frames): the layers' own errors, converted where they meet.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Refused input (file, place, message).
+    #[error(transparent)]
+    Load(#[from] LoadError),
+    /// A mesh that could not be read.
+    #[error(transparent)]
+    Mesh(#[from] crate::model::MeshError),
+    /// Synthesis failed on valid input (e.g. a hull computation).
+    #[error(transparent)]
+    Plan(#[from] crate::synthesis::PlanError),
+    /// Rendering failed (no adapter, GPU, PNG).
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    /// The simulation's watchdog stopped a run (NaN, a body out of bounds,
+    /// runaway speed); `result.json` was written before.
+    #[error("{file}: {source}")]
+    Watchdog {
+        /// The scene file.
+        file: String,
+        /// What the watchdog saw.
+        source: crate::physics::Watchdog,
+    },
+    /// A file or folder could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}
+
+/// Creates folder `dir` (and its parents); the error names it.
+pub fn create_dir(dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
+}
+
+/// Writes `bytes` to `path` atomically ([`crate::util::write_atomic`]); the error names it.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    crate::util::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
+}
+
+/// Writes `value` as pretty JSON plus a newline to `path`, atomically.
+pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), Error> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::io(path, e.into()))?;
+    write_file(path, format!("{text}\n").as_bytes())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

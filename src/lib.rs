@@ -27,7 +27,6 @@
 // iterators), and `!(x > t)` is used on purpose so that NaN fails the test.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod cli;
 pub mod collision;
 pub mod convex;
 pub mod error;

@@ -36,7 +36,7 @@ fn shipped_objects_match_table_5_1() {
     assert_eq!(s.vertices.len(), 1802);
     // The committed files are what the committed generator writes.
     let dir = std::env::temp_dir().join(format!("grasplab-gen-{}", std::process::id()));
-    grasplab::cli::generate_objects(&dir).unwrap();
+    grasplab::model::generate::write_objects(&dir).unwrap();
     for name in ["sphere.stl", "rook.stl", "rabbit.stl", "block.stl"] {
         assert_eq!(
             std::fs::read(dir.join(name)).unwrap(),

@@ -2,7 +2,7 @@
 //! and a kinematically driven hand holding a block by friction alone.
 
 use grasplab::model::kinematics::{translation, Mat4, IDENTITY};
-use grasplab::model::shape::Shape;
+use grasplab::model::shape::{ConvexPiece, Shape};
 use grasplab::physics::{BodyKind, Material, World, WorldSettings};
 use std::path::Path;
 
@@ -27,8 +27,12 @@ fn add_box(
     kind: BodyKind,
     m: Material,
 ) -> usize {
-    w.add(name, &Shape::Box { size }, Path::new("."), pose, kind, m)
-        .unwrap()
+    let (shape, _, _) = Shape::Box { size }.compile(Path::new(".")).unwrap();
+    let piece = ConvexPiece {
+        pose: grasplab::model::kinematics::IDENTITY,
+        shape,
+    };
+    w.add_pieces(name, &[piece], pose, kind, m).unwrap()
 }
 
 #[test]

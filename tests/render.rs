@@ -24,7 +24,7 @@ fn tmp(tag: &str) -> std::path::PathBuf {
 fn goldens_match_within_the_documented_tolerance() {
     let r =
         renderer(Backend::Auto).expect("a software adapter (scripts/ensure-deps.sh installs one)");
-    for (name, scene) in grasplab::cli::golden_scenes().unwrap() {
+    for (name, scene) in grasplab::render::golden::scenes().unwrap() {
         let img = r.render(&scene.view()).unwrap();
         let golden = Image::load(&Path::new("tests/golden").join(name)).unwrap();
         let d = diff(&img, &golden, Tolerance::default()).unwrap();
@@ -57,7 +57,7 @@ fn two_processes_write_byte_identical_pngs() {
 #[test]
 fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
     let r = renderer(Backend::Auto).expect("a software adapter");
-    let (_, scene) = grasplab::cli::golden_scenes().unwrap().remove(0);
+    let (_, scene) = grasplab::render::golden::scenes().unwrap().remove(0);
     let base = r.render(&scene.view()).unwrap();
     let again = r.render(&scene.view()).unwrap();
     assert_eq!(base, again, "the same render twice differs");
@@ -82,7 +82,7 @@ fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
     );
     // Vulkan vs GL, when both are present, pass.
     if let (Some(vk), Some(gl)) = (renderer(Backend::Vulkan), renderer(Backend::Gl)) {
-        for (name, s) in grasplab::cli::golden_scenes().unwrap() {
+        for (name, s) in grasplab::render::golden::scenes().unwrap() {
             let a = vk.render(&s.view()).unwrap();
             let b = gl.render(&s.view()).unwrap();
             let d = diff(&a, &b, Tolerance::default()).unwrap();
@@ -103,7 +103,7 @@ fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
 fn simrun_diff_exit_codes() {
     let dir = tmp("diff");
     let r = renderer(Backend::Auto).expect("a software adapter");
-    let (_, scene) = grasplab::cli::golden_scenes().unwrap().remove(0);
+    let (_, scene) = grasplab::render::golden::scenes().unwrap().remove(0);
     let base = r.render(&scene.view()).unwrap();
     base.save(&dir.join("a.png")).unwrap();
     base.save(&dir.join("b.png")).unwrap();

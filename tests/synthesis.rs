@@ -22,7 +22,7 @@ type Run = (
 fn runs() -> &'static Vec<Run> {
     static RUNS: OnceLock<Vec<Run>> = OnceLock::new();
     RUNS.get_or_init(|| {
-        grasplab::cli::experiment_scenes(Path::new("scenes/experiments"))
+        grasplab::synthesis::experiments::scene_files(Path::new("scenes/experiments"))
             .unwrap()
             .into_iter()
             .map(|p| {

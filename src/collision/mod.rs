@@ -34,4 +34,4 @@ pub use environment::Environment;
 pub use obstacle::{Counters, Obstacle};
 pub use patches::MAX_PATCH_CORNERS;
 pub use sweep::{sweep, Hinge, SweepFlag, SweepOptions, SweepResult};
-pub use target::Target;
+pub use target::{Target, TargetError};

@@ -10,6 +10,11 @@ use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, DefaultQueryDispatcher, PersistentQueryDispatcher};
 use parry3d_f64::shape::{TriMesh as PMesh, TriMeshFlags};
 
+/// The object mesh could not be made a parry triangle mesh (parry's reason).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cannot build the object's collision mesh: {0}")]
+pub struct TargetError(pub String);
+
 /// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
 pub struct Target {
     /// parry mesh (object frame), with pseudo-normals for inside tests.
@@ -29,10 +34,10 @@ pub struct Target {
 
 impl Target {
     /// Builds the target from a mesh (object frame) and its world pose.
-    pub fn new(mesh: &TriMesh, pose: &Mat4) -> Result<Self, String> {
+    pub fn new(mesh: &TriMesh, pose: &Mat4) -> Result<Self, TargetError> {
         let verts: Vec<Vector> = mesh.vertices.iter().map(|v| v3(*v)).collect();
         let shape = PMesh::with_flags(verts, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
-            .map_err(|e| format!("cannot build the object's collision mesh: {e:?}"))?;
+            .map_err(|e| TargetError(format!("{e:?}")))?;
         let (lo, hi) = mesh.bbox();
         let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
         let radius = mesh

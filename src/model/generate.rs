@@ -6,12 +6,14 @@
 //!
 //! Object frames: every object's bounding box is centred at the origin, z up.
 
+use crate::geom::cross;
 use crate::model::hand::{ContactDefaults, FingerFile, HandFile, JointFile, JointProfile};
 use crate::model::kinematics::{JointKind, Mat4};
 use crate::model::mesh::TriMesh;
 use crate::model::shape::{revolve_with, Piece, Pose, Shape};
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::{Path, PathBuf};
 
 /// Table 5.1's sphere: 8 across (radius 4), a 60 × 31 UV sphere (3,600 triangles).
 pub fn sphere() -> TriMesh {
@@ -267,8 +269,6 @@ pub fn objects() -> Vec<(&'static str, TriMesh)> {
 // ---------------------------------------------------------------------------
 // Hands
 // ---------------------------------------------------------------------------
-
-use crate::geom::cross;
 
 /// A finger's base pose in the palm frame: at `origin`, pointing along `dir` at
 /// zero joint values, its flexion bending `dir` toward `inward`. `first_alpha`
@@ -544,4 +544,31 @@ pub fn hands() -> Vec<(&'static str, HandFile)> {
         ("rowdy.ron", rowdy()),
         ("prototype1.ron", prototype1()),
     ]
+}
+
+/// Writes the generated thesis objects ([`objects`]) as binary STL into `dir`;
+/// returns each file with its triangle count.
+pub fn write_objects(dir: &Path) -> Result<Vec<(PathBuf, usize)>, crate::error::Error> {
+    crate::error::create_dir(dir)?;
+    let mut out = Vec::new();
+    for (name, m) in objects() {
+        let p = dir.join(name);
+        m.write_stl(&p)
+            .map_err(|e| crate::error::Error::io(&p, e))?;
+        out.push((p, m.triangles.len()));
+    }
+    Ok(out)
+}
+
+/// Writes the generated thesis hands ([`hands`]) as RON hand files into `dir`;
+/// returns the files written.
+pub fn write_hands(dir: &Path) -> Result<Vec<PathBuf>, crate::error::Error> {
+    crate::error::create_dir(dir)?;
+    let mut out = Vec::new();
+    for (name, h) in hands() {
+        let p = dir.join(name);
+        crate::error::write_file(&p, h.to_ron().as_bytes())?;
+        out.push(p);
+    }
+    Ok(out)
 }

@@ -9,6 +9,7 @@
 //! frame (for DH rows the frame at the end of the row). Units are the file's
 //! (the thesis hands use centimetre-like units); angles are radians.
 
+use crate::error::LoadError;
 use crate::mechanics::ContactModel;
 use crate::model::kinematics::{Chain, DhRow, JointKind, Mat4, IDENTITY};
 
@@ -212,40 +213,13 @@ pub struct HandState {
     pub joints: Vec<Vec<f64>>,
 }
 
-/// A hand that could not be loaded: the file and the place.
-#[derive(Debug, thiserror::Error)]
-#[error("{file}: {place}{msg}")]
-pub struct HandError {
-    /// File name.
-    pub file: String,
-    /// Where (`"line 3, column 7: "`, `"fingers[1] \"index\".joints[2]: "`), may be empty.
-    pub place: String,
-    /// What is wrong.
-    pub msg: String,
-}
-
-impl HandError {
-    pub(crate) fn new(file: &str, place: impl Into<String>, msg: impl Into<String>) -> Self {
-        let place = place.into();
-        HandError {
-            file: file.to_string(),
-            place: if place.is_empty() {
-                place
-            } else {
-                format!("{place}: ")
-            },
-            msg: msg.into(),
-        }
-    }
-}
-
 impl Hand {
     /// Loads a hand from `.ron` (hand file) or `.urdf`; URDF `package://` paths
     /// resolve against `package_root` (default: the URDF's folder).
-    pub fn load(path: &Path, package_root: Option<&Path>) -> Result<Hand, HandError> {
+    pub fn load(path: &Path, package_root: Option<&Path>) -> Result<Hand, LoadError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
-            .map_err(|e| HandError::new(&file, "", format!("cannot read: {e}")))?;
+            .map_err(|e| LoadError::new(&file, "", format!("cannot read: {e}")))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let ext = path
             .extension()
@@ -256,7 +230,7 @@ impl Hand {
             "urdf" | "xml" => {
                 crate::model::urdf::hand_from_urdf(&text, &file, dir, package_root.unwrap_or(dir))
             }
-            _ => Err(HandError::new(
+            _ => Err(LoadError::new(
                 &file,
                 "",
                 format!("unknown hand file extension {ext:?} (expected .ron or .urdf)"),
@@ -266,16 +240,8 @@ impl Hand {
 
     /// Parses and compiles a RON hand file; `file` names it in errors, `dir`
     /// resolves mesh files.
-    pub fn from_ron(text: &str, file: &str, dir: &Path) -> Result<Hand, HandError> {
-        let opts = ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-        let hf: HandFile = opts.from_str(text).map_err(|e| {
-            HandError::new(
-                file,
-                format!("line {}, column {}", e.span.start.line, e.span.start.col),
-                e.code.to_string(),
-            )
-        })?;
+    pub fn from_ron(text: &str, file: &str, dir: &Path) -> Result<Hand, LoadError> {
+        let hf: HandFile = crate::error::parse_ron(file, text)?;
         hf.compile(file, dir)
     }
 
@@ -332,19 +298,19 @@ impl Hand {
     }
 }
 
-fn finite(place: &str, file: &str, vals: &[f64]) -> Result<(), HandError> {
+fn finite(place: &str, file: &str, vals: &[f64]) -> Result<(), LoadError> {
     if vals.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(HandError::new(file, place, "value is not finite"))
+        Err(LoadError::new(file, place, "value is not finite"))
     }
 }
 
 impl HandFile {
     /// Validates and compiles into a [`Hand`]; errors name the element.
-    pub fn compile(&self, file: &str, dir: &Path) -> Result<Hand, HandError> {
+    pub fn compile(&self, file: &str, dir: &Path) -> Result<Hand, LoadError> {
         let contact_model = ContactModel::parse(&self.contact.model).ok_or_else(|| {
-            HandError::new(
+            LoadError::new(
                 file,
                 "contact.model",
                 format!(
@@ -354,13 +320,13 @@ impl HandFile {
             )
         })?;
         if !(self.contact.mu.is_finite() && self.contact.mu >= 0.0) {
-            return Err(HandError::new(file, "contact.mu", "must be finite and ≥ 0"));
+            return Err(LoadError::new(file, "contact.mu", "must be finite and ≥ 0"));
         }
         if contact_model != ContactModel::Fpc && self.contact.edges < 3 {
-            return Err(HandError::new(file, "contact.edges", "must be ≥ 3"));
+            return Err(LoadError::new(file, "contact.edges", "must be ≥ 3"));
         }
         if self.fingers.is_empty() {
-            return Err(HandError::new(
+            return Err(LoadError::new(
                 file,
                 "fingers",
                 "a hand needs at least one finger",
@@ -368,16 +334,16 @@ impl HandFile {
         }
         let mut warnings = Vec::new();
         let (palm, w) = compile_pieces(&self.palm, dir)
-            .map_err(|(i, e)| HandError::new(file, format!("palm[{i}]"), e.to_string()))?;
+            .map_err(|(i, e)| LoadError::new(file, format!("palm[{i}]"), e.to_string()))?;
         warnings.extend(w.into_iter().map(|w| format!("{file}: palm{w}")));
         let mut fingers = Vec::with_capacity(self.fingers.len());
         for (fi, f) in self.fingers.iter().enumerate() {
             let fp = format!("fingers[{fi}] {:?}", f.name);
             if f.name.is_empty() {
-                return Err(HandError::new(file, fp, "empty finger name"));
+                return Err(LoadError::new(file, fp, "empty finger name"));
             }
             if self.fingers[..fi].iter().any(|g| g.name == f.name) {
-                return Err(HandError::new(file, fp, "duplicate finger name"));
+                return Err(LoadError::new(file, fp, "duplicate finger name"));
             }
             finite(
                 &format!("{fp}.base"),
@@ -385,7 +351,7 @@ impl HandFile {
                 &[f.base.xyz, f.base.rpy].concat(),
             )?;
             if f.joints.is_empty() {
-                return Err(HandError::new(
+                return Err(LoadError::new(
                     file,
                     fp,
                     "a finger needs at least one joint",
@@ -403,7 +369,7 @@ impl HandFile {
                 )?;
                 if j.kind != JointKind::Fixed {
                     if j.limits.0 > j.limits.1 {
-                        return Err(HandError::new(
+                        return Err(LoadError::new(
                             file,
                             &jp,
                             format!("limits ({}, {}): min > max", j.limits.0, j.limits.1),
@@ -417,7 +383,7 @@ impl HandFile {
                     let inside = |v: f64| v >= j.limits.0 - 1e-12 && v <= j.limits.1 + 1e-12;
                     finite(&format!("{jp}.profile"), file, &[p.start, p.end])?;
                     if !inside(p.start) || !inside(p.end) {
-                        return Err(HandError::new(
+                        return Err(LoadError::new(
                             file,
                             format!("{jp}.profile"),
                             format!(
@@ -427,7 +393,7 @@ impl HandFile {
                         ));
                     }
                     if p.steps == 0 {
-                        return Err(HandError::new(
+                        return Err(LoadError::new(
                             file,
                             format!("{jp}.profile"),
                             "steps must be ≥ 1",
@@ -436,7 +402,7 @@ impl HandFile {
                     profiles.push(p);
                 }
                 let (g, w) = compile_pieces(&j.geometry, dir).map_err(|(i, e)| {
-                    HandError::new(file, format!("{jp}.geometry[{i}]"), e.to_string())
+                    LoadError::new(file, format!("{jp}.geometry[{i}]"), e.to_string())
                 })?;
                 warnings.extend(w.into_iter().map(|w| format!("{file}: {jp}.geometry{w}")));
                 links.push(g);
@@ -463,14 +429,14 @@ impl HandFile {
             let mut order = Vec::new();
             for (i, n) in self.search_order.iter().enumerate() {
                 let k = fingers.iter().position(|f| &f.name == n).ok_or_else(|| {
-                    HandError::new(
+                    LoadError::new(
                         file,
                         format!("search_order[{i}]"),
                         format!("no finger named {n:?}"),
                     )
                 })?;
                 if order.contains(&k) {
-                    return Err(HandError::new(
+                    return Err(LoadError::new(
                         file,
                         format!("search_order[{i}]"),
                         format!("finger {n:?} listed twice"),

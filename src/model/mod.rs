@@ -11,7 +11,7 @@ pub mod mesh;
 pub mod shape;
 pub mod urdf;
 
-pub use hand::{Coupling, Finger, Hand, HandError, HandFile, HandState, JointProfile};
+pub use hand::{Coupling, Finger, Hand, HandFile, HandState, JointProfile};
 pub use kinematics::{Chain, DhRow, Joint, JointKind, Mat4};
 pub use mesh::{MeshError, TriMesh};
 pub use shape::{ConvexPiece, ConvexShape, LinkGeometry, Piece, Pose, Shape};

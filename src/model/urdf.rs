@@ -11,7 +11,8 @@
 //! box, cylinder, sphere, capsule and mesh (STL/OBJ, `scale`, `package://NAME/…`
 //! resolved as `ROOT/NAME/…`, then `ROOT/…`; plain paths relative to the URDF).
 
-use crate::model::hand::{Coupling, Finger, Hand, HandError, JointProfile};
+use crate::error::LoadError;
+use crate::model::hand::{Coupling, Finger, Hand, JointProfile};
 use crate::model::kinematics::{mul, Chain, Joint, JointKind, Mat4, Mimic, IDENTITY};
 use crate::model::shape::{ConvexPiece, ConvexShape, LinkGeometry, Pose, Shape};
 use std::collections::HashMap;
@@ -95,7 +96,7 @@ fn link_geometry(
     dirs: (&Path, &Path),
     file: &str,
     warnings: &mut Vec<String>,
-) -> Result<LinkGeometry, HandError> {
+) -> Result<LinkGeometry, LoadError> {
     let col: Vec<(&urdf_rs::Pose, &urdf_rs::Geometry)> = if link.collision.is_empty() {
         link.visual
             .iter()
@@ -136,12 +137,12 @@ fn link_geometry(
     };
     for (i, (o, geo)) in col.iter().enumerate() {
         let (p, c, _, _) = compile(o, geo)
-            .map_err(|e| HandError::new(file, place("collision", i), e.to_string()))?;
+            .map_err(|e| LoadError::new(file, place("collision", i), e.to_string()))?;
         g.collision.push(ConvexPiece { pose: p, shape: c });
     }
     for (i, (o, geo)) in vis.iter().enumerate() {
         let (p, _, mut m, w) =
-            compile(o, geo).map_err(|e| HandError::new(file, place("visual", i), e.to_string()))?;
+            compile(o, geo).map_err(|e| LoadError::new(file, place("visual", i), e.to_string()))?;
         warnings.extend(
             w.into_iter()
                 .map(|w| format!("{file}: {}: {w}", place("visual", i))),
@@ -159,15 +160,15 @@ pub fn hand_from_urdf(
     file: &str,
     urdf_dir: &Path,
     package_root: &Path,
-) -> Result<Hand, HandError> {
+) -> Result<Hand, LoadError> {
     let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| HandError::new(file, "", format!("invalid URDF: {e}")))?;
+        .map_err(|e| LoadError::new(file, "", format!("invalid URDF: {e}")))?;
     let dirs = (urdf_dir, package_root);
     let mut warnings = Vec::new();
     let mut links: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if links.insert(&l.name, i).is_some() {
-            return Err(HandError::new(
+            return Err(LoadError::new(
                 file,
                 format!("link {:?}", l.name),
                 "defined twice",
@@ -179,21 +180,21 @@ pub fn hand_from_urdf(
     for (ji, j) in robot.joints.iter().enumerate() {
         let jp = format!("joint {:?}", j.name);
         let p = *links.get(j.parent.link.as_str()).ok_or_else(|| {
-            HandError::new(
+            LoadError::new(
                 file,
                 &jp,
                 format!("parent link {:?} is not defined", j.parent.link),
             )
         })?;
         let c = *links.get(j.child.link.as_str()).ok_or_else(|| {
-            HandError::new(
+            LoadError::new(
                 file,
                 &jp,
                 format!("child link {:?} is not defined", j.child.link),
             )
         })?;
         if let Some(other) = parent_joint[c] {
-            return Err(HandError::new(
+            return Err(LoadError::new(
                 file,
                 &jp,
                 format!(
@@ -208,7 +209,7 @@ pub fn hand_from_urdf(
             | urdf_rs::JointType::Prismatic
             | urdf_rs::JointType::Fixed => {}
             ref t => {
-                return Err(HandError::new(
+                return Err(LoadError::new(
                     file,
                     &jp,
                     format!(
@@ -228,7 +229,7 @@ pub fn hand_from_urdf(
             .iter()
             .map(|&l| robot.links[l].name.as_str())
             .collect();
-        return Err(HandError::new(
+        return Err(LoadError::new(
             file,
             "kinematic tree",
             if roots.is_empty() {
@@ -253,7 +254,7 @@ pub fn hand_from_urdf(
         );
     }
     if let Some(l) = reached.iter().position(|r| !r) {
-        return Err(HandError::new(
+        return Err(LoadError::new(
             file,
             format!("link {:?}", robot.links[l].name),
             "not reachable from the root link (the joints form a cycle)",
@@ -300,7 +301,7 @@ pub fn hand_from_urdf(
             let a = *j.axis.xyz;
             let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
             if kind != JointKind::Fixed && !(n.is_finite() && n > 1e-12) {
-                return Err(HandError::new(file, &jp, "axis is zero or not finite"));
+                return Err(LoadError::new(file, &jp, "axis is zero or not finite"));
             }
             let limits = match j.joint_type {
                 urdf_rs::JointType::Continuous => (-std::f64::consts::PI, std::f64::consts::PI),
@@ -310,7 +311,7 @@ pub fn hand_from_urdf(
             if kind != JointKind::Fixed
                 && !(limits.0.is_finite() && limits.1.is_finite() && limits.0 <= limits.1)
             {
-                return Err(HandError::new(
+                return Err(LoadError::new(
                     file,
                     &jp,
                     format!(
@@ -355,7 +356,7 @@ pub fn hand_from_urdf(
                 0 => break,
                 1 => ji = children[child][0],
                 _ => {
-                    return Err(HandError::new(
+                    return Err(LoadError::new(
                         file,
                         format!("link {:?}", robot.links[child].name),
                         "branches inside a finger; fingers must be serial chains from the palm",
@@ -374,7 +375,7 @@ pub fn hand_from_urdf(
         });
     }
     if fingers.is_empty() {
-        return Err(HandError::new(
+        return Err(LoadError::new(
             file,
             "kinematic tree",
             "no movable joint leaves the palm: no fingers",
@@ -393,7 +394,7 @@ pub fn hand_from_urdf(
     let mut cross = Vec::new();
     for (fi, ji, place, leader, multiplier, offset) in pending {
         let (lf, lj) = find(&fingers, &leader).ok_or_else(|| {
-            HandError::new(
+            LoadError::new(
                 file,
                 &place,
                 format!("mimics {leader:?}, which is not a joint of any finger"),
@@ -402,7 +403,7 @@ pub fn hand_from_urdf(
         if !fingers[lf].chain.joints[lj].actuated()
             || fingers[lf].chain.joints[lj].kind == JointKind::Fixed
         {
-            return Err(HandError::new(
+            return Err(LoadError::new(
                 file,
                 &place,
                 format!("mimics {leader:?}, which is not actuated"),
@@ -432,7 +433,7 @@ pub fn hand_from_urdf(
                 offset,
             }),
             _ => {
-                return Err(HandError::new(
+                return Err(LoadError::new(
                     file,
                     &place,
                     "mimic chains (a mimic of a mimic) are not supported",
@@ -445,7 +446,7 @@ pub fn hand_from_urdf(
             .iter()
             .any(|d| d.finger == c.leader_finger && d.joint == c.leader_joint)
     }) {
-        return Err(HandError::new(
+        return Err(LoadError::new(
             file,
             "mimic",
             "mimic chains (a mimic of a mimic) are not supported",

@@ -34,7 +34,7 @@ impl SimHand {
         state: HandState,
         prefix: &str,
         material: Material,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, super::PhysicsError> {
         let state = clamp_state(&hand, state);
         let palm = if hand.palm.collision.is_empty() {
             None

@@ -10,7 +10,7 @@
 
 use crate::geom::pose_of;
 use crate::model::kinematics::Mat4;
-use crate::model::shape::{ConvexPiece, ConvexShape, Shape};
+use crate::model::shape::{ConvexPiece, ConvexShape};
 use rapier3d_f64::prelude::*;
 
 pub mod hand;
@@ -66,6 +66,17 @@ impl WorldSettings {
             warmstart: 1.0,
         }
     }
+}
+
+/// A body that cannot be added to the world.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PhysicsError {
+    /// A convex hull piece whose points span no volume.
+    #[error("degenerate convex hull")]
+    DegenerateHull,
+    /// A given mass that is not finite and positive, or a shape without volume.
+    #[error("mass {0} must be finite and > 0 (and the shape have a volume)")]
+    Mass(f64),
 }
 
 /// A simulation failure.
@@ -130,7 +141,7 @@ pub struct World {
 
 /// The rapier collider of one convex piece (cylinders turned from rapier's y
 /// axis to our z axis).
-fn collider_of(c: &ConvexShape) -> Result<(ColliderBuilder, Pose), String> {
+fn collider_of(c: &ConvexShape) -> Result<(ColliderBuilder, Pose), PhysicsError> {
     let v = |p: [f64; 3]| Vector::new(p[0], p[1], p[2]);
     Ok(match c {
         ConvexShape::Cuboid { half } => (
@@ -159,7 +170,7 @@ fn collider_of(c: &ConvexShape) -> Result<(ColliderBuilder, Pose), String> {
         ConvexShape::Hull { points } => {
             let pts: Vec<Vector> = points.iter().map(|p| v(*p)).collect();
             (
-                ColliderBuilder::convex_hull(&pts).ok_or("degenerate convex hull")?,
+                ColliderBuilder::convex_hull(&pts).ok_or(PhysicsError::DegenerateHull)?,
                 Pose::IDENTITY,
             )
         }
@@ -190,25 +201,6 @@ impl World {
         }
     }
 
-    /// Adds a body of `shape` at `pose` (world); `dir` resolves mesh files.
-    /// Returns the body id.
-    pub fn add(
-        &mut self,
-        name: &str,
-        shape: &Shape,
-        dir: &std::path::Path,
-        pose: &Mat4,
-        kind: BodyKind,
-        material: Material,
-    ) -> Result<usize, String> {
-        let (c, _, _) = shape.compile(dir).map_err(|e| e.to_string())?;
-        let piece = ConvexPiece {
-            pose: crate::model::kinematics::translation(0.0, 0.0, 0.0),
-            shape: c,
-        };
-        self.add_pieces(name, std::slice::from_ref(&piece), pose, kind, material)
-    }
-
     /// Adds a body made of convex pieces (poses in the body frame) at `pose`
     /// (world), e.g. a hand link's collision view. Returns the body id.
     pub fn add_pieces(
@@ -218,7 +210,7 @@ impl World {
         pose: &Mat4,
         kind: BodyKind,
         material: Material,
-    ) -> Result<usize, String> {
+    ) -> Result<usize, PhysicsError> {
         let rb = match kind {
             BodyKind::Static => RigidBodyBuilder::fixed(),
             BodyKind::Dynamic => RigidBodyBuilder::dynamic(),
@@ -243,9 +235,7 @@ impl World {
         if let Some(m) = material.mass {
             let total: f64 = built.iter().map(|c| c.mass()).sum();
             if !(m > 0.0 && m.is_finite() && total > 0.0) {
-                return Err(format!(
-                    "mass {m} must be finite and > 0 (and the shape have a volume)"
-                ));
+                return Err(PhysicsError::Mass(m));
             }
             for c in &mut built {
                 let share = c.mass() / total;

@@ -40,12 +40,12 @@ pub struct DiffReport {
 }
 
 /// Compares two frames of the same size (`Err` when the sizes differ).
-pub fn diff(a: &Image, b: &Image, tol: Tolerance) -> Result<DiffReport, String> {
+pub fn diff(a: &Image, b: &Image, tol: Tolerance) -> Result<DiffReport, super::RenderError> {
     if (a.width, a.height) != (b.width, b.height) {
-        return Err(format!(
-            "sizes differ: {}×{} vs {}×{}",
-            a.width, a.height, b.width, b.height
-        ));
+        return Err(super::RenderError::SizeMismatch {
+            a: (a.width, a.height),
+            b: (b.width, b.height),
+        });
     }
     let mut differing = 0;
     let mut max_delta = 0u8;

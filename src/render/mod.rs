@@ -9,6 +9,7 @@
 
 pub mod diff;
 pub mod frames;
+pub mod golden;
 pub mod grasp;
 
 use crate::model::kinematics::Mat4;
@@ -37,16 +38,16 @@ impl Backend {
         }
     }
 
-    /// `--backend` if given, else `WGPU_BACKEND`, else auto.
-    pub fn from_env(cli: Option<&str>) -> Result<Self, RenderError> {
-        let v = cli
-            .map(str::to_string)
-            .or_else(|| std::env::var("WGPU_BACKEND").ok());
-        match v {
+    /// `chosen` if given (e.g. `--backend`), else `WGPU_BACKEND`, else auto.
+    pub fn from_env(chosen: Option<Backend>) -> Result<Self, RenderError> {
+        if let Some(b) = chosen {
+            return Ok(b);
+        }
+        match std::env::var("WGPU_BACKEND").ok() {
             None => Ok(Self::Auto),
             Some(s) => Self::parse(&s).ok_or_else(|| {
                 RenderError::Setup(format!(
-                    "unknown backend {s:?} (expected auto, vulkan or gl)"
+                    "WGPU_BACKEND: unknown backend {s:?} (expected auto, vulkan or gl)"
                 ))
             }),
         }
@@ -116,6 +117,22 @@ pub enum RenderError {
     /// Writing the PNG failed.
     #[error("{0}")]
     Io(String),
+    /// An image file could not be read.
+    #[error("{path}: cannot read image: {message}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+    /// Two frames to compare have different sizes.
+    #[error("sizes differ: {}×{} vs {}×{}", a.0, a.1, b.0, b.1)]
+    SizeMismatch {
+        /// Width and height of the first.
+        a: (u32, u32),
+        /// Width and height of the second.
+        b: (u32, u32),
+    },
 }
 
 /// An RGBA8 image, rows top to bottom.
@@ -158,9 +175,11 @@ impl Image {
     }
 
     /// Loads a PNG as RGBA8.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let img =
-            image::open(path).map_err(|e| format!("{}: cannot read image: {e}", path.display()))?;
+    pub fn load(path: &Path) -> Result<Self, RenderError> {
+        let img = image::open(path).map_err(|e| RenderError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         let rgba = img.to_rgba8();
         Ok(Image {
             width: rgba.width(),

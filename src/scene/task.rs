@@ -365,8 +365,25 @@ pub struct Controller {
     pub last_release: Option<(f64, Vec<Mat4>)>,
 }
 
-/// A task list that cannot be carried out, found before simulating.
-pub type TaskError = String;
+/// A task list that cannot be carried out, found before simulating: which
+/// task (index in `tasks`) and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("tasks[{task}]: {message}")]
+pub struct TaskError {
+    /// Index of the task in the scene's `tasks`.
+    pub task: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl TaskError {
+    fn new(task: usize, message: impl Into<String>) -> Self {
+        TaskError {
+            task,
+            message: message.into(),
+        }
+    }
+}
 
 fn world_z(m: &Mat4, up: f64) -> Mat4 {
     let mut r = *m;
@@ -413,18 +430,17 @@ impl Controller {
         targets: &dyn Fn(usize) -> Option<Mat4>,
     ) -> Result<Self, TaskError> {
         let gid = |g: &str, i: usize| -> Result<usize, TaskError> {
-            grasps
-                .iter()
-                .position(|x| x.name == g)
-                .ok_or_else(|| format!("tasks[{i}]: no grasp named {g:?} was synthesized before"))
+            grasps.iter().position(|x| x.name == g).ok_or_else(|| {
+                TaskError::new(i, format!("no grasp named {g:?} was synthesized before"))
+            })
         };
         let bid = |o: &str, i: usize| -> Result<usize, TaskError> {
-            body_id(o).ok_or_else(|| format!("tasks[{i}]: no dynamic body named {o:?}"))
+            body_id(o).ok_or_else(|| TaskError::new(i, format!("no dynamic body named {o:?}")))
         };
         let safe = |i: usize| -> Result<f64, TaskError> {
             motion
                 .safe_z
-                .ok_or_else(|| format!("tasks[{i}]: pick and place needs motion.safe_z"))
+                .ok_or_else(|| TaskError::new(i, format!("pick and place needs motion.safe_z")))
         };
         let mut q = VecDeque::new();
         let palm = |goal, slow| Prim::Palm {
@@ -458,7 +474,7 @@ impl Controller {
                 } => {
                     let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
                     if !(n > 1e-12) {
-                        return Err(format!("tasks[{i}]: Rotate axis is zero"));
+                        return Err(TaskError::new(i, format!("Rotate axis is zero")));
                     }
                     q.push_back(Prim::Palm {
                         goal: PalmGoal::Rotate {
@@ -472,7 +488,7 @@ impl Controller {
                 }
                 Action::Wait { duration } => {
                     if !(*duration >= 0.0 && duration.is_finite()) {
-                        return Err(format!("tasks[{i}]: Wait duration must be ≥ 0"));
+                        return Err(TaskError::new(i, format!("Wait duration must be ≥ 0")));
                     }
                     q.push_back(Prim::Wait(*duration))
                 }
@@ -525,8 +541,9 @@ impl Controller {
                     let (g, o) = (gid(grasp, i)?, bid(object, i)?);
                     let t = match target {
                         Some(p) => p.matrix(),
-                        None => targets(o)
-                            .ok_or_else(|| format!("tasks[{i}]: body {object:?} has no target"))?,
+                        None => targets(o).ok_or_else(|| {
+                            TaskError::new(i, format!("body {object:?} has no target"))
+                        })?,
                     };
                     Self::place(&mut q, &motion, g, t, safe(i)?);
                 }
@@ -546,8 +563,9 @@ impl Controller {
                                 }
                             }
                             if ids.len() == before {
-                                return Err(format!(
-                                    "tasks[{i}]: no body with a target matches {o:?}"
+                                return Err(TaskError::new(
+                                    i,
+                                    format!("no body with a target matches {o:?}"),
                                 ));
                             }
                         } else {
@@ -556,7 +574,7 @@ impl Controller {
                     }
                     for o in ids {
                         let t = targets(o).ok_or_else(|| {
-                            format!("tasks[{i}]: body {:?} has no target", body_names[o])
+                            TaskError::new(i, format!("body {:?} has no target", body_names[o]))
                         })?;
                         q.push_back(Prim::Joints(JointGoal::Open));
                         q.push_back(palm(PalmGoal::UpTo(s), false));

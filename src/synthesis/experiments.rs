@@ -213,12 +213,11 @@ fn specs() -> Vec<Spec> {
 
 /// The experiment scenes as `(file name, scene)`; `root` is the repository root
 /// (hands and objects are read from it to compute touching palm poses).
-pub fn scenes(root: &Path) -> Result<Vec<(&'static str, GraspScene)>, String> {
+pub fn scenes(root: &Path) -> Result<Vec<(&'static str, GraspScene)>, crate::error::Error> {
     let mut out = Vec::new();
     for s in specs() {
-        let hand = Hand::load(&root.join("hands").join(s.hand), None).map_err(|e| e.to_string())?;
-        let object =
-            TriMesh::load(&root.join("objects").join(s.object), 1.0).map_err(|e| e.to_string())?;
+        let hand = Hand::load(&root.join("hands").join(s.hand), None)?;
+        let object = TriMesh::load(&root.join("objects").join(s.object), 1.0)?;
         let opose = Pose {
             xyz: [0.0; 3],
             rpy: s.object_rpy,
@@ -247,6 +246,38 @@ pub fn scenes(root: &Path) -> Result<Vec<(&'static str, GraspScene)>, String> {
                 thesis: s.thesis,
             },
         ));
+    }
+    Ok(out)
+}
+
+/// The `.ron` scenes of folder `dir`, sorted by name (at least one).
+pub fn scene_files(dir: &Path) -> Result<Vec<std::path::PathBuf>, crate::error::LoadError> {
+    let name = dir.display().to_string();
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| crate::error::LoadError::file(&name, format!("cannot read folder: {e}")))?;
+    let mut v: Vec<std::path::PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    v.sort();
+    if v.is_empty() {
+        return Err(crate::error::LoadError::file(&name, "no .ron scenes"));
+    }
+    Ok(v)
+}
+
+/// Writes the experiment scenes into `dir` (touching palm poses computed from
+/// the hands and objects under `root`); returns the files written.
+pub fn write_scenes(
+    root: &Path,
+    dir: &Path,
+) -> Result<Vec<std::path::PathBuf>, crate::error::Error> {
+    crate::error::create_dir(dir)?;
+    let mut out = Vec::new();
+    for (name, s) in scenes(root)? {
+        let p = dir.join(name);
+        crate::error::write_file(&p, to_ron(&s).as_bytes())?;
+        out.push(p);
     }
     Ok(out)
 }

@@ -19,10 +19,10 @@ use crate::collision::search::{
 use crate::collision::{ConvexBody, Environment, Target};
 use crate::convex::{convex_hull, nearest_facets, HullOptions, PointSet};
 use crate::geom::pose_of;
-use crate::mechanics::json::{parse_quality_request, request_json};
+use crate::mechanics::json::request_json;
 use crate::mechanics::quality::force_closure_points;
 use crate::mechanics::{
-    evaluate, ConeSpec, Contact, QualityOptions, TorqueScale, WrenchSet, WrenchSpace,
+    evaluate, ConeSpec, Contact, ContactFrame, QualityOptions, TorqueScale, WrenchSet, WrenchSpace,
 };
 use crate::model::hand::{Hand, JointProfile};
 use crate::model::kinematics::Mat4;
@@ -145,10 +145,49 @@ pub struct GraspResult {
     pub final_joints: Vec<Vec<f64>>,
 }
 
-/// A synthesis error (bad input, not a negative result).
+/// A synthesis error: input the planner cannot work with, or a geometric
+/// computation that failed (not a negative result: "no force closure" is a
+/// [`GraspResult::failure`]).
 #[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct PlanError(pub String);
+pub enum PlanError {
+    /// The profile lists do not match the hand's fingers.
+    #[error("{lists} profile lists for {fingers} fingers")]
+    ProfileLists {
+        /// Lists given.
+        lists: usize,
+        /// Fingers of the hand.
+        fingers: usize,
+    },
+    /// A finger's profile count differs from its actuated joints.
+    #[error("finger {finger:?}: {profiles} joint profiles for {dof} actuated joints")]
+    Profiles {
+        /// Finger name.
+        finger: String,
+        /// Profiles given.
+        profiles: usize,
+        /// Actuated joints.
+        dof: usize,
+    },
+    /// The object mesh cannot be queried.
+    #[error(transparent)]
+    Object(#[from] crate::collision::TargetError),
+    /// A convex hull (of T in stage 1, of W in stage 2, or for ε) failed.
+    #[error("hull of {of}: {source}")]
+    Hull {
+        /// Which set (`"T"`, `"W"`, `"the wrench space"`).
+        of: &'static str,
+        /// Why.
+        source: crate::convex::HullError,
+    },
+    /// A contact whose frame cannot be built (zero normal).
+    #[error("contact {index}: {source}")]
+    Contact {
+        /// Index in the grasp's contact list.
+        index: usize,
+        /// Why.
+        source: crate::mechanics::FrameError,
+    },
+}
 
 struct State<'a> {
     input: &'a PlanInput<'a>,
@@ -317,23 +356,52 @@ impl State<'_> {
     }
 }
 
-/// Contacts in the `simrun quality` request schema (each contact's `t` written out).
-pub fn contacts_json(cs: &[GraspContact], spec: ConeSpec, mu: f64, s: f64) -> serde_json::Value {
-    let contacts: Vec<Contact> = cs
-        .iter()
+/// The grasp's contacts as mechanics contacts, exactly as the `simrun quality`
+/// schema carries them: μ per contact, γ 0, and each contact's tangent `t`
+/// written out (the first tangent of [`ContactFrame::new`] without a hint), so
+/// that `simrun quality` on [`contacts_json`] reproduces every number.
+pub fn mechanics_contacts(cs: &[GraspContact], mu: f64) -> Vec<Contact> {
+    cs.iter()
         .map(|c| Contact {
             p: c.p,
             n: c.n,
-            t: None,
+            t: Some(
+                ContactFrame::new(c.n, None)
+                    .map(|f| f.t1)
+                    .unwrap_or([0.0; 3]),
+            ),
             mu,
             gamma: 0.0,
         })
-        .collect();
-    request_json(&contacts, spec, s, [0.0; 3])
+        .collect()
 }
 
-/// ε, FC and (optionally) the volume exactly as `simrun quality` computes them
-/// from [`contacts_json`]'s output (the JSON round trip included).
+/// Contacts in the `simrun quality` request schema (each contact's `t`
+/// written out, the torque scale `s` as a number, centre the object origin).
+pub fn contacts_json(cs: &[GraspContact], spec: ConeSpec, mu: f64, s: f64) -> serde_json::Value {
+    request_json(&mechanics_contacts(cs, mu), spec, s, [0.0; 3])
+}
+
+/// The wrench space of the grasp's contacts: torques about the object origin,
+/// scaled by `s` (the same space `simrun quality` builds from [`contacts_json`]).
+pub fn wrench_space(
+    cs: &[GraspContact],
+    spec: ConeSpec,
+    mu: f64,
+    s: f64,
+) -> Result<WrenchSpace, PlanError> {
+    WrenchSpace::new(
+        &mechanics_contacts(cs, mu),
+        spec,
+        [0.0; 3],
+        TorqueScale::Value(s),
+        None,
+    )
+    .map_err(|(index, source)| PlanError::Contact { index, source })
+}
+
+/// ε, FC and (optionally) the volume of the grasp, computed by the mechanics
+/// directly on [`wrench_space`] (what `simrun quality` computes on [`contacts_json`]).
 pub fn quality_of(
     cs: &[GraspContact],
     spec: ConeSpec,
@@ -341,10 +409,7 @@ pub fn quality_of(
     s: f64,
     volume: bool,
 ) -> Result<(bool, f64, Option<f64>), PlanError> {
-    let text = contacts_json(cs, spec, mu, s).to_string();
-    let req = parse_quality_request(&text).map_err(|e| PlanError(format!("internal: {e}")))?;
-    let ws = WrenchSpace::new(&req.contacts, req.spec, req.center, req.torque_scale, None)
-        .map_err(|(i, e)| PlanError(format!("internal: contact {i}: {e}")))?;
+    let ws = wrench_space(cs, spec, mu, s)?;
     let q = evaluate(
         &ws,
         QualityOptions {
@@ -352,7 +417,10 @@ pub fn quality_of(
             ..Default::default()
         },
     )
-    .map_err(|e| PlanError(format!("quality: {e}")))?;
+    .map_err(|source| PlanError::Hull {
+        of: "the wrench space",
+        source,
+    })?;
     Ok((q.force_closure, q.epsilon, q.volume))
 }
 
@@ -377,22 +445,21 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     let hand = input.hand;
     let n = hand.fingers.len();
     if input.profiles.len() != n {
-        return Err(PlanError(format!(
-            "{} profile lists for {n} fingers",
-            input.profiles.len()
-        )));
+        return Err(PlanError::ProfileLists {
+            lists: input.profiles.len(),
+            fingers: n,
+        });
     }
     for (f, p) in input.profiles.iter().enumerate() {
         if p.len() != hand.fingers[f].dof() {
-            return Err(PlanError(format!(
-                "finger {:?}: {} joint profiles for {} actuated joints",
-                hand.fingers[f].name,
-                p.len(),
-                hand.fingers[f].dof()
-            )));
+            return Err(PlanError::Profiles {
+                finger: hand.fingers[f].name.clone(),
+                profiles: p.len(),
+                dof: hand.fingers[f].dof(),
+            });
         }
     }
-    let target = Target::new(input.object, &input.object_pose).map_err(PlanError)?;
+    let target = Target::new(input.object, &input.object_pose)?;
     let max_radius = input
         .object
         .vertices
@@ -469,8 +536,8 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             pts.extend_from_slice(&[0.0; 6]);
             let tset = PointSet::new(6, pts);
             r1.hull_evaluations += 1;
-            let hull =
-                convex_hull(&tset, hull_opts).map_err(|e| PlanError(format!("hull of T: {e}")))?;
+            let hull = convex_hull(&tset, hull_opts)
+                .map_err(|source| PlanError::Hull { of: "T", source })?;
             if !hull.full_dimensional {
                 // No region R yet: prefer the group that raises the rank of W ∪ O the most.
                 let mut best: Option<(usize, usize, usize)> = None;
@@ -588,7 +655,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             let tol = 1e-9 * wset.scale().max(f64::MIN_POSITIVE);
             r2.hull_evaluations += 1;
             let facets = nearest_facets(&wset, 64, hull_opts)
-                .map_err(|e| PlanError(format!("hull of W: {e}")))?;
+                .map_err(|source| PlanError::Hull { of: "W", source })?;
             // Keep the groups with a support point beyond H_e1, then H_e2, … while any remain.
             let mut alive: Vec<usize> = (0..gsets.len()).collect();
             let mut levels = 0;

@@ -4,6 +4,7 @@
 
 use super::{plan, GraspResult, PlanError, PlanInput, Source};
 use crate::collision::search::SearchOptions;
+use crate::error::LoadError;
 use crate::mechanics::{ConeSpec, ContactModel, TorqueScale};
 use crate::model::hand::{Hand, JointProfile};
 use crate::model::shape::Pose;
@@ -120,12 +121,8 @@ pub struct LoadedScene {
     pub mu: f64,
 }
 
-fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> PlanError {
-    if place.is_empty() {
-        PlanError(format!("{file}: {msg}"))
-    } else {
-        PlanError(format!("{file}: {place}: {msg}"))
-    }
+fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
+    LoadError::new(file, place, msg)
 }
 
 /// Finger indices of `names` (the hand's default order when empty); an error
@@ -178,19 +175,9 @@ pub fn cone_spec(
 
 impl LoadedScene {
     /// Loads a scene file and everything it names; errors name the file and place.
-    pub fn load(path: &Path) -> Result<Self, PlanError> {
+    pub fn load(path: &Path) -> Result<Self, LoadError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err(&file, "", format!("cannot read: {e}")))?;
-        let opts = ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-        let scene: GraspScene = opts.from_str(&text).map_err(|e| {
-            err(
-                &file,
-                &format!("line {}, column {}", e.span.start.line, e.span.start.col),
-                e.code,
-            )
-        })?;
+        let scene: GraspScene = crate::error::read_ron(path)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let hand = Hand::load(&dir.join(&scene.hand), None).map_err(|e| err(&file, "hand", e))?;
         if !(scene.object.scale.is_finite() && scene.object.scale > 0.0) {

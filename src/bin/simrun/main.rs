@@ -1,9 +1,15 @@
 //! `simrun`: the grasplab command line. A thin shell over the library: every
-//! subcommand is a library call. Exit codes: 0 success, 1 a negative result
-//! where a subcommand defines one, 2 bad input or an environment error.
+//! subcommand is a library call, its handler in its own module of `cmd/`;
+//! argument types (sizes, poses, joint lists, backends) are parsed by clap
+//! value parsers in `args.rs`. Exit codes are decided here only: 0 success,
+//! 1 a negative result where a subcommand defines one, 2 bad input or an
+//! environment error (one line on standard error naming the file and place).
+
+mod args;
+mod cmd;
 
 use clap::{Parser, Subcommand};
-use grasplab::cli;
+use grasplab::render::Backend;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -22,11 +28,11 @@ struct Args {
 #[derive(clap::Args)]
 struct FrameArgs {
     /// Graphics backend: auto (Vulkan, else GL), vulkan or gl (default: $WGPU_BACKEND or auto).
-    #[arg(long)]
-    backend: Option<String>,
+    #[arg(long, value_parser = args::backend)]
+    backend: Option<Backend>,
     /// Frame size WIDTHxHEIGHT.
-    #[arg(long, default_value = "640x480")]
-    size: String,
+    #[arg(long, default_value = "640x480", value_parser = args::size)]
+    size: (u32, u32),
     /// 4× multisampling.
     #[arg(long)]
     msaa: bool,
@@ -136,8 +142,8 @@ enum Command {
         #[arg(default_value = "tests/golden")]
         dir: PathBuf,
         /// Graphics backend (auto, vulkan, gl).
-        #[arg(long)]
-        backend: Option<String>,
+        #[arg(long, value_parser = args::backend)]
+        backend: Option<Backend>,
     },
     /// Runs a task scene (`scenes/*.ron`): frames in DIR/frames/, verdicts in
     /// DIR/result.json; exit 0 only when every check passes. `simrun SCENE.ron` is the same.
@@ -154,11 +160,11 @@ enum Command {
         #[arg(long)]
         fps: Option<f64>,
         /// Frame size WIDTHxHEIGHT (default: the scene's).
-        #[arg(long)]
-        size: Option<String>,
+        #[arg(long, value_parser = args::size)]
+        size: Option<(u32, u32)>,
         /// Graphics backend (auto, vulkan, gl).
-        #[arg(long)]
-        backend: Option<String>,
+        #[arg(long, value_parser = args::backend)]
+        backend: Option<Backend>,
         /// No progress bar (it is shown only when standard error is a terminal).
         #[arg(long, short)]
         quiet: bool,
@@ -170,11 +176,11 @@ enum Command {
         /// Hand file.
         file: PathBuf,
         /// Joint values of one finger, `finger=v1,v2,..` (one per actuated joint; repeatable).
-        #[arg(long = "joints", value_name = "FINGER=V1,V2,..")]
-        joints: Vec<String>,
+        #[arg(long = "joints", value_name = "FINGER=V1,V2,..", value_parser = args::joints)]
+        joints: Vec<(String, Vec<f64>)>,
         /// Palm pose `x,y,z,roll,pitch,yaw` (radians).
-        #[arg(long, allow_hyphen_values = true)]
-        palm: Option<String>,
+        #[arg(long, allow_hyphen_values = true, value_parser = args::pose6)]
+        palm: Option<[f64; 6]>,
         /// Folder that `package://` mesh paths resolve against (URDF; default: the URDF's folder).
         #[arg(long)]
         package_root: Option<PathBuf>,
@@ -184,14 +190,49 @@ enum Command {
     },
 }
 
+/// Parses the arguments; a usage error is one line on standard error, exit 2.
+fn parse(argv: Vec<String>) -> Result<Args, ExitCode> {
+    Args::try_parse_from(argv).map_err(|e| {
+        use clap::error::ErrorKind;
+        if matches!(
+            e.kind(),
+            ErrorKind::DisplayHelp
+                | ErrorKind::DisplayVersion
+                | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        ) {
+            let _ = e.print();
+            return ExitCode::from(
+                if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    2
+                } else {
+                    0
+                },
+            );
+        }
+        let text = e.to_string();
+        eprintln!(
+            "simrun: {}",
+            text.lines().next().unwrap_or("error: bad arguments")
+        );
+        ExitCode::from(2)
+    })
+}
+
 fn main() -> ExitCode {
-    let mut args = Args::parse();
+    let argv: Vec<String> = std::env::args().collect();
+    let mut args = match parse(argv) {
+        Ok(a) => a,
+        Err(code) => return code,
+    };
     // `simrun SCENE.ron …` means `simrun run SCENE.ron …`.
     if let Command::External(v) = &args.command {
         if v.first().is_some_and(|s| s.ends_with(".ron")) {
             let mut argv = vec!["simrun".to_string(), "run".to_string()];
             argv.extend(v.iter().cloned());
-            args = Args::parse_from(argv);
+            args = match parse(argv) {
+                Ok(a) => a,
+                Err(code) => return code,
+            };
         } else {
             eprintln!(
                 "simrun: error: unknown subcommand {:?} (see simrun --help)",
@@ -205,36 +246,42 @@ fn main() -> ExitCode {
             file,
             no_volume,
             pretty,
-        } => cli::quality(&file, no_volume, pretty),
-        Command::Mesh { file, json } => cli::mesh(&file, json),
-        Command::GenerateObjects { dir } => cli::generate_objects(&dir),
-        Command::GenerateHands { dir } => cli::generate_hands(&dir),
-        Command::GenerateScenes { dir } => cli::generate_scenes(&dir),
+        } => cmd::quality::run(&file, no_volume, pretty),
+        Command::Mesh { file, json } => cmd::mesh::run(&file, json),
+        Command::GenerateObjects { dir } => cmd::generate::objects(&dir),
+        Command::GenerateHands { dir } => cmd::generate::hands(&dir),
+        Command::GenerateScenes { dir } => cmd::generate::scenes(&dir),
         Command::Grasp {
             scene,
             json,
             volume,
             frames,
             view,
-        } => match frames {
-            Some(dir) => cli::grasp_with_frames(
-                &scene,
-                json.as_deref(),
-                volume,
-                &dir,
-                view.backend.as_deref(),
-                &view.size,
-                view.msaa,
-            ),
-            None => cli::grasp(&scene, json.as_deref(), volume),
-        },
+        } => cmd::grasp::run(
+            &scene,
+            json.as_deref(),
+            volume,
+            frames.as_deref().map(|d| (d, view.into())),
+        ),
+        Command::Experiments {
+            dir,
+            json,
+            volume,
+            frames,
+            view,
+        } => cmd::grasp::experiments(
+            &dir,
+            json.as_deref(),
+            volume,
+            frames.as_deref().map(|d| (d, view.into())),
+        ),
         Command::Diff {
             a,
             b,
             out,
             threshold,
             max_pixels,
-        } => cli::diff(
+        } => cmd::diff::run(
             &a,
             &b,
             out.as_deref(),
@@ -243,7 +290,7 @@ fn main() -> ExitCode {
                 max_pixels,
             },
         ),
-        Command::Golden { dir, backend } => cli::golden(&dir, backend.as_deref()),
+        Command::Golden { dir, backend } => cmd::diff::golden(&dir, backend),
         Command::Run {
             scene,
             out,
@@ -252,49 +299,42 @@ fn main() -> ExitCode {
             size,
             backend,
             quiet,
-        } => cli::run_scene(
+        } => cmd::run::run(
             &scene,
-            out.as_deref(),
-            no_render,
-            fps,
-            size.as_deref(),
-            backend.as_deref(),
-            quiet,
+            out,
+            grasplab::scene::RunOptions {
+                out: PathBuf::new(),
+                no_render,
+                fps,
+                size,
+                backend,
+                quiet,
+            },
         ),
         Command::External(_) => unreachable!("handled above"),
-        Command::Experiments {
-            dir,
-            json,
-            volume,
-            frames,
-            view,
-        } => cli::experiments(
-            &dir,
-            json.as_deref(),
-            volume,
-            frames
-                .as_deref()
-                .map(|f| (f, view.backend.as_deref(), view.size.as_str(), view.msaa)),
-        ),
         Command::Hand {
             file,
             joints,
             palm,
             package_root,
             json,
-        } => cli::hand(
-            &file,
-            &joints,
-            palm.as_deref(),
-            package_root.as_deref(),
-            json,
-        ),
+        } => cmd::hand::run(&file, &joints, palm, package_root.as_deref(), json),
     };
     match res {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("simrun: error: {e}");
             ExitCode::from(2)
+        }
+    }
+}
+
+impl From<FrameArgs> for cmd::grasp::View {
+    fn from(v: FrameArgs) -> Self {
+        cmd::grasp::View {
+            backend: v.backend,
+            size: v.size,
+            msaa: v.msaa,
         }
     }
 }

@@ -1,0 +1,102 @@
+//! `simrun hand FILE [--joints finger=v1,..]... [--palm x,y,z,r,p,y] [--json]`.
+
+use anyhow::{bail, Result};
+use grasplab::model::hand::{palm_pose, Hand};
+use std::path::Path;
+
+/// Summary and forward kinematics. Joints not given are 0 clamped into their
+/// limits; given values outside the limits are an error. JSON: one world frame
+/// per joint (DH row), 4×4 row-major.
+pub fn run(
+    file: &Path,
+    joints: &[(String, Vec<f64>)],
+    palm: Option<[f64; 6]>,
+    package_root: Option<&Path>,
+    json: bool,
+) -> Result<u8> {
+    let h = Hand::load(file, package_root)?;
+    for w in &h.warnings {
+        eprintln!("simrun: warning: {w}");
+    }
+    let pose = palm
+        .map(palm_pose)
+        .unwrap_or(grasplab::model::kinematics::IDENTITY);
+    let mut state = h.rest_state(pose);
+    for (name, v) in joints {
+        let Some(fi) = h.finger(name) else {
+            let names: Vec<&str> = h.fingers.iter().map(|f| f.name.as_str()).collect();
+            bail!("--joints: no finger named {name:?} (fingers: {names:?})");
+        };
+        let f = &h.fingers[fi];
+        if v.len() != f.dof() {
+            bail!(
+                "--joints {name}: {} values given, the finger has {} actuated joints",
+                v.len(),
+                f.dof()
+            );
+        }
+        for (k, (x, l)) in v.iter().zip(f.limits()).enumerate() {
+            if *x < l.0 - 1e-12 || *x > l.1 + 1e-12 {
+                bail!(
+                    "--joints {name}: value {k} = {x} is outside the limits ({}, {})",
+                    l.0,
+                    l.1
+                );
+            }
+        }
+        state.joints[fi] = v.clone();
+    }
+    // Joints coupled to another finger's (URDF <mimic>) follow their leader.
+    h.apply_couplings(&mut state);
+    let frames = h.frames(&state);
+    if json {
+        let fingers: Vec<serde_json::Value> = h
+            .fingers
+            .iter()
+            .zip(&frames)
+            .zip(&state.joints)
+            .map(|((f, fr), q)| {
+                serde_json::json!({
+                    "name": f.name,
+                    "dof": f.dof(),
+                    "joints": q,
+                    "links": fr.iter().zip(&f.joint_names).map(|(m, n)| serde_json::json!({"joint": n, "frame": m})).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let v = serde_json::json!({
+            "name": h.name,
+            "dof": h.dof(),
+            "triangles": h.triangle_count(),
+            "palm": pose,
+            "search_order": h.search_order.iter().map(|&i| h.fingers[i].name.clone()).collect::<Vec<_>>(),
+            "fingers": fingers,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{}: hand {:?}, {} fingers, {} DOF, {} triangles",
+            file.display(),
+            h.name,
+            h.fingers.len(),
+            h.dof(),
+            h.triangle_count()
+        );
+        for (f, fr) in h.fingers.iter().zip(&frames) {
+            let tip = fr
+                .last()
+                .map(|m| [m[0][3], m[1][3], m[2][3]])
+                .unwrap_or_default();
+            println!(
+                "  {}: {} joints ({} actuated), tip at ({:.4}, {:.4}, {:.4})",
+                f.name,
+                f.chain.joints.len(),
+                f.dof(),
+                tip[0],
+                tip[1],
+                tip[2]
+            );
+        }
+    }
+    Ok(0)
+}

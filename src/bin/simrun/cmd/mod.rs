@@ -1,0 +1,22 @@
+//! One module per subcommand; each handler returns the exit code for a
+//! result (0, or 1 for a negative result where the subcommand defines one) and
+//! an error for refused input or a failed environment (exit 2, decided in `main`).
+
+pub mod diff;
+pub mod generate;
+pub mod grasp;
+pub mod hand;
+pub mod mesh;
+pub mod quality;
+pub mod run;
+
+use anyhow::Result;
+use grasplab::render::frames::FrameWriter;
+use grasplab::render::Backend;
+
+/// Opens the frame writer (4 frames in flight), logging the adapter.
+pub fn open_writer(backend: Option<Backend>) -> Result<FrameWriter> {
+    let w = FrameWriter::new(Backend::from_env(backend)?, 4)?;
+    eprintln!("simrun: rendering with {}", w.adapter_info);
+    Ok(w)
+}

@@ -1,0 +1,161 @@
+//! The checks of a task scene, evaluated on the world at the end of the run
+//! and on what the run observed (carries, the lowest body, a watchdog stop).
+//! Each check gives `{"name","passed","value","limit"}` in `result.json`.
+
+use super::load::Scene;
+use super::spec::Check;
+use super::task::Controller;
+use crate::geom::Mat4;
+use crate::model::kinematics::origin_distance;
+use crate::physics::{BodyKind, World};
+use serde_json::{json, Value};
+
+/// What the run observed for the checks, beyond the final world.
+#[derive(Debug, Clone, Default)]
+pub struct Observed {
+    /// The lowest dynamic body centre (z) over the run, when a check asks for
+    /// it (else the start's).
+    pub lowest_ever: f64,
+    /// The watchdog's message when it stopped the run.
+    pub failure: Option<String>,
+}
+
+/// Whether `name` matches `pattern` (a name, or a prefix ending in `*`).
+pub fn matches(pattern: &str, name: &str) -> bool {
+    match pattern.strip_suffix('*') {
+        Some(p) => name.starts_with(p),
+        None => pattern == name,
+    }
+}
+
+/// Yaw (about world z) of a pose, radians.
+fn yaw_of(m: &Mat4) -> f64 {
+    m[1][0].atan2(m[0][0])
+}
+
+/// The lowest dynamic body centre (world z) now; +∞ without dynamic bodies.
+pub fn lowest(world: &World) -> f64 {
+    (0..world.bodies.len())
+        .filter(|&i| world.bodies[i].kind == BodyKind::Dynamic)
+        .map(|i| world.pose(i)[2][3])
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn check(name: &str, passed: bool, value: Value, limit: f64) -> Value {
+    json!({"name": name, "passed": passed, "value": value, "limit": limit})
+}
+
+/// Every check of the scene, in file order, after `tasks_done` (when there
+/// are tasks) and before `watchdog` (when it stopped the run).
+pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed) -> Vec<Value> {
+    let s = &scene.spec;
+    let names: Vec<&str> = world.bodies.iter().map(|b| b.name.as_str()).collect();
+    let dynamic: Vec<usize> = (0..world.bodies.len())
+        .filter(|&i| world.bodies[i].kind == BodyKind::Dynamic)
+        .collect();
+    let mut checks = Vec::new();
+    if !s.tasks.is_empty() {
+        let done = ctrl.done();
+        checks.push(json!({"name": "tasks_done", "passed": done, "value": done, "limit": null}));
+    }
+    for c in &s.checks {
+        match c {
+            Check::AllAtRest { max_speed } => {
+                let v = dynamic.iter().map(|&b| world.speed(b)).fold(0.0, f64::max);
+                checks.push(check("all_at_rest", v <= *max_speed, v.into(), *max_speed));
+            }
+            Check::NoneBelow { z_min, during } => {
+                let z = if *during {
+                    seen.lowest_ever
+                } else {
+                    lowest(world)
+                };
+                checks.push(check("none_below", z >= *z_min, z.into(), *z_min));
+            }
+            Check::AtTarget {
+                bodies: pat,
+                position_tol,
+                yaw_tol_deg,
+            } => {
+                let (mut worst, mut worst_yaw, mut n) = (0.0f64, 0.0f64, 0);
+                for &b in &dynamic {
+                    let (Some(t), true) = (super::run::target(scene, b), matches(pat, names[b]))
+                    else {
+                        continue;
+                    };
+                    n += 1;
+                    let p = world.pose(b);
+                    worst = worst.max(origin_distance(&p, &t));
+                    let mut dy = (yaw_of(&p) - yaw_of(&t)).to_degrees().rem_euclid(360.0);
+                    if dy > 180.0 {
+                        dy = 360.0 - dy;
+                    }
+                    worst_yaw = worst_yaw.max(dy);
+                }
+                checks.push(check(
+                    "at_target_position",
+                    n > 0 && worst <= *position_tol,
+                    worst.into(),
+                    *position_tol,
+                ));
+                if let Some(y) = yaw_tol_deg {
+                    checks.push(check(
+                        "at_target_yaw_deg",
+                        n > 0 && worst_yaw <= *y,
+                        worst_yaw.into(),
+                        *y,
+                    ));
+                }
+            }
+            Check::Held { max_slip } => {
+                let v = ctrl.carries.iter().map(|c| c.max_slip).fold(0.0, f64::max);
+                let ok = !ctrl.carries.is_empty() && v <= *max_slip;
+                checks.push(check("held", ok, v.into(), *max_slip));
+            }
+            Check::MaxDrift {
+                bodies: pat,
+                max_drift,
+            } => checks.push(drift_check(world, ctrl, &dynamic, &names, pat, *max_drift)),
+        }
+    }
+    if let Some(f) = &seen.failure {
+        checks.push(json!({"name": "watchdog", "passed": false, "value": f, "limit": null}));
+    }
+    checks
+}
+
+/// `MaxDrift`: the largest drift of a matching body since the last release,
+/// and the body that made it.
+fn drift_check(
+    world: &World,
+    ctrl: &Controller,
+    dynamic: &[usize],
+    names: &[&str],
+    pat: &str,
+    limit: f64,
+) -> Value {
+    let worst = ctrl.last_release.as_ref().map(|(_, poses)| {
+        dynamic
+            .iter()
+            .filter(|&&b| matches(pat, names[b]))
+            .map(|&b| (origin_distance(&world.pose(b), &poses[b]), b))
+            .fold(
+                (0.0, None),
+                |acc, (d, b)| {
+                    if d >= acc.0 {
+                        (d, Some(b))
+                    } else {
+                        acc
+                    }
+                },
+            )
+    });
+    let v = worst.map(|w| w.0);
+    let worst = worst.and_then(|w| w.1).map(|b| names[b].to_string());
+    let ok = v.is_some_and(|v| v <= limit);
+    let stood = ctrl.last_release.as_ref().map(|(t, _)| world.time - t);
+    let mut c = check("max_drift", ok, v.into(), limit);
+    c["since_release_s"] = stood.into();
+    c["worst_body"] = worst.into();
+    c
+}

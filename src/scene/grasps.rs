@@ -1,0 +1,122 @@
+//! The planning stage of a scene run: every `Synthesize` action runs the
+//! two-stage planner in-process before simulating (a grasp depends only on the
+//! models), on the compiled object mesh, with floors and `avoid` bodies as
+//! obstacles.
+
+use super::load::Scene;
+use super::task::{self, Action, Grasp};
+use crate::error::LoadError;
+use crate::model::shape::{LinkGeometry, Pose};
+use crate::model::TriMesh;
+use crate::synthesis::scene::{cone_spec, floor_obstacle, search_order};
+use crate::synthesis::{plan, PlanInput};
+
+fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
+    LoadError::new(file, place, msg)
+}
+
+/// Runs every `Synthesize` action (before simulating: a grasp depends only on
+/// the models) and returns the stored grasps.
+pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
+    let file = scene.file.as_str();
+    let s = &scene.spec;
+    let hand = scene.hand.as_ref();
+    let mut out: Vec<Grasp> = Vec::new();
+    for (i, a) in s.tasks.iter().enumerate() {
+        let Action::Synthesize {
+            name,
+            object,
+            palm,
+            search_order: names,
+            contact,
+            floor,
+            avoid,
+        } = a
+        else {
+            continue;
+        };
+        let place = format!("tasks[{i}] Synthesize {name:?}");
+        let hand = hand.ok_or_else(|| err(file, &place, "the scene has no hand"))?;
+        if out.iter().any(|g| &g.name == name) {
+            return Err(err(file, &place, "a grasp of this name exists already"));
+        }
+        let b = scene
+            .bodies
+            .iter()
+            .find(|b| &b.spec.name == object)
+            .ok_or_else(|| err(file, &place, format!("no body named {object:?}")))?;
+        let mesh = &b.shape.mesh;
+        let order =
+            search_order(hand, names).map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
+        let (spec, mu) = cone_spec(hand, contact.as_ref())
+            .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
+        let input = PlanInput {
+            hand,
+            object: mesh,
+            object_pose: crate::model::kinematics::IDENTITY,
+            palm: palm.matrix(),
+            order,
+            profiles: hand.fingers.iter().map(|f| f.profiles.clone()).collect(),
+            spec,
+            mu,
+            torque_scale: crate::mechanics::TorqueScale::MaxRadius,
+            search: Default::default(),
+            volume: false,
+            obstacles: floor.map(floor_obstacle).into_iter().collect(),
+        };
+        let mut input = input;
+        let to_object = crate::model::kinematics::inverse(&b.spec.pose.matrix());
+        for n in avoid {
+            let o = scene
+                .bodies
+                .iter()
+                .find(|o| &o.spec.name == n)
+                .ok_or_else(|| err(file, &place, format!("avoid: no body named {n:?}")))?;
+            let g = LinkGeometry {
+                collision: o.shape.pieces.clone(),
+                mesh: TriMesh::default(),
+            };
+            let pose = crate::model::kinematics::mul(&to_object, &o.spec.pose.matrix());
+            input.obstacles.push((pose, g));
+        }
+        let r = plan(&input).map_err(|e| err(file, &place, e))?;
+        if let Some(f) = &r.failure {
+            return Err(err(file, &place, format!("no force-closure grasp: {f}")));
+        }
+        let open: Vec<Vec<f64>> = input
+            .profiles
+            .iter()
+            .map(|p| p.iter().map(|j| j.start).collect())
+            .collect();
+        let squeezed = task::squeezed(hand, &open, &r.final_joints, s.motion.squeeze);
+        let joints: serde_json::Map<String, serde_json::Value> = hand
+            .fingers
+            .iter()
+            .zip(&r.final_joints)
+            .map(|(f, q)| (f.name.clone(), serde_json::json!(q)))
+            .collect();
+        let summary = serde_json::json!({
+            "hand": hand.name,
+            "object": object,
+            "palm_in_object": Pose::from_matrix(&input.palm),
+            "force_closure": true,
+            "stages": r.stages.iter().map(|st| serde_json::json!({
+                "stage": st.stage, "epsilon": st.epsilon, "fingers_searched": st.fingers_searched,
+                "contacts": st.contacts, "wall_time_s": st.time_s,
+            })).collect::<Vec<_>>(),
+            "epsilon": r.stages.last().map(|st| st.epsilon),
+            "contacts": r.contacts.len(),
+            "joints": joints,
+            "squeeze": s.motion.squeeze,
+        });
+        out.push(Grasp {
+            name: name.clone(),
+            palm_in_object: input.palm,
+            joints: r.final_joints.clone(),
+            squeezed,
+            open,
+            summary,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,239 @@
+//! Loading a task scene: the file is parsed once, its generators expanded and
+//! validated, the hand loaded, and every distinct body shape compiled once
+//! into its convex collision pieces and its render mesh. Physics, the planner
+//! and the renderer take those compiled pieces; no file path or folder goes
+//! below this loader.
+
+use super::spec::{BodySpec, Generator, TaskScene};
+use crate::error::{read_ron, LoadError};
+use crate::model::hand::Hand;
+use crate::model::shape::{ConvexPiece, Pose, Shape};
+use crate::model::TriMesh;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A body shape compiled once: convex collision pieces (body frame) for
+/// physics and the planner, and the render mesh (body frame).
+#[derive(Debug)]
+pub struct CompiledShape {
+    /// Convex pieces with their poses in the body frame.
+    pub pieces: Vec<ConvexPiece>,
+    /// Closed render mesh in the body frame (also the planner's object mesh).
+    pub mesh: Arc<TriMesh>,
+}
+
+/// A body of the loaded scene: its description and its compiled shape
+/// (shared by every body with an equal shape).
+#[derive(Debug)]
+pub struct SceneBody {
+    /// The body as the file (or a generator) describes it.
+    pub spec: BodySpec,
+    /// Its compiled shape.
+    pub shape: Arc<CompiledShape>,
+}
+
+/// A task scene compiled once: what [`super::run`] simulates.
+#[derive(Debug)]
+pub struct Scene {
+    /// The scene file (as given), for messages.
+    pub file: String,
+    /// The file's contents.
+    pub spec: TaskScene,
+    /// Every body, generators expanded, in file order (body id = index).
+    pub bodies: Vec<SceneBody>,
+    /// The hand model, when the scene has a hand.
+    pub hand: Option<Hand>,
+    /// Warnings of the shape compiler (e.g. dropped degenerate triangles).
+    pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// Loads and compiles `path`; errors name the file and the place.
+    pub fn load(path: &Path) -> Result<Scene, LoadError> {
+        let file = path.display().to_string();
+        let (spec, specs) = parse(path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut compiled: Vec<(Shape, Arc<CompiledShape>)> = Vec::new();
+        let mut bodies = Vec::with_capacity(specs.len());
+        let mut warnings = Vec::new();
+        for b in specs {
+            let shape = match compiled.iter().find(|(sh, _)| *sh == b.shape) {
+                Some((_, c)) => c.clone(),
+                None => {
+                    let (convex, mesh, w) = b
+                        .shape
+                        .compile(dir)
+                        .map_err(|e| LoadError::new(&file, format!("body {:?}", b.name), e))?;
+                    warnings.extend(
+                        w.into_iter()
+                            .map(|w| format!("{file}: body {:?}: {w}", b.name)),
+                    );
+                    let c = Arc::new(CompiledShape {
+                        pieces: vec![ConvexPiece {
+                            pose: crate::model::kinematics::IDENTITY,
+                            shape: convex,
+                        }],
+                        mesh: Arc::new(mesh),
+                    });
+                    compiled.push((b.shape.clone(), c.clone()));
+                    c
+                }
+            };
+            bodies.push(SceneBody { spec: b, shape });
+        }
+        let hand = match &spec.hand {
+            Some(h) => Some(
+                Hand::load(&dir.join(&h.file), None)
+                    .map_err(|e| LoadError::new(&file, "hand", e))?,
+            ),
+            None => None,
+        };
+        Ok(Scene {
+            file,
+            spec,
+            bodies,
+            hand,
+            warnings,
+        })
+    }
+
+    /// The scene's name (default output folder `out/<name>`).
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    /// An error at `place` of this scene's file.
+    pub fn error(&self, place: impl Into<String>, message: impl std::fmt::Display) -> LoadError {
+        LoadError::new(&self.file, place, message)
+    }
+
+    /// The id of the body named `name`.
+    pub fn body(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.spec.name == name)
+    }
+}
+
+fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
+    LoadError::new(file, place, msg)
+}
+
+/// Parses a scene file and expands its generators into bodies (validated).
+fn parse(path: &Path) -> Result<(TaskScene, Vec<BodySpec>), LoadError> {
+    let file = path.display().to_string();
+    let s: TaskScene = read_ron(path)?;
+    let w = &s.world;
+    let dur_ok = w
+        .duration
+        .is_none_or(|d| d >= 0.0 && d.is_finite() && d <= 36_000.0);
+    if !(w.dt > 0.0 && w.dt <= 0.1 && dur_ok) {
+        return Err(err(
+            &file,
+            "world",
+            "dt must be in (0, 0.1] and duration in [0, 36000] s",
+        ));
+    }
+    if w.duration.is_none() && s.tasks.is_empty() {
+        return Err(err(
+            &file,
+            "world.duration",
+            "required when there are no tasks",
+        ));
+    }
+    let mut bodies = s.bodies.clone();
+    for (gi, g) in s.generators.iter().enumerate() {
+        let place = format!("generators[{gi}]");
+        match g {
+            Generator::Grid {
+                name,
+                body,
+                origin,
+                counts,
+                spacing,
+            } => {
+                let n = counts[0] as u64 * counts[1] as u64 * counts[2] as u64;
+                if n > 100_000 {
+                    return Err(err(&file, &place, format!("{n} bodies is too many")));
+                }
+                for k in 0..counts[2] {
+                    for j in 0..counts[1] {
+                        for i in 0..counts[0] {
+                            let mut b = body.clone();
+                            b.name = format!("{name}_{i}_{j}_{k}");
+                            b.pose.xyz = [
+                                origin[0] + i as f64 * spacing[0],
+                                origin[1] + j as f64 * spacing[1],
+                                origin[2] + k as f64 * spacing[2],
+                            ];
+                            bodies.push(b);
+                        }
+                    }
+                }
+            }
+            Generator::TowerRing {
+                name,
+                body,
+                start,
+                along,
+                across,
+                per_row,
+                rows,
+                start_yaw_deg,
+                center,
+                radius,
+                per_level,
+                level_height,
+                twist_deg,
+            } => {
+                if *per_row == 0 || *per_level == 0 || *rows as u64 * *per_row as u64 > 10_000 {
+                    return Err(err(
+                        &file,
+                        &place,
+                        "per_row and per_level must be ≥ 1 and rows × per_row ≤ 10000",
+                    ));
+                }
+                for i in 0..rows * per_row {
+                    let mut b = body.clone();
+                    b.name = format!("{name}_{i}");
+                    let (r, k) = ((i / per_row) as f64, (i % per_row) as f64);
+                    b.pose = Pose {
+                        xyz: [0, 1, 2].map(|c| start[c] + k * along[c] + r * across[c]),
+                        rpy: [0.0, 0.0, start_yaw_deg.to_radians()],
+                    };
+                    let (l, j) = ((i / per_level) as f64, (i % per_level) as f64);
+                    let phi = (l * twist_deg + j * 360.0 / *per_level as f64).to_radians();
+                    b.target = Some(Pose {
+                        xyz: [
+                            center[0] + radius * phi.cos(),
+                            center[1] + radius * phi.sin(),
+                            center[2] + l * level_height,
+                        ],
+                        rpy: [0.0, 0.0, phi],
+                    });
+                    bodies.push(b);
+                }
+            }
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for (i, b) in bodies.iter().enumerate() {
+        if !seen.insert(b.name.clone()) {
+            return Err(err(
+                &file,
+                &format!("bodies[{i}] {:?}", b.name),
+                "duplicate body name",
+            ));
+        }
+        if !(b.density > 0.0
+            && b.friction >= 0.0
+            && b.restitution >= 0.0
+            && b.angular_damping >= 0.0)
+        {
+            return Err(err(
+                &file,
+                &format!("body {:?}", b.name),
+                "density must be > 0; friction, restitution and angular_damping ≥ 0",
+            ));
+        }
+    }
+    Ok((s, bodies))
+}

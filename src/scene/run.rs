@@ -1,0 +1,438 @@
+//! Running a compiled [`Scene`]: a short loop of named stages, in the manner of
+//! MuJoCo's `mj_step` calling one function per stage:
+//!
+//! 1. [`build_world`] — the rapier world and the scene's bodies (compiled pieces);
+//! 2. [`super::grasps::synthesize`] — every `Synthesize` task, before simulating;
+//! 3. [`add_hand`] — the kinematic hand at its initial state;
+//! 4. [`start_controller`] — the task list expanded, the start checked for overlaps;
+//! 5. per step: [`Output::frame`] (render), [`Run::control`] (hand command),
+//!    [`World::step`] (physics), [`Run::observe`] (carries, lowest body);
+//! 6. [`super::checks::evaluate`] and [`write_result`] (`result.json`).
+
+use super::checks::{self, Observed};
+use super::load::Scene;
+use super::spec::Check;
+use super::task::{Action, Controller, Grasp};
+use crate::error::{Error, LoadError};
+use crate::geom::Mat4;
+use crate::model::TriMesh;
+use crate::physics::hand::SimHand;
+use crate::physics::{BodyKind, Material, World, WorldSettings};
+use crate::render::frames::{FrameWriter, OwnedItem, OwnedScene};
+use crate::render::{Backend, Camera};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Run options from the command line.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output folder (frames in `out/frames/`, verdicts in `out/result.json`).
+    pub out: PathBuf,
+    /// Skip frames.
+    pub no_render: bool,
+    /// Frames per simulated second (overrides the scene's).
+    pub fps: Option<f64>,
+    /// Frame size in pixels (overrides the scene's).
+    pub size: Option<(u32, u32)>,
+    /// Graphics backend (None: `WGPU_BACKEND` or auto).
+    pub backend: Option<Backend>,
+    /// No progress line.
+    pub quiet: bool,
+}
+
+/// What was drawn: a world body, its render mesh and colour.
+type DrawItem = (usize, Arc<TriMesh>, [f32; 3]);
+
+/// Stage 1: the world and the scene's bodies (body id = index in the scene).
+/// Returns the world and one draw item per body.
+pub fn build_world(scene: &Scene) -> Result<(World, Vec<DrawItem>), LoadError> {
+    let w = &scene.spec.world;
+    let mut world = World::new(WorldSettings {
+        gravity: w.gravity,
+        dt: w.dt,
+        solver_iterations: w.solver_iterations,
+        bounds: w.bounds,
+        max_speed: w.max_speed,
+        contact_recycling: w.contact_recycling,
+        warmstart: w.warmstart,
+    });
+    world.sleep = w.sleep;
+    let mut items = Vec::with_capacity(scene.bodies.len());
+    for b in &scene.bodies {
+        let s = &b.spec;
+        let material = Material {
+            density: s.density,
+            friction: s.friction,
+            restitution: s.restitution,
+            angular_damping: s.angular_damping,
+            mass: s.mass,
+        };
+        let id = world
+            .add_pieces(&s.name, &b.shape.pieces, &s.pose.matrix(), s.kind, material)
+            .map_err(|e| scene.error(format!("body {:?}", s.name), e))?;
+        items.push((id, b.shape.mesh.clone(), s.color));
+    }
+    Ok((world, items))
+}
+
+/// Stage 3: the hand's bodies at the initial state (the first grasp's open
+/// posture, then the file's `hand.joints`); adds its draw items.
+pub fn add_hand(
+    scene: &Scene,
+    world: &mut World,
+    grasps: &[Grasp],
+    items: &mut Vec<DrawItem>,
+) -> Result<Option<SimHand>, LoadError> {
+    let (Some(spec), Some(model)) = (&scene.spec.hand, &scene.hand) else {
+        return Ok(None);
+    };
+    let mut state = model.rest_state(spec.palm.matrix());
+    if let Some(g) = grasps.first() {
+        state.joints = g.open.clone();
+    }
+    for (name, q) in &spec.joints {
+        let place = format!("hand.joints[{name:?}]");
+        let f = model
+            .finger(name)
+            .ok_or_else(|| scene.error(&place, "no such finger"))?;
+        if q.len() != model.fingers[f].dof() || q.iter().any(|v| !v.is_finite()) {
+            return Err(scene.error(
+                &place,
+                format!("needs {} finite values", model.fingers[f].dof()),
+            ));
+        }
+        state.joints[f] = q.clone();
+    }
+    let material = Material {
+        density: 1.0,
+        friction: spec.friction,
+        restitution: 0.0,
+        angular_damping: 0.0,
+        mass: None,
+    };
+    let h = SimHand::add(world, model.clone(), state, "hand", material)
+        .map_err(|e| scene.error("hand", e))?;
+    for (i, f) in h.hand.fingers.iter().enumerate() {
+        for (l, id) in h.links[i].iter().enumerate() {
+            if let Some(id) = id {
+                items.push((*id, Arc::new(f.links[l].mesh.clone()), spec.color));
+            }
+        }
+    }
+    if let Some(p) = h.palm {
+        items.push((p, Arc::new(h.hand.palm.mesh.clone()), spec.color));
+    }
+    Ok(Some(h))
+}
+
+/// Stage 4: the task list expanded into a controller; the start is checked
+/// (hand actions need a hand, no two bodies overlap).
+pub fn start_controller(
+    scene: &Scene,
+    world: &World,
+    grasps: Vec<Grasp>,
+    has_hand: bool,
+) -> Result<Controller, LoadError> {
+    let s = &scene.spec;
+    let names: Vec<String> = world.bodies.iter().map(|b| b.name.clone()).collect();
+    let dynamic_id = |n: &str| {
+        world
+            .bodies
+            .iter()
+            .position(|b| b.name == n && b.kind == BodyKind::Dynamic)
+    };
+    let target_of = |id: usize| target(scene, id);
+    let needs_hand = s
+        .tasks
+        .iter()
+        .any(|a| !matches!(a, Action::Wait { .. } | Action::Synthesize { .. }));
+    if needs_hand && !has_hand {
+        return Err(scene.error("tasks", "hand actions need a `hand`"));
+    }
+    let ctrl = Controller::new(&s.tasks, s.motion, grasps, &dynamic_id, &names, &target_of)
+        .map_err(|e| scene.error(format!("tasks[{}]", e.task), e.message))?;
+    if let Some((a, b, d)) = world.overlaps(0.01).first() {
+        return Err(scene.error(
+            "",
+            format!(
+                "bodies {:?} and {:?} overlap by {d:.3} at the start",
+                world.bodies[*a].name, world.bodies[*b].name
+            ),
+        ));
+    }
+    Ok(ctrl)
+}
+
+/// The target of body `id` (world), when it has one.
+pub fn target(scene: &Scene, id: usize) -> Option<Mat4> {
+    scene
+        .bodies
+        .get(id)
+        .and_then(|b| b.spec.target.as_ref())
+        .map(|t| t.matrix())
+}
+
+/// The frames of a run: folder, writer (none with `--no-render`), camera and rate.
+pub struct Output {
+    dir: PathBuf,
+    writer: Option<FrameWriter>,
+    camera: Camera,
+    items: Vec<DrawItem>,
+    /// Frames written so far.
+    pub frames: u64,
+    /// Steps between frames.
+    pub every: u64,
+}
+
+impl Output {
+    /// Creates `out/frames/` and opens the renderer unless `no_render`.
+    pub fn open(scene: &Scene, opts: &RunOptions, items: Vec<DrawItem>) -> Result<Self, Error> {
+        let s = &scene.spec;
+        let dir = opts.out.join("frames");
+        crate::error::create_dir(&dir)?;
+        let fps = opts.fps.unwrap_or(s.frames.fps).max(1e-3);
+        let size = opts.size.unwrap_or(s.frames.size);
+        let writer = if opts.no_render {
+            None
+        } else {
+            let w = FrameWriter::new(Backend::from_env(opts.backend)?, 4)?;
+            if !opts.quiet {
+                eprintln!("simrun: rendering with {}", w.adapter_info);
+            }
+            Some(w)
+        };
+        let camera = Camera {
+            eye: s.camera.eye,
+            target: s.camera.target,
+            up: s.camera.up,
+            fov_y_deg: s.camera.fov_y_deg,
+            width: size.0,
+            height: size.1,
+        };
+        Ok(Output {
+            dir,
+            writer,
+            camera,
+            items,
+            frames: 0,
+            every: ((1.0 / fps) / s.world.dt).round().max(1.0) as u64,
+        })
+    }
+
+    /// Stage 5a: renders the world into the next frame when `step` is a frame step.
+    pub fn frame(&mut self, world: &World, step: u64) -> Result<(), Error> {
+        let Some(wr) = &self.writer else {
+            return Ok(());
+        };
+        if !step.is_multiple_of(self.every) {
+            return Ok(());
+        }
+        let scene = OwnedScene {
+            items: self
+                .items
+                .iter()
+                .map(|(h, m, c)| OwnedItem {
+                    mesh: m.clone(),
+                    pose: world.pose(*h),
+                    color: *c,
+                    unlit: false,
+                })
+                .collect(),
+            camera: self.camera,
+            light_dir: [-0.4, 0.3, -1.0],
+            ground: None,
+            grid: 10.0,
+            background: [0.93, 0.94, 0.96],
+            shadows: true,
+            msaa: false,
+        };
+        wr.submit(
+            self.dir.join(format!("frame_{:06}.png", self.frames)),
+            scene,
+        )?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Waits for the last frames to be written.
+    pub fn finish(self) -> Result<(), Error> {
+        if let Some(wr) = self.writer {
+            wr.finish()?;
+        }
+        Ok(())
+    }
+}
+
+/// The state of a run between stages.
+pub struct Run<'a> {
+    scene: &'a Scene,
+    /// The world.
+    pub world: World,
+    /// The hand, if any.
+    pub hand: Option<SimHand>,
+    /// The task controller.
+    pub ctrl: Controller,
+    /// What the checks need from the whole run.
+    pub observed: Observed,
+    track_lowest: bool,
+}
+
+impl Run<'_> {
+    /// Stage 5b: the controller's next hand state, commanded for the end of the step.
+    pub fn control(&mut self) {
+        if let Some(h) = self.hand.as_mut() {
+            let dt = self.scene.spec.world.dt;
+            let st = self.ctrl.next(&self.world, h, dt, self.world.time);
+            h.drive(&mut self.world, st);
+        }
+    }
+
+    /// Stage 5d: carries observed, the lowest body tracked when a check asks.
+    pub fn observe(&mut self) {
+        if let Some(h) = &self.hand {
+            self.ctrl.observe(&self.world, h);
+        }
+        if self.track_lowest {
+            self.observed.lowest_ever = self.observed.lowest_ever.min(checks::lowest(&self.world));
+        }
+    }
+
+    /// Whether the run is over before step `step`.
+    fn finished(&self, step: u64, max_steps: u64) -> bool {
+        match self.scene.spec.world.duration {
+            Some(_) => step >= max_steps,
+            None => self.ctrl.done() || step >= max_steps,
+        }
+    }
+}
+
+/// Runs a compiled scene: simulate, write frames and `result.json`; returns
+/// whether every check passed. A watchdog stop writes `result.json` first and
+/// then returns [`Error::Watchdog`].
+pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
+    let t0 = Instant::now();
+    let s = &scene.spec;
+    let w = &s.world;
+    let (mut world, mut items) = build_world(scene)?;
+    let grasps = super::grasps::synthesize(scene)?;
+    let grasp_json: serde_json::Map<String, serde_json::Value> = grasps
+        .iter()
+        .map(|g| (g.name.clone(), g.summary.clone()))
+        .collect();
+    let hand = add_hand(scene, &mut world, &grasps, &mut items)?;
+    let ctrl = start_controller(scene, &world, grasps, hand.is_some())?;
+    let mut out = Output::open(scene, opts, items)?;
+    let track_lowest = s
+        .checks
+        .iter()
+        .any(|c| matches!(c, Check::NoneBelow { during: true, .. }));
+    let observed = Observed {
+        lowest_ever: checks::lowest(&world),
+        failure: None,
+    };
+    let mut run = Run {
+        scene,
+        world,
+        hand,
+        ctrl,
+        observed,
+        track_lowest,
+    };
+    let max_steps = match w.duration {
+        Some(d) => (d / w.dt).round() as u64,
+        None => (36_000.0 / w.dt) as u64,
+    };
+    let mut progress = Progress::new(opts.quiet, w.duration);
+    let mut step = 0u64;
+    let mut watchdog = None;
+    loop {
+        out.frame(&run.world, step)?;
+        if run.finished(step, max_steps) {
+            break;
+        }
+        run.control();
+        if let Err(e) = run.world.step() {
+            run.observed.failure = Some(e.to_string());
+            watchdog = Some(e);
+            break;
+        }
+        step += 1;
+        run.observe();
+        progress.show(&run, step, out.frames, t0);
+    }
+    progress.end();
+    let frames = out.frames;
+    out.finish()?;
+    let checks = checks::evaluate(scene, &run.world, &run.ctrl, &run.observed);
+    let passed = checks.iter().all(|c| c["passed"] == true);
+    let result = serde_json::json!({
+        "scene": s.name,
+        "passed": passed,
+        "checks": checks,
+        "grasp": grasp_json,
+        "carries": run.ctrl.carries,
+        "sim_time_s": run.world.time,
+        "wall_time_s": t0.elapsed().as_secs_f64(),
+        "steps": run.world.steps,
+        "bodies": scene.bodies.len(),
+        "frames": frames,
+    });
+    write_result(opts, &result)?;
+    if let Some(source) = watchdog {
+        return Err(Error::Watchdog {
+            file: scene.file.clone(),
+            source,
+        });
+    }
+    Ok(passed)
+}
+
+/// Stage 6: `out/result.json`, written atomically.
+pub fn write_result(opts: &RunOptions, result: &serde_json::Value) -> Result<(), Error> {
+    crate::error::write_json(&opts.out.join("result.json"), result)
+}
+
+/// The progress line on a terminal (standard error), four times a second.
+struct Progress {
+    on: bool,
+    last: Instant,
+    duration: Option<f64>,
+}
+
+impl Progress {
+    fn new(quiet: bool, duration: Option<f64>) -> Self {
+        use std::io::IsTerminal;
+        Progress {
+            on: !quiet && std::io::stderr().is_terminal(),
+            last: Instant::now(),
+            duration,
+        }
+    }
+
+    fn show(&mut self, run: &Run, step: u64, frames: u64, t0: Instant) {
+        use std::io::Write;
+        if !self.on || self.last.elapsed().as_secs_f64() <= 0.25 {
+            return;
+        }
+        self.last = Instant::now();
+        let wall = t0.elapsed().as_secs_f64().max(1e-9);
+        let total = self
+            .duration
+            .map(|d| format!("/{d:.1}"))
+            .unwrap_or_default();
+        eprint!(
+            "\rsimrun: t {:.1}{total} s · {:.0} steps/s · {frames} frames · {} carries   ",
+            run.world.time,
+            step as f64 / wall,
+            run.ctrl.carries.len()
+        );
+        let _ = std::io::stderr().flush();
+    }
+
+    fn end(&self) {
+        if self.on {
+            eprintln!();
+        }
+    }
+}
