@@ -28,7 +28,7 @@ fn runs() -> &'static Vec<Run> {
             .map(|p| {
                 let s = LoadedScene::load(&p).unwrap();
                 let r = s.run(false).unwrap();
-                let j = s.result_json(&r);
+                let j = serde_json::to_value(s.report(&r)).unwrap();
                 (s, r, j)
             })
             .collect()

@@ -6,10 +6,11 @@
 use super::load::Scene;
 use super::task::{self, Action, Grasp};
 use crate::error::LoadError;
-use crate::model::shape::{LinkGeometry, Pose};
+use crate::model::shape::LinkGeometry;
 use crate::model::TriMesh;
+use crate::synthesis::report::ReportContext;
 use crate::synthesis::scene::{cone_spec, floor_obstacle, search_order};
-use crate::synthesis::{plan, PlanInput};
+use crate::synthesis::{plan, GraspReport, PlanInput};
 
 fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
     LoadError::new(file, place, msg)
@@ -89,33 +90,27 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             .map(|p| p.iter().map(|j| j.start).collect())
             .collect();
         let squeezed = task::squeezed(hand, &open, &r.final_joints, s.motion.squeeze);
-        let joints: serde_json::Map<String, serde_json::Value> = hand
-            .fingers
-            .iter()
-            .zip(&r.final_joints)
-            .map(|(f, q)| (f.name.clone(), serde_json::json!(q)))
-            .collect();
-        let summary = serde_json::json!({
-            "hand": hand.name,
-            "object": object,
-            "palm_in_object": Pose::from_matrix(&input.palm),
-            "force_closure": true,
-            "stages": r.stages.iter().map(|st| serde_json::json!({
-                "stage": st.stage, "epsilon": st.epsilon, "fingers_searched": st.fingers_searched,
-                "contacts": st.contacts, "wall_time_s": st.time_s,
-            })).collect::<Vec<_>>(),
-            "epsilon": r.stages.last().map(|st| st.epsilon),
-            "contacts": r.contacts.len(),
-            "joints": joints,
-            "squeeze": s.motion.squeeze,
-        });
+        let report = GraspReport::new(
+            &ReportContext {
+                scene: name,
+                hand,
+                object,
+                triangles: mesh.triangles.len(),
+                palm_in_object: &input.palm,
+                order: &input.order,
+                spec,
+                mu,
+                thesis: None,
+            },
+            &r,
+        );
         out.push(Grasp {
             name: name.clone(),
             palm_in_object: input.palm,
             joints: r.final_joints.clone(),
             squeezed,
             open,
-            summary,
+            report,
         });
     }
     Ok(out)

@@ -316,9 +316,9 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     let w = &s.world;
     let (mut world, mut items) = build_world(scene)?;
     let grasps = super::grasps::synthesize(scene)?;
-    let grasp_json: serde_json::Map<String, serde_json::Value> = grasps
+    let grasp_json: std::collections::BTreeMap<String, crate::synthesis::GraspReport> = grasps
         .iter()
-        .map(|g| (g.name.clone(), g.summary.clone()))
+        .map(|g| (g.name.clone(), g.report.clone()))
         .collect();
     let hand = add_hand(scene, &mut world, &grasps, &mut items)?;
     let ctrl = start_controller(scene, &world, grasps, hand.is_some())?;

@@ -283,8 +283,8 @@ pub struct Grasp {
     pub squeezed: Vec<Vec<f64>>,
     /// Open joint values (profile starts).
     pub open: Vec<Vec<f64>>,
-    /// What the planner reported (for result.json).
-    pub summary: serde_json::Value,
+    /// What the planner reported (result.json's `grasp` entry).
+    pub report: crate::synthesis::GraspReport,
 }
 
 /// Joint values `q` pushed further along each used finger's closing direction

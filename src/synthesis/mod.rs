@@ -11,7 +11,10 @@
 //! origin, scaled by the torque scale.
 
 pub mod experiments;
+pub mod report;
 pub mod scene;
+
+pub use report::{ContactSource, FingerReport, GraspReport};
 
 use crate::collision::search::{
     finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
@@ -379,7 +382,13 @@ pub fn mechanics_contacts(cs: &[GraspContact], mu: f64) -> Vec<Contact> {
 /// Contacts in the `simrun quality` request schema (each contact's `t`
 /// written out, the torque scale `s` as a number, centre the object origin).
 pub fn contacts_json(cs: &[GraspContact], spec: ConeSpec, mu: f64, s: f64) -> serde_json::Value {
-    request_json(&mechanics_contacts(cs, mu), spec, s, [0.0; 3])
+    let mut contacts = mechanics_contacts(cs, mu);
+    // request_json writes each frame's t1; built from no hint it is the t
+    // mechanics_contacts carries (one orthogonalisation, not two).
+    for c in &mut contacts {
+        c.t = None;
+    }
+    request_json(&contacts, spec, s, [0.0; 3])
 }
 
 /// The wrench space of the grasp's contacts: torques about the object origin,

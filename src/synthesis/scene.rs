@@ -2,7 +2,7 @@
 //! the palm pose, search order, joint profiles, contact model and torque scale
 //! of one synthesis run. Paths are relative to the scene file.
 
-use super::{plan, GraspResult, PlanError, PlanInput, Source};
+use super::{plan, GraspResult, PlanError, PlanInput};
 use crate::collision::search::SearchOptions;
 use crate::error::LoadError;
 use crate::mechanics::{ConeSpec, ContactModel, TorqueScale};
@@ -267,45 +267,26 @@ impl LoadedScene {
         plan(&input)
     }
 
-    /// The result as the JSON `simrun grasp --json` writes.
-    pub fn result_json(&self, r: &GraspResult) -> serde_json::Value {
-        use serde_json::json;
-        let joints: serde_json::Map<String, serde_json::Value> = self
-            .hand
-            .fingers
-            .iter()
-            .zip(&r.fingers)
-            .map(|(f, o)| (f.name.clone(), json!(o.joints)))
-            .collect();
-        let sources = |cs: &[super::GraspContact]| -> Vec<serde_json::Value> {
-            cs.iter()
-                .map(|c| match c.source {
-                    Source::Palm => json!({"body": "palm"}),
-                    Source::Finger(f, l) => json!({"body": self.hand.fingers[f].name, "link": l}),
-                })
-                .collect()
-        };
-        json!({
-            "scene": self.scene.name,
-            "hand": self.hand.name,
-            "object": self.scene.object.file,
-            "triangles": self.object.triangles.len(),
-            "search_order": self.order.iter().map(|&i| self.hand.fingers[i].name.clone()).collect::<Vec<_>>(),
-            "force_closure": r.failure.is_none(),
-            "failure": r.failure,
-            "stages": r.stages,
-            "joints": joints,
-            "final_joints": r.final_joints,
-            "fingers": self.hand.fingers.iter().zip(&r.fingers).map(|(f, o)| json!({
-                "name": f.name, "stage": o.stage, "candidates": o.candidates, "used": o.joints.is_some(), "note": o.note,
-            })).collect::<Vec<_>>(),
-            "contacts": super::contacts_json(&r.contacts, self.spec, self.mu, r.torque_scale),
-            "contact_sources": sources(&r.contacts),
-            "stage1_contacts": super::contacts_json(&r.stage1_contacts, self.spec, self.mu, r.torque_scale),
-            "stage1_contact_sources": sources(&r.stage1_contacts),
-            "torque_scale": r.torque_scale,
-            "thesis": self.scene.thesis,
-        })
+    /// The result as `simrun grasp --json` writes it (the one grasp report).
+    pub fn report(&self, r: &GraspResult) -> super::report::GraspReport {
+        let palm_in_object = crate::model::kinematics::mul(
+            &crate::model::kinematics::inverse(&self.scene.object.pose.matrix()),
+            &self.scene.palm.matrix(),
+        );
+        super::report::GraspReport::new(
+            &super::report::ReportContext {
+                scene: &self.scene.name,
+                hand: &self.hand,
+                object: &self.scene.object.file,
+                triangles: self.object.triangles.len(),
+                palm_in_object: &palm_in_object,
+                order: &self.order,
+                spec: self.spec,
+                mu: self.mu,
+                thesis: self.scene.thesis,
+            },
+            r,
+        )
     }
 }
 

@@ -55,7 +55,7 @@ pub fn run(
         println!("{}", stage_line(st));
     }
     if let Some(out) = json {
-        write_json(out, &s.result_json(&r))?;
+        write_json(out, &s.report(&r))?;
     }
     if let (Some(w), Some((dir, view))) = (writer, frames) {
         let index = grasp_frames(&s, &r, dir, &w, view)?;
@@ -139,7 +139,7 @@ pub fn experiments(
             failed += 1;
             eprintln!("simrun: {}: {why}", p.display());
         }
-        let mut v = s.result_json(&r);
+        let mut v = serde_json::to_value(s.report(&r))?;
         v["name"] = serde_json::json!(s.scene.name);
         if let (Some(w), Some((root, view))) = (&writer, frames) {
             let stem = p
