@@ -56,13 +56,13 @@ fn main() {
             if std::env::var_os("GRASPLAB_BENCH_NO_SHADOW").is_some() {
                 scene.shadows = false;
             }
-            let img = r.render(&scene.view()).unwrap();
+            let img = r.render(&scene).unwrap();
             let _ = img.png().unwrap();
             let first = t0.elapsed().as_secs_f64();
             let mut ts: Vec<f64> = (0..n)
                 .map(|_| {
                     let t = Instant::now();
-                    let img = r.render(&scene.view()).unwrap();
+                    let img = r.render(&scene).unwrap();
                     let _ = img.png().unwrap();
                     t.elapsed().as_secs_f64()
                 })

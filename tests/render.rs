@@ -25,7 +25,7 @@ fn goldens_match_within_the_documented_tolerance() {
     let r =
         renderer(Backend::Auto).expect("a software adapter (scripts/ensure-deps.sh installs one)");
     for (name, scene) in grasplab::render::golden::scenes().unwrap() {
-        let img = r.render(&scene.view()).unwrap();
+        let img = r.render(&scene).unwrap();
         let golden = Image::load(&Path::new("tests/golden").join(name)).unwrap();
         let d = diff(&img, &golden, Tolerance::default()).unwrap();
         assert!(
@@ -58,8 +58,8 @@ fn two_processes_write_byte_identical_pngs() {
 fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
     let r = renderer(Backend::Auto).expect("a software adapter");
     let (_, scene) = grasplab::render::golden::scenes().unwrap().remove(0);
-    let base = r.render(&scene.view()).unwrap();
-    let again = r.render(&scene.view()).unwrap();
+    let base = r.render(&scene).unwrap();
+    let again = r.render(&scene).unwrap();
     assert_eq!(base, again, "the same render twice differs");
     // One pixel at the object's distance, perpendicular to the view direction.
     let cam = scene.camera;
@@ -73,7 +73,7 @@ fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
     let mut moved = scene.clone();
     moved.items[1].pose[0][3] += side[0] / sl * px;
     moved.items[1].pose[1][3] += side[1] / sl * px;
-    let m = r.render(&moved.view()).unwrap();
+    let m = r.render(&moved).unwrap();
     let dm = diff(&base, &m, Tolerance::default()).unwrap();
     assert!(
         !dm.within,
@@ -83,8 +83,8 @@ fn a_body_moved_by_one_pixel_fails_and_backends_pass() {
     // Vulkan vs GL, when both are present, pass.
     if let (Some(vk), Some(gl)) = (renderer(Backend::Vulkan), renderer(Backend::Gl)) {
         for (name, s) in grasplab::render::golden::scenes().unwrap() {
-            let a = vk.render(&s.view()).unwrap();
-            let b = gl.render(&s.view()).unwrap();
+            let a = vk.render(&s).unwrap();
+            let b = gl.render(&s).unwrap();
             let d = diff(&a, &b, Tolerance::default()).unwrap();
             assert!(
                 d.within,
@@ -104,19 +104,16 @@ fn simrun_diff_exit_codes() {
     let dir = tmp("diff");
     let r = renderer(Backend::Auto).expect("a software adapter");
     let (_, scene) = grasplab::render::golden::scenes().unwrap().remove(0);
-    let base = r.render(&scene.view()).unwrap();
+    let base = r.render(&scene).unwrap();
     base.save(&dir.join("a.png")).unwrap();
     base.save(&dir.join("b.png")).unwrap();
     let mut moved = scene.clone();
     moved.items[1].pose[2][3] += 0.5;
-    r.render(&moved.view())
-        .unwrap()
-        .save(&dir.join("c.png"))
-        .unwrap();
+    r.render(&moved).unwrap().save(&dir.join("c.png")).unwrap();
     let mut small = scene.clone();
     small.camera.width = 160;
     small.camera.height = 120;
-    r.render(&small.view())
+    r.render(&small)
         .unwrap()
         .save(&dir.join("small.png"))
         .unwrap();

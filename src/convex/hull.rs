@@ -700,6 +700,68 @@ fn support(pts: &[f64], d: usize, dir: &[f64]) -> (u32, f64) {
     (bi, bh)
 }
 
+/// The expanding polytope shared by [`largest_ball`] and [`nearest_facets`]:
+/// an inner polytope of `conv(P)` grown from a seed simplex, its facets kept
+/// in a heap by offset. [`Expansion::next_verified`] pops the nearest facet;
+/// a facet with a point beyond it (support query) is refined by that point,
+/// one with none is a facet of `conv(P)` and is returned.
+struct Expansion<'a> {
+    poly: Polytope<'a>,
+    heap: BinaryHeap<HeapItem>,
+    pts: &'a [f64],
+    d: usize,
+    tol: f64,
+    /// Points added to the polytope so far.
+    added: usize,
+    /// Support queries so far.
+    queries: usize,
+}
+
+impl<'a> Expansion<'a> {
+    fn new(pts: &'a [f64], d: usize, tol: f64, max_facets: usize) -> Result<Self, BuildError> {
+        let poly = Polytope::new_seeded(pts, d, tol, max_facets)?;
+        let mut heap = BinaryHeap::new();
+        for f in 0..=d as u32 {
+            heap.push(HeapItem(poly.offset[f as usize], f));
+        }
+        Ok(Expansion {
+            poly,
+            heap,
+            pts,
+            d,
+            tol,
+            added: 0,
+            queries: 0,
+        })
+    }
+
+    /// Unit outward normal of facet `f`.
+    fn normal(&self, f: u32) -> &[f64] {
+        &self.poly.normal[f as usize * self.d..(f as usize + 1) * self.d]
+    }
+
+    /// The next verified facet `(index, offset)` in heap order; `None` when
+    /// the heap is empty.
+    fn next_verified(&mut self) -> Result<Option<(u32, f64)>, BuildError> {
+        while let Some(HeapItem(off, f)) = self.heap.pop() {
+            if !self.poly.alive[f as usize] {
+                continue;
+            }
+            let (bi, bh) = support(self.pts, self.d, self.normal(f));
+            self.queries += 1;
+            if bh <= off + self.tol {
+                return Ok(Some((f, off)));
+            }
+            self.poly.add_point(bi, f)?;
+            self.added += 1;
+            for &nf in &self.poly.last_new {
+                self.heap.push(HeapItem(self.poly.offset[nf as usize], nf));
+            }
+        }
+        Ok(None)
+    }
+}
+
 /// Largest origin-centred ball in `conv(set)` without the full hull (module doc).
 ///
 /// Exact to the tolerance `rel_tol · scale`: equals [`Hull::epsilon`] of
@@ -710,39 +772,18 @@ pub fn largest_ball(set: &PointSet, opts: HullOptions) -> Result<BallResult, Hul
     let scale = set.scale().max(f64::MIN_POSITIVE);
     let tol = opts.rel_tol * scale;
     let res = with_joggle(set.as_flat(), scale, |pts| {
-        let mut poly = Polytope::new_seeded(pts, d, tol, opts.max_facets)?;
-        let mut heap = BinaryHeap::new();
-        for f in 0..=d as u32 {
-            heap.push(HeapItem(poly.offset[f as usize], f));
-        }
-        let mut added = 0;
-        let mut queries = 0;
-        loop {
-            let HeapItem(off, f) = heap.pop().ok_or(BuildError::Topology)?;
-            if !poly.alive[f as usize] {
-                continue;
-            }
-            let nrm = &poly.normal[f as usize * d..(f as usize + 1) * d];
-            let (bi, bh) = support(pts, d, nrm);
-            queries += 1;
-            if bh <= off + tol {
-                return Ok(BallResult {
-                    epsilon: if off > tol { off } else { 0.0 },
-                    min_offset: off,
-                    normal: nrm.to_vec(),
-                    full_dimensional: true,
-                    points_added: added,
-                    support_queries: queries,
-                    facets: poly.n_alive,
-                    joggled: false,
-                });
-            }
-            poly.add_point(bi, f)?;
-            added += 1;
-            for &nf in &poly.last_new {
-                heap.push(HeapItem(poly.offset[nf as usize], nf));
-            }
-        }
+        let mut ex = Expansion::new(pts, d, tol, opts.max_facets)?;
+        let (f, off) = ex.next_verified()?.ok_or(BuildError::Topology)?;
+        Ok(BallResult {
+            epsilon: if off > tol { off } else { 0.0 },
+            min_offset: off,
+            normal: ex.normal(f).to_vec(),
+            full_dimensional: true,
+            points_added: ex.added,
+            support_queries: ex.queries,
+            facets: ex.poly.n_alive,
+            joggled: false,
+        })
     });
     Ok(match res? {
         Some((mut r, jog)) => {
@@ -780,29 +821,13 @@ pub fn nearest_facets(
     let scale = set.scale().max(f64::MIN_POSITIVE);
     let tol = opts.rel_tol * scale;
     let res = with_joggle(set.as_flat(), scale, |pts| {
-        let mut poly = Polytope::new_seeded(pts, d, tol, opts.max_facets)?;
-        let mut heap = BinaryHeap::new();
-        for f in 0..=d as u32 {
-            heap.push(HeapItem(poly.offset[f as usize], f));
-        }
+        let mut ex = Expansion::new(pts, d, tol, opts.max_facets)?;
         let mut out = Vec::new();
         while out.len() < max {
-            let Some(HeapItem(off, f)) = heap.pop() else {
+            let Some((f, off)) = ex.next_verified()? else {
                 break;
             };
-            if !poly.alive[f as usize] {
-                continue;
-            }
-            let nrm = &poly.normal[f as usize * d..(f as usize + 1) * d];
-            let (bi, bh) = support(pts, d, nrm);
-            if bh <= off + tol {
-                out.push((nrm.to_vec(), off));
-                continue;
-            }
-            poly.add_point(bi, f)?;
-            for &nf in &poly.last_new {
-                heap.push(HeapItem(poly.offset[nf as usize], nf));
-            }
+            out.push((ex.normal(f).to_vec(), off));
         }
         // Verification order is not offset order (facets created later can be
         // closer than ones verified earlier): sort.

@@ -4,73 +4,11 @@
 //! file and a rename). A full channel blocks the producer: back-pressure, not
 //! unbounded memory.
 
-use super::{Backend, Camera, Image, Item, RenderError, RenderScene, Renderer};
-use crate::model::kinematics::Mat4;
-use crate::model::TriMesh;
+use super::{Backend, Image, RenderError, RenderScene, Renderer};
 use std::path::PathBuf;
-use std::sync::Arc;
-
-/// An owned item (meshes shared).
-#[derive(Debug, Clone)]
-pub struct OwnedItem {
-    /// Mesh in its own frame.
-    pub mesh: Arc<TriMesh>,
-    /// World pose.
-    pub pose: Mat4,
-    /// Colour.
-    pub color: [f32; 3],
-    /// Unlit overlay.
-    pub unlit: bool,
-}
-
-/// An owned scene to render (what crosses the channel).
-#[derive(Debug, Clone)]
-pub struct OwnedScene {
-    /// Items.
-    pub items: Vec<OwnedItem>,
-    /// Camera.
-    pub camera: Camera,
-    /// Key light direction.
-    pub light_dir: [f64; 3],
-    /// Ground height and colour.
-    pub ground: Option<(f64, [f32; 3])>,
-    /// Grid spacing.
-    pub grid: f64,
-    /// Background colour.
-    pub background: [f32; 3],
-    /// Shadows.
-    pub shadows: bool,
-    /// 4× MSAA.
-    pub msaa: bool,
-}
-
-impl OwnedScene {
-    /// A borrowed view for [`Renderer::render`].
-    pub fn view(&self) -> RenderScene<'_> {
-        RenderScene {
-            items: self
-                .items
-                .iter()
-                .map(|i| Item {
-                    mesh: &i.mesh,
-                    pose: i.pose,
-                    color: i.color,
-                    unlit: i.unlit,
-                })
-                .collect(),
-            camera: self.camera,
-            light_dir: self.light_dir,
-            ground: self.ground,
-            grid: self.grid,
-            background: self.background,
-            shadows: self.shadows,
-            msaa: self.msaa,
-        }
-    }
-}
 
 enum Job {
-    Frame(PathBuf, OwnedScene),
+    Frame(PathBuf, RenderScene),
 }
 
 /// The frame writer: a worker thread with its own renderer.
@@ -110,7 +48,7 @@ impl FrameWriter {
             });
             let mut failed = None;
             for Job::Frame(path, scene) in rx {
-                match r.render(&scene.view()) {
+                match r.render(&scene) {
                     Ok(img) => {
                         if etx.send((path, img)).is_err() {
                             break; // the encoder stopped: its error is reported below
@@ -147,7 +85,7 @@ impl FrameWriter {
     }
 
     /// Queues a frame (blocks while the queue is full).
-    pub fn submit(&self, path: PathBuf, scene: OwnedScene) -> Result<(), RenderError> {
+    pub fn submit(&self, path: PathBuf, scene: RenderScene) -> Result<(), RenderError> {
         self.tx
             .as_ref()
             .expect("open")

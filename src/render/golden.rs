@@ -3,15 +3,15 @@
 //! overlays, 320×240. `simrun golden DIR` renders them (a deliberate refresh;
 //! tests only compare).
 
-use super::frames::OwnedScene;
 use super::grasp::{grasp_scene, GraspMeshes, Overlay};
+use super::RenderScene;
 use crate::error::Error;
 use crate::model::hand::Hand;
 use std::path::Path;
 
 /// The golden scenes (`tests/golden/`): a hand and an object at fixed joint
 /// values, and a grasp with overlays, 320×240.
-pub fn scenes() -> Result<Vec<(&'static str, OwnedScene)>, Error> {
+pub fn scenes() -> Result<Vec<(&'static str, RenderScene)>, Error> {
     let hand = Hand::load(Path::new("hands/rowdy.ron"), None)?;
     let sphere = crate::model::TriMesh::load(Path::new("objects/sphere.stl"), 1.0)?;
     let meshes = GraspMeshes::new(&hand, &sphere);

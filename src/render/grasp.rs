@@ -2,8 +2,8 @@
 //! the object, and overlays for the contacts — a dot at each contact, its
 //! normal and its friction-cone edges drawn outside the object.
 
-use super::frames::{OwnedItem, OwnedScene};
 use super::Camera;
+use super::{Item, RenderScene};
 use crate::mechanics::{cone_edges, ConeSpec, ContactFrame};
 use crate::model::hand::{Hand, HandState};
 use crate::model::kinematics::{mul, Mat4, IDENTITY};
@@ -117,15 +117,15 @@ pub fn grasp_scene(
     mu: f64,
     view: usize,
     size: (u32, u32),
-) -> OwnedScene {
+) -> RenderScene {
     let mut items = vec![
-        OwnedItem {
+        Item {
             mesh: meshes.palm.clone(),
             pose: state.palm,
             color: HAND,
             unlit: false,
         },
-        OwnedItem {
+        Item {
             mesh: meshes.object.clone(),
             pose: *object_pose,
             color: OBJECT,
@@ -134,7 +134,7 @@ pub fn grasp_scene(
     ];
     for (f, (fin, q)) in hand.fingers.iter().zip(&state.joints).enumerate() {
         for (k, fr) in fin.frames(&state.palm, q).iter().enumerate() {
-            items.push(OwnedItem {
+            items.push(Item {
                 mesh: meshes.links[f][k].clone(),
                 pose: *fr,
                 color: HAND,
@@ -157,7 +157,7 @@ pub fn grasp_scene(
     for o in overlays {
         let p = tp(object_pose, o.p);
         let n = tv(object_pose, o.n);
-        items.push(OwnedItem {
+        items.push(Item {
             mesh: meshes.dot.clone(),
             pose: mul(
                 &crate::model::kinematics::translation(p[0], p[1], p[2]),
@@ -168,7 +168,7 @@ pub fn grasp_scene(
         });
         // Outside the object: along −n.
         let tip = [0, 1, 2].map(|i| p[i] - n[i] * len);
-        items.push(OwnedItem {
+        items.push(Item {
             mesh: meshes.rod.clone(),
             pose: rod_pose(p, tip, 1.5 * w),
             color: NORMAL,
@@ -179,7 +179,7 @@ pub fn grasp_scene(
                 let f = frame.force(e[0], e[1], e[2]);
                 let fl = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt().max(1e-12);
                 let end = [0, 1, 2].map(|i| p[i] - f[i] / fl * len * 0.8);
-                items.push(OwnedItem {
+                items.push(Item {
                     mesh: meshes.rod.clone(),
                     pose: rod_pose(p, end, w),
                     color: CONE,
@@ -188,7 +188,7 @@ pub fn grasp_scene(
             }
         }
     }
-    OwnedScene {
+    RenderScene {
         items,
         camera: viewpoint(view, c, r, size.0, size.1),
         light_dir: [-0.4, 0.3, -1.0],
@@ -212,7 +212,7 @@ fn grid_spacing(r: f64) -> f64 {
     }
 }
 
-fn bounds(items: &[OwnedItem]) -> ([f64; 3], [f64; 3]) {
+fn bounds(items: &[Item]) -> ([f64; 3], [f64; 3]) {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for it in items {
         let m = &it.pose;
@@ -268,7 +268,7 @@ pub fn hull_mesh(points: &[[f64; 3]]) -> TriMesh {
 /// onto its force (left) and torque (right) subspaces as shaded hulls, each
 /// with the origin (black) and the largest ball's projection, a ball of radius
 /// ε (green), drawn over the hull.
-pub fn wrench_scene(wrenches: &[[f64; 6]], epsilon: f64, size: (u32, u32)) -> OwnedScene {
+pub fn wrench_scene(wrenches: &[[f64; 6]], epsilon: f64, size: (u32, u32)) -> RenderScene {
     let force: Vec<[f64; 3]> = wrenches.iter().map(|w| [w[0], w[1], w[2]]).collect();
     let torque: Vec<[f64; 3]> = wrenches.iter().map(|w| [w[3], w[4], w[5]]).collect();
     let ext = |p: &[[f64; 3]]| {
@@ -286,20 +286,20 @@ pub fn wrench_scene(wrenches: &[[f64; 6]], epsilon: f64, size: (u32, u32)) -> Ow
         (&torque, et, gap / 2.0, [0.85f32, 0.45, 0.35]),
     ] {
         let t = crate::model::kinematics::translation(x, 0.0, 0.0);
-        items.push(OwnedItem {
+        items.push(Item {
             mesh: Arc::new(hull_mesh(pts)),
             pose: t,
             color,
             unlit: false,
         });
-        items.push(OwnedItem {
+        items.push(Item {
             mesh: dot.clone(),
             pose: mul(&t, &scale([0.03 * e; 3])),
             color: [0.0, 0.0, 0.0],
             unlit: true,
         });
         if epsilon > 0.0 {
-            items.push(OwnedItem {
+            items.push(Item {
                 mesh: dot.clone(),
                 pose: mul(&t, &scale([epsilon; 3])),
                 color: [0.2, 0.75, 0.3],
@@ -308,7 +308,7 @@ pub fn wrench_scene(wrenches: &[[f64; 6]], epsilon: f64, size: (u32, u32)) -> Ow
         }
     }
     let r = gap / 2.0 + ef.max(et);
-    OwnedScene {
+    RenderScene {
         items,
         camera: Camera {
             eye: [0.3 * r, -2.4 * r, 1.2 * r],

@@ -10,6 +10,7 @@
 //! [`Scene`]; [`grasps`] the planning stage; [`task`] the task controller;
 //! [`run`] the stage loop; [`checks`] the verdicts.
 
+pub mod actions;
 pub mod checks;
 pub mod grasps;
 pub mod load;

@@ -18,8 +18,9 @@ use crate::geom::Mat4;
 use crate::model::TriMesh;
 use crate::physics::hand::SimHand;
 use crate::physics::{BodyKind, Material, World, WorldSettings};
-use crate::render::frames::{FrameWriter, OwnedItem, OwnedScene};
+use crate::render::frames::FrameWriter;
 use crate::render::{Backend, Camera};
+use crate::render::{Item, RenderScene};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
@@ -228,11 +229,11 @@ impl Output {
         if !step.is_multiple_of(self.every) {
             return Ok(());
         }
-        let scene = OwnedScene {
+        let scene = RenderScene {
             items: self
                 .items
                 .iter()
-                .map(|(h, m, c)| OwnedItem {
+                .map(|(h, m, c)| Item {
                     mesh: m.clone(),
                     pose: world.pose(*h),
                     color: *c,

@@ -12,9 +12,13 @@
 
 pub mod experiments;
 pub mod report;
+pub mod result;
 pub mod scene;
+pub mod wrenches;
 
 pub use report::{ContactSource, FingerReport, GraspReport};
+pub use result::{FingerOutcome, GraspContact, GraspResult, PlanError, Source, StageReport};
+pub use wrenches::{contacts_json, mechanics_contacts, quality_of, wrench_space};
 
 use crate::collision::search::{
     finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
@@ -22,11 +26,8 @@ use crate::collision::search::{
 use crate::collision::{ConvexBody, Environment, Target};
 use crate::convex::{convex_hull, nearest_facets, HullOptions, PointSet};
 use crate::geom::pose_of;
-use crate::mechanics::json::request_json;
 use crate::mechanics::quality::force_closure_points;
-use crate::mechanics::{
-    evaluate, ConeSpec, Contact, ContactFrame, QualityOptions, TorqueScale, WrenchSet, WrenchSpace,
-};
+use crate::mechanics::{ConeSpec, Contact, TorqueScale, WrenchSet};
 use crate::model::hand::{Hand, JointProfile};
 use crate::model::kinematics::Mat4;
 use crate::model::shape::LinkGeometry;
@@ -61,135 +62,6 @@ pub struct PlanInput<'a> {
     /// Extra obstacles at world poses (e.g. the floor under the object): no
     /// link may touch them, and they give no contacts.
     pub obstacles: Vec<(Mat4, LinkGeometry)>,
-}
-
-/// Where a contact comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Source {
-    /// The palm.
-    Palm,
-    /// A finger link: `(finger index, link index in its chain)`.
-    Finger(usize, usize),
-}
-
-/// A contact of the grasp (object coordinates, inward normal).
-#[derive(Debug, Clone, PartialEq)]
-pub struct GraspContact {
-    /// Palm or finger link.
-    pub source: Source,
-    /// Point on the object surface.
-    pub p: [f64; 3],
-    /// Unit inward normal.
-    pub n: [f64; 3],
-}
-
-/// One stage's outcome and work.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
-pub struct StageReport {
-    /// 1 or 2.
-    pub stage: u32,
-    /// Force closure of the stage's grasp.
-    pub force_closure: bool,
-    /// Largest-ball quality ε (exact, as `simrun quality` computes it).
-    pub epsilon: f64,
-    /// Volume of W (null when not computed).
-    pub volume: Option<f64>,
-    /// Wall time of the stage (search + selection + its final ε), seconds.
-    pub time_s: f64,
-    /// Fingers searched so far (cumulative, as the thesis's tables count).
-    pub fingers_searched: usize,
-    /// Fingers whose candidate this stage added.
-    pub fingers_added: Vec<String>,
-    /// Contacts in the grasp at the end of the stage.
-    pub contacts: usize,
-    /// CCD sweeps of this stage.
-    pub ccd_sweeps: u64,
-    /// Conservative-advancement iterations of this stage.
-    pub ccd_iterations: u64,
-    /// Finger configuration candidates considered.
-    pub candidates: u64,
-    /// Hull constructions (T in stage 1, nearest facets of W in stage 2).
-    pub hull_evaluations: u64,
-    /// Quality / force-closure evaluations (exact FC checks and ε).
-    pub quality_evaluations: u64,
-    /// Support-point queries against hyperplanes.
-    pub support_queries: u64,
-}
-
-/// Per-finger outcome.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FingerOutcome {
-    /// Stage in which it was searched (0: never).
-    pub stage: u32,
-    /// Chosen joint values (None: not used; the finger stays at its profile start).
-    pub joints: Option<Vec<f64>>,
-    /// Candidates found.
-    pub candidates: usize,
-    /// Why it was not used, if so.
-    pub note: String,
-}
-
-/// The result of a synthesis run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GraspResult {
-    /// Stage 1 and (when stage 1 succeeded) stage 2.
-    pub stages: Vec<StageReport>,
-    /// Per finger (hand order).
-    pub fingers: Vec<FingerOutcome>,
-    /// Final contacts.
-    pub contacts: Vec<GraspContact>,
-    /// Contacts at the end of stage 1.
-    pub stage1_contacts: Vec<GraspContact>,
-    /// Torque scale used.
-    pub torque_scale: f64,
-    /// Set when no force-closure grasp was found.
-    pub failure: Option<String>,
-    /// Joint values for every finger at the end (profile start for unused fingers).
-    pub final_joints: Vec<Vec<f64>>,
-}
-
-/// A synthesis error: input the planner cannot work with, or a geometric
-/// computation that failed (not a negative result: "no force closure" is a
-/// [`GraspResult::failure`]).
-#[derive(Debug, thiserror::Error)]
-pub enum PlanError {
-    /// The profile lists do not match the hand's fingers.
-    #[error("{lists} profile lists for {fingers} fingers")]
-    ProfileLists {
-        /// Lists given.
-        lists: usize,
-        /// Fingers of the hand.
-        fingers: usize,
-    },
-    /// A finger's profile count differs from its actuated joints.
-    #[error("finger {finger:?}: {profiles} joint profiles for {dof} actuated joints")]
-    Profiles {
-        /// Finger name.
-        finger: String,
-        /// Profiles given.
-        profiles: usize,
-        /// Actuated joints.
-        dof: usize,
-    },
-    /// The object mesh cannot be queried.
-    #[error(transparent)]
-    Object(#[from] crate::collision::TargetError),
-    /// A convex hull (of T in stage 1, of W in stage 2, or for ε) failed.
-    #[error("hull of {of}: {source}")]
-    Hull {
-        /// Which set (`"T"`, `"W"`, `"the wrench space"`).
-        of: &'static str,
-        /// Why.
-        source: crate::convex::HullError,
-    },
-    /// A contact whose frame cannot be built (zero normal).
-    #[error("contact {index}: {source}")]
-    Contact {
-        /// Index in the grasp's contact list.
-        index: usize,
-        /// Why.
-        source: crate::mechanics::FrameError,
-    },
 }
 
 struct State<'a> {
@@ -357,80 +229,6 @@ impl State<'_> {
             })
             .collect()
     }
-}
-
-/// The grasp's contacts as mechanics contacts, exactly as the `simrun quality`
-/// schema carries them: μ per contact, γ 0, and each contact's tangent `t`
-/// written out (the first tangent of [`ContactFrame::new`] without a hint), so
-/// that `simrun quality` on [`contacts_json`] reproduces every number.
-pub fn mechanics_contacts(cs: &[GraspContact], mu: f64) -> Vec<Contact> {
-    cs.iter()
-        .map(|c| Contact {
-            p: c.p,
-            n: c.n,
-            t: Some(
-                ContactFrame::new(c.n, None)
-                    .map(|f| f.t1)
-                    .unwrap_or([0.0; 3]),
-            ),
-            mu,
-            gamma: 0.0,
-        })
-        .collect()
-}
-
-/// Contacts in the `simrun quality` request schema (each contact's `t`
-/// written out, the torque scale `s` as a number, centre the object origin).
-pub fn contacts_json(cs: &[GraspContact], spec: ConeSpec, mu: f64, s: f64) -> serde_json::Value {
-    let mut contacts = mechanics_contacts(cs, mu);
-    // request_json writes each frame's t1; built from no hint it is the t
-    // mechanics_contacts carries (one orthogonalisation, not two).
-    for c in &mut contacts {
-        c.t = None;
-    }
-    request_json(&contacts, spec, s, [0.0; 3])
-}
-
-/// The wrench space of the grasp's contacts: torques about the object origin,
-/// scaled by `s` (the same space `simrun quality` builds from [`contacts_json`]).
-pub fn wrench_space(
-    cs: &[GraspContact],
-    spec: ConeSpec,
-    mu: f64,
-    s: f64,
-) -> Result<WrenchSpace, PlanError> {
-    WrenchSpace::new(
-        &mechanics_contacts(cs, mu),
-        spec,
-        [0.0; 3],
-        TorqueScale::Value(s),
-        None,
-    )
-    .map_err(|(index, source)| PlanError::Contact { index, source })
-}
-
-/// ε, FC and (optionally) the volume of the grasp, computed by the mechanics
-/// directly on [`wrench_space`] (what `simrun quality` computes on [`contacts_json`]).
-pub fn quality_of(
-    cs: &[GraspContact],
-    spec: ConeSpec,
-    mu: f64,
-    s: f64,
-    volume: bool,
-) -> Result<(bool, f64, Option<f64>), PlanError> {
-    let ws = wrench_space(cs, spec, mu, s)?;
-    let q = evaluate(
-        &ws,
-        QualityOptions {
-            volume,
-            ..Default::default()
-        },
-    )
-    .map_err(|source| PlanError::Hull {
-        of: "the wrench space",
-        source,
-    })?;
-    Ok((q.force_closure, q.epsilon, q.volume))
 }
 
 fn wrench_count(sets: &[WrenchSet]) -> usize {

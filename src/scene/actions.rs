@@ -1,0 +1,293 @@
+//! The task actions of a scene file ([`Action`], [`Motion`]) and what the
+//! controller keeps of them: stored grasps ([`Grasp`], the squeezed closing
+//! posture) and finished carries ([`Carry`]). Units follow the scene (length
+//! units, seconds, radians unless a field says degrees).
+
+use crate::model::hand::Hand;
+use crate::model::kinematics::{origin_distance, Mat4};
+use crate::model::shape::Pose;
+use serde::{Deserialize, Serialize};
+
+fn d_clearance() -> f64 {
+    5.0
+}
+fn d_speed() -> f64 {
+    40.0
+}
+fn d_slow() -> f64 {
+    4.0
+}
+fn d_turn() -> f64 {
+    90.0
+}
+fn d_close() -> f64 {
+    0.6
+}
+fn d_squeeze() -> f64 {
+    0.05
+}
+fn d_settle() -> f64 {
+    0.25
+}
+fn d_gap() -> f64 {
+    0.05
+}
+fn d_accel() -> f64 {
+    200.0
+}
+
+/// Motion settings of pick-and-place actions (all have documented defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    /// Palm height (world z) at which everything is carried; required by
+    /// pick-and-place.
+    #[serde(default)]
+    pub safe_z: Option<f64>,
+    /// Distance above the grasp (or place) pose where the slow descent starts (default 5).
+    #[serde(default = "d_clearance")]
+    pub clearance: f64,
+    /// Palm speed of free moves, length units / s (default 40).
+    #[serde(default = "d_speed")]
+    pub speed: f64,
+    /// Palm speed of the final descents (default 4).
+    #[serde(default = "d_slow")]
+    pub slow_speed: f64,
+    /// Palm turn rate, degrees / s (default 90).
+    #[serde(default = "d_turn")]
+    pub turn_speed_deg: f64,
+    /// Time to close or open the fingers, s (default 0.6).
+    #[serde(default = "d_close")]
+    pub close_time: f64,
+    /// Extra closing past the planned joint values, as fingertip travel in
+    /// length units (default 0.05).
+    #[serde(default = "d_squeeze")]
+    pub squeeze: f64,
+    /// Pause after closing and after opening, s (default 0.25).
+    #[serde(default = "d_settle")]
+    pub settle: f64,
+    /// Height above the place pose at which the fingers open (default 0.05).
+    #[serde(default = "d_gap")]
+    pub release_gap: f64,
+    /// Peak palm acceleration, length units / s² (default 200 ≈ 0.2 g): a move
+    /// of length d lasts at least √(6d / max_accel) (the smoothstep's peak).
+    #[serde(default = "d_accel")]
+    pub max_accel: f64,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Motion {
+            safe_z: None,
+            clearance: d_clearance(),
+            speed: d_speed(),
+            slow_speed: d_slow(),
+            turn_speed_deg: d_turn(),
+            close_time: d_close(),
+            squeeze: d_squeeze(),
+            settle: d_settle(),
+            release_gap: d_gap(),
+            max_accel: d_accel(),
+        }
+    }
+}
+
+/// The contact model of a synthesis (as in grasp scenes).
+pub use crate::synthesis::scene::ContactSpec;
+
+/// One task action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Action {
+    /// Runs the grasp planner (issue 4's two stages) for the scene's hand and
+    /// the body `object`, with the palm at `palm` in the object's frame; the
+    /// grasp (palm relative to the object, joint values) is stored as `name`.
+    /// Runs before the simulation starts (it depends only on the models).
+    Synthesize {
+        /// Name of the stored grasp.
+        name: String,
+        /// Body planned on (its shape; its pose is ignored).
+        object: String,
+        /// Palm pose in the object frame.
+        palm: Pose,
+        /// Finger search order (default: the hand's).
+        #[serde(default)]
+        search_order: Vec<String>,
+        /// Contact model (default: the hand's).
+        #[serde(default)]
+        contact: Option<ContactSpec>,
+        /// A floor (object-frame z) that no link may reach below.
+        #[serde(default)]
+        floor: Option<f64>,
+        /// Bodies the grasp must keep clear of, where they stand relative to
+        /// the object at the start (e.g. the pedestal it rests on).
+        #[serde(default)]
+        avoid: Vec<String>,
+    },
+    /// Moves the palm to a world pose.
+    Move {
+        /// Palm pose (world).
+        to: Pose,
+        /// Duration, s (default: from the motion speeds).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Moves the palm by a world offset.
+    Translate {
+        /// Offset (world).
+        by: [f64; 3],
+        /// Duration, s (default: from the motion speeds).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Turns the palm about a world axis through `about` (default: the palm origin).
+    Rotate {
+        /// Axis (world; normalised).
+        axis: [f64; 3],
+        /// Angle, degrees.
+        angle_deg: f64,
+        /// A point on the axis (world).
+        #[serde(default)]
+        about: Option<[f64; 3]>,
+        /// Duration, s (default: from the turn rate).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Raises the palm by `height`.
+    Lift {
+        /// Height.
+        height: f64,
+        /// Duration, s (default: from the motion speeds).
+        #[serde(default)]
+        duration: Option<f64>,
+    },
+    /// Moves the palm to the stored grasp on `object` at its current pose:
+    /// fingers open, over it at the current (or safe) height, down to
+    /// `clearance` above it, then slowly down.
+    Approach {
+        /// Stored grasp.
+        grasp: String,
+        /// Body.
+        object: String,
+    },
+    /// Closes the fingers to the stored grasp's joint values plus the squeeze;
+    /// `object` is held from then on (slip and grip are recorded).
+    Close {
+        /// Stored grasp.
+        grasp: String,
+        /// The body being grasped.
+        object: String,
+    },
+    /// Opens the fingers (to the search's start posture) and ends a carry.
+    Open,
+    /// The same as `Open`.
+    Release,
+    /// Keeps the hand still.
+    Wait {
+        /// Duration, s.
+        duration: f64,
+    },
+    /// Lowers the held `object` onto `target` (rotate about vertical to its
+    /// yaw at the safe height, move over it, descend slowly), releases it and
+    /// retracts to the safe height.
+    Place {
+        /// Stored grasp.
+        grasp: String,
+        /// The body held.
+        object: String,
+        /// Target pose of the body (default: the body's `target`).
+        #[serde(default)]
+        target: Option<Pose>,
+    },
+    /// For each body: approach, close, lift to the safe height, then `Place`.
+    /// A name ending in `*` stands for every body with that prefix and a target,
+    /// in file order.
+    PickPlace {
+        /// Stored grasp.
+        grasp: String,
+        /// Bodies (names or `prefix*`).
+        objects: Vec<String>,
+    },
+}
+
+/// A stored grasp.
+#[derive(Debug, Clone)]
+pub struct Grasp {
+    /// Name.
+    pub name: String,
+    /// Palm pose in the object frame.
+    pub palm_in_object: Mat4,
+    /// Joint values per finger (planner's final values).
+    pub joints: Vec<Vec<f64>>,
+    /// The closed state used in the simulation: joints plus the squeeze.
+    pub squeezed: Vec<Vec<f64>>,
+    /// Open joint values (profile starts).
+    pub open: Vec<Vec<f64>>,
+    /// What the planner reported (result.json's `grasp` entry).
+    pub report: crate::synthesis::GraspReport,
+}
+
+/// Joint values `q` pushed further along each used finger's closing direction
+/// (`q − open`) until its fingertip (last joint frame origin) has travelled
+/// `squeeze` length units (first-order; unused fingers unchanged).
+pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) -> Vec<Vec<f64>> {
+    let palm = crate::model::kinematics::IDENTITY;
+    hand.fingers
+        .iter()
+        .enumerate()
+        .map(|(f, fin)| {
+            let d: Vec<f64> = q[f].iter().zip(&open[f]).map(|(a, b)| a - b).collect();
+            let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if n < 1e-9 || squeeze == 0.0 {
+                return q[f].clone();
+            }
+            let tip = |qq: &[f64]| fin.frames(&palm, qq).last().copied().unwrap_or(palm);
+            let h = 1e-4;
+            let q2: Vec<f64> = q[f].iter().zip(&d).map(|(a, b)| a + h * b / n).collect();
+            let rate = origin_distance(&tip(&q[f]), &tip(&q2)) / h;
+            if rate < 1e-9 {
+                return q[f].clone();
+            }
+            let k = squeeze / rate;
+            q[f].iter().zip(&d).map(|(a, b)| a + k * b / n).collect()
+        })
+        .collect()
+}
+
+/// One carry: from closing on a body to opening.
+#[derive(Debug, Clone, Serialize)]
+pub struct Carry {
+    /// The body.
+    pub object: String,
+    /// Simulated time at the start and end, s.
+    pub from_s: f64,
+    /// End, s.
+    pub to_s: f64,
+    /// Largest drift of the body relative to the palm, length units.
+    pub max_slip: f64,
+    /// Largest rotation of the body relative to the palm, degrees.
+    pub max_slip_deg: f64,
+    /// Mean normal force per hand link on the body over the carry (force units).
+    pub grip: Vec<(String, f64)>,
+    /// The body's weight (m·|g|), for comparison.
+    pub weight: f64,
+}
+
+/// A task list that cannot be carried out, found before simulating: which
+/// task (index in `tasks`) and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("tasks[{task}]: {message}")]
+pub struct TaskError {
+    /// Index of the task in the scene's `tasks`.
+    pub task: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl TaskError {
+    pub(crate) fn new(task: usize, message: impl Into<String>) -> Self {
+        TaskError {
+            task,
+            message: message.into(),
+        }
+    }
+}
