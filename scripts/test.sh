@@ -14,6 +14,14 @@ cargo test --benches --locked
 cargo test --locked 2>&1 | tee "$log"
 if cargo fmt --version >/dev/null 2>&1; then
   cargo fmt --all -- --check
+else
+  echo "grasplab: SKIPPED the format check: rustfmt is not installed (rustup component add rustfmt)" >&2
+fi
+# Lints are errors (library, binary, tests, benches).
+if cargo clippy --version >/dev/null 2>&1; then
+  cargo clippy --locked --all-targets -- -D warnings
+else
+  echo "grasplab: SKIPPED clippy: it is not installed (rustup component add clippy)" >&2
 fi
 passed=$(grep -Eo 'test result: [a-zA-Z]+\. [0-9]+ passed' "$log" | awk '{s+=$4} END {print s+0}')
 failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s+=$1} END {print s+0}')

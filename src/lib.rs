@@ -25,6 +25,7 @@
 
 // Numeric kernels index several arrays in lockstep (clearer than zipped
 // iterators), and `!(x > t)` is used on purpose so that NaN fails the test.
+#![warn(missing_docs)]
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod collision;

@@ -46,7 +46,7 @@ impl SplitMix64 {
     pub fn unit3(&mut self) -> [f64; 3] {
         loop {
             let v = [self.normal(), self.normal(), self.normal()];
-            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let n = crate::geom::norm(v);
             if n > 1e-9 {
                 return [v[0] / n, v[1] / n, v[2] / n];
             }

@@ -48,6 +48,47 @@ fn diff_golden(frame: &Path, golden: &str) {
     assert_eq!(code, 0, "{golden}: {out}{err}");
 }
 
+/// The scene's grasp entry has exactly the keys of `simrun grasp --json`, and
+/// the `simrun quality` program on each of its contact lists reproduces the
+/// reported ε bit for bit (the planner computes ε without a JSON round trip).
+fn one_grasp_schema_and_quality_reproduces_epsilon(g: &serde_json::Value, dir: &Path) {
+    let out = dir.join("grasp10.json");
+    let (code, o, err) = simrun(&[
+        "grasp",
+        "scenes/experiments/10_rowdy_block.ron",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{o}{err}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let keys = |v: &serde_json::Value| {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys(g), keys(&j), "one grasp schema");
+    for (report, stage, list) in [
+        (g, 1, "contacts"),
+        (g, 0, "stage1_contacts"),
+        (&j, 1, "contacts"),
+        (&j, 0, "stage1_contacts"),
+    ] {
+        let f = dir.join(format!("{list}.json"));
+        std::fs::write(&f, report[list].to_string()).unwrap();
+        let (code, q, err) = simrun(&["quality", f.to_str().unwrap(), "--no-volume"]);
+        assert_eq!(code, 0, "{err}");
+        let q: serde_json::Value = serde_json::from_str(&q).unwrap();
+        assert_eq!(q["force_closure"], true);
+        assert_eq!(
+            q["epsilon"].as_f64().unwrap(),
+            report["stages"][stage]["epsilon"].as_f64().unwrap(),
+            "{list}"
+        );
+    }
+    assert_eq!(g["epsilon"], g["stages"][1]["epsilon"]);
+}
+
 #[test]
 fn tower_is_built_stands_and_is_deterministic() {
     let (a, b) = (tmp("tower-a"), tmp("tower-b"));
@@ -92,6 +133,7 @@ fn tower_is_built_stands_and_is_deterministic() {
     let g = &ra["grasp"]["block"];
     assert_eq!(g["force_closure"], true);
     assert!(g["epsilon"].as_f64().unwrap() > 0.0);
+    one_grasp_schema_and_quality_reproduces_epsilon(g, &a);
     // Friction alone holds: during every carry the hand's normal forces on the
     // block exceed its weight (μ < 1 needs more than m·g of normal force).
     for c in ra["carries"].as_array().unwrap() {

@@ -96,7 +96,7 @@ impl TriMesh {
     /// Twice the area of triangle `i`.
     pub fn double_area(&self, i: usize) -> f64 {
         let n = self.area_normal(i);
-        (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+        crate::geom::norm(n)
     }
 
     /// Number of degenerate triangles: repeated vertex indices or area below

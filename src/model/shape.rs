@@ -473,7 +473,7 @@ pub fn rounded_box(size: [f64; 3], r: f64, segments: u32) -> TriMesh {
             let p = [0, 1, 2].map(|k| coords[k][l[k]]);
             let inner = [0, 1, 2].map(|k| p[k].clamp(-(half[k] - r), half[k] - r));
             let d = [0, 1, 2].map(|k| p[k] - inner[k]);
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let len = crate::geom::norm(d);
             m.vertices
                 .push([0, 1, 2].map(|k| inner[k] + if len > 0.0 { r * d[k] / len } else { 0.0 }));
             m.vertices.len() as u32 - 1

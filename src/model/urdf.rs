@@ -299,7 +299,7 @@ pub fn hand_from_urdf(
                 _ => JointKind::Fixed,
             };
             let a = *j.axis.xyz;
-            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let n = crate::geom::norm(a);
             if kind != JointKind::Fixed && !(n.is_finite() && n > 1e-12) {
                 return Err(LoadError::new(file, &jp, "axis is zero or not finite"));
             }

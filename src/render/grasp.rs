@@ -70,7 +70,7 @@ fn scale(s: [f64; 3]) -> Mat4 {
 /// A pose taking the unit cube's z axis (centred) to the segment `a → b` with thickness `w`.
 fn rod_pose(a: [f64; 3], b: [f64; 3], w: f64) -> Mat4 {
     let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-9);
+    let l = crate::geom::norm(d).max(1e-9);
     let z = d.map(|x| x / l);
     let f = ContactFrame::new(z, None).expect("unit direction");
     let m = [
@@ -92,7 +92,7 @@ pub fn viewpoint(k: usize, c: [f64; 3], r: f64, width: u32, height: u32) -> Came
         [0.2, -0.3, 1.5],
     ];
     let d = dirs[k % dirs.len()];
-    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let l = crate::geom::norm(d);
     let dist = 2.6 * r;
     Camera {
         eye: [0, 1, 2].map(|i| c[i] + d[i] / l * dist),
@@ -177,7 +177,7 @@ pub fn grasp_scene(
         if let Ok(frame) = ContactFrame::new(n, None) {
             for e in cone_edges(spec, mu, 0.0) {
                 let f = frame.force(e[0], e[1], e[2]);
-                let fl = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt().max(1e-12);
+                let fl = crate::geom::norm(f).max(1e-12);
                 let end = [0, 1, 2].map(|i| p[i] - f[i] / fl * len * 0.8);
                 items.push(Item {
                     mesh: meshes.rod.clone(),

@@ -156,7 +156,7 @@ impl Controller {
         let safe = |i: usize| -> Result<f64, TaskError> {
             motion
                 .safe_z
-                .ok_or_else(|| TaskError::new(i, format!("pick and place needs motion.safe_z")))
+                .ok_or_else(|| TaskError::new(i, "pick and place needs motion.safe_z"))
         };
         let mut q = VecDeque::new();
         let palm = |goal, slow| Prim::Palm {
@@ -190,7 +190,7 @@ impl Controller {
                 } => {
                     let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
                     if !(n > 1e-12) {
-                        return Err(TaskError::new(i, format!("Rotate axis is zero")));
+                        return Err(TaskError::new(i, "Rotate axis is zero"));
                     }
                     q.push_back(Prim::Palm {
                         goal: PalmGoal::Rotate {
@@ -204,7 +204,7 @@ impl Controller {
                 }
                 Action::Wait { duration } => {
                     if !(*duration >= 0.0 && duration.is_finite()) {
-                        return Err(TaskError::new(i, format!("Wait duration must be ≥ 0")));
+                        return Err(TaskError::new(i, "Wait duration must be ≥ 0"));
                     }
                     q.push_back(Prim::Wait(*duration))
                 }
@@ -475,7 +475,7 @@ impl Controller {
             Prim::CarryEnd => {
                 if let Some(c) = self.carrying.take() {
                     let g = world.settings().gravity;
-                    let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                    let gn = crate::geom::norm(g);
                     self.carries.push(Carry {
                         object: world.bodies[c.object].name.clone(),
                         from_s: c.from,

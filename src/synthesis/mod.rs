@@ -271,7 +271,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
         .object
         .vertices
         .iter()
-        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .map(|v| crate::geom::norm(*v))
         .fold(0.0, f64::max);
     let s = input.torque_scale.resolve(max_radius);
     let mut st = State {
