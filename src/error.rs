@@ -92,15 +92,6 @@ pub enum Error {
     /// Rendering failed (no adapter, GPU, PNG).
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
-    /// The simulation's watchdog stopped a run (NaN, a body out of bounds,
-    /// runaway speed); `result.json` was written before.
-    #[error("{file}: {source}")]
-    Watchdog {
-        /// The scene file.
-        file: String,
-        /// What the watchdog saw.
-        source: crate::physics::Watchdog,
-    },
     /// A file or folder could not be written.
     #[error("{path}: {source}")]
     Io {

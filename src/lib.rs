@@ -31,6 +31,7 @@
 pub mod collision;
 pub mod convex;
 pub mod error;
+pub mod finite;
 pub mod geom;
 pub mod mechanics;
 pub mod model;

@@ -458,6 +458,21 @@ fn bad_urdf_files_name_the_file_and_place() {
             &["nomesh.urdf", "link \"left_tip\"", "gone.stl", "cannot read STL"],
         ),
         ("garbage.urdf", "<robot name=".to_string(), &["garbage.urdf", "invalid URDF"]),
+        (
+            "nan_origin.urdf",
+            GRIPPER.replace(r#"<origin xyz="0 0 2"/>"#, r#"<origin xyz="0 NaN 2"/>"#),
+            &["nan_origin.urdf", "joint \"left_tip_joint\"", "origin.xyz[1]", "not finite"],
+        ),
+        (
+            "inf_mimic.urdf",
+            GRIPPER.replace(r#"<mimic joint="left_slide"/>"#, r#"<mimic joint="left_slide" multiplier="inf"/>"#),
+            &["inf_mimic.urdf", "joint \"right_slide\"", "mimic.multiplier", "not finite"],
+        ),
+        (
+            "nan_size.urdf",
+            GRIPPER.replace(r#"<box size="4 1 1"/>"#, r#"<box size="4 nan 1"/>"#),
+            &["nan_size.urdf", "link \"base\"", "not finite"],
+        ),
     ];
     std::fs::create_dir_all(dir.join("grip/meshes")).unwrap();
     grasplab::model::TriMesh::cuboid(1.0, 1.0, 1.0)

@@ -89,3 +89,87 @@ fn frames_are_written_and_bad_scenes_name_the_place() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// Copies of `scenes/pick_place.ron` with one bad value each are refused with
+/// the file and the field, exit 2, before anything runs or is written (these
+/// ran and passed, or panicked, before the inputs were hardened).
+#[test]
+fn non_finite_and_out_of_range_scene_values_are_refused_by_place() {
+    let base = std::env::temp_dir().join(format!("grasplab-scene3-{}", std::process::id()));
+    std::fs::create_dir_all(&base).unwrap();
+    let hands = std::fs::canonicalize("hands").unwrap();
+    let good = std::fs::read_to_string("scenes/pick_place.ron")
+        .unwrap()
+        .replace("../hands/", &format!("{}/", hands.display()));
+    let cases = [
+        (
+            "pose_nan",
+            "pose: (xyz: (-20.0, 0.0, 16.0))",
+            "pose: (xyz: (-20.0, NaN, 16.0))",
+            "bodies[3].pose.xyz[1]",
+        ),
+        (
+            "target_inf",
+            "target: (xyz: (20.0, 0.0, 16.0))",
+            "target: (xyz: (inf, 0.0, 16.0))",
+            "bodies[3].target.xyz[0]",
+        ),
+        (
+            "gravity",
+            "world: (bounds:",
+            "world: (gravity: (0.0, 0.0, -inf), bounds:",
+            "world.gravity[2]",
+        ),
+        (
+            "fov",
+            "target: (0.0, 0.0, 24.0))",
+            "target: (0.0, 0.0, 24.0), fov_y_deg: 0.0)",
+            "camera.fov_y_deg",
+        ),
+        (
+            "size",
+            "size: (640, 480)",
+            "size: (200000, 200000)",
+            "frames.size",
+        ),
+        (
+            "palm",
+            "palm: (xyz: (-20.0, 0.0, 45.0)",
+            "palm: (xyz: (-20.0, 0.0, NaN)",
+            "hand.palm.xyz[2]",
+        ),
+        (
+            "grasp_palm",
+            "palm: (xyz: (0.0, 0.0, 4.01)",
+            "palm: (xyz: (0.0, 0.0, NaN)",
+            "tasks[0] Synthesize.palm.xyz[2]",
+        ),
+        (
+            "eye",
+            "eye: (35.0, -90.0, 50.0)",
+            "eye: (0.0, 0.0, 24.0)",
+            "eye and target must differ",
+        ),
+        (
+            "dt",
+            "world: (bounds:",
+            "world: (dt: NaN, bounds:",
+            "world.dt",
+        ),
+    ];
+    for (name, from, to, needle) in cases {
+        assert!(good.contains(from), "{name}: {from}");
+        let p = base.join(format!("{name}.ron"));
+        std::fs::write(&p, good.replacen(from, to, 1)).unwrap();
+        let out = base.join(format!("out_{name}"));
+        let (code, _, err) = simrun(&[p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(
+            err.contains(&format!("{name}.ron")) && err.contains(needle),
+            "{name}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(!out.exists(), "{name}: nothing is written");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -298,6 +298,9 @@ impl Hand {
     }
 }
 
+/// Most steps a joint profile may have (a sweep per step per candidate).
+pub const MAX_PROFILE_STEPS: u32 = 10_000;
+
 fn finite(place: &str, file: &str, vals: &[f64]) -> Result<(), LoadError> {
     if vals.iter().all(|v| v.is_finite()) {
         Ok(())
@@ -309,6 +312,13 @@ fn finite(place: &str, file: &str, vals: &[f64]) -> Result<(), LoadError> {
 impl HandFile {
     /// Validates and compiles into a [`Hand`]; errors name the element.
     pub fn compile(&self, file: &str, dir: &Path) -> Result<Hand, LoadError> {
+        if let Some(place) = crate::finite::first_non_finite(self) {
+            return Err(LoadError::new(
+                file,
+                place,
+                "value is not finite (NaN or infinite)",
+            ));
+        }
         let contact_model = ContactModel::parse(&self.contact.model).ok_or_else(|| {
             LoadError::new(
                 file,
@@ -392,11 +402,11 @@ impl HandFile {
                             ),
                         ));
                     }
-                    if p.steps == 0 {
+                    if p.steps == 0 || p.steps > MAX_PROFILE_STEPS {
                         return Err(LoadError::new(
                             file,
                             format!("{jp}.profile"),
-                            "steps must be ≥ 1",
+                            format!("steps must be in 1..={MAX_PROFILE_STEPS}"),
                         ));
                     }
                     profiles.push(p);

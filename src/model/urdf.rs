@@ -163,6 +163,24 @@ pub fn hand_from_urdf(
 ) -> Result<Hand, LoadError> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| LoadError::new(file, "", format!("invalid URDF: {e}")))?;
+    // NaN or infinite origins, axes, limits, mimic factors, geometry sizes.
+    let non_finite = |kind: &str, name: &str, place: Option<String>| match place {
+        Some(p) => Err(LoadError::new(
+            file,
+            format!(
+                "{kind} {name:?}: {}",
+                p.replace(".$text", "").replace('@', "")
+            ),
+            "value is not finite (NaN or infinite)",
+        )),
+        None => Ok(()),
+    };
+    for j in &robot.joints {
+        non_finite("joint", &j.name, crate::finite::first_non_finite(j))?;
+    }
+    for l in &robot.links {
+        non_finite("link", &l.name, crate::finite::first_non_finite(l))?;
+    }
     let dirs = (urdf_dir, package_root);
     let mut warnings = Vec::new();
     let mut links: HashMap<&str, usize> = HashMap::new();

@@ -17,6 +17,8 @@ pub struct FrameWriter {
     worker: Option<std::thread::JoinHandle<Result<usize, RenderError>>>,
     /// Adapter used (logged by callers).
     pub adapter_info: String,
+    /// Largest frame side the adapter renders, pixels (check sizes before simulating).
+    pub max_side: u32,
 }
 
 impl FrameWriter {
@@ -27,7 +29,7 @@ impl FrameWriter {
         let worker = std::thread::spawn(move || -> Result<usize, RenderError> {
             let r = match Renderer::new(backend) {
                 Ok(r) => {
-                    let _ = itx.send(Ok(r.adapter_info.clone()));
+                    let _ = itx.send(Ok((r.adapter_info.clone(), r.max_side)));
                     r
                 }
                 Err(e) => {
@@ -71,10 +73,11 @@ impl FrameWriter {
             }
         });
         match irx.recv() {
-            Ok(Ok(info)) => Ok(FrameWriter {
+            Ok(Ok((info, max_side))) => Ok(FrameWriter {
                 tx: Some(tx),
                 worker: Some(worker),
                 adapter_info: info,
+                max_side,
             }),
             Ok(Err(msg)) => {
                 let _ = worker.join();

@@ -46,6 +46,8 @@ pub struct Renderer {
     pub adapter_info: String,
     /// The backend in use.
     pub backend: wgpu::Backend,
+    /// Largest frame side the device can render (its 2-D texture limit), pixels.
+    pub max_side: u32,
     layout: wgpu::BindGroupLayout,
     shadow_layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
@@ -267,6 +269,7 @@ impl Renderer {
         Ok(Renderer {
             adapter_info: format!("{} ({:?}, {})", info.name, info.backend, info.driver),
             backend: info.backend,
+            max_side: device.limits().max_texture_dimension_2d,
             device,
             queue,
             layout,
@@ -285,6 +288,12 @@ impl Renderer {
     pub fn render(&self, scene: &RenderScene) -> Result<Image, RenderError> {
         let cam = &scene.camera;
         let (w, h) = (cam.width.max(1), cam.height.max(1));
+        if w > self.max_side || h > self.max_side {
+            return Err(RenderError::Setup(format!(
+                "a {w}×{h} frame exceeds the adapter's largest texture side ({} pixels)",
+                self.max_side
+            )));
+        }
         // Vertices in world space, one face normal per triangle.
         let mut verts: Vec<Vertex> = Vec::new();
         let mut idx: Vec<u32> = Vec::new();

@@ -117,10 +117,95 @@ fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
     LoadError::new(file, place, msg)
 }
 
+/// Most bodies a scene may hold after its generators are expanded.
+pub const MAX_BODIES: usize = 100_000;
+
+/// Settings outside the ranges the simulator and renderer can honour (all
+/// values are already finite).
+fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
+    let bad = |place: &str, msg: &str| Err(err(file, place, msg));
+    let w = &s.world;
+    if !(1..=1000).contains(&w.solver_iterations) {
+        return bad("world.solver_iterations", "must be in 1..=1000");
+    }
+    if (0..3).any(|k| w.bounds.0[k] >= w.bounds.1[k]) {
+        return bad("world.bounds", "each minimum must be below its maximum");
+    }
+    if !(w.max_speed > 0.0) {
+        return bad("world.max_speed", "must be > 0");
+    }
+    if !(0.0..=1.0).contains(&w.warmstart) {
+        return bad("world.warmstart", "must be in [0, 1]");
+    }
+    if w.gravity.iter().any(|g| g.abs() > 1e7) {
+        return bad(
+            "world.gravity",
+            "each component must be at most 1e7 in size",
+        );
+    }
+    let c = &s.camera;
+    if !(c.fov_y_deg >= 1.0 && c.fov_y_deg <= 170.0) {
+        return bad("camera.fov_y_deg", "must be in [1, 170] degrees");
+    }
+    let view = crate::geom::sub(c.target, c.eye);
+    if crate::geom::norm(view) < 1e-9 {
+        return bad("camera", "eye and target must differ");
+    }
+    if crate::geom::norm(crate::geom::cross(
+        crate::geom::unit(view),
+        crate::geom::unit(c.up),
+    )) < 1e-6
+    {
+        return bad(
+            "camera.up",
+            "must not be parallel to the view direction (or zero)",
+        );
+    }
+    let f = &s.frames;
+    if !(f.fps > 0.0 && f.fps <= 1000.0) {
+        return bad("frames.fps", "must be in (0, 1000]");
+    }
+    if !(16..=8192).contains(&f.size.0) || !(16..=8192).contains(&f.size.1) {
+        return bad("frames.size", "sides must be 16..=8192 pixels");
+    }
+    let m = &s.motion;
+    for (name, v) in [
+        ("speed", m.speed),
+        ("slow_speed", m.slow_speed),
+        ("turn_speed_deg", m.turn_speed_deg),
+        ("max_accel", m.max_accel),
+    ] {
+        if !(v > 0.0) {
+            return bad(&format!("motion.{name}"), "must be > 0");
+        }
+    }
+    for (name, v) in [
+        ("clearance", m.clearance),
+        ("close_time", m.close_time),
+        ("squeeze", m.squeeze),
+        ("settle", m.settle),
+        ("release_gap", m.release_gap),
+    ] {
+        if !(v >= 0.0) {
+            return bad(&format!("motion.{name}"), "must be ≥ 0");
+        }
+    }
+    if let Some(h) = &s.hand {
+        if !(h.friction >= 0.0) {
+            return bad("hand.friction", "must be ≥ 0");
+        }
+    }
+    Ok(())
+}
+
 /// Parses a scene file and expands its generators into bodies (validated).
 fn parse(path: &Path) -> Result<(TaskScene, Vec<BodySpec>), LoadError> {
     let file = path.display().to_string();
     let s: TaskScene = read_ron(path)?;
+    if let Some(place) = crate::finite::first_non_finite(&s) {
+        return Err(err(&file, &place, "value is not finite (NaN or infinite)"));
+    }
+    check_ranges(&file, &s)?;
     let w = &s.world;
     let dur_ok = w
         .duration
@@ -213,6 +298,13 @@ fn parse(path: &Path) -> Result<(TaskScene, Vec<BodySpec>), LoadError> {
                 }
             }
         }
+    }
+    if bodies.len() > MAX_BODIES {
+        return Err(err(
+            &file,
+            "bodies",
+            format!("{} bodies is too many (at most {MAX_BODIES})", bodies.len()),
+        ));
     }
     let mut seen = std::collections::HashSet::new();
     for (i, b) in bodies.iter().enumerate() {

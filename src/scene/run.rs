@@ -201,6 +201,17 @@ impl Output {
             if !opts.quiet {
                 eprintln!("simrun: rendering with {}", w.adapter_info);
             }
+            if size.0 > w.max_side || size.1 > w.max_side {
+                return Err(scene
+                    .error(
+                        "frames.size",
+                        format!(
+                            "{}×{} exceeds the adapter's largest frame side ({} pixels)",
+                            size.0, size.1, w.max_side
+                        ),
+                    )
+                    .into());
+            }
             Some(w)
         };
         let camera = Camera {
@@ -309,8 +320,10 @@ impl Run<'_> {
 }
 
 /// Runs a compiled scene: simulate, write frames and `result.json`; returns
-/// whether every check passed. A watchdog stop writes `result.json` first and
-/// then returns [`Error::Watchdog`].
+/// whether every check passed. A run the watchdog stops (NaN, a body out of
+/// bounds, runaway speed) is a failed run, not an error: `result.json` has
+/// `passed: false`, a failed `watchdog` check with the reason and a top-level
+/// `"stopped"` string, and the call returns `Ok(false)`.
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     let t0 = Instant::now();
     let s = &scene.spec;
@@ -346,7 +359,6 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     };
     let mut progress = Progress::new(opts.quiet, w.duration);
     let mut step = 0u64;
-    let mut watchdog = None;
     loop {
         out.frame(&run.world, step)?;
         if run.finished(step, max_steps) {
@@ -355,7 +367,6 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
         run.control();
         if let Err(e) = run.world.step() {
             run.observed.failure = Some(e.to_string());
-            watchdog = Some(e);
             break;
         }
         step += 1;
@@ -378,13 +389,11 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
         "steps": run.world.steps,
         "bodies": scene.bodies.len(),
         "frames": frames,
+        "stopped": run.observed.failure,
     });
     write_result(opts, &result)?;
-    if let Some(source) = watchdog {
-        return Err(Error::Watchdog {
-            file: scene.file.clone(),
-            source,
-        });
+    if let Some(f) = &run.observed.failure {
+        eprintln!("simrun: {}: the watchdog stopped the run: {f}", scene.file);
     }
     Ok(passed)
 }

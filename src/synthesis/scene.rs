@@ -6,7 +6,7 @@ use super::{plan, GraspResult, PlanError, PlanInput};
 use crate::collision::search::SearchOptions;
 use crate::error::LoadError;
 use crate::mechanics::{ConeSpec, ContactModel, TorqueScale};
-use crate::model::hand::{Hand, JointProfile};
+use crate::model::hand::{Hand, JointProfile, MAX_PROFILE_STEPS};
 use crate::model::shape::Pose;
 use crate::model::TriMesh;
 use serde::{Deserialize, Serialize};
@@ -178,6 +178,9 @@ impl LoadedScene {
     pub fn load(path: &Path) -> Result<Self, LoadError> {
         let file = path.display().to_string();
         let scene: GraspScene = crate::error::read_ron(path)?;
+        if let Some(place) = crate::finite::first_non_finite(&scene) {
+            return Err(err(&file, &place, "value is not finite (NaN or infinite)"));
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let hand = Hand::load(&dir.join(&scene.hand), None).map_err(|e| err(&file, "hand", e))?;
         if !(scene.object.scale.is_finite() && scene.object.scale > 0.0) {
@@ -212,12 +215,13 @@ impl LoadedScene {
             }
             for (k, (p, l)) in ps.iter().zip(fin.limits()).enumerate() {
                 let inside = |v: f64| v.is_finite() && v >= l.0 - 1e-12 && v <= l.1 + 1e-12;
-                if !inside(p.start) || !inside(p.end) || p.steps == 0 {
+                if !inside(p.start) || !inside(p.end) || p.steps == 0 || p.steps > MAX_PROFILE_STEPS
+                {
                     return Err(err(
                         &file,
                         &format!("profiles[{name:?}][{k}]"),
                         format!(
-                            "({}, {}, {} steps) must lie in the limits ({}, {}) with ≥ 1 step",
+                            "({}, {}, {} steps) must lie in the limits ({}, {}) with 1..=10000 steps",
                             p.start, p.end, p.steps, l.0, l.1
                         ),
                     ));

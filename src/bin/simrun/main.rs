@@ -117,17 +117,23 @@ enum Command {
         #[arg(default_value = "scenes/experiments")]
         dir: PathBuf,
     },
-    /// Compares two PNG frames: a pixel differs when a channel differs by more than
-    /// --threshold; exit 0 when at most --max-pixels differ, 1 when more, 2 when
-    /// unreadable or of different sizes. Prints JSON.
+    /// Compares two PNG frames, or two runs' frame folders (frames matched by
+    /// name): a pixel differs when a channel differs by more than --threshold, a
+    /// frame when more than --max-pixels differ. Exit 0 when everything matches,
+    /// 1 when not (or frames are missing or extra), 2 when unreadable or of
+    /// different sizes (files). Prints JSON.
     Diff {
-        /// First image.
+        /// First image or frame folder.
         a: PathBuf,
-        /// Second image.
+        /// Second image or frame folder.
         b: PathBuf,
-        /// Write a difference image here (differing pixels red).
+        /// Files: write a difference image here (differing pixels red). Folders:
+        /// write the difference images of the --worst worst frames into this folder.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Folders: how many difference images --out receives.
+        #[arg(long, default_value_t = 3)]
+        worst: usize,
         /// Channel difference (0–255) above which a pixel differs.
         #[arg(long, default_value_t = 8)]
         threshold: u8,
@@ -279,6 +285,7 @@ fn main() -> ExitCode {
             a,
             b,
             out,
+            worst,
             threshold,
             max_pixels,
         } => cmd::diff::run(
@@ -289,6 +296,7 @@ fn main() -> ExitCode {
                 threshold,
                 max_pixels,
             },
+            worst,
         ),
         Command::Golden { dir, backend } => cmd::diff::golden(&dir, backend),
         Command::Run {

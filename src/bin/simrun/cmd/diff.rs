@@ -5,8 +5,19 @@ use grasplab::render::diff::Tolerance;
 use grasplab::render::{Backend, Image};
 use std::path::Path;
 
-/// Compares two frames: exit 0 within tolerance, 1 not (2: unreadable or sizes differ).
-pub fn run(a: &Path, b: &Path, out: Option<&Path>, tol: Tolerance) -> Result<u8> {
+/// Compares two frames, or two frame folders (frames matched by name):
+/// exit 0 within tolerance, 1 not (2: unreadable, sizes differ, or a file
+/// against a folder).
+pub fn run(a: &Path, b: &Path, out: Option<&Path>, tol: Tolerance, worst: usize) -> Result<u8> {
+    match (a.is_dir(), b.is_dir()) {
+        (true, true) => return folders(a, b, out, tol, worst),
+        (false, false) => {}
+        _ => anyhow::bail!(
+            "{} vs {}: compare two PNG files or two folders, not one of each",
+            a.display(),
+            b.display()
+        ),
+    }
     let ia = Image::load(a)?;
     let ib = Image::load(b)?;
     let r = grasplab::render::diff::diff(&ia, &ib, tol)
@@ -25,6 +36,18 @@ pub fn run(a: &Path, b: &Path, out: Option<&Path>, tol: Tolerance) -> Result<u8>
             "within_tolerance": r.within,
         })
     );
+    Ok(if r.within { 0 } else { 1 })
+}
+
+/// `simrun diff A_DIR B_DIR [--out DIR]`: a JSON summary (missing and extra
+/// frames, failing frames, the first and the worst, every frame's count); the
+/// diff images of the `worst` worst failing frames go to `--out`.
+fn folders(a: &Path, b: &Path, out: Option<&Path>, tol: Tolerance, worst: usize) -> Result<u8> {
+    let r = grasplab::render::diff::diff_folders(a, b, tol, out.map(|o| (o, worst)))?;
+    let mut v = serde_json::to_value(&r)?;
+    v["threshold"] = tol.threshold.into();
+    v["max_pixels"] = tol.max_pixels.into();
+    println!("{v}");
     Ok(if r.within { 0 } else { 1 })
 }
 
