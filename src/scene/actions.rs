@@ -73,6 +73,10 @@ pub struct Motion {
     /// of length d lasts at least √(6d / max_accel) (the smoothstep's peak).
     #[serde(default = "d_accel")]
     pub max_accel: f64,
+    /// Place by the body's measured pose in the hand (default false: by the
+    /// replayed grasp transform, so in-hand slip shows in the placement).
+    #[serde(default)]
+    pub place_feedback: bool,
 }
 
 impl Default for Motion {
@@ -88,6 +92,7 @@ impl Default for Motion {
             settle: d_settle(),
             release_gap: d_gap(),
             max_accel: d_accel(),
+            place_feedback: false,
         }
     }
 }
@@ -258,8 +263,11 @@ pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) ->
 pub struct Carry {
     /// The body.
     pub object: String,
-    /// Simulated time at the start and end, s.
+    /// Simulated time of the first contact while closing (the carry's
+    /// start: slip is measured from here), s.
     pub from_s: f64,
+    /// When the fingers had closed and settled, s (null if the carry ended first).
+    pub closed_s: Option<f64>,
     /// End, s.
     pub to_s: f64,
     /// Largest drift of the body relative to the palm, length units.

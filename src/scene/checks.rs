@@ -76,8 +76,9 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
                 bodies: pat,
                 position_tol,
                 yaw_tol_deg,
+                tilt_tol_deg,
             } => {
-                let (mut worst, mut worst_yaw, mut n) = (0.0f64, 0.0f64, 0);
+                let (mut worst, mut worst_yaw, mut worst_tilt, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
                 for &b in &dynamic {
                     let (Some(t), true) = (super::run::target(scene, b), matches(pat, names[b]))
                     else {
@@ -91,6 +92,8 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
                         dy = 360.0 - dy;
                     }
                     worst_yaw = worst_yaw.max(dy);
+                    let cz = (0..3).map(|k| p[k][2] * t[k][2]).sum::<f64>();
+                    worst_tilt = worst_tilt.max(cz.clamp(-1.0, 1.0).acos().to_degrees());
                 }
                 checks.push(check(
                     "at_target_position",
@@ -106,11 +109,29 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
                         *y,
                     ));
                 }
+                if let Some(y) = tilt_tol_deg {
+                    checks.push(check(
+                        "at_target_tilt_deg",
+                        n > 0 && worst_tilt <= *y,
+                        worst_tilt.into(),
+                        *y,
+                    ));
+                }
             }
-            Check::Held { max_slip } => {
+            Check::Held {
+                max_slip,
+                max_rotation_deg,
+            } => {
+                let some = !ctrl.carries.is_empty();
                 let v = ctrl.carries.iter().map(|c| c.max_slip).fold(0.0, f64::max);
-                let ok = !ctrl.carries.is_empty() && v <= *max_slip;
-                checks.push(check("held", ok, v.into(), *max_slip));
+                checks.push(check("held", some && v <= *max_slip, v.into(), *max_slip));
+                let r = ctrl.carries.iter().map(|c| c.max_slip_deg).fold(0.0, f64::max);
+                checks.push(check(
+                    "held_rotation_deg",
+                    some && r <= *max_rotation_deg,
+                    r.into(),
+                    *max_rotation_deg,
+                ));
             }
             Check::MaxDrift {
                 bodies: pat,

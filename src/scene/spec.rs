@@ -41,6 +41,9 @@ fn d_size() -> (u32, u32) {
 fn d_up() -> [f64; 3] {
     [0.0, 0.0, 1.0]
 }
+fn d_held_deg() -> f64 {
+    5.0
+}
 fn d_fov() -> f64 {
     45.0
 }
@@ -253,12 +256,19 @@ pub enum Check {
         /// Yaw tolerance, degrees.
         #[serde(default)]
         yaw_tol_deg: Option<f64>,
+        /// Tilt tolerance (angle between the body's and the target's z axes), degrees.
+        #[serde(default)]
+        tilt_tol_deg: Option<f64>,
     },
-    /// Every carry kept its body within `max_slip` of where it sat in the hand
-    /// when the fingers closed (nothing dropped).
+    /// Every carry kept its body within `max_slip` and `max_rotation_deg` of
+    /// where it sat relative to the palm at the first contact while closing
+    /// (nothing dropped, shoved or turned in the hand).
     Held {
         /// Largest allowed slip, length units.
         max_slip: f64,
+        /// Largest allowed rotation in the hand, degrees (default 5).
+        #[serde(default = "d_held_deg")]
+        max_rotation_deg: f64,
     },
     /// Matching bodies moved at most `max_drift` from the last release (fingers
     /// open, hand retracted) to the end: the structure stands.

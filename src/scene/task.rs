@@ -63,6 +63,9 @@ enum Prim {
     },
     Joints(JointGoal),
     Wait(f64),
+    /// Closing on body `o` begins: its carry is measured from the first
+    /// contact of any hand link with it (so a shove while closing counts).
+    Touch(usize),
     CarryStart(usize),
     CarryEnd,
     /// The fingers are open and the hand is clear: poses for drift checks.
@@ -72,11 +75,28 @@ enum Prim {
 struct CarryState {
     object: usize,
     from: f64,
+    /// When the fingers had closed and settled (the old carry start).
+    closed: Option<f64>,
     rel0: Mat4,
     max_slip: f64,
     max_deg: f64,
     grip: std::collections::BTreeMap<String, f64>,
     samples: u64,
+}
+
+impl CarryState {
+    fn new(object: usize, from: f64, rel0: Mat4) -> Self {
+        CarryState {
+            object,
+            from,
+            closed: None,
+            rel0,
+            max_slip: 0.0,
+            max_deg: 0.0,
+            grip: Default::default(),
+            samples: 0,
+        }
+    }
 }
 
 struct Active {
@@ -95,6 +115,8 @@ pub struct Controller {
     /// Stored grasps (index = grasp id).
     pub grasps: Vec<Grasp>,
     carrying: Option<CarryState>,
+    /// A body the fingers are closing on, until they first touch it.
+    touch: Option<usize>,
     /// Finished carries.
     pub carries: Vec<Carry>,
     /// Dynamic body poses at the last release (for drift checks) and its time.
@@ -245,6 +267,7 @@ impl Controller {
                 }
                 Action::Close { grasp, object } => {
                     let (g, o) = (gid(grasp, i)?, bid(object, i)?);
+                    q.push_back(Prim::Touch(o));
                     q.push_back(Prim::Joints(JointGoal::Grasp(g)));
                     q.push_back(Prim::Wait(motion.settle));
                     q.push_back(Prim::CarryStart(o));
@@ -318,6 +341,7 @@ impl Controller {
                             },
                             true,
                         ));
+                        q.push_back(Prim::Touch(o));
                         q.push_back(Prim::Joints(JointGoal::Grasp(g)));
                         q.push_back(Prim::Wait(motion.settle));
                         q.push_back(Prim::CarryStart(o));
@@ -333,6 +357,7 @@ impl Controller {
             motion,
             grasps,
             carrying: None,
+            touch: None,
             carries: Vec::new(),
             last_release: None,
         })
@@ -455,16 +480,23 @@ impl Controller {
                     0.0
                 }
             }
+            Prim::Touch(o) => {
+                self.touch = Some(o);
+                return;
+            }
             Prim::CarryStart(o) => {
-                self.carrying = Some(CarryState {
-                    object: o,
-                    from: time,
-                    rel0: hand.relative(world, o),
-                    max_slip: 0.0,
-                    max_deg: 0.0,
-                    grip: Default::default(),
-                    samples: 0,
-                });
+                self.touch = None;
+                match &mut self.carrying {
+                    // Measured since the first contact: keep going.
+                    Some(c) if c.object == o => c.closed = Some(time),
+                    // No contact seen while closing: measure from now.
+                    _ => {
+                        self.carrying = Some(CarryState::new(o, time, hand.relative(world, o)));
+                        if let Some(c) = &mut self.carrying {
+                            c.closed = Some(time);
+                        }
+                    }
+                }
                 return;
             }
             Prim::Released => {
@@ -479,6 +511,7 @@ impl Controller {
                     self.carries.push(Carry {
                         object: world.bodies[c.object].name.clone(),
                         from_s: c.from,
+                        closed_s: c.closed,
                         to_s: time,
                         max_slip: c.max_slip,
                         max_slip_deg: c.max_deg,
@@ -498,11 +531,13 @@ impl Controller {
                 duration,
             } => {
                 let p0 = cur.palm;
-                // Placing aims the body's measured pose in the hand (not the
-                // planned one: closing shifts it a little) at the target.
-                let held = |g: usize| match &self.carrying {
-                    Some(c) => inverse(&hand.relative(world, c.object)),
-                    None => self.grasps[g].palm_in_object,
+                // Placing aims the replayed grasp transform (the planned palm
+                // pose in the object frame, the thesis's way) at the target;
+                // with `motion.place_feedback` it aims the body's measured
+                // pose in the hand instead (ground truth a robot lacks).
+                let held = |g: usize| match (&self.carrying, m.place_feedback) {
+                    (Some(c), true) => inverse(&hand.relative(world, c.object)),
+                    _ => self.grasps[g].palm_in_object,
                 };
                 let grasp_of = |g: usize, obj: &Mat4, up: f64, placing: bool| {
                     let rel = if placing {
@@ -584,8 +619,15 @@ impl Controller {
         });
     }
 
-    /// Records slip and grip of the carried body after a step.
+    /// Records slip and grip of the carried body after a step; while the
+    /// fingers close on a body, starts its carry at the first contact.
     pub fn observe(&mut self, world: &World, hand: &SimHand) {
+        if let (Some(o), None) = (self.touch, &self.carrying) {
+            if hand.grip(world, o).iter().any(|(_, f)| *f > 0.0) {
+                self.carrying = Some(CarryState::new(o, world.time, hand.relative(world, o)));
+                self.touch = None;
+            }
+        }
         if let Some(c) = &mut self.carrying {
             let rel = hand.relative(world, c.object);
             let d = mul(&inverse(&c.rel0), &rel);
