@@ -295,7 +295,7 @@ impl ser::SerializeStructVariant for Compound<'_> {
 }
 
 /// Captures a map key as text (strings and numbers; other keys stay unnamed).
-impl<'a> ser::Serializer for &'a mut KeyText {
+impl ser::Serializer for &mut KeyText {
     type Ok = ();
     type Error = Found;
     type SerializeSeq = ser::Impossible<(), Found>;

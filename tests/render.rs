@@ -177,3 +177,52 @@ fn unknown_backend_is_a_clear_error() {
     assert_eq!(code, 2);
     assert!(err.contains("unknown backend"), "{err}");
 }
+
+/// `simrun diff A_DIR B_DIR`: 0 when every frame matches, 1 with a missing,
+/// extra or differing frame (the first and the worst named, diff images of the
+/// worst written), 2 for a file against a folder.
+#[test]
+fn frame_folders_are_compared_frame_by_frame() {
+    let dir = tmp("folders");
+    let golden = Path::new("tests/golden/tower_run");
+    let copy = dir.join("copy");
+    std::fs::create_dir_all(&copy).unwrap();
+    let mut names: Vec<_> = std::fs::read_dir(golden)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 15);
+    for n in &names {
+        std::fs::copy(golden.join(n), copy.join(n)).unwrap();
+    }
+    let run = |a: &Path, extra: &[&str]| {
+        let mut args = vec!["diff", a.to_str().unwrap(), golden.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let (code, out, err) = simrun(&args);
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_default();
+        (code, v, err)
+    };
+    let (code, v, err) = run(&copy, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(v["compared"].as_u64().unwrap() as usize, names.len());
+    // One frame replaced by another (a moved scene), one missing.
+    let (x, y) = (
+        names[3].to_str().unwrap(),
+        names[names.len() - 1].to_str().unwrap(),
+    );
+    std::fs::copy(golden.join(y), copy.join(x)).unwrap();
+    std::fs::remove_file(copy.join(names[5].to_str().unwrap())).unwrap();
+    let out = dir.join("diffs");
+    let (code, v, _) = run(&copy, &["--out", out.to_str().unwrap(), "--worst", "1"]);
+    assert_eq!(code, 1);
+    assert_eq!(v["within"], false);
+    assert_eq!(v["failing"], 1);
+    assert_eq!(v["first_failing"], x);
+    assert_eq!(v["worst"][0], x);
+    assert_eq!(v["extra"][0], names[5].to_str().unwrap());
+    assert!(out.join(format!("diff_{x}")).exists());
+    let (code, _, err) = run(&copy.join(x), &[]);
+    assert_eq!(code, 2, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -14,12 +14,13 @@ fn tmp(tag: &str) -> PathBuf {
     d
 }
 
-/// The result without its wall times (the only thing allowed to differ).
+/// The result without its wall times (the only thing allowed to differ):
+/// `wall_time_s` and the planner stages' `time_s`.
 fn without_wall(mut v: serde_json::Value) -> serde_json::Value {
     fn strip(v: &mut serde_json::Value) {
         match v {
             serde_json::Value::Object(m) => {
-                m.retain(|k, _| !k.contains("wall_time"));
+                m.retain(|k, _| !k.contains("wall_time") && k != "time_s");
                 m.values_mut().for_each(strip);
             }
             serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
@@ -37,6 +38,19 @@ fn check<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
         .iter()
         .find(|c| c["name"] == name)
         .unwrap_or_else(|| panic!("no check {name} in {r}"))
+}
+
+/// The whole frame folder of a run against its golden folder (`simrun diff A_DIR B_DIR`).
+fn diff_golden_run(frames: &Path, golden: &str) {
+    let (code, out, err) = simrun(&[
+        "diff",
+        frames.to_str().unwrap(),
+        &format!("tests/golden/{golden}"),
+    ]);
+    assert_eq!(code, 0, "{golden}: {out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["within"], true);
+    assert!(v["compared"].as_u64().unwrap() >= 15, "{v}");
 }
 
 fn diff_golden(frame: &Path, golden: &str) {
@@ -148,6 +162,29 @@ fn tower_is_built_stands_and_is_deterministic() {
     let frames = ra["frames"].as_u64().unwrap();
     assert!(frames >= 20);
     diff_golden(&a.join("frames/frame_000008.png"), "tower_mid.png");
+    diff_golden_run(&a.join("frames"), "tower_run");
+    // Frames are byte-identical across processes: a third run, with frames.
+    let c = tmp("tower-c");
+    let (code, out, err) = simrun(&[
+        "scenes/tower.ron",
+        "--out",
+        c.to_str().unwrap(),
+        "--fps",
+        "0.1",
+        "--size",
+        "320x240",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    for i in 0..frames {
+        let f = format!("frames/frame_{i:06}.png");
+        assert_eq!(
+            std::fs::read(a.join(&f)).unwrap(),
+            std::fs::read(c.join(&f)).unwrap(),
+            "{f}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&c);
     diff_golden(
         &a.join(format!("frames/frame_{:06}.png", frames - 1)),
         "tower_end.png",
@@ -189,6 +226,7 @@ fn pick_and_place_carries_the_sphere_with_identical_frames() {
         );
     }
     diff_golden(&a.join("frames/frame_000008.png"), "pick_place_carry.png");
+    diff_golden_run(&a.join("frames"), "pick_place_run");
     diff_golden(
         &a.join(format!("frames/frame_{:06}.png", frames - 1)),
         "pick_place_end.png",

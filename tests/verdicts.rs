@@ -65,14 +65,26 @@ fn pick_and_place_checks_fail_when_the_outcome_is_wrong() {
     // μ = 0 on the fingers and the sphere: the three fingers close below the
     // sphere's equator, so normal forces alone cage it — still held (the
     // friction-alone control is the tower's side pinch, below).
-    let slick = edit(&good, "friction: 1.0, angular_damping", "friction: 0.0, angular_damping");
-    let slick = edit(&slick, "three_finger.ron\", friction: 1.0", "three_finger.ron\", friction: 0.0");
+    let slick = edit(
+        &good,
+        "friction: 1.0, angular_damping",
+        "friction: 0.0, angular_damping",
+    );
+    let slick = edit(
+        &slick,
+        "three_finger.ron\", friction: 1.0",
+        "three_finger.ron\", friction: 0.0",
+    );
     let (code, r, _) = run(&dir, "mu0", &slick);
     assert_eq!(code, 0, "{r}");
 
     // The target moved 3 units while the tasks still place the sphere on the
     // pedestal: at_target measures the 3 units and fails; nothing else does.
-    let far = edit(&good, "target: (xyz: (20.0, 0.0, 16.0))", "target: (xyz: (20.0, 3.0, 16.0))");
+    let far = edit(
+        &good,
+        "target: (xyz: (20.0, 0.0, 16.0))",
+        "target: (xyz: (20.0, 3.0, 16.0))",
+    );
     let far = edit(
         &far,
         "PickPlace(grasp: \"sphere\", objects: [\"sphere\"]),",
@@ -87,12 +99,20 @@ fn pick_and_place_checks_fail_when_the_outcome_is_wrong() {
     assert_eq!(check(&r, "held")["passed"], true);
     assert_eq!(check(&r, "none_below")["passed"], true);
     let moved = good.clone();
-    let moved_check = edit(&moved, "AtTarget(bodies: \"sphere\", position_tol: 0.5)", "AtTarget(bodies: \"sphere\", position_tol: 0.5, yaw_tol_deg: 3.0)");
+    let moved_check = edit(
+        &moved,
+        "AtTarget(bodies: \"sphere\", position_tol: 0.5)",
+        "AtTarget(bodies: \"sphere\", position_tol: 0.5, yaw_tol_deg: 3.0)",
+    );
     let (code, r, _) = run(&dir, "yaw_ok", &moved_check);
     assert_eq!(code, 0, "the sphere is placed without turning: yaw passes");
     assert_eq!(check(&r, "at_target_yaw_deg")["passed"], true);
     // The target turned 90° about z while the tasks place the sphere unturned.
-    let turned = edit(&moved_check, "target: (xyz: (20.0, 0.0, 16.0))", "target: (xyz: (20.0, 0.0, 16.0), rpy: (0.0, 0.0, 1.5707963267948966))");
+    let turned = edit(
+        &moved_check,
+        "target: (xyz: (20.0, 0.0, 16.0))",
+        "target: (xyz: (20.0, 0.0, 16.0), rpy: (0.0, 0.0, 1.5707963267948966))",
+    );
     let turned = edit(
         &turned,
         "PickPlace(grasp: \"sphere\", objects: [\"sphere\"]),",
@@ -106,19 +126,41 @@ fn pick_and_place_checks_fail_when_the_outcome_is_wrong() {
     assert!((yaw["value"].as_f64().unwrap() - 90.0).abs() < 5.0, "{yaw}");
 
     // Held rotation has its own limit: 0.01° fails on the same good run.
-    let strict = edit(&good, "Held(max_slip: 1.0)", "Held(max_slip: 1.0, max_rotation_deg: 0.01)");
+    let strict = edit(
+        &good,
+        "Held(max_slip: 1.0)",
+        "Held(max_slip: 1.0, max_rotation_deg: 0.01)",
+    );
     let (code, r, _) = run(&dir, "rot", &strict);
     assert_eq!(code, 1);
     assert_eq!(check(&r, "held")["passed"], true);
     assert_eq!(check(&r, "held_rotation_deg")["passed"], false);
 
     // Placed off the pedestal's edge: the sphere rolls off after release.
-    let edge = edit(&good, "target: (xyz: (20.0, 0.0, 16.0))", "target: (xyz: (24.0, 0.0, 16.0))");
-    let edge = edit(&edge, "Held(max_slip: 1.0),", "Held(max_slip: 1.0), MaxDrift(bodies: \"sphere\", max_drift: 0.3),");
+    let edge = edit(
+        &good,
+        "target: (xyz: (20.0, 0.0, 16.0))",
+        "target: (xyz: (24.0, 0.0, 16.0))",
+    );
+    let edge = edit(
+        &edge,
+        "Held(max_slip: 1.0),",
+        "Held(max_slip: 1.0), MaxDrift(bodies: \"sphere\", max_drift: 0.3),",
+    );
     let (code, r, _) = run(&dir, "edge", &edge);
     assert_eq!(code, 1);
-    assert_eq!(check(&r, "none_below")["passed"], false, "{}", check(&r, "none_below"));
-    assert_eq!(check(&r, "max_drift")["passed"], false, "{}", check(&r, "max_drift"));
+    assert_eq!(
+        check(&r, "none_below")["passed"],
+        false,
+        "{}",
+        check(&r, "none_below")
+    );
+    assert_eq!(
+        check(&r, "max_drift")["passed"],
+        false,
+        "{}",
+        check(&r, "max_drift")
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -131,8 +173,16 @@ fn one_block_tower(friction: f64) -> String {
         .replace("../hands/", &format!("{}/", hands.display()));
     let t = edit(&t, "per_row: 8,", "per_row: 1,");
     let t = edit(&t, "rows: 2,", "rows: 1,");
-    let t = edit(&t, "density: 1.0, friction: 1.0", &format!("density: 1.0, friction: {friction:?}"));
-    edit(&t, "rowdy.ron\", friction: 1.0", &format!("rowdy.ron\", friction: {friction:?}"))
+    let t = edit(
+        &t,
+        "density: 1.0, friction: 1.0",
+        &format!("density: 1.0, friction: {friction:?}"),
+    );
+    edit(
+        &t,
+        "rowdy.ron\", friction: 1.0",
+        &format!("rowdy.ron\", friction: {friction:?}"),
+    )
 }
 
 #[test]
@@ -161,7 +211,15 @@ const BOX: &str = r#"(name: "x", world: (duration: DURATION, bounds: ((-50.0, -5
   TASKS
   checks: [CHECKS])"#;
 
-fn box_scene(duration: f64, bottom: f64, floor: bool, z: f64, roll: f64, tasks: &str, checks: &str) -> String {
+fn box_scene(
+    duration: f64,
+    bottom: f64,
+    floor: bool,
+    z: f64,
+    roll: f64,
+    tasks: &str,
+    checks: &str,
+) -> String {
     BOX.replace("DURATION", &format!("{duration:?}"))
         .replace("BOTTOM", &format!("{bottom:?}"))
         .replace(
@@ -183,29 +241,83 @@ fn world_checks_fail_and_a_watchdog_stop_is_a_failed_run() {
     let dir = tmp("box");
     // Resting flat on the floor at its target: every check passes.
     let all = "AtTarget(bodies: \"b\", position_tol: 0.1, tilt_tol_deg: 3.0), AllAtRest(max_speed: 1.0), NoneBelow(z_min: 0.4, during: true)";
-    let (code, r, err) = run(&dir, "rest", &box_scene(1.0, -10.0, true, 0.5, 0.0, "", all));
+    let (code, r, err) = run(
+        &dir,
+        "rest",
+        &box_scene(1.0, -10.0, true, 0.5, 0.0, "", all),
+    );
     assert_eq!(code, 0, "{err} {r}");
     // Still falling when the run ends: not at rest.
-    let (code, r, _) = run(&dir, "moving", &box_scene(0.1, -10.0, true, 30.0, 0.0, "", "AllAtRest(max_speed: 1.0)"));
+    let (code, r, _) = run(
+        &dir,
+        "moving",
+        &box_scene(0.1, -10.0, true, 30.0, 0.0, "", "AllAtRest(max_speed: 1.0)"),
+    );
     assert_eq!(code, 1);
     let c = check(&r, "all_at_rest");
-    assert!(c["passed"] == false && c["value"].as_f64().unwrap() > 50.0, "{c}");
+    assert!(
+        c["passed"] == false && c["value"].as_f64().unwrap() > 50.0,
+        "{c}"
+    );
     // Lying on its long side: the position may pass, the tilt (90°) fails.
-    let (code, r, _) = run(&dir, "tilt", &box_scene(1.0, -10.0, true, 2.0, std::f64::consts::FRAC_PI_2, "", "AtTarget(bodies: \"b\", position_tol: 2.0, tilt_tol_deg: 3.0)"));
+    let (code, r, _) = run(
+        &dir,
+        "tilt",
+        &box_scene(
+            1.0,
+            -10.0,
+            true,
+            2.0,
+            std::f64::consts::FRAC_PI_2,
+            "",
+            "AtTarget(bodies: \"b\", position_tol: 2.0, tilt_tol_deg: 3.0)",
+        ),
+    );
     assert_eq!(code, 1);
     let t = check(&r, "at_target_tilt_deg");
-    assert!(t["passed"] == false && (t["value"].as_f64().unwrap() - 90.0).abs() < 2.0, "{t}");
+    assert!(
+        t["passed"] == false && (t["value"].as_f64().unwrap() - 90.0).abs() < 2.0,
+        "{t}"
+    );
     // Dropped onto the floor from 10: below a z_min of 5 once it lands.
-    let (code, r, _) = run(&dir, "below", &box_scene(1.0, -10.0, true, 10.0, 0.0, "", "NoneBelow(z_min: 5.0, during: true)"));
+    let (code, r, _) = run(
+        &dir,
+        "below",
+        &box_scene(
+            1.0,
+            -10.0,
+            true,
+            10.0,
+            0.0,
+            "",
+            "NoneBelow(z_min: 5.0, during: true)",
+        ),
+    );
     assert_eq!(code, 1);
     assert_eq!(check(&r, "none_below")["passed"], false);
     // A task list longer than the run: tasks_done fails.
-    let (code, r, _) = run(&dir, "tasks", &box_scene(0.5, -10.0, true, 0.5, 0.0, "tasks: [Wait(duration: 2.0)],", ""));
+    let (code, r, _) = run(
+        &dir,
+        "tasks",
+        &box_scene(
+            0.5,
+            -10.0,
+            true,
+            0.5,
+            0.0,
+            "tasks: [Wait(duration: 2.0)],",
+            "",
+        ),
+    );
     assert_eq!(code, 1);
     assert_eq!(check(&r, "tasks_done")["passed"], false);
     // No floor: the box falls out of the world's bounds; the watchdog stops
     // the run, result.json says why, exit 1 (not 2: the input was fine).
-    let (code, r, err) = run(&dir, "watchdog", &box_scene(5.0, -5.0, false, 0.5, 0.0, "", "NoneBelow(z_min: -100.0)"));
+    let (code, r, err) = run(
+        &dir,
+        "watchdog",
+        &box_scene(5.0, -5.0, false, 0.5, 0.0, "", "NoneBelow(z_min: -100.0)"),
+    );
     assert_eq!(code, 1, "{err}");
     assert_eq!(r["passed"], false);
     let w = check(&r, "watchdog");

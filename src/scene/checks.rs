@@ -125,7 +125,11 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
                 let some = !ctrl.carries.is_empty();
                 let v = ctrl.carries.iter().map(|c| c.max_slip).fold(0.0, f64::max);
                 checks.push(check("held", some && v <= *max_slip, v.into(), *max_slip));
-                let r = ctrl.carries.iter().map(|c| c.max_slip_deg).fold(0.0, f64::max);
+                let r = ctrl
+                    .carries
+                    .iter()
+                    .map(|c| c.max_slip_deg)
+                    .fold(0.0, f64::max);
                 checks.push(check(
                     "held_rotation_deg",
                     some && r <= *max_rotation_deg,
