@@ -324,3 +324,78 @@ fn nearest_facets_are_true_facets_in_increasing_offset_starting_with_the_closest
         }
     }
 }
+
+/// A search stopped at its iteration cap says so: GJK, ray shooting and the
+/// force-closure test built on them report `converged: false`, and the FC
+/// test then claims nothing; with the default caps the same inputs converge.
+#[test]
+fn capped_searches_report_that_they_did_not_converge() {
+    let mut rng = SplitMix64::new(11);
+    let set = random_set(&mut rng, 40, 6);
+    // A query point the full search needs several iterations for.
+    let (far, full) = (0..100)
+        .map(|_| {
+            let p: Vec<f64> = (0..6).map(|_| rng.range(-1.5, 1.5)).collect();
+            let g = gjk_distance(&set, &p, None, GjkOptions::default());
+            (p, g)
+        })
+        .find(|(_, g)| g.iterations >= 3 && g.distance > 0.0)
+        .unwrap();
+    assert!(full.converged);
+    let capped = gjk_distance(
+        &set,
+        &far,
+        None,
+        GjkOptions {
+            max_iter: 1,
+            ..GjkOptions::default()
+        },
+    );
+    assert!(!capped.converged && capped.distance >= full.distance - 1e-12);
+
+    let cube = cube_points(6);
+    let vc = vec![0.1; 6];
+    let mut u = vec![0.0; 6];
+    u[0] = 0.6;
+    u[1] = 0.8;
+    let r = ray_shoot(&cube, &vc, &u, 1e-12, None);
+    assert!(r.converged);
+    let r1 = grasplab::convex::ray_shoot_capped(&cube, &vc, &u, 1e-12, None, 1, 500);
+    assert!(!r1.converged, "{r1:?}");
+
+    // A force-closure grasp: six PF contacts at the cube's face centres plus
+    // the ray test's default caps → FC; one GJK iteration per step → not claimed.
+    use grasplab::mechanics::quality::{force_closure_capped, force_closure_points};
+    use grasplab::mechanics::{ConeSpec, Contact, TorqueScale, WrenchSpace};
+    let mut cs = Vec::new();
+    for k in 0..3 {
+        for s in [1.0, -1.0] {
+            // Off-centre points so the wrench centroid is not the origin.
+            let (mut p, mut n) = (
+                [
+                    rng.range(-0.4, 0.4),
+                    rng.range(-0.4, 0.4),
+                    rng.range(-0.4, 0.4),
+                ],
+                [0.0; 3],
+            );
+            p[k] = s;
+            n[k] = -s;
+            cs.push(Contact {
+                p,
+                n,
+                t: None,
+                mu: 0.5,
+                gamma: 0.0,
+            });
+        }
+    }
+    let ws = WrenchSpace::new(&cs, ConeSpec::pf(8), [0.0; 3], TorqueScale::None, None).unwrap();
+    let ok = force_closure_points(&ws.points());
+    assert!(
+        ok.force_closure && ok.converged && ok.ray_iterations > 0,
+        "{ok:?}"
+    );
+    let cut = force_closure_capped(&ws.points(), 1, 1);
+    assert!(!cut.converged && !cut.force_closure, "{cut:?}");
+}

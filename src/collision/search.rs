@@ -56,6 +56,8 @@ pub struct SearchStats {
     pub ccd_iterations: u64,
     /// Candidates recorded (after removing duplicates).
     pub candidates: u64,
+    /// Sweeps that stopped at their iteration cap (counted as collision free).
+    pub unconverged: u64,
 }
 
 /// Search settings.
@@ -154,6 +156,7 @@ impl Search<'_> {
         let re = sweep(&moving, &hinge, range, self.env, &self.opts.sweep);
         self.stats.ccd_sweeps += 1;
         self.stats.ccd_iterations += re.iterations as u64;
+        self.stats.unconverged += u64::from(!re.converged);
         if re.flag == SweepFlag::InterferenceAtStart {
             return;
         }
@@ -171,6 +174,7 @@ impl Search<'_> {
         );
         self.stats.ccd_sweeps += 1;
         self.stats.ccd_iterations += ro.iterations as u64;
+        self.stats.unconverged += u64::from(!ro.converged);
         if ro.flag == SweepFlag::InterferenceAtStart {
             return;
         }

@@ -25,7 +25,13 @@ pub struct SweepResult {
     pub t: f64,
     /// Conservative-advancement iterations.
     pub iterations: u32,
+    /// False when the iteration cap ended the sweep (reported as collision free).
+    pub converged: bool,
 }
+
+/// Most conservative-advancement iterations of one sweep (each advances `t`
+/// by at least `min_step`, so a finite sweep ends long before).
+pub const MAX_SWEEP_ITER: u32 = 100_000;
 
 /// Sweep tolerances.
 #[derive(Debug, Clone, Copy)]
@@ -107,6 +113,7 @@ pub fn sweep(
             flag: SweepFlag::CollisionFree,
             t: 1.0,
             iterations: 0,
+            converged: true,
         };
     }
     let at = |t: f64| -> Vec<Pose> {
@@ -124,6 +131,7 @@ pub fn sweep(
             flag: SweepFlag::InterferenceAtStart,
             t: 0.0,
             iterations: 0,
+            converged: true,
         };
     }
     let rates: Vec<f64> = bodies
@@ -153,6 +161,7 @@ pub fn sweep(
                 flag: SweepFlag::TocFound,
                 t,
                 iterations: it,
+                converged: true,
             };
         }
         if t + step >= 1.0 {
@@ -160,6 +169,7 @@ pub fn sweep(
                 flag: SweepFlag::CollisionFree,
                 t: 1.0,
                 iterations: it,
+                converged: true,
             };
         }
         if step >= opts.min_step {
@@ -181,6 +191,7 @@ pub fn sweep(
                 flag: SweepFlag::TocFound,
                 t: lo,
                 iterations: it,
+                converged: true,
             };
         }
         if next >= 1.0 {
@@ -188,14 +199,16 @@ pub fn sweep(
                 flag: SweepFlag::CollisionFree,
                 t: 1.0,
                 iterations: it,
+                converged: true,
             };
         }
         t = next;
-        if it > 100_000 {
+        if it > MAX_SWEEP_ITER {
             return SweepResult {
                 flag: SweepFlag::CollisionFree,
                 t: 1.0,
                 iterations: it,
+                converged: false,
             };
         }
     }

@@ -25,6 +25,9 @@ pub struct GjkResult {
     pub simplex: Vec<f64>,
     /// Number of GJK iterations (support queries).
     pub iterations: usize,
+    /// False when the iteration cap stopped the search before its tolerance
+    /// (the distance is then only an upper bound).
+    pub converged: bool,
 }
 
 /// Options for [`gjk_distance`].
@@ -218,13 +221,16 @@ pub fn gjk_distance<S: SupportMap + ?Sized>(
                 closest: v,
                 simplex,
                 iterations,
+                converged: true,
             };
         }
         if iterations >= opts.max_iter || dist >= last {
+            // No progress (dist ≥ last) is the numerical floor: converged.
             return GjkResult {
                 distance: dist.min(last),
                 closest: v,
                 simplex,
+                converged: iterations < opts.max_iter,
                 iterations,
             };
         }
@@ -238,6 +244,7 @@ pub fn gjk_distance<S: SupportMap + ?Sized>(
                 closest: v,
                 simplex,
                 iterations,
+                converged: true,
             };
         }
         simplex.extend_from_slice(&w);

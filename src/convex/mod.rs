@@ -14,5 +14,5 @@ pub use hull::{
 };
 pub use hyperplane::{Halfspace, Hyperplane};
 pub use linalg::rank;
-pub use ray::{ray_shoot, RayResult};
+pub use ray::{ray_shoot, ray_shoot_capped, RayResult, RAY_MAX_ITER};
 pub use support::{PointSet, SupportMap};

@@ -18,7 +18,13 @@ pub struct RayResult {
     pub gjk_iterations: usize,
     /// Set when the search stopped early because `t` fell below `stop_below`.
     pub stopped_early: bool,
+    /// False when the iteration cap (or a GJK call's cap) ended the search
+    /// before the tolerance: `t` is then not the boundary distance.
+    pub converged: bool,
 }
+
+/// Most ray-shooting steps of [`ray_shoot`].
+pub const RAY_MAX_ITER: usize = 1000;
 
 /// Shoots the ray `R(u) = v_c + t·u, t ≥ 0` from `v_c` (assumed inside `C`) and
 /// returns where it crosses the boundary of `C`.
@@ -34,6 +40,20 @@ pub fn ray_shoot<S: SupportMap + ?Sized>(
     eps: f64,
     stop_below: Option<f64>,
 ) -> RayResult {
+    ray_shoot_capped(set, vc, u, eps, stop_below, RAY_MAX_ITER, 500)
+}
+
+/// [`ray_shoot`] with explicit caps: at most `max_iter` steps of at most
+/// `gjk_max_iter` GJK iterations each; hitting either sets `converged: false`.
+pub fn ray_shoot_capped<S: SupportMap + ?Sized>(
+    set: &S,
+    vc: &[f64],
+    u: &[f64],
+    eps: f64,
+    stop_below: Option<f64>,
+    max_iter: usize,
+    gjk_max_iter: usize,
+) -> RayResult {
     let d = set.dim();
     let mut s = vec![0.0; d];
     let h = set.support(u, &mut s);
@@ -41,8 +61,9 @@ pub fn ray_shoot<S: SupportMap + ?Sized>(
     let opts = GjkOptions {
         eps_abs: eps * 0.5,
         eps_rel: 1e-9,
-        max_iter: 500,
+        max_iter: gjk_max_iter,
     };
+    let mut converged = true;
     let mut b: Vec<f64> = vc.iter().zip(u).map(|(c, ui)| c + t * ui).collect();
     let mut warm: Option<Vec<f64>> = Some(s.clone());
     let mut iterations = 0;
@@ -56,6 +77,7 @@ pub fn ray_shoot<S: SupportMap + ?Sized>(
                     iterations,
                     gjk_iterations,
                     stopped_early: true,
+                    converged,
                 };
             }
         }
@@ -66,18 +88,24 @@ pub fn ray_shoot<S: SupportMap + ?Sized>(
                 iterations,
                 gjk_iterations,
                 stopped_early: false,
+                converged,
             };
         }
         let g = gjk_distance(set, &b, warm.as_deref(), opts);
         iterations += 1;
         gjk_iterations += g.iterations;
-        if g.distance <= eps || iterations >= 1000 {
+        converged &= g.converged;
+        if g.distance > eps && iterations >= max_iter {
+            converged = false;
+        }
+        if g.distance <= eps || iterations >= max_iter {
             return RayResult {
                 t: dot(u, &g.closest) - dot(u, vc),
                 z: g.closest,
                 iterations,
                 gjk_iterations,
                 stopped_early: false,
+                converged,
             };
         }
         let denom: f64 = b
@@ -94,6 +122,7 @@ pub fn ray_shoot<S: SupportMap + ?Sized>(
                 iterations,
                 gjk_iterations,
                 stopped_early: false,
+                converged,
             };
         }
         let step = g.distance * g.distance / denom;

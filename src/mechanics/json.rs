@@ -341,6 +341,7 @@ pub fn quality_json(req: &QualityRequest, q: &Quality) -> Value {
             "volume": "full convex hull (quickhull)",
         },
         "stats": {
+            "converged": q.closure.converged,
             "ray_iterations": q.closure.ray_iterations,
             "gjk_iterations": q.closure.gjk_iterations,
             "ball_points_added": q.ball.points_added,

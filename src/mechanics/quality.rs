@@ -2,7 +2,7 @@
 
 use super::wrench::WrenchSpace;
 use crate::convex::{
-    convex_hull, largest_ball, linalg, ray_shoot, BallResult, HullError, HullOptions, PointSet,
+    convex_hull, largest_ball, linalg, BallResult, HullError, HullOptions, PointSet,
 };
 
 /// Relative tolerance of the rank test (of the largest wrench norm).
@@ -24,6 +24,9 @@ pub struct ForceClosure {
     pub ray_iterations: usize,
     /// GJK iterations over all ray-shooting steps.
     pub gjk_iterations: usize,
+    /// False when ray shooting or GJK stopped at an iteration cap: force
+    /// closure is then not claimed (`force_closure` is false).
+    pub converged: bool,
 }
 
 /// Force closure of the point set `w` (6-D wrenches) by ray shooting.
@@ -36,6 +39,15 @@ pub struct ForceClosure {
 /// (eq. 3.23), and the wrenches span all six dimensions. A centroid at the
 /// origin (undefined ray) is force closure exactly when the rank is 6.
 pub fn force_closure_points(w: &PointSet) -> ForceClosure {
+    force_closure_capped(w, crate::convex::RAY_MAX_ITER, 500)
+}
+
+/// [`force_closure_points`] with explicit ray-shooting and GJK iteration caps.
+pub fn force_closure_capped(
+    w: &PointSet,
+    ray_max_iter: usize,
+    gjk_max_iter: usize,
+) -> ForceClosure {
     let rank = linalg::rank(w.as_flat(), 6, RANK_TOL);
     let mut out = ForceClosure {
         force_closure: false,
@@ -44,6 +56,7 @@ pub fn force_closure_points(w: &PointSet) -> ForceClosure {
         boundary_distance: None,
         ray_iterations: 0,
         gjk_iterations: 0,
+        converged: true,
     };
     if rank < 6 {
         return out;
@@ -58,11 +71,21 @@ pub fn force_closure_points(w: &PointSet) -> ForceClosure {
     }
     let u: Vec<f64> = wc.iter().map(|x| -x / dc).collect();
     let margin = 1e-9 * scale;
-    let r = ray_shoot(w, &wc, &u, 1e-10 * scale, Some(dc + margin));
+    let r = crate::convex::ray_shoot_capped(
+        w,
+        &wc,
+        &u,
+        1e-10 * scale,
+        Some(dc + margin),
+        ray_max_iter,
+        gjk_max_iter,
+    );
     out.boundary_distance = Some(r.t);
     out.ray_iterations = r.iterations;
     out.gjk_iterations = r.gjk_iterations;
-    out.force_closure = !r.stopped_early && r.t > dc + margin;
+    out.converged = r.converged;
+    // An unconverged boundary distance is no proof: FC is not claimed from it.
+    out.force_closure = r.converged && !r.stopped_early && r.t > dc + margin;
     out
 }
 

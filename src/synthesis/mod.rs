@@ -159,6 +159,7 @@ impl State<'_> {
         let (cands, stats) = self.search(f);
         report.ccd_sweeps += stats.ccd_sweeps;
         report.ccd_iterations += stats.ccd_iterations;
+        report.unconverged += stats.unconverged;
         report.candidates += cands.len() as u64;
         outcome.candidates = cands.len();
         if cands.is_empty() {
@@ -247,6 +248,16 @@ fn most_wrenches(ids: impl IntoIterator<Item = usize>, gsets: &[Vec<WrenchSet>])
     best.map(|b| b.0)
 }
 
+/// The ray-shooting force-closure test, counting unconverged answers in the
+/// stage's report (an unconverged test never claims force closure).
+fn fc_counted(pts: &PointSet, report: &mut StageReport) -> crate::mechanics::ForceClosure {
+    let fc = force_closure_points(pts);
+    if !fc.converged {
+        report.unconverged += 1;
+    }
+    fc
+}
+
 /// Runs both stages.
 pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     let hand = input.hand;
@@ -326,7 +337,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     let mut closed = false;
     if !st.sets.is_empty() {
         r1.quality_evaluations += 1;
-        closed = force_closure_points(&State::points(&st.sets)).force_closure;
+        closed = fc_counted(&State::points(&st.sets), &mut r1).force_closure;
     }
     while !closed && next < input.order.len() {
         let f = input.order[next];
@@ -354,7 +365,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
                     let mut p = State::points(&all).as_flat().to_vec();
                     p.extend_from_slice(&[0.0; 6]);
                     r1.quality_evaluations += 1;
-                    let fc = force_closure_points(&PointSet::new(6, p[..p.len() - 6].to_vec()));
+                    let fc = fc_counted(&PointSet::new(6, p[..p.len() - 6].to_vec()), &mut r1);
                     if fc.force_closure {
                         best = Some((i, usize::MAX, 0));
                         break;
@@ -395,7 +406,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
                     let mut all = st.sets.clone();
                     all.extend(gsets[i].iter().cloned());
                     r1.quality_evaluations += 1;
-                    if force_closure_points(&State::points(&all)).force_closure {
+                    if fc_counted(&State::points(&all), &mut r1).force_closure {
                         pick = Some(i);
                         break;
                     }
@@ -417,7 +428,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             &mut fingers[f],
         );
         r1.quality_evaluations += 1;
-        closed = force_closure_points(&State::points(&st.sets)).force_closure;
+        closed = fc_counted(&State::points(&st.sets), &mut r1).force_closure;
     }
     st.finish(&mut r1, t1, searched)?;
     let fc1 = r1.force_closure;

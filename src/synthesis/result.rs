@@ -53,6 +53,9 @@ pub struct StageReport {
     pub quality_evaluations: u64,
     /// Support-point queries against hyperplanes.
     pub support_queries: u64,
+    /// Force-closure tests and CCD sweeps that stopped at an iteration cap
+    /// (0 on every run seen; an unconverged test never claims force closure).
+    pub unconverged: u64,
 }
 
 /// Per-finger outcome.

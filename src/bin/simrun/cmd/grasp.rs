@@ -53,6 +53,14 @@ pub fn run(
         .map_err(|e| anyhow!("{}: {e}", scene.display()))?;
     for st in &r.stages {
         println!("{}", stage_line(st));
+        if st.unconverged > 0 {
+            eprintln!(
+                "simrun: warning: {}: stage {}: {} force-closure tests or sweeps stopped at their iteration caps",
+                scene.display(),
+                st.stage,
+                st.unconverged
+            );
+        }
     }
     if let Some(out) = json {
         write_json(out, &s.report(&r))?;

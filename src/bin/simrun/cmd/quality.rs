@@ -40,6 +40,11 @@ pub fn run(file: &Path, no_volume: bool, pretty: bool) -> Result<u8> {
         ..Default::default()
     };
     let q = evaluate(&ws, opts).map_err(|e| anyhow!("{name}: {e}"))?;
+    if !q.closure.converged {
+        eprintln!(
+            "simrun: warning: {name}: ray shooting stopped at its iteration cap: force closure is not claimed"
+        );
+    }
     let v = quality_json(&req, &q);
     let out = if pretty {
         serde_json::to_string_pretty(&v)?
