@@ -204,6 +204,36 @@ fn a_pinch_at_zero_friction_drops_the_block() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+#[test]
+fn a_hand_driven_into_the_floor_fails_hand_clear() {
+    let dir = tmp("clear");
+    let hands = std::fs::canonicalize("hands").unwrap();
+    let scene = |z: f64| {
+        format!(
+            r#"(name: "clear", world: (),
+  bodies: [(name: "floor", shape: Box(size: (60.0, 60.0, 2.0)), kind: Static, pose: (xyz: (0.0, 0.0, -1.0)))],
+  hand: (file: "{}/three_finger.ron", palm: (xyz: (0.0, 0.0, 30.0), rpy: (3.141592653589793, 0.0, 0.0))),
+  tasks: [Move(to: (xyz: (0.0, 0.0, {z:?}), rpy: (3.141592653589793, 0.0, 0.0)))],
+  camera: (eye: (40.0, -40.0, 30.0), target: (0.0, 0.0, 0.0)),
+  checks: [HandClear(max_depth: 0.05)])"#,
+            hands.display()
+        )
+    };
+    // Lowered to 20 above the floor: clear.
+    let (code, r, err) = run(&dir, "above", &scene(20.0));
+    assert_eq!(code, 0, "{err} {r}");
+    assert_eq!(check(&r, "hand_clear")["value"], 0.0);
+    // Lowered to 5: the fingers (15 long) pass through the floor, which
+    // rapier never reports for a kinematic body; the check measures it.
+    let (code, r, _) = run(&dir, "through", &scene(5.0));
+    assert_eq!(code, 1);
+    let c = check(&r, "hand_clear");
+    assert_eq!(c["passed"], false, "{c}");
+    assert!(c["value"].as_f64().unwrap() > 1.0, "{c}");
+    assert_eq!(c["worst_body"], "floor");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 const BOX: &str = r#"(name: "x", world: (duration: DURATION, bounds: ((-50.0, -50.0, BOTTOM), (50.0, 50.0, 50.0))),
   bodies: [FLOOR(name: "b", shape: Box(size: (2.0, 4.0, 1.0)), kind: Dynamic, pose: (xyz: (0.0, 0.0, Z), rpy: (ROLL, 0.0, 0.0)),
             target: (xyz: (0.0, 0.0, 0.5)))],

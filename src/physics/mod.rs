@@ -330,21 +330,7 @@ impl World {
                 {
                     continue;
                 }
-                let (c1, c2) = (&self.world.colliders[*ci], &self.world.colliders[*cj]);
-                let (p1, p2) = (c1.position(), c2.position());
-                let depth = match parry3d_f64::query::contact(p1, c1.shape(), p2, c2.shape(), 0.0) {
-                    Ok(Some(c)) => -c.dist,
-                    Ok(None) => 0.0,
-                    // Pairs without a contact query (e.g. round shapes): an
-                    // intersection counts as an overlap of unknown depth.
-                    Err(_) => {
-                        match parry3d_f64::query::intersection_test(p1, c1.shape(), p2, c2.shape())
-                        {
-                            Ok(r) if r.intersecting => f64::INFINITY,
-                            _ => 0.0,
-                        }
-                    }
-                };
+                let depth = self.pair_depth(*ci, *cj);
                 if depth > tol && !out.iter().any(|o| o.0 == *i && o.1 == *j) {
                     out.push((*i, *j, depth));
                 }
@@ -353,6 +339,55 @@ impl World {
         // Report in body order, whatever the sweep order was.
         out.sort_by_key(|o| (o.0, o.1));
         out
+    }
+
+    /// Penetration depth (≥ 0) of two colliders at their current poses; 0
+    /// when apart or touching. Pairs without a contact query (e.g. round
+    /// shapes) that intersect count as an overlap of unknown (infinite) depth.
+    fn pair_depth(&self, ci: ColliderHandle, cj: ColliderHandle) -> f64 {
+        let (c1, c2) = (&self.world.colliders[ci], &self.world.colliders[cj]);
+        let (p1, p2) = (c1.position(), c2.position());
+        match parry3d_f64::query::contact(p1, c1.shape(), p2, c2.shape(), 0.0) {
+            Ok(Some(c)) => (-c.dist).max(0.0),
+            Ok(None) => 0.0,
+            Err(_) => match parry3d_f64::query::intersection_test(p1, c1.shape(), p2, c2.shape()) {
+                Ok(r) if r.intersecting => f64::INFINITY,
+                _ => 0.0,
+            },
+        }
+    }
+
+    /// The deepest penetration (≥ 0, length units) of any collider of the
+    /// bodies `ids` into any static body, and that static body — rapier
+    /// computes no contacts between kinematic and static bodies, so a
+    /// kinematic hand passing through the floor would otherwise go unseen.
+    pub fn static_penetration(&self, ids: &[usize]) -> (f64, Option<usize>) {
+        let mut best = (0.0, None);
+        let statics: Vec<(usize, ColliderHandle)> = self
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.kind == BodyKind::Static && b.removed.is_none())
+            .flat_map(|(i, b)| b.colliders.iter().map(move |&c| (i, c)))
+            .collect();
+        for &id in ids {
+            if self.bodies[id].removed.is_some() {
+                continue;
+            }
+            for &ch in &self.bodies[id].colliders {
+                let a = self.world.colliders[ch].compute_aabb();
+                for &(si, sc) in &statics {
+                    if !a.intersects(&self.world.colliders[sc].compute_aabb()) {
+                        continue;
+                    }
+                    let d = self.pair_depth(ch, sc);
+                    if d > best.0 {
+                        best = (d, Some(si));
+                    }
+                }
+            }
+        }
+        best
     }
 
     /// Removes body `id` and its colliders while running (its id stays

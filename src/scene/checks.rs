@@ -18,6 +18,9 @@ pub struct Observed {
     pub lowest_ever: f64,
     /// The watchdog's message when it stopped the run.
     pub failure: Option<String>,
+    /// The hand's deepest penetration into a static body over the run and
+    /// that body (tracked when a `HandClear` check asks).
+    pub hand_depth: (f64, Option<usize>),
 }
 
 /// Whether `name` matches `pattern` (a name, or a prefix ending in `*`).
@@ -136,6 +139,12 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
                     r.into(),
                     *max_rotation_deg,
                 ));
+            }
+            Check::HandClear { max_depth } => {
+                let (d, b) = seen.hand_depth;
+                let mut c = check("hand_clear", d <= *max_depth, d.into(), *max_depth);
+                c["worst_body"] = b.map(|b| names[b]).into();
+                checks.push(c);
             }
             Check::MaxDrift {
                 bodies: pat,

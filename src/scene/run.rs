@@ -288,6 +288,8 @@ pub struct Run<'a> {
     /// What the checks need from the whole run.
     pub observed: Observed,
     track_lowest: bool,
+    /// Hand body ids, when a `HandClear` check asks for them every step.
+    hand_ids: Option<Vec<usize>>,
 }
 
 impl Run<'_> {
@@ -307,6 +309,12 @@ impl Run<'_> {
         }
         if self.track_lowest {
             self.observed.lowest_ever = self.observed.lowest_ever.min(checks::lowest(&self.world));
+        }
+        if let Some(ids) = &self.hand_ids {
+            let (d, b) = self.world.static_penetration(ids);
+            if d > self.observed.hand_depth.0 {
+                self.observed.hand_depth = (d, b);
+            }
         }
     }
 
@@ -344,7 +352,16 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     let observed = Observed {
         lowest_ever: checks::lowest(&world),
         failure: None,
+        hand_depth: (0.0, None),
     };
+    let hand_ids = hand
+        .as_ref()
+        .filter(|_| {
+            s.checks
+                .iter()
+                .any(|c| matches!(c, Check::HandClear { .. }))
+        })
+        .map(|h| h.names.iter().map(|(_, id)| *id).collect());
     let mut run = Run {
         scene,
         world,
@@ -352,6 +369,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
         ctrl,
         observed,
         track_lowest,
+        hand_ids,
     };
     let max_steps = match w.duration {
         Some(d) => (d / w.dt).round() as u64,

@@ -278,6 +278,12 @@ pub enum Check {
         /// Largest allowed drift, length units.
         max_drift: f64,
     },
+    /// The hand never entered a static body (floor, pedestals) deeper than
+    /// `max_depth` at any step (rapier itself ignores kinematic–static pairs).
+    HandClear {
+        /// Largest allowed penetration, length units.
+        max_depth: f64,
+    },
     /// Every dynamic body moves slower than `max_speed` (length units / s).
     AllAtRest {
         /// Speed limit.
