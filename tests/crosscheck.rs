@@ -9,35 +9,9 @@ use grasplab::mechanics::{
     evaluate, ConeSpec, Contact, ContactModel, QualityOptions, TorqueScale, WrenchSpace,
 };
 use grasplab::util::SplitMix64;
-use minilp::{ComparisonOp, OptimizationDirection, Problem};
 
-/// LP formulation of force closure: the origin is in the relative interior of
-/// conv(W) iff it is a convex combination with all weights ≥ t for some t > 0.
-/// Together with rank 6, that is "origin in the interior".
-fn lp_closure_margin(w: &PointSet) -> f64 {
-    let mut pb = Problem::new(OptimizationDirection::Maximize);
-    let t = pb.add_var(1.0, (f64::NEG_INFINITY, 1.0));
-    let lam: Vec<_> = (0..w.len())
-        .map(|_| pb.add_var(0.0, (0.0, f64::INFINITY)))
-        .collect();
-    for k in 0..6 {
-        let expr: Vec<_> = lam
-            .iter()
-            .enumerate()
-            .map(|(i, &l)| (l, w.point(i)[k]))
-            .collect();
-        pb.add_constraint(&expr[..], ComparisonOp::Eq, 0.0);
-    }
-    let ones: Vec<_> = lam.iter().map(|&l| (l, 1.0)).collect();
-    pb.add_constraint(&ones[..], ComparisonOp::Eq, 1.0);
-    for &l in &lam {
-        pb.add_constraint([(l, 1.0), (t, -1.0)], ComparisonOp::Ge, 0.0);
-    }
-    match pb.solve() {
-        Ok(s) => s.objective(),
-        Err(_) => -1.0,
-    }
-}
+mod common;
+use common::{cofactor_normal, lp_closure_margin};
 
 fn random_case(model: ContactModel, seed: u64) -> (Vec<Contact>, ConeSpec) {
     let mut rng = SplitMix64::new(seed ^ 0xC0FFEE);
@@ -125,50 +99,6 @@ fn crosscheck_sfcl() {
 #[test]
 fn crosscheck_sfce() {
     run_model(ContactModel::SfcE, 1000);
-}
-
-/// Hyperplane normal through 6 points by cofactor expansion (independent of the
-/// library's Gram–Schmidt): n_j = (−1)^j det(M without column j).
-fn cofactor_normal(rows: &[[f64; 6]; 5]) -> [f64; 6] {
-    let mut n = [0.0; 6];
-    for j in 0..6 {
-        let mut m = [[0.0; 5]; 5];
-        for r in 0..5 {
-            let mut c2 = 0;
-            for c in 0..6 {
-                if c != j {
-                    m[r][c2] = rows[r][c];
-                    c2 += 1;
-                }
-            }
-        }
-        n[j] = if j % 2 == 0 { 1.0 } else { -1.0 } * det5(m);
-    }
-    n
-}
-
-fn det5(mut m: [[f64; 5]; 5]) -> f64 {
-    let mut det = 1.0;
-    for c in 0..5 {
-        let p = (c..5)
-            .max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))
-            .unwrap();
-        if m[p][c] == 0.0 {
-            return 0.0;
-        }
-        if p != c {
-            m.swap(p, c);
-            det = -det;
-        }
-        det *= m[c][c];
-        for r in c + 1..5 {
-            let f = m[r][c] / m[c][c];
-            for k in c..5 {
-                m[r][k] -= f * m[c][k];
-            }
-        }
-    }
-    det
 }
 
 /// Brute-force ε: min signed offset over all supporting planes through 6 points.

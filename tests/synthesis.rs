@@ -210,20 +210,41 @@ fn unreachable_object_and_missing_closure_are_results_with_exit_1() {
     assert!(
         String::from_utf8_lossy(&out.stderr).contains("finger \"finger2\": no contact candidates")
     );
-    // Only one finger allowed to close (the others' profiles pinned open at their
-    // start, a range of zero): the palm and one finger cannot reach closure here.
-    let one = write_scene(
-        &dir,
-        "one.ron",
-        &format!(
-            r#"(name: "one", hand: {hand:?}, object: (file: {sphere:?}, pose: (xyz: (0.0, 0.0, 4.0))),
-               search_order: ["finger1"],
-               profiles: {{"finger1": [(start: -0.6, end: -0.6, steps: 1), (start: 0.0, end: 0.0, steps: 1), (start: 0.0, end: 0.0, steps: 1)]}})"#
-        ),
-    );
-    let s = LoadedScene::load(&one).unwrap();
+    // Pinned profiles (a range of zero at an open posture) keep a finger
+    // from moving: with finger2 and finger3 pinned, all three are searched,
+    // the pinned two find no candidates and stay open, and finger1 — which
+    // wraps the sphere with three links — closes the grasp alone.
+    let pinned = "[(start: -0.6, end: -0.6, steps: 1), (start: 0.0, end: 0.0, steps: 1), (start: 0.0, end: 0.0, steps: 1)]";
+    let scene = |name: &str, pins: &[&str]| {
+        let p: Vec<String> = pins.iter().map(|f| format!("{f:?}: {pinned}")).collect();
+        write_scene(
+            &dir,
+            name,
+            &format!(
+                r#"(name: "one", hand: {hand:?}, object: (file: {sphere:?}, pose: (xyz: (0.0, 0.0, 4.0))),
+                   search_order: ["finger1", "finger2", "finger3"], profiles: {{{}}})"#,
+                p.join(", ")
+            ),
+        )
+    };
+    let s = LoadedScene::load(&scene("one.ron", &["finger2", "finger3"])).unwrap();
     let r = s.run(false).unwrap();
-    assert!(r.failure.is_some());
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    let f = |n: &str| &r.fingers[s.hand.finger(n).unwrap()];
+    assert!(f("finger1").joints.is_some() && f("finger1").candidates > 0);
+    for n in ["finger2", "finger3"] {
+        assert!(f(n).stage > 0, "{n} was searched");
+        assert!(
+            f(n).joints.is_none() && f(n).candidates == 0,
+            "{n}: {:?}",
+            f(n)
+        );
+    }
+    assert_eq!(r.stages[0].fingers_added, vec!["finger1".to_string()]);
+    // All three pinned: no finger moves, no force closure (a result, not an error).
+    let s = LoadedScene::load(&scene("none.ron", &["finger1", "finger2", "finger3"])).unwrap();
+    let r = s.run(false).unwrap();
+    assert!(r.failure.is_some() && r.fingers.iter().all(|f| f.joints.is_none()));
     // Bad scenes are errors naming the place.
     let bad = write_scene(
         &dir,

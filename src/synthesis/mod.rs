@@ -14,6 +14,7 @@ pub mod experiments;
 pub mod report;
 pub mod result;
 pub mod scene;
+pub mod select;
 pub mod wrenches;
 
 pub use report::{ContactSource, FingerReport, GraspReport};
@@ -24,9 +25,7 @@ use crate::collision::search::{
     finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
 };
 use crate::collision::{ConvexBody, Environment, Target};
-use crate::convex::{convex_hull, nearest_facets, HullOptions, PointSet};
 use crate::geom::pose_of;
-use crate::mechanics::quality::force_closure_points;
 use crate::mechanics::{ConeSpec, Contact, TorqueScale, WrenchSet};
 use crate::model::hand::{Hand, JointProfile};
 use crate::model::kinematics::Mat4;
@@ -88,15 +87,6 @@ impl State<'_> {
                 WrenchSet::new(&contact, self.input.spec, [0.0; 3], self.s).ok()
             })
             .collect()
-    }
-
-    fn points(sets: &[WrenchSet]) -> PointSet {
-        PointSet::new(
-            6,
-            sets.iter()
-                .flat_map(|s| s.wrenches.iter().flat_map(|w| w.iter().copied()))
-                .collect(),
-        )
     }
 
     /// Puts finger `f` into the environment at `q` (replacing where it was).
@@ -232,32 +222,6 @@ impl State<'_> {
     }
 }
 
-fn wrench_count(sets: &[WrenchSet]) -> usize {
-    sets.iter().map(|s| s.wrenches.len()).sum()
-}
-
-/// Of the groups `ids`, the one with the most wrenches; ties to the first (deterministic).
-fn most_wrenches(ids: impl IntoIterator<Item = usize>, gsets: &[Vec<WrenchSet>]) -> Option<usize> {
-    let mut best: Option<(usize, usize)> = None;
-    for i in ids {
-        let w = wrench_count(&gsets[i]);
-        if best.is_none_or(|(_, bw)| w > bw) {
-            best = Some((i, w));
-        }
-    }
-    best.map(|b| b.0)
-}
-
-/// The ray-shooting force-closure test, counting unconverged answers in the
-/// stage's report (an unconverged test never claims force closure).
-fn fc_counted(pts: &PointSet, report: &mut StageReport) -> crate::mechanics::ForceClosure {
-    let fc = force_closure_points(pts);
-    if !fc.converged {
-        report.unconverged += 1;
-    }
-    fc
-}
-
 /// Runs both stages.
 pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     let hand = input.hand;
@@ -302,7 +266,6 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             note: String::new(),
         })
         .collect();
-    let hull_opts = HullOptions::default();
     // ---------------- Stage 1 (Alg. 5.1) ----------------
     let t1 = Instant::now();
     let mut r1 = StageReport {
@@ -337,7 +300,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     let mut closed = false;
     if !st.sets.is_empty() {
         r1.quality_evaluations += 1;
-        closed = fc_counted(&State::points(&st.sets), &mut r1).force_closure;
+        closed = select::fc_counted(&select::points(&st.sets), &mut r1).force_closure;
     }
     while !closed && next < input.order.len() {
         let f = input.order[next];
@@ -346,74 +309,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
         let Some((cands, groups, gsets)) = st.search_finger(f, 1, &mut r1, &mut fingers[f]) else {
             continue;
         };
-        let chosen = if st.sets.is_empty() {
-            most_wrenches(0..gsets.len(), &gsets)
-        } else {
-            // T = conv(W ∪ O) and its facets through the origin.
-            let mut pts = State::points(&st.sets).as_flat().to_vec();
-            pts.extend_from_slice(&[0.0; 6]);
-            let tset = PointSet::new(6, pts);
-            r1.hull_evaluations += 1;
-            let hull = convex_hull(&tset, hull_opts)
-                .map_err(|source| PlanError::Hull { of: "T", source })?;
-            if !hull.full_dimensional {
-                // No region R yet: prefer the group that raises the rank of W ∪ O the most.
-                let mut best: Option<(usize, usize, usize)> = None;
-                for (i, g) in gsets.iter().enumerate() {
-                    let mut all = st.sets.clone();
-                    all.extend(g.iter().cloned());
-                    let mut p = State::points(&all).as_flat().to_vec();
-                    p.extend_from_slice(&[0.0; 6]);
-                    r1.quality_evaluations += 1;
-                    let fc = fc_counted(&PointSet::new(6, p[..p.len() - 6].to_vec()), &mut r1);
-                    if fc.force_closure {
-                        best = Some((i, usize::MAX, 0));
-                        break;
-                    }
-                    let rank = crate::convex::rank(&p, 6, 1e-10);
-                    let w = wrench_count(g);
-                    if best.is_none_or(|(_, br, bw)| (rank, w) > (br, bw)) {
-                        best = Some((i, rank, w));
-                    }
-                }
-                best.map(|b| b.0)
-            } else {
-                let scale = tset.scale().max(f64::MIN_POSITIVE);
-                let tol = 1e-9 * scale;
-                let planes: Vec<&crate::convex::Facet> = hull
-                    .facets
-                    .iter()
-                    .filter(|f| f.offset.abs() <= tol)
-                    .collect();
-                // Groups with a support point beyond every plane through O (eq. 5.3 by support mapping).
-                let mut reach: Vec<usize> = Vec::new();
-                for (i, g) in gsets.iter().enumerate() {
-                    let ok = planes.iter().all(|h| {
-                        let nrm: [f64; 6] = h.normal[..6].try_into().unwrap();
-                        g.iter().any(|s| {
-                            r1.support_queries += 1;
-                            s.support(&nrm).1 > tol
-                        })
-                    });
-                    if ok {
-                        reach.push(i);
-                    }
-                }
-                // Most wrenches first; the support test is necessary, so verify FC exactly.
-                reach.sort_by_key(|&i| std::cmp::Reverse(wrench_count(&gsets[i])));
-                let mut pick = None;
-                for &i in &reach {
-                    let mut all = st.sets.clone();
-                    all.extend(gsets[i].iter().cloned());
-                    r1.quality_evaluations += 1;
-                    if fc_counted(&State::points(&all), &mut r1).force_closure {
-                        pick = Some(i);
-                        break;
-                    }
-                }
-                pick.or_else(|| most_wrenches(0..gsets.len(), &gsets))
-            }
-        };
+        let chosen = select::stage1(&st.sets, &gsets, &mut r1)?;
         let Some(i) = chosen else {
             let start = st.start(f);
             st.place(f, &start);
@@ -428,7 +324,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             &mut fingers[f],
         );
         r1.quality_evaluations += 1;
-        closed = fc_counted(&State::points(&st.sets), &mut r1).force_closure;
+        closed = select::fc_counted(&select::points(&st.sets), &mut r1).force_closure;
     }
     st.finish(&mut r1, t1, searched)?;
     let fc1 = r1.force_closure;
@@ -469,39 +365,12 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             else {
                 continue;
             };
-            let wset = State::points(&st.sets);
-            let tol = 1e-9 * wset.scale().max(f64::MIN_POSITIVE);
-            r2.hull_evaluations += 1;
-            let facets = nearest_facets(&wset, 64, hull_opts)
-                .map_err(|source| PlanError::Hull { of: "W", source })?;
-            // Keep the groups with a support point beyond H_e1, then H_e2, … while any remain.
-            let mut alive: Vec<usize> = (0..gsets.len()).collect();
-            let mut levels = 0;
-            for (nrm, off) in &facets {
-                let nrm: [f64; 6] = nrm[..6].try_into().unwrap();
-                let survivors: Vec<usize> = alive
-                    .iter()
-                    .copied()
-                    .filter(|&i| {
-                        gsets[i].iter().any(|s| {
-                            r2.support_queries += 1;
-                            s.support(&nrm).1 > off + tol
-                        })
-                    })
-                    .collect();
-                if survivors.is_empty() {
-                    break;
-                }
-                alive = survivors;
-                levels += 1;
-            }
-            if levels == 0 {
+            let Some(i) = select::stage2(&st.sets, &gsets, &mut r2)? else {
                 fingers[f].note = "no candidate reaches beyond the nearest facet of W".into();
                 let start = st.start(f);
                 st.place(f, &start);
                 continue;
-            }
-            let i = most_wrenches(alive.iter().copied(), &gsets).expect("alive is not empty");
+            };
             st.add(
                 f,
                 &cands[i],

@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests that run the `simrun` binary.
 #![allow(dead_code)]
 
+use grasplab::convex::PointSet;
+use minilp::{ComparisonOp, OptimizationDirection, Problem};
 use std::path::Path;
 use std::process::Command;
 
@@ -33,4 +35,76 @@ pub fn simrun(args: &[&str]) -> (i32, String, String) {
 /// `DIR/result.json` of a scene run.
 pub fn result(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap()
+}
+
+/// LP formulation of force closure: the origin is in the relative interior of
+/// conv(W) iff it is a convex combination with all weights ≥ t for some t > 0.
+/// Together with rank 6, that is "origin in the interior".
+pub fn lp_closure_margin(w: &PointSet) -> f64 {
+    let mut pb = Problem::new(OptimizationDirection::Maximize);
+    let t = pb.add_var(1.0, (f64::NEG_INFINITY, 1.0));
+    let lam: Vec<_> = (0..w.len())
+        .map(|_| pb.add_var(0.0, (0.0, f64::INFINITY)))
+        .collect();
+    for k in 0..6 {
+        let expr: Vec<_> = lam
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| (l, w.point(i)[k]))
+            .collect();
+        pb.add_constraint(&expr[..], ComparisonOp::Eq, 0.0);
+    }
+    let ones: Vec<_> = lam.iter().map(|&l| (l, 1.0)).collect();
+    pb.add_constraint(&ones[..], ComparisonOp::Eq, 1.0);
+    for &l in &lam {
+        pb.add_constraint([(l, 1.0), (t, -1.0)], ComparisonOp::Ge, 0.0);
+    }
+    match pb.solve() {
+        Ok(s) => s.objective(),
+        Err(_) => -1.0,
+    }
+}
+
+/// Hyperplane normal through 6 points by cofactor expansion (independent of the
+/// library's Gram–Schmidt): n_j = (−1)^j det(M without column j).
+pub fn cofactor_normal(rows: &[[f64; 6]; 5]) -> [f64; 6] {
+    let mut n = [0.0; 6];
+    for j in 0..6 {
+        let mut m = [[0.0; 5]; 5];
+        for r in 0..5 {
+            let mut c2 = 0;
+            for c in 0..6 {
+                if c != j {
+                    m[r][c2] = rows[r][c];
+                    c2 += 1;
+                }
+            }
+        }
+        n[j] = if j % 2 == 0 { 1.0 } else { -1.0 } * det5(m);
+    }
+    n
+}
+
+pub fn det5(mut m: [[f64; 5]; 5]) -> f64 {
+    let mut det = 1.0;
+    for c in 0..5 {
+        let p = (c..5)
+            .max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))
+            .unwrap();
+        if m[p][c] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            m.swap(p, c);
+            det = -det;
+        }
+        det *= m[c][c];
+        for r in c + 1..5 {
+            let f = m[r][c] / m[c][c];
+            for k in c..5 {
+                m[r][k] -= f * m[c][k];
+            }
+        }
+    }
+    det
 }
