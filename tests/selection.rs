@@ -148,7 +148,7 @@ fn stage_one_picks_the_largest_group_that_reaches_the_region_and_closes() {
                 .map(|_| std::array::from_fn(|_| rng.range(-1.5, 1.5)))
                 .collect()
         };
-        let groups_pts = vec![decoy, random(&mut rng, 8), aimed, random(&mut rng, 6)];
+        let groups_pts = [decoy, random(&mut rng, 8), aimed, random(&mut rng, 6)];
         let gsets: Vec<Vec<WrenchSet>> =
             groups_pts.iter().map(|g| vec![set_of(g.clone())]).collect();
 

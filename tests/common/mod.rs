@@ -1,5 +1,6 @@
-//! Helpers shared by the integration tests that run the `simrun` binary.
-#![allow(dead_code)]
+//! Helpers shared by the integration tests: running the `simrun` binary, an
+//! LP force-closure test and cofactor hyperplane normals (independent checks).
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use grasplab::convex::PointSet;
 use minilp::{ComparisonOp, OptimizationDirection, Problem};
