@@ -27,10 +27,12 @@ impl LoadError {
         place: impl Into<String>,
         message: impl std::fmt::Display,
     ) -> Self {
+        // One line, whatever a parser below quoted from the input.
+        let one_line = |s: String| s.replace('\r', "").replace('\n', "⏎");
         LoadError {
             file: file.into(),
-            place: place.into(),
-            message: message.to_string(),
+            place: one_line(place.into()),
+            message: one_line(message.to_string()),
         }
     }
 

@@ -331,7 +331,9 @@ fn main() -> ExitCode {
     match res {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("simrun: error: {e}");
+            // One line on standard error, whatever an error quoted from the input.
+            let msg = format!("{e}").replace('\r', "").replace('\n', "⏎");
+            eprintln!("simrun: error: {msg}");
             ExitCode::from(2)
         }
     }
