@@ -111,12 +111,7 @@ fn mutate(rng: &mut SplitMix64, seed: &[u8]) -> Vec<u8> {
 
 /// Runs `read` on every seed and its mutations; `read` returns Err(message)
 /// for a refusal. Panics fail the test with the input that caused them.
-fn fuzz(
-    target: &str,
-    seed: u64,
-    read: &dyn Fn(&Path, &[u8]) -> Result<(), String>,
-    named: &dyn Fn(&Path, &str) -> bool,
-) {
+fn fuzz(target: &str, seed: u64, read: Reader, named: &dyn Fn(&Path, &str) -> bool) {
     let dir = std::env::temp_dir().join(format!("grasplab-fuzz-{target}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut rng = SplitMix64::new(seed);
@@ -160,6 +155,9 @@ fn fuzz(
     println!("fuzz: {target}: {n} inputs, {ok} accepted, {refused} refused");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A reader under test: `Err(message)` is a refusal.
+type Reader<'a> = &'a dyn Fn(&Path, &[u8]) -> Result<(), String>;
 
 fn names_file(p: &Path, msg: &str) -> bool {
     msg.contains(&p.display().to_string())
