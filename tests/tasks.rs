@@ -261,6 +261,17 @@ fn bad_task_lists_are_reported_before_simulating() {
             "hand",
         ),
         (scene.replace("safe_z: 45.0, ", ""), "safe_z"),
+        (
+            scene.replace(r#"avoid: ["pedestal_a"],"#, r#"avoid: ["pedestal_a"], profiles: {"thumb": []},"#),
+            "tasks[0] Synthesize \"sphere\".profiles[\"thumb\"]: no such finger",
+        ),
+        (
+            scene.replace(
+                r#"avoid: ["pedestal_a"],"#,
+                r#"avoid: ["pedestal_a"], profiles: {"finger1": [(start: 0.0, end: 9.0, steps: 4), (start: 0.0, end: 1.0, steps: 4), (start: 0.0, end: 1.0, steps: 4)]},"#,
+            ),
+            "profiles[\"finger1\"][0]",
+        ),
     ];
     for (i, (text, want)) in cases.iter().enumerate() {
         assert_ne!(text, &scene, "case {i} did not change the scene");

@@ -127,6 +127,10 @@ pub enum Action {
         /// the object at the start (e.g. the pedestal it rests on).
         #[serde(default)]
         avoid: Vec<String>,
+        /// Joint-profile overrides per finger name (one per actuated joint, as
+        /// in grasp scenes); their starts are the pre-shape the hand opens to.
+        #[serde(default)]
+        profiles: std::collections::BTreeMap<String, Vec<crate::model::hand::JointProfile>>,
     },
     /// Moves the palm to a world pose.
     Move {

@@ -9,7 +9,7 @@ use crate::error::LoadError;
 use crate::model::shape::LinkGeometry;
 use crate::model::TriMesh;
 use crate::synthesis::report::ReportContext;
-use crate::synthesis::scene::{cone_spec, floor_obstacle, search_order};
+use crate::synthesis::scene::{cone_spec, floor_obstacle, resolve_profiles, search_order};
 use crate::synthesis::{plan, GraspReport, PlanInput};
 
 fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
@@ -32,6 +32,7 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             contact,
             floor,
             avoid,
+            profiles,
         } = a
         else {
             continue;
@@ -57,7 +58,8 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             object_pose: crate::model::kinematics::IDENTITY,
             palm: palm.matrix(),
             order,
-            profiles: hand.fingers.iter().map(|f| f.profiles.clone()).collect(),
+            profiles: resolve_profiles(hand, profiles)
+                .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?,
             spec,
             mu,
             torque_scale: crate::mechanics::TorqueScale::MaxRadius,

@@ -18,13 +18,15 @@ pub mod select;
 pub mod wrenches;
 
 pub use report::{ContactSource, FingerReport, GraspReport};
-pub use result::{FingerOutcome, GraspContact, GraspResult, PlanError, Source, StageReport};
+pub use result::{
+    ClosingHit, FingerOutcome, GraspContact, GraspResult, PlanError, Source, StageReport,
+};
 pub use wrenches::{contacts_json, mechanics_contacts, quality_of, wrench_space};
 
 use crate::collision::search::{
     finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
 };
-use crate::collision::{ConvexBody, Environment, Target};
+use crate::collision::{ConvexBody, Environment, Obstacle, Target};
 use crate::geom::pose_of;
 use crate::mechanics::{ConeSpec, Contact, TorqueScale, WrenchSet};
 use crate::model::hand::{Hand, JointProfile};
@@ -222,6 +224,60 @@ impl State<'_> {
     }
 }
 
+/// Samples of the closing path tested by [`closing_path_hit`].
+pub const CLOSING_SAMPLES: usize = 32;
+
+/// The first collision of the closing motion: each used finger's joints
+/// interpolated linearly from its open posture (profile starts) to its final
+/// values, tested at `k / CLOSING_SAMPLES` for k = 1 … CLOSING_SAMPLES − 1
+/// against the object and the palm and obstacles (fingers are not tested
+/// against each other, as in the search).
+fn closing_path_hit(
+    st: &State,
+    fingers: &[FingerOutcome],
+    final_joints: &[Vec<f64>],
+) -> Option<ClosingHit> {
+    let hand = st.input.hand;
+    let mut fixed = Environment::default();
+    for ((pose, body), owner) in st.env.bodies.iter().zip(&st.env.owners) {
+        if owner.is_none() {
+            fixed.push(*pose, body.clone());
+        }
+    }
+    for k in 1..CLOSING_SAMPLES {
+        let u = k as f64 / CLOSING_SAMPLES as f64;
+        for (f, fin) in hand.fingers.iter().enumerate() {
+            if fingers[f].joints.is_none() {
+                continue;
+            }
+            let open = st.start(f);
+            let q: Vec<f64> = open
+                .iter()
+                .zip(&final_joints[f])
+                .map(|(a, b)| a + u * (b - a))
+                .collect();
+            let frames = fin.frames(&st.input.palm, &q);
+            for (l, (b, fr)) in st.bodies[f].iter().zip(&frames).enumerate() {
+                let pose = pose_of(fr);
+                let with = if st.target.intersects(b, &pose) {
+                    "object"
+                } else if fixed.intersects(b, &pose) {
+                    "palm or obstacle"
+                } else {
+                    continue;
+                };
+                return Some(ClosingHit {
+                    finger: fin.name.clone(),
+                    link: l,
+                    at: u,
+                    with,
+                });
+            }
+        }
+    }
+    None
+}
+
 /// Runs both stages.
 pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
     let hand = input.hand;
@@ -383,10 +439,12 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
         st.finish(&mut r2, t2, searched)?;
         stages.push(r2);
     }
-    let final_joints = (0..n)
+    let final_joints: Vec<Vec<f64>> = (0..n)
         .map(|f| fingers[f].joints.clone().unwrap_or_else(|| st.start(f)))
         .collect();
+    let closing_hit = closing_path_hit(&st, &fingers, &final_joints);
     Ok(GraspResult {
+        closing_hit,
         stages,
         fingers,
         contacts: st.contacts,

@@ -80,6 +80,11 @@ pub struct GraspReport {
     pub stage1_contact_sources: Vec<ContactSource>,
     /// Torque scale used (length units).
     pub torque_scale: f64,
+    /// Whether the closing motion (joints interpolated linearly from the
+    /// open posture) stays clear of the object and obstacles until it arrives.
+    pub closing_clear: bool,
+    /// Where it first collides, if it does.
+    pub closing_hit: Option<super::ClosingHit>,
     /// The thesis's values for this experiment (grasp scenes that are one).
     pub thesis: Option<(ThesisStage, ThesisStage)>,
 }
@@ -164,6 +169,8 @@ impl GraspReport {
             stage1_contacts: contacts_json(&r.stage1_contacts, cx.spec, cx.mu, r.torque_scale),
             stage1_contact_sources: sources(&r.stage1_contacts),
             torque_scale: r.torque_scale,
+            closing_clear: r.closing_hit.is_none(),
+            closing_hit: r.closing_hit.clone(),
             thesis: cx.thesis,
         }
     }

@@ -88,6 +88,23 @@ pub struct GraspResult {
     pub failure: Option<String>,
     /// Joint values for every finger at the end (profile start for unused fingers).
     pub final_joints: Vec<Vec<f64>>,
+    /// Where the closing motion the simulator plays (every joint interpolated
+    /// linearly from the open posture to `final_joints`) first enters the
+    /// object or an obstacle before arriving; `None`: the path is clear.
+    pub closing_hit: Option<ClosingHit>,
+}
+
+/// A collision on the closing path (see [`GraspResult::closing_hit`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ClosingHit {
+    /// Finger name.
+    pub finger: String,
+    /// Link index in its chain.
+    pub link: usize,
+    /// Fraction of the closing motion at the first hit, in (0, 1).
+    pub at: f64,
+    /// `"object"`, or `"palm or obstacle"`.
+    pub with: &'static str,
 }
 
 /// A synthesis error: input the planner cannot work with, or a geometric

@@ -199,36 +199,8 @@ impl LoadedScene {
             ));
         }
         let order = search_order(&hand, &scene.search_order).map_err(|(p, m)| err(&file, &p, m))?;
-        let mut profiles: Vec<Vec<JointProfile>> =
-            hand.fingers.iter().map(|f| f.profiles.clone()).collect();
-        for (name, ps) in &scene.profiles {
-            let f = hand
-                .finger(name)
-                .ok_or_else(|| err(&file, &format!("profiles[{name:?}]"), "no such finger"))?;
-            let fin = &hand.fingers[f];
-            if ps.len() != fin.dof() {
-                return Err(err(
-                    &file,
-                    &format!("profiles[{name:?}]"),
-                    format!("{} profiles for {} actuated joints", ps.len(), fin.dof()),
-                ));
-            }
-            for (k, (p, l)) in ps.iter().zip(fin.limits()).enumerate() {
-                let inside = |v: f64| v.is_finite() && v >= l.0 - 1e-12 && v <= l.1 + 1e-12;
-                if !inside(p.start) || !inside(p.end) || p.steps == 0 || p.steps > MAX_PROFILE_STEPS
-                {
-                    return Err(err(
-                        &file,
-                        &format!("profiles[{name:?}][{k}]"),
-                        format!(
-                            "({}, {}, {} steps) must lie in the limits ({}, {}) with 1..=10000 steps",
-                            p.start, p.end, p.steps, l.0, l.1
-                        ),
-                    ));
-                }
-            }
-            profiles[f] = ps.clone();
-        }
+        let profiles =
+            resolve_profiles(&hand, &scene.profiles).map_err(|(p, m)| err(&file, &p, m))?;
         let (spec, mu) =
             cone_spec(&hand, scene.contact.as_ref()).map_err(|(p, m)| err(&file, &p, m))?;
         if let TorqueScaleSpec::Value(v) = scene.torque_scale {
@@ -292,6 +264,43 @@ impl LoadedScene {
             r,
         )
     }
+}
+
+/// The hand's joint profiles with the per-finger `overrides` applied (one
+/// per actuated joint, inside the limits, 1..=10000 steps); their starts are
+/// the search's pre-shape (open posture). Errors: (place, message).
+pub fn resolve_profiles(
+    hand: &Hand,
+    overrides: &BTreeMap<String, Vec<JointProfile>>,
+) -> Result<Vec<Vec<JointProfile>>, (String, String)> {
+    let mut profiles: Vec<Vec<JointProfile>> =
+        hand.fingers.iter().map(|f| f.profiles.clone()).collect();
+    for (name, ps) in overrides {
+        let f = hand
+            .finger(name)
+            .ok_or_else(|| (format!("profiles[{name:?}]"), "no such finger".to_string()))?;
+        let fin = &hand.fingers[f];
+        if ps.len() != fin.dof() {
+            return Err((
+                format!("profiles[{name:?}]"),
+                format!("{} profiles for {} actuated joints", ps.len(), fin.dof()),
+            ));
+        }
+        for (k, (p, l)) in ps.iter().zip(fin.limits()).enumerate() {
+            let inside = |v: f64| v.is_finite() && v >= l.0 - 1e-12 && v <= l.1 + 1e-12;
+            if !inside(p.start) || !inside(p.end) || p.steps == 0 || p.steps > MAX_PROFILE_STEPS {
+                return Err((
+                    format!("profiles[{name:?}][{k}]"),
+                    format!(
+                        "({}, {}, {} steps) must lie in the limits ({}, {}) with 1..=10000 steps",
+                        p.start, p.end, p.steps, l.0, l.1
+                    ),
+                ));
+            }
+        }
+        profiles[f] = ps.clone();
+    }
+    Ok(profiles)
 }
 
 /// A floor slab whose top face is the plane z = `z` (world): 2,000 × 2,000 × 10.
