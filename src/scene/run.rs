@@ -191,7 +191,6 @@ impl Output {
     pub fn open(scene: &Scene, opts: &RunOptions, items: Vec<DrawItem>) -> Result<Self, Error> {
         let s = &scene.spec;
         let dir = opts.out.join("frames");
-        crate::error::create_dir(&dir)?;
         let fps = opts.fps.unwrap_or(s.frames.fps).max(1e-3);
         let size = opts.size.unwrap_or(s.frames.size);
         let writer = if opts.no_render {
@@ -214,6 +213,8 @@ impl Output {
             }
             Some(w)
         };
+        // Only after every check: a refused run leaves no folder behind.
+        crate::error::create_dir(&dir)?;
         let camera = Camera {
             eye: s.camera.eye,
             target: s.camera.target,
