@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{result, simrun};
+use common::{check, result, simrun};
 
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("grasplab-tasks-{tag}-{}", std::process::id()));
@@ -29,15 +29,6 @@ fn without_wall(mut v: serde_json::Value) -> serde_json::Value {
     }
     strip(&mut v);
     v
-}
-
-fn check<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
-    r["checks"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap_or_else(|| panic!("no check {name} in {r}"))
 }
 
 /// The whole frame folder of a run against its golden folder (`simrun diff A_DIR B_DIR`).
@@ -103,15 +94,12 @@ fn one_grasp_schema_and_quality_reproduces_epsilon(g: &serde_json::Value, dir: &
     assert_eq!(g["epsilon"], g["stages"][1]["epsilon"]);
 }
 
-#[test]
-fn tower_is_built_stands_and_is_deterministic() {
-    let (a, b) = (tmp("tower-a"), tmp("tower-b"));
-    // Once with a few small frames (goldens), once physics only: rendering
-    // must not change a number.
+/// The tower with small frames at 0.1 fps (the golden settings) into `dir`; it must pass.
+fn tower_with_frames(dir: &Path) {
     let (code, out, err) = simrun(&[
         "scenes/tower.ron",
         "--out",
-        a.to_str().unwrap(),
+        dir.to_str().unwrap(),
         "--fps",
         "0.1",
         "--size",
@@ -119,6 +107,14 @@ fn tower_is_built_stands_and_is_deterministic() {
         "--quiet",
     ]);
     assert_eq!(code, 0, "{out}{err}");
+}
+
+#[test]
+fn tower_is_built_stands_and_is_deterministic() {
+    let (a, b) = (tmp("tower-a"), tmp("tower-b"));
+    // Once with a few small frames (goldens), once physics only: rendering
+    // must not change a number.
+    tower_with_frames(&a);
     let (code, out, err) = simrun(&[
         "run",
         "scenes/tower.ron",
@@ -165,17 +161,7 @@ fn tower_is_built_stands_and_is_deterministic() {
     diff_golden_run(&a.join("frames"), "tower_run");
     // Frames are byte-identical across processes: a third run, with frames.
     let c = tmp("tower-c");
-    let (code, out, err) = simrun(&[
-        "scenes/tower.ron",
-        "--out",
-        c.to_str().unwrap(),
-        "--fps",
-        "0.1",
-        "--size",
-        "320x240",
-        "--quiet",
-    ]);
-    assert_eq!(code, 0, "{out}{err}");
+    tower_with_frames(&c);
     for i in 0..frames {
         let f = format!("frames/frame_{i:06}.png");
         assert_eq!(

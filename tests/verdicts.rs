@@ -6,22 +6,13 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{result, simrun};
+use common::{check, result, simrun};
 
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("grasplab-verdicts-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn check<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
-    r["checks"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap_or_else(|| panic!("no check {name} in {r}"))
 }
 
 /// Runs scene text (written to DIR/NAME.ron), physics only; exit code and result.json.

@@ -33,6 +33,16 @@ pub fn simrun(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// The check `name` of a result.json (panics when absent).
+pub fn check<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    r["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap_or_else(|| panic!("no check {name} in {r}"))
+}
+
 /// `DIR/result.json` of a scene run.
 pub fn result(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap()
