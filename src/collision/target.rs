@@ -11,9 +11,9 @@ use parry3d_f64::query::{self, DefaultQueryDispatcher, PersistentQueryDispatcher
 use parry3d_f64::shape::{TriMesh as PMesh, TriMeshFlags};
 
 /// The object mesh could not be made a parry triangle mesh (parry's reason).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("cannot build the object's collision mesh: {0}")]
-pub struct TargetError(pub String);
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("cannot build the object's collision mesh: {0:?}")]
+pub struct TargetError(pub parry3d_f64::shape::TriMeshBuilderError);
 
 /// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
 pub struct Target {
@@ -37,7 +37,7 @@ impl Target {
     pub fn new(mesh: &TriMesh, pose: &Mat4) -> Result<Self, TargetError> {
         let verts: Vec<Vector> = mesh.vertices.iter().map(|v| v3(*v)).collect();
         let shape = PMesh::with_flags(verts, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
-            .map_err(|e| TargetError(format!("{e:?}")))?;
+            .map_err(TargetError)?;
         let (lo, hi) = mesh.bbox();
         let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
         let radius = mesh

@@ -14,6 +14,7 @@ pub mod actions;
 pub mod checks;
 pub mod grasps;
 pub mod load;
+mod motion;
 pub mod run;
 pub mod spec;
 pub mod task;

@@ -7,9 +7,7 @@
 //! slerp, joints linearly (clamped into their limits by the hand).
 
 use crate::model::hand::HandState;
-use crate::model::kinematics::{
-    inverse, mul, origin, origin_distance, rot_axis, translation, Mat4,
-};
+use crate::model::kinematics::{inverse, mul, origin, origin_distance, rot_axis, Mat4};
 use crate::physics::hand::SimHand;
 use crate::physics::World;
 use std::collections::VecDeque;
@@ -123,38 +121,7 @@ pub struct Controller {
     pub last_release: Option<(f64, Vec<Mat4>)>,
 }
 
-fn world_z(m: &Mat4, up: f64) -> Mat4 {
-    let mut r = *m;
-    r[2][3] += up;
-    r
-}
-
-fn angle_of(m: &Mat4) -> f64 {
-    let tr = m[0][0] + m[1][1] + m[2][2];
-    ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
-}
-
-/// `m` turned by rotation `r` about the point `c` (world): T(c) · r · T(−c) · m.
-fn turned(c: [f64; 3], r: &Mat4, m: &Mat4) -> Mat4 {
-    let about = mul(
-        &translation(c[0], c[1], c[2]),
-        &mul(r, &translation(-c[0], -c[1], -c[2])),
-    );
-    mul(&about, m)
-}
-
-fn smooth(u: f64) -> f64 {
-    let u = u.clamp(0.0, 1.0);
-    u * u * (3.0 - 2.0 * u)
-}
-
-fn interp_palm(a: &Mat4, b: &Mat4, s: f64) -> Mat4 {
-    use crate::geom::{mat_of, pose_of};
-    let (pa, pb) = (pose_of(a), pose_of(b));
-    let rot = pa.rotation.slerp(pb.rotation, s);
-    let t = pa.translation + (pb.translation - pa.translation) * s;
-    mat_of(&rapier3d_f64::prelude::Pose::from_parts(t, rot))
-}
+use super::motion::{angle_of, interp_palm, smooth, turned, world_z};
 
 impl Controller {
     /// Expands `actions` (Synthesize entries already resolved into `grasps`;
