@@ -166,12 +166,12 @@ fn one_block_tower(friction: f64) -> String {
     let t = edit(&t, "rows: 2,", "rows: 1,");
     let t = edit(
         &t,
-        "density: 1.0, friction: 1.0",
+        "density: 1.0, friction: 0.5",
         &format!("density: 1.0, friction: {friction:?}"),
     );
     edit(
         &t,
-        "rowdy.ron\", friction: 1.0",
+        "rowdy.ron\", friction: 0.5",
         &format!("rowdy.ron\", friction: {friction:?}"),
     )
 }
@@ -179,8 +179,8 @@ fn one_block_tower(friction: f64) -> String {
 #[test]
 fn a_pinch_at_zero_friction_drops_the_block() {
     let dir = tmp("mu0");
-    // The control: the same one-block carry at the scene's friction holds.
-    let (code, r, err) = run(&dir, "mu1", &one_block_tower(1.0));
+    // The control: the same one-block carry at the scene's friction (0.5) holds.
+    let (code, r, err) = run(&dir, "mu05", &one_block_tower(0.5));
     assert_eq!(code, 0, "{err} {r}");
     assert!(check(&r, "held")["value"].as_f64().unwrap() < 1.0);
     // μ = 0: nothing but friction could hold a side pinch; the block is not
