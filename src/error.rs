@@ -27,8 +27,6 @@ impl LoadError {
         place: impl Into<String>,
         message: impl std::fmt::Display,
     ) -> Self {
-        // One line, whatever a parser below quoted from the input.
-        let one_line = |s: String| s.replace('\r', "").replace('\n', "⏎");
         LoadError {
             file: file.into(),
             place: one_line(place.into()),
@@ -40,17 +38,12 @@ impl LoadError {
     pub fn file(file: impl Into<String>, message: impl std::fmt::Display) -> Self {
         Self::new(file, "", message)
     }
+}
 
-    /// The same error with `outer` put before its place (`outer.place`), e.g. a
-    /// task's name before the field that failed.
-    pub fn within(mut self, outer: &str) -> Self {
-        self.place = match (outer.is_empty(), self.place.is_empty()) {
-            (true, _) => self.place,
-            (false, true) => outer.to_string(),
-            (false, false) => format!("{outer}.{}", self.place),
-        };
-        self
-    }
+/// `text` on one line: carriage returns dropped, line breaks shown as `⏎`
+/// (parsers below sometimes quote several lines of the input).
+pub fn one_line(text: String) -> String {
+    text.replace('\r', "").replace('\n', "⏎")
 }
 
 /// Parses RON text (with the `implicit_some` extension) into `T`; a syntax or
@@ -141,8 +134,6 @@ mod tests {
             "a.ron: world: bad"
         );
         assert_eq!(LoadError::file("a.ron", "bad").to_string(), "a.ron: bad");
-        let e = LoadError::new("a.ron", "contact", "bad").within("tasks[0]");
-        assert_eq!(e.to_string(), "a.ron: tasks[0].contact: bad");
         let e: LoadError = parse_ron::<(u32, u32)>("s.ron", "(1,\n x)").unwrap_err();
         assert!(
             e.to_string().starts_with("s.ron: line 2, column 2: "),

@@ -332,7 +332,7 @@ fn main() -> ExitCode {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             // One line on standard error, whatever an error quoted from the input.
-            let msg = format!("{e}").replace('\r', "").replace('\n', "⏎");
+            let msg = grasplab::error::one_line(e.to_string());
             eprintln!("simrun: error: {msg}");
             ExitCode::from(2)
         }
