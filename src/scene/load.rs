@@ -106,11 +106,6 @@ impl Scene {
     pub fn error(&self, place: impl Into<String>, message: impl std::fmt::Display) -> LoadError {
         LoadError::new(&self.file, place, message)
     }
-
-    /// The id of the body named `name`.
-    pub fn body(&self, name: &str) -> Option<usize> {
-        self.bodies.iter().position(|b| b.spec.name == name)
-    }
 }
 
 fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
