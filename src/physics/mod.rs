@@ -363,12 +363,13 @@ impl World {
     /// kinematic hand passing through the floor would otherwise go unseen.
     pub fn static_penetration(&self, ids: &[usize]) -> (f64, Option<usize>) {
         let mut best = (0.0, None);
-        let statics: Vec<(usize, ColliderHandle)> = self
+        let statics: Vec<(usize, ColliderHandle, _)> = self
             .bodies
             .iter()
             .enumerate()
             .filter(|(_, b)| b.kind == BodyKind::Static && b.removed.is_none())
             .flat_map(|(i, b)| b.colliders.iter().map(move |&c| (i, c)))
+            .map(|(i, c)| (i, c, self.world.colliders[c].compute_aabb()))
             .collect();
         for &id in ids {
             if self.bodies[id].removed.is_some() {
@@ -376,8 +377,9 @@ impl World {
             }
             for &ch in &self.bodies[id].colliders {
                 let a = self.world.colliders[ch].compute_aabb();
-                for &(si, sc) in &statics {
-                    if !a.intersects(&self.world.colliders[sc].compute_aabb()) {
+                for (si, sc, sa) in &statics {
+                    let (si, sc) = (*si, *sc);
+                    if !a.intersects(sa) {
                         continue;
                     }
                     let d = self.pair_depth(ch, sc);
