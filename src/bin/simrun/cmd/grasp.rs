@@ -66,13 +66,8 @@ pub fn run(
         write_json(out, &s.report(&r))?;
     }
     if let (Some(w), Some((dir, view))) = (writer, frames) {
-        let index = grasp_frames(&s, &r, dir, &w, view)?;
-        wrench_pictures(&s, &r, dir, &w, view)?;
+        views(&s, &r, dir, &w, view)?;
         let n = w.finish()?;
-        write_json(
-            &dir.join("frames/index.json"),
-            &serde_json::json!({"frames": index}),
-        )?;
         println!(
             "{n} images in {} (frames/ and the wrench-space pictures)",
             dir.display()
@@ -155,12 +150,7 @@ pub fn experiments(
                 .map(|x| x.to_string_lossy().into_owned())
                 .unwrap_or_default();
             let sub = root.join(stem);
-            let index = grasp_frames(&s, &r, &sub, w, view)?;
-            wrench_pictures(&s, &r, &sub, w, view)?;
-            write_json(
-                &sub.join("frames/index.json"),
-                &serde_json::json!({ "frames": index }),
-            )?;
+            views(&s, &r, &sub, w, view)?;
             v["frames"] = serde_json::json!(sub.join("frames").display().to_string());
         }
         runs.push(v);
@@ -173,6 +163,24 @@ pub fn experiments(
         write_json(out, &serde_json::json!({ "runs": runs }))?;
     }
     Ok(if failed > 0 { 1 } else { 0 })
+}
+
+/// Every picture of a synthesis result under `dir`: the posture frames with
+/// `frames/index.json`, and the wrench-space pictures.
+fn views(
+    s: &LoadedScene,
+    r: &GraspResult,
+    dir: &Path,
+    writer: &FrameWriter,
+    view: View,
+) -> Result<()> {
+    let index = grasp_frames(s, r, dir, writer, view)?;
+    wrench_pictures(s, r, dir, writer, view)?;
+    write_json(
+        &dir.join("frames/index.json"),
+        &serde_json::json!({ "frames": index }),
+    )?;
+    Ok(())
 }
 
 /// The frames of a synthesis result: start posture, the stage-1 grasp and the
