@@ -4,6 +4,10 @@ use super::{ConvexBody, Counters, Obstacle};
 use parry3d_f64::math::Pose;
 use parry3d_f64::query;
 
+/// The owner tag of the palm's bodies in an [`Environment`] (links attached to
+/// the palm skip them: see [`crate::model::hand::Finger::palm_rows`]).
+pub const PALM: usize = usize::MAX;
+
 /// Obstacles: convex bodies at world poses (the palm, fingers already placed).
 #[derive(Default)]
 pub struct Environment {
@@ -27,6 +31,17 @@ impl Environment {
             self.bodies.push((pose, body));
             self.owners.push(owner);
         }
+    }
+
+    /// A copy without the bodies owned by `owner` (shapes are shared).
+    pub fn without(&self, owner: usize) -> Environment {
+        let mut e = Environment::default();
+        for ((p, b), o) in self.bodies.iter().zip(&self.owners) {
+            if *o != Some(owner) {
+                e.push_owned(*p, b.clone(), *o);
+            }
+        }
+        e
     }
 
     /// Removes every body owned by `owner`.

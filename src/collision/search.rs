@@ -20,7 +20,8 @@
 //! the object and the environment (the swept group was free up to the TOC, the
 //! proximal links were validated at their own level, and the distal links are
 //! tested there), so every candidate is physically valid. Self-collision
-//! between the links of one finger is not tested.
+//! between the links of one finger is not tested, nor the palm against the
+//! rows attached to it (`Finger::palm_rows`, MuJoCo's parent–child rule).
 
 use super::{sweep, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions, Target};
 use crate::geom::pose_of;
@@ -116,6 +117,8 @@ struct Search<'a> {
     profiles: &'a [JointProfile],
     target: &'a Target,
     env: &'a Environment,
+    /// `env` without the palm, for the rows attached to it (`Finger::palm_rows`).
+    free: Environment,
     opts: &'a SearchOptions,
     act: Vec<usize>,
     out: Vec<Candidate>,
@@ -153,7 +156,7 @@ impl Search<'_> {
             slide: self.finger.chain.joints[ji].kind == JointKind::Prismatic,
         };
         let range = end - start;
-        let re = sweep(&moving, &hinge, range, self.env, &self.opts.sweep);
+        let re = sweep(&moving, &hinge, range, self.env_for(ji), &self.opts.sweep);
         self.stats.ccd_sweeps += 1;
         self.stats.ccd_iterations += re.iterations as u64;
         self.stats.unconverged += u64::from(!re.converged);
@@ -210,6 +213,15 @@ impl Search<'_> {
 }
 
 impl Search<'_> {
+    /// The obstacles of row `k`: without the palm for the rows attached to it.
+    fn env_for(&self, k: usize) -> &Environment {
+        if k < self.finger.palm_rows {
+            &self.free
+        } else {
+            self.env
+        }
+    }
+
     /// Whether the links from row `from` on are free of the object and the
     /// environment at `q` (the rest of the finger at a candidate pose).
     fn distal_free(&self, q: &[f64], from: usize) -> bool {
@@ -220,7 +232,7 @@ impl Search<'_> {
         (from..self.bodies.len()).all(|k| {
             let p = pose_of(&frames[k]);
             let b = &self.bodies[k];
-            b.is_empty() || (!self.target.intersects(b, &p) && !self.env.intersects(b, &p))
+            b.is_empty() || (!self.target.intersects(b, &p) && !self.env_for(k).intersects(b, &p))
         })
     }
 }
@@ -248,6 +260,11 @@ pub fn recursive_ccd_search(
         profiles,
         target,
         env,
+        free: if finger.palm_rows > 0 {
+            env.without(super::environment::PALM)
+        } else {
+            Environment::default()
+        },
         opts,
         act,
         out: Vec::new(),

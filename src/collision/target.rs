@@ -56,6 +56,13 @@ impl Target {
         })
     }
 
+    /// Forgets the closest-triangle hints (they only seed a search bound, so
+    /// results do not depend on them; cleared between independent runs so a
+    /// run's work does not depend on what ran before it either).
+    pub fn clear_hints(&self) {
+        self.hints.borrow_mut().clear();
+    }
+
     /// Contacts between a body at `pose` and the object within `prediction`:
     /// `(point, inward normal)` in object coordinates, duplicates merged and each
     /// flat patch reduced to the corners of its convex hull.

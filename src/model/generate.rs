@@ -382,6 +382,7 @@ pub fn three_finger() -> HandFile {
             name: format!("finger{}", k + 1),
             base: finger_base(origin, [0.0, 0.0, 1.0], radial.map(|v| -v), 0.0),
             joints,
+            palm_exclude: None,
         });
     }
     let mut palm = vec![piece(
@@ -431,6 +432,7 @@ pub fn rowdy() -> HandFile {
             name: name.into(),
             base: finger_base([x, 5.0, 1.2], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0], FRAC_PI_2),
             joints,
+            palm_exclude: None,
         });
     }
     let mut joints = vec![universal_joint(FRAC_PI_2, 1.05, 24)];
@@ -446,6 +448,7 @@ pub fn rowdy() -> HandFile {
             FRAC_PI_2,
         ),
         joints,
+        palm_exclude: None,
     });
     HandFile {
         name: "rowdy".into(),
@@ -504,6 +507,7 @@ pub fn prototype1() -> HandFile {
             name: name.into(),
             base: finger_base([x, 5.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], a),
             joints,
+            palm_exclude: None,
         });
     }
     let mut joints = vec![universal_joint(a, 0.9, 32)];
@@ -516,6 +520,7 @@ pub fn prototype1() -> HandFile {
             name: "thumb".into(),
             base: finger_base([-5.4, -3.0, 1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], a),
             joints,
+            palm_exclude: None,
         },
     );
     // Thumb cavity mount at the palm's lower side.

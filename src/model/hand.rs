@@ -102,6 +102,11 @@ pub struct FingerFile {
     pub base: Pose,
     /// DH rows, base to tip.
     pub joints: Vec<JointFile>,
+    /// How many rows from the base are not tested against the palm (the
+    /// links a real hand's palm touches at their joints); default
+    /// [`default_palm_rows`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub palm_exclude: Option<usize>,
 }
 
 /// A hand file (`hands/*.ron`); see README "Hand files".
@@ -138,6 +143,22 @@ pub struct Finger {
     pub links: Vec<LinkGeometry>,
     /// Search profile per actuated joint.
     pub profiles: Vec<JointProfile>,
+    /// Rows `0..palm_rows` (the links attached to the palm) are not tested
+    /// against the palm in the search and the closing-path check (MuJoCo's
+    /// parent–child rule); their collisions with the object still count.
+    pub palm_rows: usize,
+}
+
+/// The default [`Finger::palm_rows`]: the rows up to and including the first
+/// row that has geometry — the palm's child link (with a universal joint's
+/// zero-length rows before it). For the thesis hands that is the knuckle,
+/// which never reaches the palm, so their searches are unchanged.
+pub fn default_palm_rows(links: &[LinkGeometry]) -> usize {
+    links
+        .iter()
+        .position(|l| !l.collision.is_empty())
+        .map(|i| i + 1)
+        .unwrap_or(0)
 }
 
 impl Finger {
@@ -425,10 +446,20 @@ impl HandFile {
                     limits: j.limits,
                 });
             }
+            if let Some(k) = f.palm_exclude {
+                if k > rows.len() {
+                    return Err(LoadError::new(
+                        file,
+                        format!("{fp}.palm_exclude"),
+                        format!("{k} rows excluded but the finger has {}", rows.len()),
+                    ));
+                }
+            }
             fingers.push(Finger {
                 name: f.name.clone(),
                 chain: Chain::from_dh(f.base.matrix(), &rows),
                 joint_names: (0..rows.len()).map(|i| format!("{}/{i}", f.name)).collect(),
+                palm_rows: f.palm_exclude.unwrap_or_else(|| default_palm_rows(&links)),
                 links,
                 profiles,
             });

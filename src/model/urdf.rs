@@ -26,17 +26,30 @@ fn pose(p: &urdf_rs::Pose) -> Mat4 {
     .matrix()
 }
 
+/// A mesh path of the URDF: `package://NAME/REST` resolves against the
+/// package root (`ROOT/NAME/REST`, then `ROOT/REST`), then against each folder
+/// of `ROS_PACKAGE_PATH` (`DIR/NAME/REST`, `DIR/REST`); the first that exists
+/// wins (else the first candidate, which the mesh reader reports as missing).
+/// `file://` paths are absolute; plain paths are relative to the URDF.
 fn resolve(filename: &str, urdf_dir: &Path, root: &Path) -> PathBuf {
     if let Some(rest) = filename.strip_prefix("package://") {
-        let direct = root.join(rest);
-        if direct.exists() {
-            return direct;
+        let mut roots = vec![root.to_path_buf()];
+        if let Some(v) = std::env::var_os("ROS_PACKAGE_PATH") {
+            roots.extend(std::env::split_paths(&v).filter(|p| !p.as_os_str().is_empty()));
         }
-        // Without the package name.
-        match rest.split_once('/') {
-            Some((_, tail)) => root.join(tail),
-            None => direct,
+        let mut candidates = Vec::new();
+        for r in &roots {
+            candidates.push(r.join(rest));
+            // Without the package name.
+            if let Some((_, tail)) = rest.split_once('/') {
+                candidates.push(r.join(tail));
+            }
         }
+        candidates
+            .iter()
+            .find(|c| c.exists())
+            .cloned()
+            .unwrap_or_else(|| candidates[0].clone())
     } else if let Some(rest) = filename.strip_prefix("file://") {
         PathBuf::from(rest)
     } else {
@@ -388,6 +401,7 @@ pub fn hand_from_urdf(
             name: first_child.clone(),
             chain,
             joint_names: names,
+            palm_rows: crate::model::hand::default_palm_rows(&geo),
             links: geo,
             profiles: Vec::new(),
         });

@@ -11,6 +11,7 @@
 //! origin, scaled by the torque scale.
 
 pub mod experiments;
+pub mod planner;
 pub mod report;
 pub mod result;
 pub mod scene;
@@ -23,6 +24,7 @@ pub use result::{
 };
 pub use wrenches::{contacts_json, mechanics_contacts, quality_of, wrench_space};
 
+use crate::collision::environment::PALM;
 use crate::collision::search::{
     finger_bodies, recursive_ccd_search, Candidate, SearchOptions, SearchStats,
 };
@@ -67,7 +69,7 @@ pub struct PlanInput<'a> {
 
 struct State<'a> {
     input: &'a PlanInput<'a>,
-    target: Target,
+    target: &'a Target,
     env: Environment,
     bodies: Vec<Vec<ConvexBody>>,
     sets: Vec<WrenchSet>,
@@ -107,7 +109,7 @@ impl State<'_> {
             &self.bodies[f],
             &self.input.palm,
             &self.input.profiles[f],
-            &self.target,
+            self.target,
             &self.env,
             &self.input.search,
         )
@@ -117,7 +119,9 @@ impl State<'_> {
     /// object or an obstacle, or its sweeps never touch the object.
     fn no_candidate_note(&self, f: usize, start: &[f64]) -> String {
         use crate::collision::Obstacle;
-        let frames = self.input.hand.fingers[f].frames(&self.input.palm, start);
+        let finger = &self.input.hand.fingers[f];
+        let frames = finger.frames(&self.input.palm, start);
+        let free = self.env.without(PALM);
         for (k, (b, fr)) in self.bodies[f].iter().zip(&frames).enumerate() {
             if b.is_empty() {
                 continue;
@@ -128,7 +132,12 @@ impl State<'_> {
                     "no contact candidates: link {k} overlaps the object at the profile start"
                 );
             }
-            if self.env.intersects(b, &p) {
+            let env = if k < finger.palm_rows {
+                &free
+            } else {
+                &self.env
+            };
+            if env.intersects(b, &p) {
                 return format!("no contact candidates: link {k} overlaps the palm or a placed finger at the profile start");
             }
         }
@@ -240,10 +249,11 @@ fn closing_path_hit(
     let hand = st.input.hand;
     let mut fixed = Environment::default();
     for ((pose, body), owner) in st.env.bodies.iter().zip(&st.env.owners) {
-        if owner.is_none() {
-            fixed.push(*pose, body.clone());
+        if owner.is_none() || *owner == Some(PALM) {
+            fixed.push_owned(*pose, body.clone(), *owner);
         }
     }
+    let fixed_free = fixed.without(PALM);
     for k in 1..CLOSING_SAMPLES {
         let u = k as f64 / CLOSING_SAMPLES as f64;
         for (f, fin) in hand.fingers.iter().enumerate() {
@@ -259,9 +269,14 @@ fn closing_path_hit(
             let frames = fin.frames(&st.input.palm, &q);
             for (l, (b, fr)) in st.bodies[f].iter().zip(&frames).enumerate() {
                 let pose = pose_of(fr);
+                let env = if l < fin.palm_rows {
+                    &fixed_free
+                } else {
+                    &fixed
+                };
                 let with = if st.target.intersects(b, &pose) {
                     "object"
-                } else if fixed.intersects(b, &pose) {
+                } else if env.intersects(b, &pose) {
                     "palm or obstacle"
                 } else {
                     continue;
@@ -278,8 +293,24 @@ fn closing_path_hit(
     None
 }
 
-/// Runs both stages.
+/// Runs both stages (the object's collision target built from `input`).
 pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
+    let target = Target::new(input.object, &input.object_pose)?;
+    plan_on(input, &target)
+}
+
+/// Runs both stages against a prebuilt `target` (the object of `input` at
+/// `input.object_pose`; built once when many palm poses are tried).
+pub fn plan_on(input: &PlanInput, target: &Target) -> Result<GraspResult, PlanError> {
+    run_stages(input, target, true)
+}
+
+/// Stage 1, then stage 2 when `improve` and stage 1 reached force closure.
+pub(crate) fn run_stages(
+    input: &PlanInput,
+    target: &Target,
+    improve: bool,
+) -> Result<GraspResult, PlanError> {
     let hand = input.hand;
     let n = hand.fingers.len();
     if input.profiles.len() != n {
@@ -297,7 +328,6 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
             });
         }
     }
-    let target = Target::new(input.object, &input.object_pose)?;
     let max_radius = input
         .object
         .vertices
@@ -341,7 +371,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
         });
     }
     st.sets = st.wrench_sets(&st.contacts);
-    st.env.push(palm_pose, palm_body);
+    st.env.push_owned(palm_pose, palm_body, Some(PALM));
     for (pose, g) in &input.obstacles {
         st.env.push(pose_of(pose), ConvexBody::from_geometry(g));
     }
@@ -406,7 +436,7 @@ pub fn plan(input: &PlanInput) -> Result<GraspResult, PlanError> {
                 format!("; {}", why.join("; "))
             }
         ));
-    } else {
+    } else if improve {
         // ---------------- Stage 2 (Alg. 5.2) ----------------
         let t2 = Instant::now();
         let mut r2 = StageReport {

@@ -175,6 +175,66 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Automatic grasp planning: palm poses sampled around the object, finger
+    /// order chosen by rule, both stages at each pose; writes the ranked,
+    /// distinct force-closure grasps as JSON. Exit 1 when none is found.
+    Plan {
+        /// Plan file (RON, see README "simrun plan"); the flags override it.
+        plan: Option<PathBuf>,
+        /// Hand: `.ron` hand file or `.urdf`.
+        #[arg(long)]
+        hand: Option<PathBuf>,
+        /// Object mesh (STL or OBJ).
+        #[arg(long)]
+        object: Option<PathBuf>,
+        /// Uniform scale applied to the object on load.
+        #[arg(long)]
+        scale: Option<f64>,
+        /// Distinct grasps wanted (default 10).
+        #[arg(long)]
+        grasps: Option<usize>,
+        /// Seed of the surface samples (default 0).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Stop starting attempts after this many seconds (the finished prefix is reported).
+        #[arg(long, value_name = "SECONDS")]
+        time_budget: Option<f64>,
+        /// Approaches tried, exactly (default 64).
+        #[arg(long)]
+        attempts: Option<usize>,
+        /// Worker threads (default: all cores); results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder that URDF `package://` paths resolve against (then $ROS_PACKAGE_PATH).
+        #[arg(long)]
+        package_root: Option<PathBuf>,
+        /// Contact model: FPC, PF, SFCL or SFCE (default: the hand's).
+        #[arg(long)]
+        contact: Option<String>,
+        /// Friction coefficient μ (default: the hand's).
+        #[arg(long)]
+        mu: Option<f64>,
+        /// Friction-cone edges (default: the hand's).
+        #[arg(long)]
+        edges: Option<usize>,
+        /// Roll angles per surface sample (default 4).
+        #[arg(long)]
+        rolls: Option<usize>,
+        /// Palm standoffs beyond touching, comma-separated (default 0).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        standoffs: Option<Vec<f64>>,
+        /// A floor: object-frame z of its top face; no link may reach below it.
+        #[arg(long, allow_hyphen_values = true)]
+        floor: Option<f64>,
+        /// Write the result here (atomically).
+        #[arg(long)]
+        json: PathBuf,
+        /// Write two views of each kept grasp and a contact sheet into DIR.
+        #[arg(long, value_name = "DIR")]
+        frames: Option<PathBuf>,
+        #[command(flatten)]
+        view: FrameArgs,
+    },
     #[command(external_subcommand)]
     External(Vec<String>),
     /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
@@ -318,6 +378,48 @@ fn main() -> ExitCode {
                 backend,
                 quiet,
             },
+        ),
+        Command::Plan {
+            plan,
+            hand,
+            object,
+            scale,
+            grasps,
+            seed,
+            time_budget,
+            attempts,
+            threads,
+            package_root,
+            contact,
+            mu,
+            edges,
+            rolls,
+            standoffs,
+            floor,
+            json,
+            frames,
+            view,
+        } => cmd::plan::run(
+            plan.as_deref(),
+            &cmd::plan::Overrides {
+                hand,
+                object,
+                scale,
+                grasps,
+                seed,
+                time_budget,
+                attempts,
+                package_root,
+                contact,
+                mu,
+                edges,
+                rolls,
+                standoffs,
+                floor,
+            },
+            threads,
+            &json,
+            frames.as_deref().map(|d| (d, view.into())),
         ),
         Command::External(_) => unreachable!("handled above"),
         Command::Hand {

@@ -7,6 +7,7 @@ pub mod generate;
 pub mod grasp;
 pub mod hand;
 pub mod mesh;
+pub mod plan;
 pub mod quality;
 pub mod run;
 

@@ -1,0 +1,291 @@
+//! `simrun plan [PLAN.ron] [--hand H --object M] [flags] --json OUT [--frames DIR]`:
+//! automatic grasp planning (library: `grasplab::synthesis::planner`).
+
+use anyhow::{anyhow, bail, Result};
+use grasplab::error::{create_dir, write_json};
+use grasplab::mechanics::ContactModel;
+use grasplab::model::HandState;
+use grasplab::render::grasp::{grasp_scene, GraspMeshes, Overlay};
+use grasplab::render::{Image, Renderer};
+use grasplab::synthesis::planner::{LoadedPlan, PlanFile, PlanReport, PlanSettings};
+use std::path::{Path, PathBuf};
+
+/// Command-line values; each overrides the plan file's.
+#[derive(Debug, Default)]
+pub struct Overrides {
+    /// Hand file.
+    pub hand: Option<PathBuf>,
+    /// Object mesh.
+    pub object: Option<PathBuf>,
+    /// Object scale.
+    pub scale: Option<f64>,
+    /// Grasps wanted.
+    pub grasps: Option<usize>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Time budget, seconds.
+    pub time_budget: Option<f64>,
+    /// Attempts.
+    pub attempts: Option<usize>,
+    /// URDF package root.
+    pub package_root: Option<PathBuf>,
+    /// Contact model name.
+    pub contact: Option<String>,
+    /// μ.
+    pub mu: Option<f64>,
+    /// Cone edges.
+    pub edges: Option<usize>,
+    /// Rolls per sample.
+    pub rolls: Option<usize>,
+    /// Standoffs.
+    pub standoffs: Option<Vec<f64>>,
+    /// Floor height.
+    pub floor: Option<f64>,
+}
+
+fn abs(dir: &Path, p: &str) -> String {
+    dir.join(p).display().to_string()
+}
+
+/// The plan file (or an empty plan) with the flags applied; paths made
+/// relative to the working directory.
+fn plan_of(file: Option<&Path>, o: &Overrides) -> Result<(PlanFile, String)> {
+    let (mut plan, name) = match file {
+        Some(f) => {
+            let mut p: PlanFile = grasplab::error::read_ron(f)?;
+            let dir = f.parent().unwrap_or(Path::new(""));
+            p.hand = abs(dir, &p.hand);
+            p.object = abs(dir, &p.object);
+            p.package_root = p.package_root.map(|r| abs(dir, &r));
+            (p, f.display().to_string())
+        }
+        None => {
+            let (Some(h), Some(m)) = (&o.hand, &o.object) else {
+                bail!("simrun plan needs a plan file or both --hand and --object");
+            };
+            (
+                PlanFile {
+                    hand: h.display().to_string(),
+                    object: m.display().to_string(),
+                    scale: 1.0,
+                    package_root: None,
+                    contact: None,
+                    torque_scale: Default::default(),
+                    floor: None,
+                    settings: PlanSettings::default(),
+                },
+                "command line".to_string(),
+            )
+        }
+    };
+    if let Some(h) = &o.hand {
+        plan.hand = h.display().to_string();
+    }
+    if let Some(m) = &o.object {
+        plan.object = m.display().to_string();
+    }
+    if let Some(r) = &o.package_root {
+        plan.package_root = Some(r.display().to_string());
+    }
+    let s = &mut plan.settings;
+    macro_rules! set {
+        ($field:ident, $val:expr) => {
+            if let Some(v) = $val {
+                s.$field = v;
+            }
+        };
+    }
+    set!(grasps, o.grasps);
+    set!(seed, o.seed);
+    set!(attempts, o.attempts);
+    set!(rolls, o.rolls);
+    set!(standoffs, o.standoffs.clone());
+    if let Some(b) = o.time_budget {
+        s.time_budget_s = Some(b);
+    }
+    if let Some(v) = o.scale {
+        plan.scale = v;
+    }
+    if let Some(f) = o.floor {
+        plan.floor = Some(f);
+    }
+    Ok((plan, name))
+}
+
+/// Runs the planner; exit 0 with at least one force-closure grasp, 1 without.
+pub fn run(
+    file: Option<&Path>,
+    o: &Overrides,
+    threads: Option<usize>,
+    json: &Path,
+    frames: Option<(&Path, super::grasp::View)>,
+) -> Result<u8> {
+    let (plan, name) = plan_of(file, o)?;
+    let mut lp = LoadedPlan::from_file(&plan, &name, Path::new(""))?;
+    if let Some(m) = &o.contact {
+        lp.spec.model = ContactModel::parse(m).ok_or_else(|| {
+            anyhow!("--contact: unknown contact model {m:?} (FPC, PF, SFCL, SFCE)")
+        })?;
+    }
+    if let Some(mu) = o.mu {
+        if !(mu.is_finite() && mu >= 0.0) {
+            bail!("--mu: must be finite and ≥ 0");
+        }
+        lp.mu = mu;
+    }
+    if let Some(e) = o.edges {
+        if !(3..=1000).contains(&e) {
+            bail!("--edges: must be in 3..=1000");
+        }
+        lp.spec.edges = e;
+    }
+    for w in &lp.warnings {
+        eprintln!("simrun: warning: {w}");
+    }
+    let threads = match threads {
+        Some(0) => bail!("--threads: must be ≥ 1"),
+        Some(t) => t,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    let renderer = frames
+        .map(|(_, v)| -> Result<Renderer> {
+            let r = Renderer::new(grasplab::render::Backend::from_env(v.backend)?)?;
+            eprintln!("simrun: rendering with {}", r.adapter_info);
+            Ok(r)
+        })
+        .transpose()?;
+    let report = lp.planner().run(threads)?;
+    for w in &report.warnings {
+        eprintln!("simrun: warning: {w}");
+    }
+    println!(
+        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps kept (best ε {}), {} palms not placed, {} closing paths blocked",
+        report.attempts,
+        if report.stopped_by_budget {
+            format!(" of {} (time budget)", report.attempts_requested)
+        } else {
+            String::new()
+        },
+        report.time_s,
+        report.threads,
+        report.force_closure_attempts,
+        report.grasps.len(),
+        report
+            .grasps
+            .first()
+            .map(|g| format!("{:.4}", g.epsilon))
+            .unwrap_or_else(|| "–".into()),
+        report.unplaced_attempts,
+        report.closing_rejected,
+    );
+    write_json(json, &report)?;
+    if let (Some(r), Some((dir, view))) = (renderer, frames) {
+        let n = pictures(&lp, &report, &r, dir, view)?;
+        println!("{n} pictures in {}", dir.display());
+    }
+    Ok(if report.grasps.is_empty() { 1 } else { 0 })
+}
+
+/// `DIR/grasp_RRR_view_V.png` (two views of each kept grasp) and
+/// `DIR/contact_sheet.png` (view 0 of every kept grasp, 4 per row, half size).
+fn pictures(
+    lp: &LoadedPlan,
+    report: &PlanReport,
+    r: &Renderer,
+    dir: &Path,
+    view: super::grasp::View,
+) -> Result<usize> {
+    create_dir(dir)?;
+    let meshes = GraspMeshes::new(&lp.hand, &lp.object);
+    let mut thumbs = Vec::new();
+    let mut n = 0;
+    for g in &report.grasps {
+        let joints: Vec<Vec<f64>> = lp
+            .hand
+            .fingers
+            .iter()
+            .map(|f| g.joints[&f.name].clone())
+            .collect();
+        let state = HandState {
+            palm: g.palm_in_object.matrix(),
+            joints,
+        };
+        let overlays: Vec<Overlay> = g.contacts["contacts"]
+            .as_array()
+            .map(|cs| {
+                cs.iter()
+                    .filter_map(|c| {
+                        let v = |k: &str| -> Option<[f64; 3]> {
+                            let a = c[k].as_array()?;
+                            Some([a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?])
+                        };
+                        Some(Overlay {
+                            p: v("p")?,
+                            n: v("n")?,
+                        })
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        for v in 0..2 {
+            let mut scene = grasp_scene(
+                &lp.hand,
+                &meshes,
+                &state,
+                &grasplab::model::kinematics::IDENTITY,
+                &overlays,
+                lp.spec,
+                lp.mu,
+                v,
+                view.size,
+            );
+            scene.msaa = view.msaa;
+            let img = r.render(&scene)?;
+            img.save(&dir.join(format!("grasp_{:03}_view_{v}.png", g.rank)))?;
+            n += 1;
+            if v == 0 {
+                thumbs.push(img);
+            }
+        }
+    }
+    if !thumbs.is_empty() {
+        contact_sheet(&thumbs).save(&dir.join("contact_sheet.png"))?;
+        n += 1;
+    }
+    Ok(n)
+}
+
+/// Half-size tiles, 4 per row, white between them.
+fn contact_sheet(imgs: &[Image]) -> Image {
+    let (w, h) = (imgs[0].width / 2, imgs[0].height / 2);
+    let cols = imgs.len().min(4) as u32;
+    let rows = (imgs.len() as u32).div_ceil(4);
+    let (sw, sh) = (cols * w, rows * h);
+    let mut rgba = vec![255u8; (sw * sh * 4) as usize];
+    for (i, img) in imgs.iter().enumerate() {
+        let (ox, oy) = ((i as u32 % 4) * w, (i as u32 / 4) * h);
+        for y in 0..h {
+            for x in 0..w {
+                // 2×2 box filter.
+                let mut acc = [0u32; 4];
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let s = (((2 * y + dy) * img.width + 2 * x + dx) * 4) as usize;
+                    for c in 0..4 {
+                        acc[c] += img.rgba[s + c] as u32;
+                    }
+                }
+                let d = (((oy + y) * sw + ox + x) * 4) as usize;
+                for c in 0..4 {
+                    rgba[d + c] = (acc[c] / 4) as u8;
+                }
+            }
+        }
+    }
+    Image {
+        width: sw,
+        height: sh,
+        rgba,
+    }
+}
