@@ -185,7 +185,12 @@ impl Search<'_> {
         if ro.flag == SweepFlag::TocFound {
             end_j = start + range * t_env * ro.t;
             q[j] = end_j;
-            if !self.out.iter().any(|c| c.q == *q) && self.distal_free(q, group_end) {
+            // Rows that follow a mimic inside the swept group turn relative to it
+            // (the sweep moved them rigidly): they are tested at the real pose too.
+            let check_from = (ji + 1..group_end)
+                .find(|&k| self.finger.chain.joints[k].mimic.is_some())
+                .unwrap_or(group_end);
+            if !self.out.iter().any(|c| c.q == *q) && self.distal_free(q, check_from) {
                 let contacts = finger_contacts(
                     self.finger,
                     self.bodies,

@@ -235,8 +235,9 @@ pub struct HandState {
 }
 
 impl Hand {
-    /// Loads a hand from `.ron` (hand file) or `.urdf`; URDF `package://` paths
-    /// resolve against `package_root` (default: the URDF's folder).
+    /// Loads a hand from `.ron` (hand file), `.urdf` or MJCF `.xml` (root
+    /// element `<mujoco>`); URDF `package://` paths resolve against
+    /// `package_root` (default: the URDF's folder), then `ROS_PACKAGE_PATH`.
     pub fn load(path: &Path, package_root: Option<&Path>) -> Result<Hand, LoadError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
@@ -248,13 +249,15 @@ impl Hand {
             .unwrap_or_default();
         match ext.as_str() {
             "ron" => Hand::from_ron(&text, &file, dir),
+            // An .xml file is MJCF when its root element is <mujoco>.
+            "xml" if text.contains("<mujoco") => crate::model::mjcf::hand_from_mjcf(path),
             "urdf" | "xml" => {
                 crate::model::urdf::hand_from_urdf(&text, &file, dir, package_root.unwrap_or(dir))
             }
             _ => Err(LoadError::new(
                 &file,
                 "",
-                format!("unknown hand file extension {ext:?} (expected .ron or .urdf)"),
+                format!("unknown hand file extension {ext:?} (expected .ron, .urdf or MJCF .xml)"),
             )),
         }
     }

@@ -102,6 +102,28 @@ fn scale_m(s: [f64; 3]) -> Mat4 {
     ]
 }
 
+/// A shape compiled with a per-axis scale `s` (mesh files: their hull points
+/// and render mesh scaled; URDF `<mesh scale>`, MJCF mesh assets).
+pub(crate) fn compile_scaled(
+    shape: &Shape,
+    s: [f64; 3],
+) -> Result<(ConvexShape, crate::model::TriMesh, Vec<String>), crate::model::shape::ShapeError> {
+    let (c, mut m, w) = shape.compile(Path::new("."))?;
+    let c = match c {
+        ConvexShape::Hull { points } if s != [1.0; 3] => ConvexShape::Hull {
+            points: points
+                .iter()
+                .map(|p| [p[0] * s[0], p[1] * s[1], p[2] * s[2]])
+                .collect(),
+        },
+        c => c,
+    };
+    if s != [1.0; 3] {
+        m.transform(&scale_m(s));
+    }
+    Ok((c, m, w))
+}
+
 /// Geometry of one URDF link in its own frame, transformed by `t`.
 fn link_geometry(
     link: &urdf_rs::Link,
@@ -133,19 +155,7 @@ fn link_geometry(
     let place = |kind: &str, i: usize| format!("link {:?} {kind}[{i}]", link.name);
     let compile = |o: &urdf_rs::Pose, geo: &urdf_rs::Geometry| {
         let (shape, s) = shape_of(geo, dirs);
-        let (c, mut m, w) = shape.compile(Path::new("."))?;
-        let c = match c {
-            ConvexShape::Hull { points } if s != [1.0; 3] => ConvexShape::Hull {
-                points: points
-                    .iter()
-                    .map(|p| [p[0] * s[0], p[1] * s[1], p[2] * s[2]])
-                    .collect(),
-            },
-            c => c,
-        };
-        if s != [1.0; 3] {
-            m.transform(&scale_m(s));
-        }
+        let (c, m, w) = compile_scaled(&shape, s)?;
         Ok::<_, crate::model::shape::ShapeError>((mul(t, &pose(o)), c, m, w))
     };
     for (i, (o, geo)) in col.iter().enumerate() {
@@ -413,8 +423,34 @@ pub fn hand_from_urdf(
             "no movable joint leaves the palm: no fingers",
         ));
     }
-    // Mimic joints: inside one finger they become chain mimics (no variable of their
-    // own); across fingers, hand-level couplings of two actuated joints.
+    let couplings = resolve_mimics(&mut fingers, pending, file)?;
+    default_profiles(&mut fingers);
+    Ok(Hand {
+        name: robot.name.clone(),
+        palm,
+        search_order: (0..fingers.len()).collect(),
+        fingers,
+        contact_model: crate::mechanics::ContactModel::Pf,
+        mu: 0.5,
+        edges: 8,
+        couplings,
+        warnings,
+    })
+}
+
+/// A mimic relation waiting for every finger to exist: `(finger, joint index
+/// in its chain, place for errors, leader joint name, multiplier, offset)`.
+pub(crate) type PendingMimic = (usize, usize, String, String, f64, f64);
+
+/// Mimic joints: inside one finger they become chain mimics (no variable of
+/// their own, the leader earlier in the chain); across fingers, hand-level
+/// couplings of two actuated joints (URDF `<mimic>`, MJCF `<equality joint>`
+/// and two-joint fixed tendons).
+pub(crate) fn resolve_mimics(
+    fingers: &mut [Finger],
+    pending: Vec<PendingMimic>,
+    file: &str,
+) -> Result<Vec<Coupling>, LoadError> {
     let find = |fingers: &[Finger], name: &str| {
         fingers.iter().enumerate().find_map(|(fi, f)| {
             f.joint_names
@@ -425,7 +461,7 @@ pub fn hand_from_urdf(
     };
     let mut cross = Vec::new();
     for (fi, ji, place, leader, multiplier, offset) in pending {
-        let (lf, lj) = find(&fingers, &leader).ok_or_else(|| {
+        let (lf, lj) = find(fingers, &leader).ok_or_else(|| {
             LoadError::new(
                 file,
                 &place,
@@ -484,7 +520,13 @@ pub fn hand_from_urdf(
             "mimic chains (a mimic of a mimic) are not supported",
         ));
     }
-    for f in &mut fingers {
+    Ok(couplings)
+}
+
+/// The default search profile of every actuated joint: from 0 (clamped into
+/// the limits) to the upper limit in 8 steps.
+pub(crate) fn default_profiles(fingers: &mut [Finger]) {
+    for f in fingers.iter_mut() {
         let acts = f.chain.actuated();
         f.profiles = acts
             .iter()
@@ -498,15 +540,4 @@ pub fn hand_from_urdf(
             })
             .collect();
     }
-    Ok(Hand {
-        name: robot.name.clone(),
-        palm,
-        search_order: (0..fingers.len()).collect(),
-        fingers,
-        contact_model: crate::mechanics::ContactModel::Pf,
-        mu: 0.5,
-        edges: 8,
-        couplings,
-        warnings,
-    })
 }

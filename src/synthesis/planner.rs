@@ -83,6 +83,10 @@ pub struct PlanSettings {
     pub clear_closing: bool,
     /// Run stage 2 (improve ε) after force closure.
     pub improve: bool,
+    /// Steps of every joint profile (default: the hand's). The search makes
+    /// about `(steps + 1)^(joints − 1)` sweeps per finger, so this is the
+    /// main speed/coverage trade-off for hands with many joints per finger.
+    pub steps: Option<u32>,
 }
 
 impl Default for PlanSettings {
@@ -98,6 +102,7 @@ impl Default for PlanSettings {
             min_angle_deg: 15.0,
             clear_closing: true,
             improve: true,
+            steps: None,
         }
     }
 }
@@ -171,6 +176,8 @@ pub struct PlanReport {
     pub unplaced_attempts: usize,
     /// Force-closure attempts dropped because their closing path collides.
     pub closing_rejected: usize,
+    /// Where those closing paths collide first: `"FINGER link L with WHAT"` → count.
+    pub closing_hits: BTreeMap<String, usize>,
     /// Seconds from the start to the end of the first attempt (in index
     /// order) that gave a kept-quality grasp; null when none did.
     pub first_grasp_s: Option<f64>,
@@ -509,7 +516,12 @@ impl Planner<'_> {
         let t0 = Instant::now();
         let set = &self.settings;
         let hand = self.hand;
-        let (profiles, replaced) = open_profiles(hand);
+        let (mut profiles, replaced) = open_profiles(hand);
+        if let Some(n) = set.steps {
+            for p in profiles.iter_mut().flatten() {
+                p.steps = n;
+            }
+        }
         let order = auto_order(hand, &profiles);
         let extent = hand_extent(hand, &profiles);
         let f = length_scale(extent);
@@ -657,6 +669,7 @@ impl Planner<'_> {
         results.truncate(done);
         let mut fc: Vec<(f64, usize, &Attempt)> = Vec::new();
         let (mut unplaced, mut closing_rejected) = (0, 0);
+        let mut closing_hits = BTreeMap::new();
         let mut first_grasp_s = None;
         for (k, a) in &results {
             let Some(r) = &a.result else {
@@ -669,8 +682,11 @@ impl Planner<'_> {
             if !(r.failure.is_none() && last.force_closure) {
                 continue;
             }
-            if set.clear_closing && r.closing_hit.is_some() {
+            if let (true, Some(h)) = (set.clear_closing, &r.closing_hit) {
                 closing_rejected += 1;
+                *closing_hits
+                    .entry(format!("{} link {} with {}", h.finger, h.link, h.with))
+                    .or_insert(0) += 1;
                 continue;
             }
             if first_grasp_s.is_none() {
@@ -712,6 +728,7 @@ impl Planner<'_> {
             force_closure_attempts,
             unplaced_attempts: unplaced,
             closing_rejected,
+            closing_hits,
             first_grasp_s,
             search_order: order
                 .iter()
@@ -929,6 +946,11 @@ impl LoadedPlan {
         }
         if s.attempts == 0 || s.attempts > 10_000_000 {
             return Err(err("settings.attempts", "must be in 1..=10000000".into()));
+        }
+        if s.steps
+            .is_some_and(|n| n == 0 || n > crate::model::hand::MAX_PROFILE_STEPS)
+        {
+            return Err(err("settings.steps", "must be in 1..=10000".into()));
         }
         if s.rolls == 0 || s.rolls > 360 {
             return Err(err("settings.rolls", "must be in 1..=360".into()));

@@ -226,6 +226,9 @@ enum Command {
         /// A floor: object-frame z of its top face; no link may reach below it.
         #[arg(long, allow_hyphen_values = true)]
         floor: Option<f64>,
+        /// Steps of every joint profile (default: the hand's; fewer is faster).
+        #[arg(long)]
+        steps: Option<u32>,
         /// Write the result here (atomically).
         #[arg(long)]
         json: PathBuf,
@@ -396,6 +399,7 @@ fn main() -> ExitCode {
             rolls,
             standoffs,
             floor,
+            steps,
             json,
             frames,
             view,
@@ -416,6 +420,7 @@ fn main() -> ExitCode {
                 rolls,
                 standoffs,
                 floor,
+                steps,
             },
             threads,
             &json,

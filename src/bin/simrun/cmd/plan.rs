@@ -41,6 +41,8 @@ pub struct Overrides {
     pub standoffs: Option<Vec<f64>>,
     /// Floor height.
     pub floor: Option<f64>,
+    /// Profile steps of every joint.
+    pub steps: Option<u32>,
 }
 
 fn abs(dir: &Path, p: &str) -> String {
@@ -100,6 +102,9 @@ fn plan_of(file: Option<&Path>, o: &Overrides) -> Result<(PlanFile, String)> {
     set!(attempts, o.attempts);
     set!(rolls, o.rolls);
     set!(standoffs, o.standoffs.clone());
+    if let Some(n) = o.steps {
+        s.steps = Some(n);
+    }
     if let Some(b) = o.time_budget {
         s.time_budget_s = Some(b);
     }
