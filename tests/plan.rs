@@ -1,0 +1,485 @@
+//! `simrun plan` and the automatic planner: grasps re-evaluated by `simrun
+//! quality`, no link inside the object, distinct palm poses, determinism for
+//! any thread count, the time-budget prefix, the finger-order rule, real
+//! hands whose links overlap at their joints (URDF and MJCF), and bad input.
+
+mod common;
+
+use common::simrun;
+use grasplab::collision::{ConvexBody, Obstacle, Target};
+use grasplab::geom::pose_of;
+use grasplab::model::hand::Hand;
+use grasplab::model::kinematics::IDENTITY;
+use grasplab::model::TriMesh;
+use grasplab::synthesis::planner::{self, PlanSettings, Planner};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("grasplab-plan-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn plan(args: &[&str], out: &Path) -> Value {
+    let mut a = vec!["plan"];
+    a.extend_from_slice(args);
+    let o = out.display().to_string();
+    a.extend_from_slice(&["--json", &o]);
+    let (code, stdout, stderr) = simrun(&a);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+/// The report without wall times and the thread count.
+fn timeless(v: &Value) -> Value {
+    match v {
+        Value::Object(m) => Value::Object(
+            m.iter()
+                .filter(|(k, _)| !k.contains("time") && *k != "threads" && *k != "first_grasp_s")
+                .map(|(k, x)| (k.clone(), timeless(x)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.iter().map(timeless).collect()),
+        x => x.clone(),
+    }
+}
+
+#[test]
+fn planned_grasps_are_force_closure_when_reevaluated_ranked_and_distinct() {
+    let d = tmp("reeval");
+    let r = plan(
+        &[
+            "--hand",
+            "hands/three_finger.ron",
+            "--object",
+            "objects/rook.stl",
+            "--attempts",
+            "24",
+            "--grasps",
+            "6",
+            "--threads",
+            "2",
+        ],
+        &d.join("p.json"),
+    );
+    let grasps = r["grasps"].as_array().unwrap();
+    assert!(grasps.len() >= 3, "{r}");
+    assert_eq!(r["attempts"], 24);
+    let mut last = f64::INFINITY;
+    for (i, g) in grasps.iter().enumerate() {
+        assert_eq!(g["rank"], i + 1);
+        let eps = g["epsilon"].as_f64().unwrap();
+        assert!(eps > 0.0 && eps <= last, "ranked by ε: {eps} after {last}");
+        last = eps;
+        // The contacts are a `simrun quality` request that reproduces the verdict.
+        assert!(g["contacts"]["torque_scale"].is_number());
+        assert!(g["contacts"]["center"].is_array());
+        let f = d.join(format!("c{i}.json"));
+        std::fs::write(&f, g["contacts"].to_string()).unwrap();
+        let (code, out, err) = simrun(&["quality", f.to_str().unwrap(), "--no-volume"]);
+        assert_eq!(code, 0, "{err}");
+        let q: Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(q["force_closure"], true);
+        let e = q["epsilon"].as_f64().unwrap();
+        assert!((e - eps).abs() <= 1e-9 * eps.max(1.0), "{e} vs {eps}");
+    }
+    // Pairwise distinct palm poses, by the report's own thresholds.
+    let dmin = r["min_distance"].as_f64().unwrap();
+    let amin = r["min_angle_deg"].as_f64().unwrap();
+    let pose = |g: &Value| {
+        let p = &g["palm_in_object"];
+        let v = |k: &str| -> [f64; 3] {
+            let a = p[k].as_array().unwrap();
+            [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+        };
+        grasplab::model::shape::Pose {
+            xyz: v("xyz"),
+            rpy: v("rpy"),
+        }
+        .matrix()
+    };
+    for i in 0..grasps.len() {
+        for j in 0..i {
+            let (a, b) = (pose(&grasps[i]), pose(&grasps[j]));
+            let dist = (0..3).map(|k| (a[k][3] - b[k][3]).powi(2)).sum::<f64>().sqrt();
+            let tr: f64 = (0..3).map(|k| (0..3).map(|m| a[m][k] * b[m][k]).sum::<f64>()).sum();
+            let ang = ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
+            assert!(
+                dist >= dmin || ang >= amin,
+                "grasps {i} and {j}: {dist} apart, turned {ang}°"
+            );
+        }
+    }
+}
+
+#[test]
+fn no_link_of_a_planned_grasp_is_inside_the_object() {
+    let hand = Hand::load(Path::new("hands/rowdy.ron"), None).unwrap();
+    let object = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    let p = Planner {
+        hand: &hand,
+        object: &object,
+        object_name: "sphere".into(),
+        spec: grasplab::mechanics::ConeSpec {
+            model: grasplab::mechanics::ContactModel::Pf,
+            edges: 8,
+            q: 2,
+        },
+        mu: 0.5,
+        torque_scale: grasplab::mechanics::TorqueScale::MaxRadius,
+        obstacles: Vec::new(),
+        settings: PlanSettings {
+            attempts: 12,
+            grasps: 4,
+            ..Default::default()
+        },
+    };
+    let r = p.run(2).unwrap();
+    assert!(!r.grasps.is_empty());
+    let target = Target::new(&object, &IDENTITY).unwrap();
+    for g in &r.grasps {
+        let palm = g.palm_in_object.matrix();
+        let pb = ConvexBody::from_geometry(&hand.palm);
+        assert!(!target.intersects(&pb, &pose_of(&palm)), "palm inside");
+        for f in &hand.fingers {
+            let q = &g.joints[&f.name];
+            for (k, (fr, l)) in f.frames(&palm, q).iter().zip(&f.links).enumerate() {
+                let b = ConvexBody::from_geometry(l);
+                assert!(
+                    b.is_empty() || !target.intersects(&b, &pose_of(fr)),
+                    "rank {}: {} link {k} inside the object",
+                    g.rank,
+                    f.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_threads_and_a_budget_run_is_a_reproducible_prefix() {
+    let d = tmp("threads");
+    let args = |t: &'static str| {
+        vec![
+            "--hand",
+            "hands/prototype1.ron",
+            "--object",
+            "objects/rook.stl",
+            "--attempts",
+            "16",
+            "--threads",
+            t,
+        ]
+    };
+    let one = plan(&args("1"), &d.join("1.json"));
+    let two = plan(&args("2"), &d.join("2.json"));
+    assert_eq!(timeless(&one), timeless(&two));
+    assert!(!one["grasps"].as_array().unwrap().is_empty());
+    // Stopped by a time budget: the finished prefix, reproduced by --attempts.
+    let b = plan(
+        &[
+            "--hand",
+            "hands/prototype1.ron",
+            "--object",
+            "objects/rook.stl",
+            "--attempts",
+            "100000",
+            "--time-budget",
+            "0.5",
+        ],
+        &d.join("b.json"),
+    );
+    let done = b["attempts"].as_u64().unwrap();
+    assert!(done < 100000 && b["stopped_by_budget"] == true, "{done}");
+    let n = done.to_string();
+    let again = plan(
+        &[
+            "--hand",
+            "hands/prototype1.ron",
+            "--object",
+            "objects/rook.stl",
+            "--attempts",
+            &n,
+        ],
+        &d.join("again.json"),
+    );
+    assert_eq!(again["stopped_by_budget"], false);
+    let mut bt = timeless(&b);
+    let mut at = timeless(&again);
+    for v in [&mut bt, &mut at] {
+        v.as_object_mut().unwrap().remove("stopped_by_budget");
+        v.as_object_mut().unwrap().remove("attempts_requested");
+    }
+    assert_eq!(bt, at);
+}
+
+#[test]
+fn finger_order_rule_puts_the_opposing_thumb_first() {
+    for (file, first) in [("hands/rowdy.ron", "thumb"), ("hands/prototype1.ron", "thumb")] {
+        let h = Hand::load(Path::new(file), None).unwrap();
+        let (profiles, replaced) = planner::open_profiles(&h);
+        assert!(replaced.is_empty(), "{file}: thesis hands start open");
+        let order = planner::auto_order(&h, &profiles);
+        assert_eq!(h.fingers[order[0]].name, first, "{file}");
+        let mut sorted = order.clone();
+        sorted.sort();
+        assert_eq!(sorted, (0..h.fingers.len()).collect::<Vec<_>>());
+        assert_eq!(planner::approach_axis(&h), [0.0, 0.0, 1.0], "{file}");
+    }
+    // The robot hand's palm faces +x: found from the fingers, not assumed.
+    let h = Hand::load(Path::new("hands/robot16/robot16.xml"), None).unwrap();
+    assert_eq!(planner::approach_axis(&h), [1.0, 0.0, 0.0]);
+    let (profiles, _) = planner::open_profiles(&h);
+    assert_eq!(h.fingers[planner::auto_order(&h, &profiles)[0]].name, "thumb_base");
+}
+
+#[test]
+fn tolerances_scale_by_decades_with_the_hand() {
+    assert_eq!(planner::length_scale(24.5), 1.0);
+    assert_eq!(planner::length_scale(45.0), 1.0);
+    assert_eq!(planner::length_scale(0.25), 0.01);
+    let h = Hand::load(Path::new("hands/robot16/robot16.xml"), None).unwrap();
+    let (p, _) = planner::open_profiles(&h);
+    let e = planner::hand_extent(&h, &p);
+    assert!(e > 0.15 && e < 0.4, "{e}");
+    assert_eq!(planner::length_scale(e), 0.01);
+}
+
+fn robot16_planner<'a>(hand: &'a Hand, object: &'a TriMesh) -> Planner<'a> {
+    Planner {
+        hand,
+        object,
+        object_name: "sphere".into(),
+        spec: grasplab::mechanics::ConeSpec {
+            model: grasplab::mechanics::ContactModel::Pf,
+            edges: 8,
+            q: 2,
+        },
+        mu: 0.5,
+        torque_scale: grasplab::mechanics::TorqueScale::MaxRadius,
+        obstacles: Vec::new(),
+        settings: PlanSettings {
+            attempts: 4,
+            grasps: 2,
+            steps: Some(2),
+            ..Default::default()
+        },
+    }
+}
+
+#[test]
+fn robot_hand_links_overlapping_at_their_joints_plan_with_the_parent_child_rule() {
+    let object = TriMesh::load(Path::new("objects/sphere.stl"), 0.009).unwrap();
+    for file in ["hands/robot16/robot16.urdf", "hands/robot16/robot16.xml"] {
+        let root = Path::new("hands/robot16");
+        let hand = Hand::load(Path::new(file), Some(root)).unwrap();
+        // Its knuckles reach 3 mm into the palm, as real hands' links do.
+        assert!(hand.fingers.iter().all(|f| f.palm_rows == 1), "{file}");
+        let r = robot16_planner(&hand, &object).run(2).unwrap();
+        assert!(!r.grasps.is_empty(), "{file}: {r:?}");
+        assert_eq!(r.length_scale, 0.01);
+        // Without the rule every finger overlaps the palm at the start.
+        let mut strict = hand.clone();
+        for f in &mut strict.fingers {
+            f.palm_rows = 0;
+        }
+        let r = robot16_planner(&strict, &object).run(2).unwrap();
+        assert!(r.grasps.is_empty(), "{file}");
+        assert_eq!(r.force_closure_attempts, 0);
+    }
+}
+
+#[test]
+fn mjcf_and_urdf_of_one_hand_agree_and_mjcf_features_map() {
+    let root = Path::new("hands/robot16");
+    let u = Hand::load(&root.join("robot16.urdf"), Some(root)).unwrap();
+    let m = Hand::load(&root.join("robot16.xml"), None).unwrap();
+    assert_eq!(u.fingers.len(), 4);
+    assert_eq!(m.fingers.len(), 4);
+    // MJCF: the wrist above the palm is held and reported, the distal joints
+    // follow the middle ones (<equality joint>): 16 − 3 = 13 variables.
+    assert!(m.warnings.iter().any(|w| w.contains("wrist") && w.contains("held at 0")));
+    assert_eq!(m.dof(), 13);
+    assert_eq!(u.dof(), 16);
+    for (fu, fm) in u.fingers.iter().zip(&m.fingers) {
+        assert_eq!(fu.name, fm.name);
+        let qm: Vec<f64> = (0..fm.dof()).map(|k| 0.1 + 0.2 * k as f64).collect();
+        // URDF: the distal value equals the middle one where MJCF couples them.
+        let mut qu = qm.clone();
+        if fu.dof() > fm.dof() {
+            qu.push(*qm.last().unwrap());
+        }
+        let tu = fu.frames(&IDENTITY, &qu);
+        let tm = fm.frames(&IDENTITY, &qm);
+        let (a, b) = (tu.last().unwrap(), tm.last().unwrap());
+        for k in 0..3 {
+            assert!((a[k][3] - b[k][3]).abs() < 1e-12, "{}: tip {a:?} vs {b:?}", fu.name);
+        }
+        // The fingertip pad (a jointless body in MJCF) belongs to the distal link.
+        assert!(!fm.links.last().unwrap().collision.is_empty());
+    }
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+const MJCF_HEAD: &str = r#"<mujoco model="t"><worldbody><body name="palm"><geom type="box" size="0.01 0.05 0.05"/>"#;
+
+#[test]
+fn unsupported_mjcf_is_a_clear_error_naming_the_element() {
+    let d = tmp("mjcf");
+    let cases = [
+        (
+            "plane.xml",
+            r#"<body name="f1"><joint name="j1" axis="0 1 0" range="0 1"/><geom name="floor" type="plane" size="1 1 1"/></body><body name="f2"><joint name="j2" axis="0 1 0" range="0 1"/><geom type="sphere" size="0.01"/></body>"#,
+            "geom floor",
+        ),
+        (
+            "ball.xml",
+            r#"<body name="f1"><joint name="knuckle" type="ball"/><geom type="sphere" size="0.01"/></body><body name="f2"><joint name="j2" axis="0 1 0" range="0 1"/><geom type="sphere" size="0.01"/></body>"#,
+            "joint \"knuckle\"",
+        ),
+        (
+            "slide.xml",
+            r#"<body name="f1"><joint name="rail" type="slide" axis="1 0 0" limited="false"/><geom type="sphere" size="0.01"/></body><body name="f2"><joint name="j2" axis="0 1 0" range="0 1"/><geom type="sphere" size="0.01"/></body>"#,
+            "joint \"rail\"",
+        ),
+    ];
+    for (name, fingers, place) in cases {
+        let f = write(
+            &d,
+            name,
+            &format!("{MJCF_HEAD}{fingers}</body></worldbody></mujoco>"),
+        );
+        let (code, _, err) = simrun(&["hand", &f]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(&f) && err.contains(place), "{name}: {err}");
+    }
+}
+
+#[test]
+fn bad_plan_input_is_refused_with_exit_2_naming_the_input() {
+    let d = tmp("bad");
+    let out = d.join("o.json");
+    let o = out.to_str().unwrap();
+    let empty = write(&d, "empty.stl", "solid e\nendsolid e\n");
+    let nofingers = write(
+        &d,
+        "nofingers.ron",
+        "(name: \"x\", palm: [(shape: Box(size: (1.0, 1.0, 1.0)))], fingers: [])",
+    );
+    let missing_pkg = write(
+        &d,
+        "pkg.urdf",
+        r#"<robot name="r"><link name="palm"><visual><geometry><mesh filename="package://nowhere/palm.stl"/></geometry></visual></link>
+<link name="f"><collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+<joint name="j" type="revolute"><parent link="palm"/><child link="f"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"#,
+    );
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--grasps", "0"],
+            "settings.grasps",
+        ),
+        (
+            vec!["--hand", "hands/rowdy.ron", "--object", &empty],
+            "zero triangles",
+        ),
+        (vec!["--hand", &nofingers, "--object", "objects/rook.stl"], "finger"),
+        (
+            vec!["--hand", &missing_pkg, "--object", "objects/rook.stl"],
+            "palm.stl",
+        ),
+        (
+            vec!["--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--threads", "0"],
+            "--threads",
+        ),
+        (vec!["--hand", "hands/rowdy.ron"], "--object"),
+    ];
+    for (args, needle) in cases {
+        let mut a = vec!["plan"];
+        a.extend(args.iter().copied());
+        a.extend(["--json", o]);
+        let (code, _, err) = simrun(&a);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(!out.exists(), "nothing written on refused input");
+    }
+}
+
+#[test]
+fn a_plan_file_gives_the_same_grasps_as_the_flags() {
+    let d = tmp("file");
+    let f = write(
+        &d,
+        "p.ron",
+        &format!(
+            "(hand: \"{}/hands/rowdy.ron\", object: \"{}/objects/rook.stl\", settings: (attempts: 8, grasps: 3))",
+            env!("CARGO_MANIFEST_DIR"),
+            env!("CARGO_MANIFEST_DIR")
+        ),
+    );
+    let a = plan(&[&f], &d.join("a.json"));
+    let b = plan(
+        &[
+            "--hand",
+            "hands/rowdy.ron",
+            "--object",
+            "objects/rook.stl",
+            "--attempts",
+            "8",
+            "--grasps",
+            "3",
+        ],
+        &d.join("b.json"),
+    );
+    let strip = |v: &Value| {
+        let mut v = timeless(v);
+        v.as_object_mut().unwrap().remove("object");
+        v
+    };
+    assert_eq!(strip(&a), strip(&b));
+    // A typo in a plan file names the file and the field.
+    let bad = write(&d, "bad.ron", "(hand: \"h.ron\", object: \"o.stl\", setings: ())");
+    let (code, _, err) = simrun(&["plan", &bad, "--json", d.join("c.json").to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("bad.ron") && err.contains("setings"), "{err}");
+}
+
+#[test]
+fn frames_show_each_grasp_twice_and_a_contact_sheet() {
+    let d = tmp("frames");
+    let fr = d.join("frames");
+    let r = plan(
+        &[
+            "--hand",
+            "hands/three_finger.ron",
+            "--object",
+            "objects/sphere.stl",
+            "--attempts",
+            "6",
+            "--grasps",
+            "3",
+            "--size",
+            "160x120",
+            "--frames",
+            fr.to_str().unwrap(),
+        ],
+        &d.join("p.json"),
+    );
+    let n = r["grasps"].as_array().unwrap().len();
+    assert!(n >= 2);
+    for k in 1..=n {
+        for v in 0..2 {
+            let img = image::open(fr.join(format!("grasp_{k:03}_view_{v}.png"))).unwrap();
+            assert_eq!((img.width(), img.height()), (160, 120));
+        }
+    }
+    let sheet = image::open(fr.join("contact_sheet.png")).unwrap();
+    assert_eq!(sheet.width(), 80 * n.min(4) as u32);
+}
