@@ -483,3 +483,49 @@ fn frames_show_each_grasp_twice_and_a_contact_sheet() {
     let sheet = image::open(fr.join("contact_sheet.png")).unwrap();
     assert_eq!(sheet.width(), 80 * n.min(4) as u32);
 }
+
+#[test]
+fn open_dataset_meshes_are_planned_on_with_a_warning_and_units_are_checked() {
+    // A sphere with holes (every 9th triangle dropped), as scans come.
+    let d = tmp("open");
+    let mut m = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    m.triangles = m
+        .triangles
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % 9 != 4)
+        .map(|(_, t)| *t)
+        .collect();
+    assert!(!m.is_closed() && m.open_edge_count() > 0);
+    let f = d.join("holes.stl");
+    m.write_stl(&f).unwrap();
+    let out = d.join("p.json");
+    let (code, _, err) = simrun(&[
+        "plan",
+        "--hand",
+        "hands/three_finger.ron",
+        "--object",
+        f.to_str().unwrap(),
+        "--attempts",
+        "8",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("not closed") && err.contains("open edges"), "{err}");
+    // An object 100× too small for the hand (cm hand, a mesh in metres).
+    let (_, _, err) = simrun(&[
+        "plan",
+        "--hand",
+        "hands/three_finger.ron",
+        "--object",
+        "objects/sphere.stl",
+        "--scale",
+        "0.01",
+        "--attempts",
+        "2",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("far smaller than the hand"), "{err}");
+}

@@ -131,6 +131,21 @@ impl TriMesh {
                 .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
     }
 
+    /// Directed edges without their reverse (or used more than once): 0 for a
+    /// closed mesh, the length of its holes' borders otherwise.
+    pub fn open_edge_count(&self) -> usize {
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.triangles.len() * 3);
+        for t in &self.triangles {
+            for k in 0..3 {
+                *edges.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+            }
+        }
+        edges
+            .iter()
+            .filter(|(&(a, b), &n)| n != 1 || edges.get(&(b, a)) != Some(&1))
+            .count()
+    }
+
     /// Signed enclosed volume (positive for outward-oriented closed meshes).
     pub fn signed_volume(&self) -> f64 {
         self.triangles

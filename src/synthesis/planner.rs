@@ -546,7 +546,11 @@ impl Planner<'_> {
             ));
         }
         if !self.object.is_closed() {
-            warnings.push("the object mesh is not closed: inside tests near its holes may be wrong (contacts come from triangle normals)".into());
+            warnings.push(format!(
+                "{}: the mesh is not closed ({} open edges): planned on as is — contacts and penetration are tested on its triangles, but a link wholly inside it near a hole may go unseen",
+                self.object_name,
+                self.object.open_edge_count()
+            ));
         }
         let min_distance = set.min_distance.unwrap_or(0.1 * radius);
         let rolls = set.rolls.max(1);
@@ -1001,10 +1005,7 @@ impl LoadedPlan {
                 return Err(err("torque_scale", "must be positive".into()))
             }
         };
-        let mut warnings = hand.warnings.clone();
-        if !object.is_closed() {
-            warnings.push(format!("{}: the mesh is not closed", plan.object));
-        }
+        let warnings = hand.warnings.clone();
         Ok(LoadedPlan {
             hand,
             object,
