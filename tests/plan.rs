@@ -103,8 +103,13 @@ fn planned_grasps_are_force_closure_when_reevaluated_ranked_and_distinct() {
     for i in 0..grasps.len() {
         for j in 0..i {
             let (a, b) = (pose(&grasps[i]), pose(&grasps[j]));
-            let dist = (0..3).map(|k| (a[k][3] - b[k][3]).powi(2)).sum::<f64>().sqrt();
-            let tr: f64 = (0..3).map(|k| (0..3).map(|m| a[m][k] * b[m][k]).sum::<f64>()).sum();
+            let dist = (0..3)
+                .map(|k| (a[k][3] - b[k][3]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let tr: f64 = (0..3)
+                .map(|k| (0..3).map(|m| a[m][k] * b[m][k]).sum::<f64>())
+                .sum();
             let ang = ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
             assert!(
                 dist >= dmin || ang >= amin,
@@ -217,7 +222,10 @@ fn results_do_not_depend_on_threads_and_a_budget_run_is_a_reproducible_prefix() 
 
 #[test]
 fn finger_order_rule_puts_the_opposing_thumb_first() {
-    for (file, first) in [("hands/rowdy.ron", "thumb"), ("hands/prototype1.ron", "thumb")] {
+    for (file, first) in [
+        ("hands/rowdy.ron", "thumb"),
+        ("hands/prototype1.ron", "thumb"),
+    ] {
         let h = Hand::load(Path::new(file), None).unwrap();
         let (profiles, replaced) = planner::open_profiles(&h);
         assert!(replaced.is_empty(), "{file}: thesis hands start open");
@@ -232,7 +240,10 @@ fn finger_order_rule_puts_the_opposing_thumb_first() {
     let h = Hand::load(Path::new("hands/robot16/robot16.xml"), None).unwrap();
     assert_eq!(planner::approach_axis(&h), [1.0, 0.0, 0.0]);
     let (profiles, _) = planner::open_profiles(&h);
-    assert_eq!(h.fingers[planner::auto_order(&h, &profiles)[0]].name, "thumb_base");
+    assert_eq!(
+        h.fingers[planner::auto_order(&h, &profiles)[0]].name,
+        "thumb_base"
+    );
 }
 
 #[test]
@@ -300,7 +311,10 @@ fn mjcf_and_urdf_of_one_hand_agree_and_mjcf_features_map() {
     assert_eq!(m.fingers.len(), 4);
     // MJCF: the wrist above the palm is held and reported, the distal joints
     // follow the middle ones (<equality joint>): 16 − 3 = 13 variables.
-    assert!(m.warnings.iter().any(|w| w.contains("wrist") && w.contains("held at 0")));
+    assert!(m
+        .warnings
+        .iter()
+        .any(|w| w.contains("wrist") && w.contains("held at 0")));
     assert_eq!(m.dof(), 13);
     assert_eq!(u.dof(), 16);
     for (fu, fm) in u.fingers.iter().zip(&m.fingers) {
@@ -315,7 +329,11 @@ fn mjcf_and_urdf_of_one_hand_agree_and_mjcf_features_map() {
         let tm = fm.frames(&IDENTITY, &qm);
         let (a, b) = (tu.last().unwrap(), tm.last().unwrap());
         for k in 0..3 {
-            assert!((a[k][3] - b[k][3]).abs() < 1e-12, "{}: tip {a:?} vs {b:?}", fu.name);
+            assert!(
+                (a[k][3] - b[k][3]).abs() < 1e-12,
+                "{}: tip {a:?} vs {b:?}",
+                fu.name
+            );
         }
         // The fingertip pad (a jointless body in MJCF) belongs to the distal link.
         assert!(!fm.links.last().unwrap().collision.is_empty());
@@ -328,7 +346,8 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
     p.display().to_string()
 }
 
-const MJCF_HEAD: &str = r#"<mujoco model="t"><worldbody><body name="palm"><geom type="box" size="0.01 0.05 0.05"/>"#;
+const MJCF_HEAD: &str =
+    r#"<mujoco model="t"><worldbody><body name="palm"><geom type="box" size="0.01 0.05 0.05"/>"#;
 
 #[test]
 fn unsupported_mjcf_is_a_clear_error_naming_the_element() {
@@ -382,20 +401,37 @@ fn bad_plan_input_is_refused_with_exit_2_naming_the_input() {
     );
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
-            vec!["--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--grasps", "0"],
+            vec![
+                "--hand",
+                "hands/rowdy.ron",
+                "--object",
+                "objects/rook.stl",
+                "--grasps",
+                "0",
+            ],
             "settings.grasps",
         ),
         (
             vec!["--hand", "hands/rowdy.ron", "--object", &empty],
             "zero triangles",
         ),
-        (vec!["--hand", &nofingers, "--object", "objects/rook.stl"], "finger"),
+        (
+            vec!["--hand", &nofingers, "--object", "objects/rook.stl"],
+            "finger",
+        ),
         (
             vec!["--hand", &missing_pkg, "--object", "objects/rook.stl"],
             "palm.stl",
         ),
         (
-            vec!["--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--threads", "0"],
+            vec![
+                "--hand",
+                "hands/rowdy.ron",
+                "--object",
+                "objects/rook.stl",
+                "--threads",
+                "0",
+            ],
             "--threads",
         ),
         (vec!["--hand", "hands/rowdy.ron"], "--object"),
@@ -445,7 +481,11 @@ fn a_plan_file_gives_the_same_grasps_as_the_flags() {
     };
     assert_eq!(strip(&a), strip(&b));
     // A typo in a plan file names the file and the field.
-    let bad = write(&d, "bad.ron", "(hand: \"h.ron\", object: \"o.stl\", setings: ())");
+    let bad = write(
+        &d,
+        "bad.ron",
+        "(hand: \"h.ron\", object: \"o.stl\", setings: ())",
+    );
     let (code, _, err) = simrun(&["plan", &bad, "--json", d.join("c.json").to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("bad.ron") && err.contains("setings"), "{err}");
@@ -512,7 +552,10 @@ fn open_dataset_meshes_are_planned_on_with_a_warning_and_units_are_checked() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("not closed") && err.contains("open edges"), "{err}");
+    assert!(
+        err.contains("not closed") && err.contains("open edges"),
+        "{err}"
+    );
     // An object 100× too small for the hand (cm hand, a mesh in metres).
     let (_, _, err) = simrun(&[
         "plan",

@@ -382,17 +382,18 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
             for (ji, j) in body.joints.iter().enumerate() {
                 let jname = j.name.clone().unwrap_or_else(|| format!("{bname}#{ji}"));
                 let place = format!("body {bname:?} joint {jname:?}");
-                let kind =
-                    match j.type_ {
-                        JointType::Hinge => JointKind::Revolute,
-                        JointType::Slide => JointKind::Prismatic,
-                        other => return Err(cx.err(
+                let kind = match j.type_ {
+                    JointType::Hinge => JointKind::Revolute,
+                    JointType::Slide => JointKind::Prismatic,
+                    other => {
+                        return Err(cx.err(
                             place,
                             format!(
                                 "{other:?} joints inside a finger are not supported (hinge, slide)"
                             ),
-                        )),
-                    };
+                        ))
+                    }
+                };
                 let a = j.axis;
                 let an = crate::geom::norm(a);
                 if !(an.is_finite() && an > 1e-12) {

@@ -38,6 +38,8 @@ struct FrameArgs {
     msaa: bool,
 }
 
+// Parsed once per process: the size of the `plan` variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Force closure, largest-ball quality ε and volume of a grasp given as contacts JSON.
@@ -229,6 +231,9 @@ enum Command {
         /// Steps of every joint profile (default: the hand's; fewer is faster).
         #[arg(long)]
         steps: Option<u32>,
+        /// Stop at stage 1 (force closure with the fewest fingers; no ε improvement).
+        #[arg(long)]
+        no_improve: bool,
         /// Write the result here (atomically).
         #[arg(long)]
         json: PathBuf,
@@ -400,6 +405,7 @@ fn main() -> ExitCode {
             standoffs,
             floor,
             steps,
+            no_improve,
             json,
             frames,
             view,
@@ -421,6 +427,7 @@ fn main() -> ExitCode {
                 standoffs,
                 floor,
                 steps,
+                no_improve,
             },
             threads,
             &json,

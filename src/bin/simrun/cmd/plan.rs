@@ -43,6 +43,8 @@ pub struct Overrides {
     pub floor: Option<f64>,
     /// Profile steps of every joint.
     pub steps: Option<u32>,
+    /// Stage 1 only.
+    pub no_improve: bool,
 }
 
 fn abs(dir: &Path, p: &str) -> String {
@@ -102,6 +104,9 @@ fn plan_of(file: Option<&Path>, o: &Overrides) -> Result<(PlanFile, String)> {
     set!(attempts, o.attempts);
     set!(rolls, o.rolls);
     set!(standoffs, o.standoffs.clone());
+    if o.no_improve {
+        s.improve = false;
+    }
     if let Some(n) = o.steps {
         s.steps = Some(n);
     }
@@ -277,14 +282,12 @@ fn contact_sheet(imgs: &[Image]) -> Image {
                 let mut acc = [0u32; 4];
                 for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
                     let s = (((2 * y + dy) * img.width + 2 * x + dx) * 4) as usize;
-                    for c in 0..4 {
-                        acc[c] += img.rgba[s + c] as u32;
+                    for (c, a) in acc.iter_mut().enumerate() {
+                        *a += img.rgba[s + c] as u32;
                     }
                 }
                 let d = (((oy + y) * sw + ox + x) * 4) as usize;
-                for c in 0..4 {
-                    rgba[d + c] = (acc[c] / 4) as u8;
-                }
+                rgba[d..d + 4].copy_from_slice(&acc.map(|v| (v / 4) as u8));
             }
         }
     }
