@@ -139,10 +139,26 @@ fn tower_is_built_stands_and_is_deterministic() {
     let drift = check(&ra, "max_drift");
     assert!(drift["since_release_s"].as_f64().unwrap() >= 2.0 - 1e-6);
     assert!(drift["value"].as_f64().unwrap() <= 0.3);
-    // The grasp was synthesized in-process and is force closure.
+    // The grasp was synthesized in-process and is force closure: the
+    // strongest found from above (`simrun plan`, README), ε ≈ 0.057.
     let g = &ra["grasp"]["block"];
     assert_eq!(g["force_closure"], true);
-    assert!(g["epsilon"].as_f64().unwrap() > 0.0);
+    assert!(g["epsilon"].as_f64().unwrap() > 0.05, "{}", g["epsilon"]);
+    // The squeeze is derived from the grip it needs (safety · m(|g| + a)/ε),
+    // and the simulated hand delivers that grip in every carry.
+    let sq = &ra["squeeze"]["block"];
+    assert_eq!(sq["rule"], "motion.grip");
+    assert_eq!(sq["epsilon"], g["epsilon"]);
+    let needed = sq["grip_needed"].as_f64().unwrap();
+    for c in ra["carries"].as_array().unwrap() {
+        let n: f64 = c["grip"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x[1].as_f64().unwrap())
+            .sum();
+        assert!(n >= 0.9 * needed, "grip {n} of {needed} needed: {c}");
+    }
     one_grasp_schema_and_quality_reproduces_epsilon(g, &a);
     // Friction alone holds: during every carry the hand's normal forces on the
     // block exceed its weight (μ < 1 needs more than m·g of normal force).

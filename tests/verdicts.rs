@@ -196,6 +196,25 @@ fn a_pinch_at_zero_friction_drops_the_block() {
 }
 
 #[test]
+fn a_squeeze_below_the_derived_grip_drops_the_block() {
+    let dir = tmp("grip");
+    // The tower's squeeze comes from the grip its grasp needs (safety 1);
+    // 0.4 of that force is not enough to carry the block: `held` fails.
+    let t = edit(
+        &one_block_tower(0.5),
+        "grip: Some((safety: 1.0,",
+        "grip: Some((safety: 0.4,",
+    );
+    let (code, r, err) = run(&dir, "weak", &t);
+    assert_eq!(code, 1, "{err}");
+    let sq = &r["squeeze"]["block"];
+    assert!(sq["value"].as_f64().unwrap() < 0.1, "{sq}");
+    let held = check(&r, "held");
+    assert_eq!(held["passed"], false, "{held}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_hand_driven_into_the_floor_fails_hand_clear() {
     let dir = tmp("clear");
     let hands = std::fs::canonicalize("hands").unwrap();

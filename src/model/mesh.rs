@@ -159,6 +159,31 @@ impl TriMesh {
             .sum()
     }
 
+    /// Centroid of the enclosed solid (closed meshes; the vertex mean when the
+    /// volume is zero).
+    pub fn centroid(&self) -> [f64; 3] {
+        let mut c = [0.0; 3];
+        let mut v = 0.0;
+        for t in &self.triangles {
+            let [a, b, d] = self.tri(t);
+            let vol = (a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0])
+                + a[2] * (b[0] * d[1] - b[1] * d[0]))
+                / 6.0;
+            for k in 0..3 {
+                c[k] += vol * (a[k] + b[k] + d[k]) / 4.0;
+            }
+            v += vol;
+        }
+        if v.abs() > 1e-300 {
+            c.map(|x| x / v)
+        } else if self.vertices.is_empty() {
+            [0.0; 3]
+        } else {
+            let n = self.vertices.len() as f64;
+            [0, 1, 2].map(|k| self.vertices.iter().map(|p| p[k]).sum::<f64>() / n)
+        }
+    }
+
     /// Loads a binary or ASCII STL, welding bit-identical vertices, scaling by
     /// `scale`. Errors name the file and, for bad vertices, the triangle.
     pub fn load_stl(path: &Path, scale: f64) -> Result<Self, MeshError> {

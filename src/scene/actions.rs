@@ -77,6 +77,35 @@ pub struct Motion {
     /// replayed grasp transform, so in-hand slip shows in the placement).
     #[serde(default)]
     pub place_feedback: bool,
+    /// Derive each synthesized grasp's squeeze from the grip force it needs
+    /// (replaces `squeeze` for those grasps; see [`GripRule`]).
+    #[serde(default)]
+    pub grip: Option<GripRule>,
+}
+
+fn d_safety() -> f64 {
+    1.0
+}
+
+/// The squeeze derived from the normal force a grasp needs. By the meaning of
+/// ε (Ferrari–Canny, L1: contact normal forces summing to 1 resist every
+/// object wrench of norm ε, torques about the object origin divided by the
+/// torque scale), the worst-case load — the body's weight plus its inertia
+/// at the motion's peak acceleration, `m (|g| + max_accel)`, with the torque
+/// of that force acting at the body's centroid — needs a total normal force
+/// `F = safety · |w| / ε`. The kinematic hand makes normal force by pushing
+/// its links past the contact: the total grip grows about linearly with the
+/// squeeze, `F ≈ stiffness · m · squeeze`, so `squeeze = F / (stiffness · m)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GripRule {
+    /// Multiple of the needed force (default 1).
+    #[serde(default = "d_safety")]
+    pub safety: f64,
+    /// Total normal force per unit squeeze per unit body mass, 1/s²: a
+    /// property of the simulated contacts, measured with the grip readout
+    /// (README: the tower).
+    pub stiffness: f64,
 }
 
 impl Default for Motion {
@@ -93,6 +122,7 @@ impl Default for Motion {
             release_gap: d_gap(),
             max_accel: d_accel(),
             place_feedback: false,
+            grip: None,
         }
     }
 }
@@ -233,6 +263,25 @@ pub struct Grasp {
     pub open: Vec<Vec<f64>>,
     /// What the planner reported (result.json's `grasp` entry).
     pub report: crate::synthesis::GraspReport,
+    /// The squeeze used and how it was chosen (result.json's `squeeze` entry).
+    pub squeeze: SqueezeReport,
+}
+
+/// How a grasp's squeeze was chosen.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SqueezeReport {
+    /// Fingertip travel past the planned contacts, length units.
+    pub value: f64,
+    /// `"motion.squeeze"` (given) or `"motion.grip"` (derived).
+    pub rule: &'static str,
+    /// Derived only: the body's mass.
+    pub mass: Option<f64>,
+    /// Derived only: the norm of the worst-case load wrench (force units).
+    pub load: Option<f64>,
+    /// Derived only: the grasp's ε.
+    pub epsilon: Option<f64>,
+    /// Derived only: the total normal force needed, `safety · load / ε`.
+    pub grip_needed: Option<f64>,
 }
 
 /// Joint values `q` pushed further along each used finger's closing direction

@@ -91,7 +91,43 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             .iter()
             .map(|p| p.iter().map(|j| j.start).collect())
             .collect();
-        let squeezed = task::squeezed(hand, &open, &r.final_joints, s.motion.squeeze);
+        let squeeze = match s.motion.grip {
+            None => task::SqueezeReport {
+                value: s.motion.squeeze,
+                rule: "motion.squeeze",
+                mass: None,
+                load: None,
+                epsilon: None,
+                grip_needed: None,
+            },
+            Some(rule) => {
+                let eps = r.stages.last().map(|st| st.epsilon).unwrap_or(0.0);
+                if !(eps > 0.0) {
+                    return Err(err(
+                        file,
+                        &place,
+                        "motion.grip needs a grasp with ε > 0 to derive the squeeze",
+                    ));
+                }
+                let mass = b.spec.density * mesh.signed_volume().abs();
+                let c = mesh.centroid();
+                let f = mass * (crate::geom::norm(s.world.gravity) + s.motion.max_accel);
+                // Worst case: the force along the direction that maximises its
+                // torque about the origin, |c| · f.
+                let tau = crate::geom::norm(c) * f / r.torque_scale;
+                let load = (f * f + tau * tau).sqrt();
+                let needed = rule.safety * load / eps;
+                task::SqueezeReport {
+                    value: needed / (rule.stiffness * mass),
+                    rule: "motion.grip",
+                    mass: Some(mass),
+                    load: Some(load),
+                    epsilon: Some(eps),
+                    grip_needed: Some(needed),
+                }
+            }
+        };
+        let squeezed = task::squeezed(hand, &open, &r.final_joints, squeeze.value);
         let report = GraspReport::new(
             &ReportContext {
                 scene: name,
@@ -113,6 +149,7 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             squeezed,
             open,
             report,
+            squeeze,
         });
     }
     Ok(out)

@@ -185,6 +185,14 @@ fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
             return bad(&format!("motion.{name}"), "must be ≥ 0");
         }
     }
+    if let Some(g) = &m.grip {
+        if !(g.safety > 0.0 && g.safety.is_finite()) {
+            return bad("motion.grip.safety", "must be finite and > 0");
+        }
+        if !(g.stiffness > 0.0 && g.stiffness.is_finite()) {
+            return bad("motion.grip.stiffness", "must be finite and > 0");
+        }
+    }
     if let Some(h) = &s.hand {
         if !(h.friction >= 0.0) {
             return bad("hand.friction", "must be ≥ 0");

@@ -343,6 +343,10 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
         .iter()
         .map(|g| (g.name.clone(), g.report.clone()))
         .collect();
+    let squeeze_json: std::collections::BTreeMap<String, super::task::SqueezeReport> = grasps
+        .iter()
+        .map(|g| (g.name.clone(), g.squeeze.clone()))
+        .collect();
     let hand = add_hand(scene, &mut world, &grasps, &mut items)?;
     let ctrl = start_controller(scene, &world, grasps, hand.is_some())?;
     let mut out = Output::open(scene, opts, items)?;
@@ -402,6 +406,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
         "passed": passed,
         "checks": checks,
         "grasp": grasp_json,
+        "squeeze": squeeze_json,
         "carries": run.ctrl.carries,
         "sim_time_s": run.world.time,
         "wall_time_s": t0.elapsed().as_secs_f64(),

@@ -12,7 +12,9 @@ use crate::physics::hand::SimHand;
 use crate::physics::World;
 use std::collections::VecDeque;
 
-pub use super::actions::{squeezed, Action, Carry, ContactSpec, Grasp, Motion, TaskError};
+pub use super::actions::{
+    squeezed, Action, Carry, ContactSpec, Grasp, GripRule, Motion, SqueezeReport, TaskError,
+};
 
 /// Where a palm motion goes, resolved when it starts.
 #[derive(Debug, Clone)]
