@@ -1,7 +1,7 @@
 //! Property tests standing in for fuzzing (cargo-fuzz needs a nightly
 //! toolchain, which this project's machines do not have): every reader of
-//! outside input — the contacts JSON, hand RON, scene RON, STL/OBJ meshes and
-//! URDF — gets a saved seed corpus (`tests/fuzz_corpus/<target>/`) and a fixed
+//! outside input — the contacts JSON, hand RON, scene RON, STL/OBJ meshes,
+//! URDF and MJCF — gets a saved seed corpus (`tests/fuzz_corpus/<target>/`) and a fixed
 //! number of seeded mutations of each seed (byte flips, deletions,
 //! duplications, splices of hostile tokens such as `NaN`, `1e308`, `-0`, `)`).
 //! Asserted for every input: no panic, and a refusal names the input (its file
@@ -235,6 +235,20 @@ fn urdf_reader() {
     fuzz(
         "urdf",
         5,
+        &|p, _| {
+            grasplab::model::Hand::load(p, None)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        },
+        &names_file,
+    );
+}
+
+#[test]
+fn mjcf_reader() {
+    fuzz(
+        "mjcf",
+        6,
         &|p, _| {
             grasplab::model::Hand::load(p, None)
                 .map(|_| ())
