@@ -40,3 +40,4 @@ pub mod render;
 pub mod scene;
 pub mod synthesis;
 pub mod util;
+pub mod validate;

@@ -260,6 +260,62 @@ impl World {
         Ok(self.bodies.len() - 1)
     }
 
+    /// Adds a body whose collider is the triangle mesh itself (concave objects
+    /// held in their hollows: a dynamic object in the validation test). Its
+    /// mass properties are its convex hull's at `material.density` (rapier
+    /// takes none from an open surface). Returns the body id.
+    pub fn add_trimesh(
+        &mut self,
+        name: &str,
+        mesh: &crate::model::TriMesh,
+        pose: &Mat4,
+        kind: BodyKind,
+        material: Material,
+    ) -> Result<usize, PhysicsError> {
+        let pts: Vec<Vector> = mesh
+            .vertices
+            .iter()
+            .map(|p| Vector::new(p[0], p[1], p[2]))
+            .collect();
+        let hull = ColliderBuilder::convex_hull(&pts)
+            .ok_or(PhysicsError::DegenerateHull)?
+            .density(material.density)
+            .build();
+        let mp = hull.mass_properties();
+        let col = ColliderBuilder::trimesh_with_flags(
+            pts,
+            mesh.triangles.clone(),
+            TriMeshFlags::FIX_INTERNAL_EDGES,
+        )
+        .map_err(|_| PhysicsError::DegenerateHull)?
+        .mass_properties(mp)
+        .friction(material.friction)
+        .restitution(material.restitution)
+        .build();
+        let rb = match kind {
+            BodyKind::Static => RigidBodyBuilder::fixed(),
+            BodyKind::Dynamic => RigidBodyBuilder::dynamic(),
+            BodyKind::Kinematic => RigidBodyBuilder::kinematic_position_based(),
+        }
+        .pose(pose_of(pose))
+        .angular_damping(material.angular_damping)
+        .can_sleep(self.sleep)
+        .build();
+        let h = self.world.bodies.insert(rb);
+        let c = self
+            .world
+            .colliders
+            .insert_with_parent(col, h, &mut self.world.bodies);
+        self.bodies.push(Body {
+            name: name.to_string(),
+            handle: h,
+            kind,
+            colliders: vec![c],
+            removed: None,
+        });
+        Ok(self.bodies.len() - 1)
+    }
+
     /// Sets where kinematic body `id` is at the end of the next step (world pose).
     pub fn set_kinematic(&mut self, id: usize, pose: &Mat4) {
         if self.bodies[id].removed.is_some() {
@@ -339,6 +395,28 @@ impl World {
         // Report in body order, whatever the sweep order was.
         out.sort_by_key(|o| (o.0, o.1));
         out
+    }
+
+    /// Sets the gravity (length units / s²) from the next step on — the
+    /// validation's disturbance acceleration on a free object.
+    pub fn set_gravity(&mut self, g: [f64; 3]) {
+        self.world.gravity = Vector::new(g[0], g[1], g[2]);
+        self.settings.gravity = g;
+        for (_, b) in self.world.bodies.iter_mut() {
+            b.wake_up(true);
+        }
+    }
+
+    /// The deepest penetration (≥ 0) between any collider of body `a` and any
+    /// of body `b` at their current poses (whatever their kinds).
+    pub fn depth_between(&self, a: usize, b: usize) -> f64 {
+        let mut d: f64 = 0.0;
+        for &ca in &self.bodies[a].colliders {
+            for &cb in &self.bodies[b].colliders {
+                d = d.max(self.pair_depth(ca, cb));
+            }
+        }
+        d
     }
 
     /// Penetration depth (≥ 0) of two colliders at their current poses; 0

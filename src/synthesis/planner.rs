@@ -176,7 +176,12 @@ pub struct PlanReport {
     pub unplaced_attempts: usize,
     /// Force-closure attempts dropped because their closing path collides.
     pub closing_rejected: usize,
-    /// Where those closing paths collide first: `"FINGER link L with WHAT"` → count.
+    /// Force-closure attempts dropped because a link — often of a finger the
+    /// grasp does not use, left at its open posture — is inside the object
+    /// or an obstacle at the grasp.
+    pub inside_rejected: usize,
+    /// Where those closing paths collide first (`"FINGER link L with WHAT"`)
+    /// and which links were inside (`"FINGER link L inside at the grasp"`) → count.
     pub closing_hits: BTreeMap<String, usize>,
     /// Seconds from the start to the end of the first attempt (in index
     /// order) that gave a kept-quality grasp; null when none did.
@@ -502,6 +507,9 @@ fn angle_between(a: &Mat4, b: &Mat4) -> f64 {
 }
 
 struct Attempt {
+    /// A link (of a used or an unused finger) inside the object or an
+    /// obstacle at the final posture: `"FINGER link L"`.
+    inside: Option<String>,
     palm: Option<Mat4>,
     result: Option<GraspResult>,
     time_s: f64,
@@ -645,7 +653,14 @@ impl Planner<'_> {
                                 }
                             }
                         };
+                        let inside = match (&result, palm) {
+                            (Some(r), Some(palm)) => {
+                                self.link_inside(&target, &obstacles, &palm, &r.final_joints)
+                            }
+                            _ => None,
+                        };
                         let attempt = Attempt {
+                            inside,
                             palm,
                             result,
                             time_s: ta.elapsed().as_secs_f64(),
@@ -672,7 +687,7 @@ impl Planner<'_> {
         }
         results.truncate(done);
         let mut fc: Vec<(f64, usize, &Attempt)> = Vec::new();
-        let (mut unplaced, mut closing_rejected) = (0, 0);
+        let (mut unplaced, mut closing_rejected, mut inside_rejected) = (0, 0, 0);
         let mut closing_hits = BTreeMap::new();
         let mut first_grasp_s = None;
         for (k, a) in &results {
@@ -684,6 +699,13 @@ impl Planner<'_> {
                 continue;
             };
             if !(r.failure.is_none() && last.force_closure) {
+                continue;
+            }
+            if let Some(l) = &a.inside {
+                inside_rejected += 1;
+                *closing_hits
+                    .entry(format!("{l} inside at the grasp"))
+                    .or_insert(0) += 1;
                 continue;
             }
             if let (true, Some(h)) = (set.clear_closing, &r.closing_hit) {
@@ -698,7 +720,7 @@ impl Planner<'_> {
             }
             fc.push((last.epsilon, *k, a));
         }
-        let force_closure_attempts = fc.len() + closing_rejected;
+        let force_closure_attempts = fc.len() + closing_rejected + inside_rejected;
         fc.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let mut kept: Vec<(&Attempt, f64)> = Vec::new();
         for (eps, _, a) in &fc {
@@ -732,6 +754,7 @@ impl Planner<'_> {
             force_closure_attempts,
             unplaced_attempts: unplaced,
             closing_rejected,
+            inside_rejected,
             closing_hits,
             first_grasp_s,
             search_order: order
@@ -815,6 +838,38 @@ impl Planner<'_> {
             return None;
         }
         Some(m)
+    }
+
+    /// The first link of the hand at `joints` that is inside the object or an
+    /// obstacle (the search checks the fingers it uses; the others stand at
+    /// their open posture unchecked).
+    fn link_inside(
+        &self,
+        target: &Target,
+        obstacles: &Environment,
+        palm: &Mat4,
+        joints: &[Vec<f64>],
+    ) -> Option<String> {
+        for (f, fin) in self.hand.fingers.iter().enumerate() {
+            for (k, (fr, l)) in fin
+                .frames(palm, &joints[f])
+                .iter()
+                .zip(&fin.links)
+                .enumerate()
+            {
+                let b = ConvexBody::from_geometry(l);
+                if b.is_empty() {
+                    continue;
+                }
+                let p = pose_of(fr);
+                if target.intersects(&b, &p)
+                    || (!obstacles.is_empty() && obstacles.intersects(&b, &p))
+                {
+                    return Some(format!("{} link {k}", fin.name));
+                }
+            }
+        }
+        None
     }
 
     fn grasp_report(&self, rank: usize, a: &Attempt, eps: f64) -> PlannedGrasp {

@@ -243,6 +243,37 @@ enum Command {
         #[command(flatten)]
         view: FrameArgs,
     },
+    /// Validates grasps in physics: the hand closes on the free object, which
+    /// is then pushed along ±x, ±y, ±z in turn (README "simrun validate").
+    Validate {
+        /// Hand: `.ron`, `.urdf` or MJCF `.xml`.
+        #[arg(long)]
+        hand: PathBuf,
+        /// Object mesh (STL or OBJ).
+        #[arg(long)]
+        object: PathBuf,
+        /// Uniform scale applied to the object on load.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// `simrun plan` output, or JSON Lines with one grasp per line.
+        #[arg(long)]
+        grasps: PathBuf,
+        /// Write the result here (atomically).
+        #[arg(long)]
+        json: PathBuf,
+        /// Protocol (RON; default: the README's).
+        #[arg(long)]
+        protocol: Option<PathBuf>,
+        /// Hand drive: kinematic (the actuated drive is not built yet).
+        #[arg(long, default_value = "kinematic")]
+        drive: String,
+        /// Worker threads (default: all cores); results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Folder that URDF `package://` paths resolve against.
+        #[arg(long)]
+        package_root: Option<PathBuf>,
+    },
     #[command(external_subcommand)]
     External(Vec<String>),
     /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
@@ -432,6 +463,27 @@ fn main() -> ExitCode {
             threads,
             &json,
             frames.as_deref().map(|d| (d, view.into())),
+        ),
+        Command::Validate {
+            hand,
+            object,
+            scale,
+            grasps,
+            json,
+            protocol,
+            drive,
+            threads,
+            package_root,
+        } => cmd::validate::run(
+            &hand,
+            &object,
+            scale,
+            &grasps,
+            &json,
+            protocol.as_deref(),
+            &drive,
+            threads,
+            package_root.as_deref(),
         ),
         Command::External(_) => unreachable!("handled above"),
         Command::Hand {

@@ -10,6 +10,7 @@ pub mod mesh;
 pub mod plan;
 pub mod quality;
 pub mod run;
+pub mod validate;
 
 use anyhow::Result;
 use grasplab::render::frames::FrameWriter;

@@ -171,7 +171,7 @@ pub fn run(
         eprintln!("simrun: warning: {w}");
     }
     println!(
-        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps kept (best ε {}), {} palms not placed, {} closing paths blocked",
+        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps kept (best ε {}), {} palms not placed, {} closing paths blocked, {} with a link inside",
         report.attempts,
         if report.stopped_by_budget {
             format!(" of {} (time budget)", report.attempts_requested)
@@ -189,6 +189,7 @@ pub fn run(
             .unwrap_or_else(|| "–".into()),
         report.unplaced_attempts,
         report.closing_rejected,
+        report.inside_rejected,
     );
     write_json(json, &report)?;
     if let (Some(r), Some((dir, view))) = (renderer, frames) {

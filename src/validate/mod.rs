@@ -1,0 +1,614 @@
+//! Grasp validation in physics: the field's disturbance test (closing the
+//! hand on a free object, then pushing it along ±x, ±y, ±z) on rapier, for
+//! grasps from `simrun plan` or from any tool (JSON Lines).
+//!
+//! The protocol ([`Protocol`], a RON file; every parameter written into the
+//! output) is modelled on the six-direction test of DexGraspNet (Wang et al.,
+//! ICRA 2023) and its successors (DexGraspBench/BODex): the object is free
+//! with gravity off; the hand is placed at the pre-grasp (the open posture,
+//! or the grasp's `pregrasp`), its joints driven over `close_time` to the
+//! grasp pushed `squeeze` further along each finger's closing direction, and
+//! held there for `settle`; then an acceleration `acceleration` acts on the
+//! object along one axis direction for `duration`. A direction succeeds when
+//! the object's pose relative to the palm moved less than `max_translation`
+//! and turned less than `max_rotation_deg` from where it was when the push
+//! began; a grasp succeeds when every direction does. Each direction is its
+//! own simulation from the start (same closing), so directions do not
+//! influence each other. Lengths and accelerations are given in metres and
+//! m/s² and converted with `length_unit` (scene length units per metre: 1 for
+//! metre-scale robot hands, 100 for the centimetre-scale thesis hands); the
+//! thresholds are this project's (DexGraspNet's published threshold is not
+//! restated here).
+//!
+//! Drives: `kinematic` (the thesis's: joints follow their targets exactly,
+//! an infinitely strong hand). An actuated hand (joint motors with effort
+//! limits) is not built yet.
+//!
+//! Frames: the object at the origin of the world (object frame); the palm at
+//! `palm_in_object`.
+
+use crate::collision::search::finger_contacts;
+use crate::collision::{ConvexBody, Target};
+use crate::geom::pose_of;
+use crate::mechanics::{ConeSpec, TorqueScale};
+use crate::model::hand::{Hand, HandState};
+use crate::model::kinematics::{inverse, mul, IDENTITY};
+use crate::model::shape::Pose;
+use crate::model::TriMesh;
+use crate::physics::hand::SimHand;
+use crate::physics::{BodyKind, Material, World, WorldSettings};
+use crate::synthesis::{quality_of, GraspContact, Source};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+fn d_unit() -> f64 {
+    1.0
+}
+
+/// The disturbance-test protocol (RON; lengths in metres, converted by
+/// `length_unit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Protocol {
+    /// Scene length units per metre (1: metres; 100: centimetres).
+    pub length_unit: f64,
+    /// Friction coefficient of the hand and the object.
+    pub mu: f64,
+    /// Object density, kg/m³.
+    pub density: f64,
+    /// Time to close from the pre-grasp to the squeezed grasp, s.
+    pub close_time: f64,
+    /// Hold after closing, before the push, s.
+    pub settle: f64,
+    /// Extra fingertip travel past the grasp, m.
+    pub squeeze: f64,
+    /// Push acceleration, m/s².
+    pub acceleration: f64,
+    /// Push duration per direction, s.
+    pub duration: f64,
+    /// Largest object translation relative to the palm for a success, m.
+    pub max_translation: f64,
+    /// Largest object rotation relative to the palm for a success, degrees.
+    pub max_rotation_deg: f64,
+    /// Physics step, s.
+    pub dt: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// Contacts for ε are the surface points within this distance of a link, m.
+    pub contact_distance: f64,
+    /// A grasp whose links reach deeper than this into the object is refused
+    /// (a per-grasp error), m.
+    pub max_start_penetration: f64,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Protocol {
+            length_unit: d_unit(),
+            mu: 0.5,
+            density: 1000.0,
+            close_time: 0.5,
+            settle: 0.25,
+            squeeze: 0.001,
+            acceleration: 9.81,
+            duration: 1.0,
+            max_translation: 0.02,
+            max_rotation_deg: 15.0,
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+            contact_distance: 0.001,
+            max_start_penetration: 0.01,
+        }
+    }
+}
+
+impl Protocol {
+    /// Checks every value; the error is `(field, message)`.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        for (n, v) in [
+            ("length_unit", self.length_unit),
+            ("density", self.density),
+            ("dt", self.dt),
+            ("max_translation", self.max_translation),
+            ("max_rotation_deg", self.max_rotation_deg),
+            ("contact_distance", self.contact_distance),
+            ("max_start_penetration", self.max_start_penetration),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((n.into(), "must be finite and > 0".into()));
+            }
+        }
+        for (n, v) in [
+            ("mu", self.mu),
+            ("close_time", self.close_time),
+            ("settle", self.settle),
+            ("squeeze", self.squeeze),
+            ("acceleration", self.acceleration),
+            ("duration", self.duration),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((n.into(), "must be finite and ≥ 0".into()));
+            }
+        }
+        if !(1..=100).contains(&self.solver_iterations) {
+            return Err(("solver_iterations".into(), "must be in 1..=100".into()));
+        }
+        if self.steps(self.close_time + self.settle + self.duration) > 10_000_000 {
+            return Err(("dt".into(), "more than 10^7 steps per test".into()));
+        }
+        Ok(())
+    }
+
+    fn steps(&self, t: f64) -> usize {
+        (t / self.dt).round() as usize
+    }
+}
+
+/// One grasp to validate: the palm in the object frame and joint values by
+/// finger name (fingers not named stay at their open posture).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspInput {
+    /// Palm pose in the object frame.
+    pub palm_in_object: Pose,
+    /// Joint values per finger name.
+    pub joints: BTreeMap<String, Vec<f64>>,
+    /// Pre-grasp joint values per finger (default: the open posture).
+    #[serde(default)]
+    pub pregrasp: Option<BTreeMap<String, Vec<f64>>>,
+    /// ε if the producer computed it (else computed here).
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+}
+
+/// One direction's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DirectionTest {
+    /// Push direction (unit axis).
+    pub direction: [f64; 3],
+    /// Within both limits.
+    pub success: bool,
+    /// Largest translation relative to the palm, m.
+    pub translation: f64,
+    /// Largest rotation relative to the palm, degrees.
+    pub rotation_deg: f64,
+    /// Set when the simulation stopped (a watchdog: the object flew off).
+    pub stopped: Option<String>,
+}
+
+/// One grasp's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspOutcome {
+    /// Index in the input (0-based).
+    pub index: usize,
+    /// Every direction succeeded (false on error).
+    pub success: bool,
+    /// The six directions.
+    pub tests: Vec<DirectionTest>,
+    /// Deepest penetration of a hand link into the object at the grasp, m.
+    pub penetration_depth: f64,
+    /// Deepest penetration between hand bodies (links of different fingers,
+    /// the palm and links not attached to it) at the grasp, m.
+    pub self_penetration: f64,
+    /// Hand bodies touching the object after closing, with their normal force.
+    pub contacts: Vec<(String, f64)>,
+    /// ε of the grasp (given, or computed from its contacts).
+    pub epsilon: Option<f64>,
+    /// Why the grasp could not be validated.
+    pub error: Option<String>,
+}
+
+/// The six push directions, in the order tested.
+pub const DIRECTIONS: [[f64; 3]; 6] = [
+    [1.0, 0.0, 0.0],
+    [-1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, -1.0],
+];
+
+/// What is validated against.
+pub struct Validator<'a> {
+    /// The hand.
+    pub hand: &'a Hand,
+    /// The object (object frame, at the world origin).
+    pub object: &'a TriMesh,
+    /// The protocol.
+    pub protocol: Protocol,
+    /// Cone linearisation for ε.
+    pub spec: ConeSpec,
+}
+
+fn rotation_deg(m: &crate::model::kinematics::Mat4) -> f64 {
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+impl Validator<'_> {
+    /// Joint vectors (hand order) from names; unknown fingers, wrong counts
+    /// and values outside the limits are errors.
+    fn joints(
+        &self,
+        named: &BTreeMap<String, Vec<f64>>,
+        what: &str,
+    ) -> Result<Vec<Vec<f64>>, String> {
+        let mut q: Vec<Vec<f64>> = self
+            .hand
+            .fingers
+            .iter()
+            .map(|f| f.profiles.iter().map(|p| p.start).collect())
+            .collect();
+        for (name, v) in named {
+            let f = self
+                .hand
+                .finger(name)
+                .ok_or_else(|| format!("{what}: no finger named {name:?}"))?;
+            let fin = &self.hand.fingers[f];
+            if v.len() != fin.dof() {
+                return Err(format!(
+                    "{what}[{name:?}]: {} values for {} actuated joints",
+                    v.len(),
+                    fin.dof()
+                ));
+            }
+            for (k, (x, l)) in v.iter().zip(fin.limits()).enumerate() {
+                if !(x.is_finite() && *x >= l.0 - 1e-9 && *x <= l.1 + 1e-9) {
+                    return Err(format!(
+                        "{what}[{name:?}][{k}] = {x} is outside the limits ({}, {})",
+                        l.0, l.1
+                    ));
+                }
+            }
+            q[f] = v.clone();
+        }
+        Ok(q)
+    }
+
+    fn world(&self) -> World {
+        let p = &self.protocol;
+        let r = self
+            .object
+            .vertices
+            .iter()
+            .map(|v| crate::geom::norm(*v))
+            .fold(0.0, f64::max);
+        let reach = 20.0 * (r + 0.5 * p.length_unit);
+        World::new(WorldSettings {
+            gravity: [0.0; 3],
+            dt: p.dt,
+            solver_iterations: p.solver_iterations,
+            bounds: ([-reach; 3], [reach; 3]),
+            max_speed: 100.0 * p.length_unit,
+            contact_recycling: false,
+            warmstart: 1.0,
+        })
+    }
+
+    /// ε from the contacts the links and the palm make within
+    /// `contact_distance` at the grasp.
+    fn epsilon(&self, palm: &crate::model::kinematics::Mat4, q: &[Vec<f64>]) -> Option<f64> {
+        let p = &self.protocol;
+        let d = p.contact_distance * p.length_unit;
+        let target = Target::new(self.object, &IDENTITY).ok()?;
+        let mut cs = Vec::new();
+        let pb = ConvexBody::from_geometry(&self.hand.palm);
+        for (pt, n) in target.contacts(&pb, &pose_of(palm), d) {
+            cs.push(GraspContact {
+                source: Source::Palm,
+                p: pt,
+                n,
+            });
+        }
+        for (f, fin) in self.hand.fingers.iter().enumerate() {
+            let bodies = crate::collision::search::finger_bodies(fin);
+            for c in finger_contacts(fin, &bodies, palm, &q[f], &target, d) {
+                cs.push(GraspContact {
+                    source: Source::Finger(f, c.link),
+                    p: c.p,
+                    n: c.n,
+                });
+            }
+        }
+        if cs.is_empty() {
+            return Some(0.0);
+        }
+        let r = self
+            .object
+            .vertices
+            .iter()
+            .map(|v| crate::geom::norm(*v))
+            .fold(0.0, f64::max);
+        let s = TorqueScale::MaxRadius.resolve(r);
+        quality_of(&cs, self.spec, p.mu, s, false).ok().map(|x| x.1)
+    }
+
+    /// Validates grasp `index`.
+    pub fn validate(&self, index: usize, g: &GraspInput) -> GraspOutcome {
+        let mut out = GraspOutcome {
+            index,
+            success: false,
+            tests: Vec::new(),
+            penetration_depth: 0.0,
+            self_penetration: 0.0,
+            contacts: Vec::new(),
+            epsilon: g.epsilon,
+            error: None,
+        };
+        let q = match self.joints(&g.joints, "joints") {
+            Ok(q) => q,
+            Err(e) => {
+                out.error = Some(e);
+                return out;
+            }
+        };
+        let pre = match &g.pregrasp {
+            None => self
+                .hand
+                .fingers
+                .iter()
+                .map(|f| f.profiles.iter().map(|p| p.start).collect())
+                .collect(),
+            Some(m) => match self.joints(m, "pregrasp") {
+                Ok(q) => q,
+                Err(e) => {
+                    out.error = Some(e);
+                    return out;
+                }
+            },
+        };
+        let palm = g.palm_in_object.matrix();
+        if !palm.iter().flatten().all(|v| v.is_finite()) {
+            out.error = Some("palm_in_object is not finite".into());
+            return out;
+        }
+        let p = &self.protocol;
+        let unit = p.length_unit;
+        // Penetrations at the grasp posture.
+        {
+            let mut w = self.world();
+            let obj = self.add_object(&mut w);
+            let sh = match SimHand::add(
+                &mut w,
+                self.hand.clone(),
+                HandState {
+                    palm,
+                    joints: q.clone(),
+                },
+                "hand",
+                self.material(),
+            ) {
+                Ok(h) => h,
+                Err(e) => {
+                    out.error = Some(format!("hand: {e}"));
+                    return out;
+                }
+            };
+            let obj = match obj {
+                Ok(o) => o,
+                Err(e) => {
+                    out.error = Some(e);
+                    return out;
+                }
+            };
+            let ids: Vec<usize> = sh.names.iter().map(|(_, id)| *id).collect();
+
+            out.penetration_depth = ids
+                .iter()
+                .map(|&id| w.depth_between(id, obj))
+                .fold(0.0, f64::max)
+                / unit;
+            out.self_penetration = self_penetration(&sh, &w) / unit;
+            if out.penetration_depth > p.max_start_penetration {
+                out.error = Some(format!(
+                    "the hand starts {:.4} m inside the object (limit {} m)",
+                    out.penetration_depth, p.max_start_penetration
+                ));
+                return out;
+            }
+        }
+        if out.epsilon.is_none() {
+            out.epsilon = self.epsilon(&palm, &q);
+        }
+        let open: Vec<Vec<f64>> = pre.clone();
+        let closed = crate::scene::task::squeezed(self.hand, &open, &q, p.squeeze * unit);
+        let mut all = true;
+        for (di, d) in DIRECTIONS.iter().enumerate() {
+            let t = self.push(&palm, &pre, &closed, *d, di == 0, &mut out.contacts);
+            all &= t.success;
+            out.tests.push(t);
+        }
+        out.success = all;
+        out
+    }
+
+    fn material(&self) -> Material {
+        let u = self.protocol.length_unit;
+        Material {
+            density: self.protocol.density / (u * u * u),
+            friction: self.protocol.mu,
+            restitution: 0.0,
+            angular_damping: 0.0,
+            mass: None,
+        }
+    }
+
+    /// The object as its own triangle mesh (fingers rest in its hollows as
+    /// the planner placed them), with its convex hull's mass properties.
+    fn add_object(&self, w: &mut World) -> Result<usize, String> {
+        w.add_trimesh(
+            "object",
+            self.object,
+            &IDENTITY,
+            BodyKind::Dynamic,
+            self.material(),
+        )
+        .map_err(|e| format!("object: {e}"))
+    }
+
+    /// One direction: close, settle, push; the largest relative motion.
+    fn push(
+        &self,
+        palm: &crate::model::kinematics::Mat4,
+        pre: &[Vec<f64>],
+        closed: &[Vec<f64>],
+        dir: [f64; 3],
+        record_contacts: bool,
+        contacts: &mut Vec<(String, f64)>,
+    ) -> DirectionTest {
+        let p = &self.protocol;
+        let mut t = DirectionTest {
+            direction: dir,
+            success: false,
+            translation: 0.0,
+            rotation_deg: 0.0,
+            stopped: None,
+        };
+        let mut w = self.world();
+        let obj = match self.add_object(&mut w) {
+            Ok(o) => o,
+            Err(e) => {
+                t.stopped = Some(e);
+                return t;
+            }
+        };
+        let mut sh = match SimHand::add(
+            &mut w,
+            self.hand.clone(),
+            HandState {
+                palm: *palm,
+                joints: pre.to_vec(),
+            },
+            "hand",
+            self.material(),
+        ) {
+            Ok(h) => h,
+            Err(e) => {
+                t.stopped = Some(e.to_string());
+                return t;
+            }
+        };
+        let n_close = p.steps(p.close_time).max(1);
+        let n_settle = p.steps(p.settle);
+        let n_push = p.steps(p.duration);
+        let lerp = |u: f64| -> Vec<Vec<f64>> {
+            pre.iter()
+                .zip(closed)
+                .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x + u * (y - x)).collect())
+                .collect()
+        };
+        let mut start = None;
+        for k in 0..n_close + n_settle + n_push {
+            let u = ((k + 1) as f64 / n_close as f64).min(1.0);
+            // Smoothstep closing, as the task scenes close.
+            let s = u * u * (3.0 - 2.0 * u);
+            sh.drive(
+                &mut w,
+                HandState {
+                    palm: *palm,
+                    joints: lerp(s),
+                },
+            );
+            if k == n_close + n_settle {
+                let a = p.acceleration * p.length_unit;
+                w.set_gravity(dir.map(|v| v * a));
+                start = Some(sh.relative(&w, obj));
+                if record_contacts {
+                    *contacts = sh.grip(&w, obj);
+                }
+            }
+            if let Err(e) = w.step() {
+                t.stopped = Some(e.to_string());
+                t.translation = f64::INFINITY;
+                t.rotation_deg = 180.0;
+                return t;
+            }
+            if let Some(s0) = &start {
+                let rel = sh.relative(&w, obj);
+                let d = mul(&inverse(s0), &rel);
+                let dp = [0, 1, 2].map(|i| rel[i][3] - s0[i][3]);
+                t.translation = t.translation.max(crate::geom::norm(dp) / p.length_unit);
+                t.rotation_deg = t.rotation_deg.max(rotation_deg(&d));
+            }
+        }
+        t.success = t.translation < p.max_translation && t.rotation_deg < p.max_rotation_deg;
+        t
+    }
+}
+
+/// The deepest overlap between hand bodies that may not touch: links of
+/// different fingers, and the palm with links not attached to it.
+fn self_penetration(sh: &SimHand, w: &World) -> f64 {
+    let mut d: f64 = 0.0;
+    let bodies: Vec<(usize, usize, usize)> = sh
+        .links
+        .iter()
+        .enumerate()
+        .flat_map(|(f, ids)| {
+            ids.iter()
+                .enumerate()
+                .filter_map(move |(l, id)| id.map(|id| (f, l, id)))
+        })
+        .collect();
+    for (i, &(fa, _, a)) in bodies.iter().enumerate() {
+        for &(fb, _, b) in &bodies[i + 1..] {
+            if fa != fb {
+                d = d.max(w.depth_between(a, b));
+            }
+        }
+    }
+    if let Some(palm) = sh.palm {
+        for &(f, l, id) in &bodies {
+            if l >= sh.hand.fingers[f].palm_rows {
+                d = d.max(w.depth_between(palm, id));
+            }
+        }
+    }
+    d
+}
+
+/// ROC AUC of `score` predicting `label` (Mann–Whitney: the probability that
+/// a random success scores above a random failure, ties counting half);
+/// `None` without both classes.
+pub fn auc(pairs: &[(f64, bool)]) -> Option<f64> {
+    let pos: Vec<f64> = pairs.iter().filter(|p| p.1).map(|p| p.0).collect();
+    let neg: Vec<f64> = pairs.iter().filter(|p| !p.1).map(|p| p.0).collect();
+    if pos.is_empty() || neg.is_empty() {
+        return None;
+    }
+    let mut s = 0.0;
+    for a in &pos {
+        for b in &neg {
+            s += if a > b {
+                1.0
+            } else if a == b {
+                0.5
+            } else {
+                0.0
+            };
+        }
+    }
+    Some(s / (pos.len() * neg.len()) as f64)
+}
+
+/// Validates every grasp on `threads` threads (results in input order, the
+/// same for any thread count: each grasp is its own simulations).
+pub fn validate_all(v: &Validator, grasps: &[GraspInput], threads: usize) -> Vec<GraspOutcome> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    let out = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= grasps.len() {
+                    break;
+                }
+                let r = v.validate(k, &grasps[k]);
+                out.lock().unwrap().push(r);
+            });
+        }
+    });
+    let mut out = out.into_inner().unwrap();
+    out.sort_by_key(|o| o.index);
+    out
+}

@@ -1,0 +1,311 @@
+//! `simrun validate`: the six-direction disturbance test. Controls: μ = 0
+//! fails every direction of a fingertip grasp that μ = 0.5 holds; a
+//! two-finger point pinch (no torsional friction) fails the pushes that turn
+//! the object about its contact axis while flat pads hold them; penetration of
+//! a grasp planted 1 mm inside is reported; bad grasps are per-grasp errors
+//! and bad files exit 2; results do not depend on the thread count.
+
+mod common;
+
+use common::simrun;
+use grasplab::validate::auc;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("grasplab-val-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+fn validate(args: &[&str], out: &Path) -> Value {
+    let mut a = vec!["validate"];
+    a.extend_from_slice(args);
+    let o = out.display().to_string();
+    a.extend_from_slice(&["--json", &o]);
+    let (code, stdout, stderr) = simrun(&a);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+/// A parallel gripper (cm): two fingers sliding towards each other along y
+/// from ±5, with sphere tips (point contacts) or flat pads.
+fn gripper(tip: &str) -> String {
+    let finger = |name: &str, y: f64, roll: f64| {
+        format!(
+            r#"(name: "{name}", base: (xyz: (0.0, {y:?}, 1.0), rpy: ({roll:?}, 0.0, 0.0)),
+      joints: [(a: 0.0, alpha: 0.0, kind: Prismatic, limits: (0.0, 6.0), profile: (start: 0.0, end: 5.0, steps: 8),
+                geometry: [{tip}])])"#
+        )
+    };
+    format!(
+        r#"(name: "gripper", palm: [(shape: Box(size: (4.0, 12.0, 1.0)), pose: (xyz: (0.0, 0.0, -0.5)))],
+  fingers: [{}, {}])"#,
+        finger("left", 5.0, std::f64::consts::FRAC_PI_2),
+        finger("right", -5.0, -std::f64::consts::FRAC_PI_2)
+    )
+}
+
+const SPHERE_TIP: &str = "(shape: Sphere(radius: 0.5, segments: 16))";
+/// A 1.6 × 1.6 pad, 0.5 thick, its face 0.5 ahead of the joint frame.
+const PAD_TIP: &str = "(shape: Box(size: (1.6, 1.6, 0.5)), pose: (xyz: (0.0, 0.0, 0.25)))";
+
+/// A 4 × 2 × 2 box (cm) pinched across y, 1.5 off its centre along x, the
+/// tips touching its faces at q = 3.5 (+ `extra`), the palm 0.2 below it.
+fn pinch_grasp(extra: f64) -> String {
+    format!(
+        "{{\"palm_in_object\":{{\"xyz\":[1.5,0.0,-1.2],\"rpy\":[0.0,0.0,0.0]}},\"joints\":{{\"left\":[{q}],\"right\":[{q}]}}}}\n",
+        q = 3.5 + extra
+    )
+}
+
+const CM: &str = "(length_unit: 100.0, mu: 0.5)";
+
+#[test]
+fn a_point_pinch_fails_the_pushes_that_turn_it_about_its_contact_axis() {
+    let d = tmp("pinch");
+    let boxm = d.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&boxm)
+        .unwrap();
+    let b = boxm.to_str().unwrap();
+    let proto = write(&d, "cm.ron", CM);
+    let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
+    let run = |tip: &str, name: &str| {
+        let h = write(&d, &format!("{name}.ron"), &gripper(tip));
+        validate(
+            &[
+                "--hand",
+                &h,
+                "--object",
+                b,
+                "--grasps",
+                &grasps,
+                "--protocol",
+                &proto,
+            ],
+            &d.join(format!("{name}.json")),
+        )
+    };
+    let points = run(SPHERE_TIP, "points");
+    let g = &points["grasps"][0];
+    assert_eq!(g["error"], Value::Null, "{g}");
+    // Two point contacts: no torsional friction, not force closure (ε 0).
+    assert_eq!(g["epsilon"].as_f64().unwrap(), 0.0, "{g}");
+    let tests = g["tests"].as_array().unwrap();
+    let by_dir = |dir: [f64; 3]| {
+        tests
+            .iter()
+            .find(|t| (0..3).all(|k| t["direction"][k].as_f64().unwrap() == dir[k]))
+            .unwrap()
+    };
+    // Pushed along +z the box (its centre 1.5 from the contact axis) swings
+    // about that axis: nothing resists the turn (along −z the palm stops it).
+    let t = by_dir([0.0, 0.0, 1.0]);
+    assert_eq!(t["success"], false, "{t}");
+    assert!(t["rotation_deg"].as_f64().unwrap() > 15.0, "{t}");
+    assert_eq!(g["success"], false);
+    // Flat pads (a contact patch each, faces as far ahead as the spheres')
+    // resist the turn: every direction holds.
+    let pads = run(PAD_TIP, "pads");
+    let g = &pads["grasps"][0];
+    assert_eq!(g["error"], Value::Null, "{g}");
+    assert_eq!(g["success"], true, "{g}");
+}
+
+#[test]
+fn pads_hold_every_direction_and_penetration_is_reported() {
+    let d = tmp("pads");
+    let boxm = d.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&boxm)
+        .unwrap();
+    let b = boxm.to_str().unwrap();
+    let proto = write(&d, "cm.ron", CM);
+    let h = write(&d, "pads.ron", &gripper(PAD_TIP));
+    // Pads touch at q = 3.5; a second grasp is planted 1 mm (0.1 cm) inside.
+    let lines = [pinch_grasp(0.0), pinch_grasp(0.1)].concat();
+    let grasps = write(&d, "g.jsonl", &lines);
+    let r = validate(
+        &[
+            "--hand",
+            &h,
+            "--object",
+            b,
+            "--grasps",
+            &grasps,
+            "--protocol",
+            &proto,
+        ],
+        &d.join("o.json"),
+    );
+    let g = &r["grasps"][0];
+    assert_eq!(g["success"], true, "{g}");
+    assert!(
+        g["epsilon"].as_f64().unwrap() > 0.0,
+        "patch contacts close: {g}"
+    );
+    assert!(g["penetration_depth"].as_f64().unwrap() < 1e-6, "{g}");
+    let inside = &r["grasps"][1];
+    let pen = inside["penetration_depth"].as_f64().unwrap();
+    assert!((pen - 0.001).abs() < 2e-4, "1 mm inside reads {pen} m");
+    assert_eq!(r["drive"], "kinematic");
+    assert_eq!(r["protocol"]["length_unit"], 100.0);
+}
+
+#[test]
+fn friction_zero_fails_every_direction_of_a_planned_grasp_that_mu_half_holds() {
+    let d = tmp("mu");
+    let plan = d.join("plan.json");
+    let (code, _, err) = simrun(&[
+        "plan",
+        "--hand",
+        "hands/rowdy.ron",
+        "--object",
+        "objects/rook.stl",
+        "--attempts",
+        "16",
+        "--grasps",
+        "1",
+        "--json",
+        plan.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let p = plan.to_str().unwrap();
+    let args = |proto: &str| {
+        vec![
+            "--hand".to_string(),
+            "hands/rowdy.ron".into(),
+            "--object".into(),
+            "objects/rook.stl".into(),
+            "--grasps".into(),
+            p.into(),
+            "--protocol".into(),
+            proto.into(),
+        ]
+    };
+    let run = |proto: &str, name: &str| {
+        let a = args(proto);
+        let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        validate(&a, &d.join(name))
+    };
+    let half = run(&write(&d, "half.ron", CM), "half.json");
+    assert_eq!(half["grasps"][0]["success"], true, "{}", half["grasps"][0]);
+    assert_eq!(half["success_rate"], 1.0);
+    let zero = run(
+        &write(&d, "zero.ron", "(length_unit: 100.0, mu: 0.0)"),
+        "zero.json",
+    );
+    for t in zero["grasps"][0]["tests"].as_array().unwrap() {
+        assert_eq!(t["success"], false, "μ = 0 holds nothing: {t}");
+    }
+}
+
+#[test]
+fn bad_grasps_are_per_grasp_errors_and_bad_files_exit_2() {
+    let d = tmp("bad");
+    let boxm = d.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&boxm)
+        .unwrap();
+    let b = boxm.to_str().unwrap();
+    let proto = write(&d, "cm.ron", CM);
+    let h = write(&d, "pads.ron", &gripper(PAD_TIP));
+    let lines = [
+        pinch_grasp(0.0),
+        "{\"palm_in_object\":{\"xyz\":[0,0,-1],\"rpy\":[0,0,0]},\"joints\":{\"thumb\":[1.0]}}\n".into(),
+        "{\"palm_in_object\":{\"xyz\":[0,0,-1],\"rpy\":[0,0,0]},\"joints\":{\"left\":[9.0]}}\n".into(),
+        // The palm planted 1.5 cm deep in the box.
+        "{\"palm_in_object\":{\"xyz\":[0,0,0.5],\"rpy\":[0,0,0]},\"joints\":{\"left\":[0.0],\"right\":[0.0]}}\n".into(),
+    ]
+    .concat();
+    let grasps = write(&d, "g.jsonl", &lines);
+    let r = validate(
+        &[
+            "--hand",
+            &h,
+            "--object",
+            b,
+            "--grasps",
+            &grasps,
+            "--protocol",
+            &proto,
+            "--threads",
+            "2",
+        ],
+        &d.join("o.json"),
+    );
+    let gs = r["grasps"].as_array().unwrap();
+    assert_eq!(gs.len(), 4);
+    assert_eq!(gs[0]["error"], Value::Null);
+    assert!(
+        gs[1]["error"].as_str().unwrap().contains("thumb"),
+        "{}",
+        gs[1]
+    );
+    assert!(
+        gs[2]["error"].as_str().unwrap().contains("limits"),
+        "{}",
+        gs[2]
+    );
+    assert!(
+        gs[3]["error"].as_str().unwrap().contains("inside"),
+        "{}",
+        gs[3]
+    );
+    // The same with one thread: identical outcomes.
+    let one = validate(
+        &[
+            "--hand",
+            &h,
+            "--object",
+            b,
+            "--grasps",
+            &grasps,
+            "--protocol",
+            &proto,
+            "--threads",
+            "1",
+        ],
+        &d.join("one.json"),
+    );
+    assert_eq!(one["grasps"], r["grasps"]);
+    // Unreadable files: exit 2 naming the file and the line; nothing written.
+    let out = d.join("never.json");
+    for (text, needle) in [("", "empty"), ("{\"palm_in_object\": 3}\n", "line 1")] {
+        let f = write(&d, "bad.jsonl", text);
+        let (code, _, err) = simrun(&[
+            "validate",
+            "--hand",
+            &h,
+            "--object",
+            b,
+            "--grasps",
+            &f,
+            "--json",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("bad.jsonl") && err.contains(needle), "{err}");
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn auc_is_the_mann_whitney_probability() {
+    assert_eq!(auc(&[(0.9, true), (0.1, false)]), Some(1.0));
+    assert_eq!(auc(&[(0.1, true), (0.9, false)]), Some(0.0));
+    assert_eq!(auc(&[(0.5, true), (0.5, false)]), Some(0.5));
+    assert_eq!(
+        auc(&[(0.9, true), (0.3, true), (0.5, false), (0.1, false)]),
+        Some(0.75)
+    );
+    assert_eq!(auc(&[(0.9, true)]), None);
+}
