@@ -217,6 +217,26 @@ pub struct Validator<'a> {
     pub protocol: Protocol,
     /// Cone linearisation for ε.
     pub spec: ConeSpec,
+    /// Whether the object is convex ([`is_convex`]): simulated as its hull.
+    pub convex: bool,
+}
+
+/// Whether a closed mesh is convex: its volume within 0.1 % of its convex
+/// hull's.
+pub fn is_convex(mesh: &TriMesh) -> bool {
+    let v = mesh.signed_volume().abs();
+    let pts: Vec<parry3d_f64::math::Vector> = mesh
+        .vertices
+        .iter()
+        .map(|p| parry3d_f64::math::Vector::new(p[0], p[1], p[2]))
+        .collect();
+    match parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&pts) {
+        Some(h) => {
+            let hv = parry3d_f64::shape::Shape::mass_properties(&h, 1.0).mass();
+            mesh.is_closed() && hv > 0.0 && (hv - v).abs() <= 1e-3 * hv
+        }
+        None => false,
+    }
 }
 
 fn rotation_deg(m: &crate::model::kinematics::Mat4) -> f64 {

@@ -99,6 +99,7 @@ pub fn run(
             edges: h.edges,
             q: 2,
         },
+        convex: grasplab::validate::is_convex(&m),
     };
     let t0 = Instant::now();
     let out = validate_all(&v, &input, threads);

@@ -1,0 +1,145 @@
+//! `simrun validate` as a bench binary (BENCHMARKS.md): for each thesis hand
+//! × object, the best `N` distinct force-closure grasps `simrun plan` finds
+//! (128 attempts, seed 0), validated with the default protocol at
+//! `length_unit` 100 (centimetres), kinematic drive; the same for the 16-DOF
+//! metre-scale robot hand on the sphere. Reported: success rate and ROC AUC
+//! of ε as a predictor of success over all of them (one run, 2 threads), and
+//! the speed on the first `T` of them: median wall time with 1 and with 2
+//! threads (3 repetitions each, the outcomes asserted equal to the full
+//! run's), grasps per second per core (1 thread).
+//! `cargo bench --bench validate` measures; `cargo test --benches` runs a
+//! tiny case once.
+
+use grasplab::mechanics::{ConeSpec, ContactModel, TorqueScale};
+use grasplab::model::hand::Hand;
+use grasplab::model::TriMesh;
+use grasplab::synthesis::planner::{PlanSettings, Planner};
+use grasplab::validate::{auc, validate_all, GraspInput, Protocol, Validator};
+use std::path::Path;
+use std::time::Instant;
+
+mod common;
+use common::median;
+
+/// (hand file, package root, object file, object scale, length unit, profile steps).
+type Case<'a> = (&'a str, Option<&'a str>, &'a str, f64, f64, Option<u32>);
+
+fn main() {
+    let bench = std::env::args().any(|a| a == "--bench");
+    let (reps, attempts, wanted, timed) = if bench {
+        (3, 128, 50, 10)
+    } else {
+        (1, 4, 2, 2)
+    };
+    let mut cases: Vec<Case> = Vec::new();
+    for h in [
+        "hands/three_finger.ron",
+        "hands/rowdy.ron",
+        "hands/prototype1.ron",
+    ] {
+        for o in [
+            "objects/sphere.stl",
+            "objects/rook.stl",
+            "objects/rabbit.stl",
+        ] {
+            cases.push((h, None, o, 1.0, 100.0, None));
+        }
+        if !bench {
+            break;
+        }
+    }
+    if bench {
+        cases.push((
+            "hands/robot16/robot16.urdf",
+            Some("hands/robot16"),
+            "objects/sphere.stl",
+            0.009,
+            1.0,
+            Some(4),
+        ));
+    }
+    println!("| hand | object | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let spec = ConeSpec {
+        model: ContactModel::Pf,
+        edges: 8,
+        q: 2,
+    };
+    for (h, root, o, scale, unit, steps) in cases {
+        let hand = Hand::load(Path::new(h), root.map(Path::new)).unwrap();
+        let object = TriMesh::load(Path::new(o), scale).unwrap();
+        let plan = Planner {
+            hand: &hand,
+            object: &object,
+            object_name: o.into(),
+            spec,
+            mu: 0.5,
+            torque_scale: TorqueScale::MaxRadius,
+            obstacles: Vec::new(),
+            settings: PlanSettings {
+                attempts,
+                grasps: wanted,
+                steps,
+                ..Default::default()
+            },
+        }
+        .run(2)
+        .unwrap();
+        let grasps: Vec<GraspInput> = plan
+            .grasps
+            .iter()
+            .map(|g| GraspInput {
+                palm_in_object: g.palm_in_object,
+                joints: g.joints.clone(),
+                pregrasp: None,
+                epsilon: Some(g.epsilon),
+            })
+            .collect();
+        let v = Validator {
+            hand: &hand,
+            object: &object,
+            protocol: Protocol {
+                length_unit: unit,
+                ..Default::default()
+            },
+            spec,
+            convex: grasplab::validate::is_convex(&object),
+        };
+        let out = validate_all(&v, &grasps, 2);
+        let few = &grasps[..timed.min(grasps.len())];
+        let (mut t1, mut t2) = (Vec::new(), Vec::new());
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            let a = validate_all(&v, few, 1);
+            t1.push(t0.elapsed().as_secs_f64());
+            let t0 = Instant::now();
+            let b = validate_all(&v, few, 2);
+            t2.push(t0.elapsed().as_secs_f64());
+            assert_eq!(a, b, "thread-independent");
+            assert_eq!(a[..], out[..few.len()], "the same as in the full run");
+        }
+        let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
+        let ok = valid.iter().filter(|o| o.success).count();
+        let pairs: Vec<(f64, bool)> = valid
+            .iter()
+            .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
+            .collect();
+        let (m1, m2) = (median(t1), median(t2));
+        println!(
+            "| {} | {} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} |",
+            hand.name,
+            Path::new(o).file_stem().unwrap().to_string_lossy(),
+            out.len(),
+            out.len() - valid.len(),
+            100.0 * ok as f64 / valid.len().max(1) as f64,
+            auc(&pairs)
+                .map(|a| format!("{a:.3}"))
+                .unwrap_or_else(|| "–".into()),
+            few.len(),
+            m1,
+            m2,
+            m1 / m2,
+            few.len() as f64 / m1
+        );
+    }
+}
