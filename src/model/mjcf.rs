@@ -151,29 +151,23 @@ impl Ctx<'_> {
                 },
                 [1.0; 3],
             ),
-            GeomType::Capsule => {
+            GeomType::Capsule | GeomType::Cylinder => {
                 let (p, h) = along(g.size[1]);
-                (
-                    p,
+                let (radius, length, segments) = (g.size[0], 2.0 * h, 24);
+                let shape = if g.type_ == GeomType::Capsule {
                     Shape::Capsule {
-                        radius: g.size[0],
-                        length: 2.0 * h,
-                        segments: 24,
-                    },
-                    [1.0; 3],
-                )
-            }
-            GeomType::Cylinder => {
-                let (p, h) = along(g.size[1]);
-                (
-                    p,
+                        radius,
+                        length,
+                        segments,
+                    }
+                } else {
                     Shape::Cylinder {
-                        radius: g.size[0],
-                        length: 2.0 * h,
-                        segments: 24,
-                    },
-                    [1.0; 3],
-                )
+                        radius,
+                        length,
+                        segments,
+                    }
+                };
+                (p, shape, [1.0; 3])
             }
             GeomType::Box => (
                 mat_of(&g.pose),

@@ -211,15 +211,7 @@ impl World {
         kind: BodyKind,
         material: Material,
     ) -> Result<usize, PhysicsError> {
-        let rb = match kind {
-            BodyKind::Static => RigidBodyBuilder::fixed(),
-            BodyKind::Dynamic => RigidBodyBuilder::dynamic(),
-            BodyKind::Kinematic => RigidBodyBuilder::kinematic_position_based(),
-        }
-        .pose(pose_of(pose))
-        .angular_damping(material.angular_damping)
-        .can_sleep(self.sleep)
-        .build();
+        let rb = self.rigid_body(pose, kind, material);
         let mut cols = Vec::new();
         let mut built = Vec::new();
         for p in pieces {
@@ -260,6 +252,18 @@ impl World {
         Ok(self.bodies.len() - 1)
     }
 
+    fn rigid_body(&self, pose: &Mat4, kind: BodyKind, material: Material) -> RigidBody {
+        match kind {
+            BodyKind::Static => RigidBodyBuilder::fixed(),
+            BodyKind::Dynamic => RigidBodyBuilder::dynamic(),
+            BodyKind::Kinematic => RigidBodyBuilder::kinematic_position_based(),
+        }
+        .pose(pose_of(pose))
+        .angular_damping(material.angular_damping)
+        .can_sleep(self.sleep)
+        .build()
+    }
+
     /// Adds a body whose collider is the triangle mesh itself (concave objects
     /// held in their hollows: a dynamic object in the validation test). Its
     /// mass properties are its convex hull's at `material.density` (rapier
@@ -292,15 +296,7 @@ impl World {
         .friction(material.friction)
         .restitution(material.restitution)
         .build();
-        let rb = match kind {
-            BodyKind::Static => RigidBodyBuilder::fixed(),
-            BodyKind::Dynamic => RigidBodyBuilder::dynamic(),
-            BodyKind::Kinematic => RigidBodyBuilder::kinematic_position_based(),
-        }
-        .pose(pose_of(pose))
-        .angular_damping(material.angular_damping)
-        .can_sleep(self.sleep)
-        .build();
+        let rb = self.rigid_body(pose, kind, material);
         let h = self.world.bodies.insert(rb);
         let c = self
             .world

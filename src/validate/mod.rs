@@ -284,14 +284,18 @@ impl Validator<'_> {
         Ok(q)
     }
 
-    fn world(&self) -> World {
-        let p = &self.protocol;
-        let r = self
-            .object
+    /// The object's largest vertex distance from its origin.
+    fn radius(&self) -> f64 {
+        self.object
             .vertices
             .iter()
             .map(|v| crate::geom::norm(*v))
-            .fold(0.0, f64::max);
+            .fold(0.0, f64::max)
+    }
+
+    fn world(&self) -> World {
+        let p = &self.protocol;
+        let r = self.radius();
         let reach = 20.0 * (r + 0.5 * p.length_unit);
         World::new(WorldSettings {
             gravity: [0.0; 3],
@@ -332,12 +336,7 @@ impl Validator<'_> {
         if cs.is_empty() {
             return Some(0.0);
         }
-        let r = self
-            .object
-            .vertices
-            .iter()
-            .map(|v| crate::geom::norm(*v))
-            .fold(0.0, f64::max);
+        let r = self.radius();
         let s = TorqueScale::MaxRadius.resolve(r);
         quality_of(&cs, self.spec, p.mu, s, false).ok().map(|x| x.1)
     }

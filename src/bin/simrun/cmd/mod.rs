@@ -22,3 +22,14 @@ pub fn open_writer(backend: Option<Backend>) -> Result<FrameWriter> {
     eprintln!("simrun: rendering with {}", w.adapter_info);
     Ok(w)
 }
+
+/// `--threads T`: T ≥ 1, or every core when not given.
+pub fn threads(t: Option<usize>) -> Result<usize> {
+    match t {
+        Some(0) => anyhow::bail!("--threads: must be ≥ 1"),
+        Some(t) => Ok(t),
+        None => Ok(std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)),
+    }
+}

@@ -152,13 +152,7 @@ pub fn run(
     for w in &lp.warnings {
         eprintln!("simrun: warning: {w}");
     }
-    let threads = match threads {
-        Some(0) => bail!("--threads: must be ≥ 1"),
-        Some(t) => t,
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
-    };
+    let threads = super::threads(threads)?;
     let renderer = frames
         .map(|(_, v)| -> Result<Renderer> {
             let r = Renderer::new(grasplab::render::Backend::from_env(v.backend)?)?;

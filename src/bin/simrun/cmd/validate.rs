@@ -83,13 +83,7 @@ pub fn run(
     }
     let m = TriMesh::load(object, scale)?;
     let input = read_grasps(grasps)?;
-    let threads = match threads {
-        Some(0) => bail!("--threads: must be ≥ 1"),
-        Some(t) => t,
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
-    };
+    let threads = super::threads(threads)?;
     let v = Validator {
         hand: &h,
         object: &m,
