@@ -612,8 +612,20 @@ pub fn auc(pairs: &[(f64, bool)]) -> Option<f64> {
 /// Validates every grasp on `threads` threads (results in input order, the
 /// same for any thread count: each grasp is its own simulations).
 pub fn validate_all(v: &Validator, grasps: &[GraspInput], threads: usize) -> Vec<GraspOutcome> {
+    validate_all_with(v, grasps, threads, &|_, _| {})
+}
+
+/// [`validate_all`], calling `progress(done, total)` after each grasp (from
+/// the worker threads; for a progress display).
+pub fn validate_all_with(
+    v: &Validator,
+    grasps: &[GraspInput],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<GraspOutcome> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
     let out = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..threads.max(1) {
@@ -624,6 +636,7 @@ pub fn validate_all(v: &Validator, grasps: &[GraspInput], threads: usize) -> Vec
                 }
                 let r = v.validate(k, &grasps[k]);
                 out.lock().unwrap().push(r);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, grasps.len());
             });
         }
     });

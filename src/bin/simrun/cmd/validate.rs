@@ -7,7 +7,7 @@ use grasplab::error::{write_json, LoadError};
 use grasplab::mechanics::ConeSpec;
 use grasplab::model::hand::Hand;
 use grasplab::model::TriMesh;
-use grasplab::validate::{auc, validate_all, GraspInput, Protocol, Validator};
+use grasplab::validate::{auc, validate_all_with, GraspInput, Protocol, Validator};
 use std::path::Path;
 use std::time::Instant;
 
@@ -96,7 +96,19 @@ pub fn run(
         convex: grasplab::validate::is_convex(&m),
     };
     let t0 = Instant::now();
-    let out = validate_all(&v, &input, threads);
+    // A progress line on a terminal (standard error), none otherwise.
+    let tty = {
+        use std::io::IsTerminal;
+        std::io::stderr().is_terminal()
+    };
+    let out = validate_all_with(&v, &input, threads, &|done, total| {
+        if tty {
+            eprint!("\rsimrun validate: {done}/{total} grasps");
+            if done == total {
+                eprintln!();
+            }
+        }
+    });
     let time_s = t0.elapsed().as_secs_f64();
     let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
     let ok = valid.iter().filter(|o| o.success).count();
