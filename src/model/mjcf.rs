@@ -472,6 +472,13 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
             .enumerate()
             .find(|(_, t)| t.name.as_deref() == Some(name))
     };
+    // (finger, row) of a finger joint by name.
+    let locate = |name: &str| {
+        joint_place
+            .iter()
+            .find(|(n, _, _)| n == name)
+            .map(|(_, f, r)| (*f, *r))
+    };
     let mut tendons_constrained = vec![false; model.tendons.len()];
     for (ei, eq) in model.equality.iter().enumerate() {
         use mjcf_rs::equality::Equality;
@@ -487,11 +494,8 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
                 let Some(j2) = &e.joint2 else {
                     return Err(cx.err(place, "an equality fixing one joint is not supported"));
                 };
-                let (f, row) = joint_place
-                    .iter()
-                    .find(|(n, _, _)| *n == e.joint1)
-                    .map(|(_, f, r)| (*f, *r))
-                    .ok_or_else(|| cx.err(&place, "not a joint of any finger"))?;
+                let (f, row) =
+                    locate(&e.joint1).ok_or_else(|| cx.err(&place, "not a joint of any finger"))?;
                 pending.push((f, row, place, j2.clone(), c[1], c[0]));
             }
             Equality::Tendon(e) => {
@@ -509,16 +513,12 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
                     return Err(cx.err(place, "only two-joint fixed tendons are supported"));
                 };
                 // c0 = a·qa + b·qb  →  qb = −(a/b)·qa + c0/b.
-                let (f, row) = joint_place
-                    .iter()
-                    .find(|(n, _, _)| *n == b.joint)
-                    .map(|(_, f, r)| (*f, *r))
-                    .ok_or_else(|| {
-                        cx.err(
-                            &place,
-                            format!("{:?} is not a joint of any finger", b.joint),
-                        )
-                    })?;
+                let (f, row) = locate(&b.joint).ok_or_else(|| {
+                    cx.err(
+                        &place,
+                        format!("{:?} is not a joint of any finger", b.joint),
+                    )
+                })?;
                 if b.coef == 0.0 {
                     return Err(cx.err(place, "zero tendon coefficient"));
                 }
@@ -549,16 +549,12 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
         );
         match &t.joints[..] {
             [a, b] if a.coef != 0.0 && b.coef != 0.0 => {
-                let (f, row) = joint_place
-                    .iter()
-                    .find(|(n, _, _)| *n == b.joint)
-                    .map(|(_, f, r)| (*f, *r))
-                    .ok_or_else(|| {
-                        cx.err(
-                            &place,
-                            format!("{:?} is not a joint of any finger", b.joint),
-                        )
-                    })?;
+                let (f, row) = locate(&b.joint).ok_or_else(|| {
+                    cx.err(
+                        &place,
+                        format!("{:?} is not a joint of any finger", b.joint),
+                    )
+                })?;
                 // Length shared equally: b·qb = a·qa.
                 pending.push((f, row, place, a.joint.clone(), a.coef / b.coef, 0.0));
             }
