@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::simrun;
+use common::{simrun, write};
 use grasplab::collision::{ConvexBody, Obstacle, Target};
 use grasplab::geom::pose_of;
 use grasplab::model::hand::Hand;
@@ -16,10 +16,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasplab-plan-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir(&format!("plan-{name}"))
 }
 
 fn plan(args: &[&str], out: &Path) -> Value {
@@ -123,24 +120,12 @@ fn planned_grasps_are_force_closure_when_reevaluated_ranked_and_distinct() {
 fn no_link_of_a_planned_grasp_is_inside_the_object() {
     let hand = Hand::load(Path::new("hands/rowdy.ron"), None).unwrap();
     let object = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
-    let p = Planner {
-        hand: &hand,
-        object: &object,
-        object_name: "sphere".into(),
-        spec: grasplab::mechanics::ConeSpec {
-            model: grasplab::mechanics::ContactModel::Pf,
-            edges: 8,
-            q: 2,
-        },
-        mu: 0.5,
-        torque_scale: grasplab::mechanics::TorqueScale::MaxRadius,
-        obstacles: Vec::new(),
-        settings: PlanSettings {
-            attempts: 12,
-            grasps: 4,
-            ..Default::default()
-        },
+    let settings = PlanSettings {
+        attempts: 12,
+        grasps: 4,
+        ..Default::default()
     };
+    let p = planner(&hand, &object, settings);
     let r = p.run(2).unwrap();
     assert!(!r.grasps.is_empty());
     let target = Target::new(&object, &IDENTITY).unwrap();
@@ -258,11 +243,12 @@ fn tolerances_scale_by_decades_with_the_hand() {
     assert_eq!(planner::length_scale(e), 0.01);
 }
 
-fn robot16_planner<'a>(hand: &'a Hand, object: &'a TriMesh) -> Planner<'a> {
+/// The planner over `hand` and `object` (PF, μ 0.5, 8 edges, MaxRadius).
+fn planner<'a>(hand: &'a Hand, object: &'a TriMesh, settings: PlanSettings) -> Planner<'a> {
     Planner {
         hand,
         object,
-        object_name: "sphere".into(),
+        object_name: "test object".into(),
         spec: grasplab::mechanics::ConeSpec {
             model: grasplab::mechanics::ContactModel::Pf,
             edges: 8,
@@ -271,13 +257,18 @@ fn robot16_planner<'a>(hand: &'a Hand, object: &'a TriMesh) -> Planner<'a> {
         mu: 0.5,
         torque_scale: grasplab::mechanics::TorqueScale::MaxRadius,
         obstacles: Vec::new(),
-        settings: PlanSettings {
-            attempts: 4,
-            grasps: 2,
-            steps: Some(2),
-            ..Default::default()
-        },
+        settings,
     }
+}
+
+fn robot16_planner<'a>(hand: &'a Hand, object: &'a TriMesh) -> Planner<'a> {
+    let settings = PlanSettings {
+        attempts: 4,
+        grasps: 2,
+        steps: Some(2),
+        ..Default::default()
+    };
+    planner(hand, object, settings)
 }
 
 #[test]
@@ -338,12 +329,6 @@ fn mjcf_and_urdf_of_one_hand_agree_and_mjcf_features_map() {
         // The fingertip pad (a jointless body in MJCF) belongs to the distal link.
         assert!(!fm.links.last().unwrap().collision.is_empty());
     }
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
 }
 
 const MJCF_HEAD: &str =

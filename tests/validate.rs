@@ -7,22 +7,13 @@
 
 mod common;
 
-use common::simrun;
+use common::{simrun, write};
 use grasplab::validate::auc;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasplab-val-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
+    common::fresh_dir(&format!("val-{name}"))
 }
 
 fn validate(args: &[&str], out: &Path) -> Value {
