@@ -104,6 +104,7 @@ fn main() {
             },
             spec,
             convex: grasplab::validate::is_convex(&object),
+            drive: grasplab::validate::Drive::Kinematic,
         };
         let out = validate_all(&v, &grasps, 2);
         let few = &grasps[..timed.min(grasps.len())];

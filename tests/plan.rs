@@ -328,6 +328,14 @@ fn mjcf_and_urdf_of_one_hand_agree_and_mjcf_features_map() {
         }
         // The fingertip pad (a jointless body in MJCF) belongs to the distal link.
         assert!(!fm.links.last().unwrap().collision.is_empty());
+        // Rated efforts: URDF `<limit effort="0.7">` on every joint; MJCF
+        // `<position forcerange="-0.7 0.7">` on every actuated joint.
+        for j in &fu.chain.joints {
+            assert_eq!(j.effort, Some(0.7), "{}", fu.name);
+        }
+        for j in fm.chain.joints.iter().filter(|j| j.actuated()) {
+            assert_eq!(j.effort, Some(0.7), "{}", fm.name);
+        }
     }
 }
 

@@ -3,7 +3,10 @@
 //! two-finger point pinch (no torsional friction) fails the pushes that turn
 //! the object about its contact axis while flat pads hold them; penetration of
 //! a grasp planted 1 mm inside is reported; bad grasps are per-grasp errors
-//! and bad files exit 2; results do not depend on the thread count.
+//! and bad files exit 2; results do not depend on the thread count. The
+//! actuated drive holds a grasp at the hand's rated effort and drops it at
+//! 1 % of it, its servos never pushing harder than their limit, and its
+//! articulation places every link where forward kinematics does.
 
 mod common;
 
@@ -29,11 +32,16 @@ fn validate(args: &[&str], out: &Path) -> Value {
 /// A parallel gripper (cm): two fingers sliding towards each other along y
 /// from ±5, with sphere tips (point contacts) or flat pads.
 fn gripper(tip: &str) -> String {
+    gripper_rated(tip, "")
+}
+
+/// [`gripper`] with `effort` text in each joint (e.g. `"effort: 1.0,"`).
+fn gripper_rated(tip: &str, effort: &str) -> String {
     let finger = |name: &str, y: f64, roll: f64| {
         format!(
             r#"(name: "{name}", base: (xyz: (0.0, {y:?}, 1.0), rpy: ({roll:?}, 0.0, 0.0)),
       joints: [(a: 0.0, alpha: 0.0, kind: Prismatic, limits: (0.0, 6.0), profile: (start: 0.0, end: 5.0, steps: 8),
-                geometry: [{tip}])])"#
+                {effort} geometry: [{tip}])])"#
         )
     };
     format!(
@@ -299,4 +307,158 @@ fn auc_is_the_mann_whitney_probability() {
         Some(0.75)
     );
     assert_eq!(auc(&[(0.9, true)]), None);
+}
+
+#[test]
+fn the_actuated_hand_holds_at_its_rated_effort_and_drops_at_one_percent() {
+    let d = tmp("actuated");
+    let boxm = d.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&boxm)
+        .unwrap();
+    let b = boxm.to_str().unwrap();
+    // Pads rated 1 N (the hand file's `effort`); the 16 g box needs 0.16 N of
+    // friction against the 1 g push, i.e. ≥ 0.16 N of squeeze per pad at μ 0.5.
+    let h = write(&d, "pads.ron", &gripper_rated(PAD_TIP, "effort: 1.0,"));
+    let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
+    let run = |proto: &str, name: &str| {
+        let p = write(&d, &format!("{name}.ron"), proto);
+        validate(
+            &[
+                "--hand",
+                &h,
+                "--object",
+                b,
+                "--grasps",
+                &grasps,
+                "--protocol",
+                &p,
+                "--drive",
+                "actuated",
+            ],
+            &d.join(format!("{name}.json")),
+        )
+    };
+    let rated = run(CM, "rated");
+    assert_eq!(rated["drive"], "actuated");
+    let g = &rated["grasps"][0];
+    assert_eq!(g["error"], Value::Null, "{g}");
+    assert_eq!(g["success"], true, "rated effort holds: {g}");
+    let weak = run("(length_unit: 100.0, mu: 0.5, effort_scale: 0.01)", "weak");
+    let g = &weak["grasps"][0];
+    assert_eq!(g["success"], false, "1 % of the effort drops it: {g}");
+    let failed = g["tests"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t["success"] == false)
+        .count();
+    assert!(failed >= 4, "only the push into the palm holds: {g}");
+    // The servos squeeze at their limit, never harder: 0.01 N = 1 g·cm/s²… in
+    // scene units (kg·cm/s²) 0.01 × 100 = 1.0 per pad.
+    for c in g["contacts"].as_array().unwrap() {
+        let f = c[1].as_f64().unwrap();
+        assert!(f > 0.9 && f < 1.01, "pad force {f} vs the 1.0 limit: {g}");
+    }
+}
+
+#[test]
+fn the_articulation_places_links_where_forward_kinematics_does() {
+    use grasplab::model::hand::{palm_pose, Hand, HandState};
+    use grasplab::physics::hand::SimHand;
+    use grasplab::physics::{Material, World, WorldSettings};
+    use grasplab::validate::{Drive, Protocol, Validator};
+    for (path, unit) in [
+        ("hands/rowdy.ron", 100.0),
+        ("hands/robot16/robot16.urdf", 1.0),
+        ("hands/robot16/robot16.xml", 1.0),
+    ] {
+        let h = Hand::load(Path::new(path), None).unwrap();
+        let m = grasplab::model::TriMesh::cuboid(1.0, 1.0, 1.0);
+        let v = Validator {
+            hand: &h,
+            object: &m,
+            protocol: Protocol {
+                length_unit: unit,
+                ..Default::default()
+            },
+            spec: grasplab::mechanics::ConeSpec {
+                model: h.contact_model,
+                edges: h.edges,
+                q: 2,
+            },
+            convex: true,
+            drive: Drive::Actuated,
+        };
+        let mut settings = WorldSettings::cm();
+        settings.gravity = [0.0; 3];
+        settings.bounds = ([-1e4; 3], [1e4; 3]);
+        let mut w = World::new(settings);
+        let mat = Material {
+            density: 1000.0 / (unit * unit * unit),
+            friction: 0.5,
+            restitution: 0.0,
+            angular_damping: 0.0,
+            mass: None,
+        };
+        let palm = palm_pose([0.1, 0.2, 0.3, 0.3, -0.2, 0.5]);
+        let at = |t: f64| -> Vec<Vec<f64>> {
+            h.fingers
+                .iter()
+                .map(|f| f.limits().iter().map(|l| l.0 + t * (l.1 - l.0)).collect())
+                .collect()
+        };
+        let (from, to) = (at(0.4), at(0.7));
+        let r = 0.005 * unit;
+        let mut sh = SimHand::add_actuated(
+            &mut w,
+            h.clone(),
+            HandState {
+                palm,
+                joints: from.clone(),
+            },
+            "hand",
+            mat,
+            &v.servos(),
+            1e-4,
+            r,
+        )
+        .unwrap();
+        let dev = |w: &World, sh: &SimHand, q: &[Vec<f64>]| {
+            let fk = h.frames(&HandState {
+                palm,
+                joints: q.to_vec(),
+            });
+            let mut d: f64 = 0.0;
+            for (f, ids) in sh.links.iter().enumerate() {
+                for (l, id) in ids.iter().enumerate() {
+                    if let Some(id) = id {
+                        let p = w.pose(*id);
+                        for i in 0..3 {
+                            for j in 0..4 {
+                                d = d.max((p[i][j] - fk[f][l][i][j]).abs());
+                            }
+                        }
+                    }
+                }
+            }
+            d
+        };
+        assert!(dev(&w, &sh, &from) < 1e-9 * unit, "{path}: start pose");
+        for _ in 0..240 {
+            sh.drive(
+                &mut w,
+                HandState {
+                    palm,
+                    joints: to.clone(),
+                },
+            );
+            w.step().unwrap();
+        }
+        let q = sh.joint_values(&w);
+        for (a, b) in q.iter().flatten().zip(to.iter().flatten()) {
+            assert!((a - b).abs() < 1e-6, "{path}: joint {a} vs target {b}");
+        }
+        assert!(dev(&w, &sh, &q) < 1e-9 * unit, "{path}: links off their FK");
+    }
 }

@@ -327,6 +327,7 @@ fn flex_joint(a: f64, alpha: f64, geometry: Vec<Piece>) -> JointFile {
             end: 1.6,
             steps: 8,
         }),
+        effort: None,
         geometry,
     }
 }
@@ -344,6 +345,7 @@ fn universal_joint(alpha: f64, knuckle: f64, segments: u32) -> JointFile {
             end: 0.3,
             steps: 2,
         }),
+        effort: None,
         geometry: vec![Piece {
             shape: Shape::Sphere {
                 radius: knuckle,

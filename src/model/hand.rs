@@ -87,6 +87,10 @@ pub struct JointFile {
     /// Search profile; default: from 0 (clamped into the limits) to max in 8 steps.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub profile: Option<JointProfile>,
+    /// Rated actuator effort (SI: N·m revolute, N prismatic) for the
+    /// actuated drive; default: the validation protocol's `default_effort`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effort: Option<f64>,
     /// Link geometry in this row's frame.
     #[serde(default)]
     pub geometry: Vec<Piece>,
@@ -458,9 +462,22 @@ impl HandFile {
                     ));
                 }
             }
+            let mut chain = Chain::from_dh(f.base.matrix(), &rows);
+            for (ji, j) in f.joints.iter().enumerate() {
+                if let Some(e) = j.effort {
+                    if !(e.is_finite() && e > 0.0) {
+                        return Err(LoadError::new(
+                            file,
+                            format!("{fp}.joints[{ji}].effort"),
+                            "must be finite and > 0",
+                        ));
+                    }
+                }
+                chain.joints[ji].effort = j.effort;
+            }
             fingers.push(Finger {
                 name: f.name.clone(),
-                chain: Chain::from_dh(f.base.matrix(), &rows),
+                chain,
                 joint_names: (0..rows.len()).map(|i| format!("{}/{i}", f.name)).collect(),
                 palm_rows: f.palm_exclude.unwrap_or_else(|| default_palm_rows(&links)),
                 links,

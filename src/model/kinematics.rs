@@ -162,6 +162,11 @@ pub struct Joint {
     pub limits: (f64, f64),
     /// Set when the variable follows another joint instead of being actuated.
     pub mimic: Option<Mimic>,
+    /// Rated effort of the joint's actuator in SI units whatever the file's
+    /// length unit (N·m for revolute, N for prismatic joints): URDF
+    /// `<limit effort>`, MJCF actuator `forcerange` (or `ctrlrange` of a
+    /// `<motor>`) × gear, or a hand file's `effort`. `None`: not rated.
+    pub effort: Option<f64>,
 }
 
 impl From<&DhRow> for Joint {
@@ -186,6 +191,7 @@ impl From<&DhRow> for Joint {
             post,
             limits: r.limits,
             mimic: None,
+            effort: None,
         }
     }
 }

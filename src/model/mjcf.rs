@@ -369,6 +369,7 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
                     post: IDENTITY,
                     limits: (0.0, 0.0),
                     mimic: None,
+                    effort: None,
                 });
                 names.push(format!("{bname}/fixed"));
                 links.push(LinkGeometry::default());
@@ -424,6 +425,7 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
                     post: translation(-p[0], -p[1], -p[2]),
                     limits,
                     mimic: None,
+                    effort: actuator_effort(&model.actuators, &jname),
                 });
                 joint_place.push((jname.clone(), fingers.len(), joints.len() - 1));
                 names.push(jname);
@@ -592,4 +594,29 @@ fn is_serial(children: &[Vec<usize>], jointed: &[bool], mut b: usize) -> bool {
             _ => return false,
         }
     }
+}
+
+/// The rated effort of joint `joint` from the actuators that drive it (SI):
+/// the largest |`forcerange`| × |gear|, or for a `<motor>` without a force
+/// range its largest |`ctrlrange`| × |gear| (the control is the force);
+/// `None` when no actuator rates it.
+fn actuator_effort(actuators: &[mjcf_rs::extras::Actuator], joint: &str) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for a in actuators
+        .iter()
+        .filter(|a| a.joint.as_deref() == Some(joint))
+    {
+        let g = a.gear[0].abs();
+        let r = match (a.force_range, a.kind, a.ctrl_range) {
+            (Some(f), _, _) => Some(f[0].abs().max(f[1].abs())),
+            (None, mjcf_rs::extras::ActuatorKind::Motor, Some(c)) => {
+                Some(c[0].abs().max(c[1].abs()))
+            }
+            _ => None,
+        };
+        if let Some(e) = r.map(|r| r * g).filter(|e| e.is_finite() && *e > 0.0) {
+            best = Some(best.map_or(e, |b: f64| b.max(e)));
+        }
+    }
+    best
 }

@@ -383,6 +383,11 @@ pub fn hand_from_urdf(
                 post: IDENTITY,
                 limits,
                 mimic: None,
+                // urdf-rs reads a missing `effort` as 0: not rated.
+                effort: (kind != JointKind::Fixed
+                    && j.limit.effort.is_finite()
+                    && j.limit.effort > 0.0)
+                    .then_some(j.limit.effort),
             });
             names.push(j.name.clone());
             let child = links[j.child.link.as_str()];

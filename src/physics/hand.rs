@@ -5,8 +5,14 @@
 //! joint values, clamped into the joint limits) and forward kinematics places
 //! every link for the end of the step; the solver then pushes dynamic bodies,
 //! so a held object is held by contact friction alone.
+//!
+//! [`SimHand::add_actuated`] builds the actuated hand instead (thesis §8.2's
+//! dynamic hand): the palm kinematic, every finger row a dynamic body of one
+//! rapier multibody rooted at the palm, each joint a position servo with an
+//! effort limit, so contact forces push the fingers back and a weak hand
+//! loses what a strong one holds.
 
-use super::{BodyKind, Material, World};
+use super::{ArticulationJoint, BodyKind, Material, World};
 use crate::model::hand::{Hand, HandState};
 use crate::model::kinematics::{mul, Mat4};
 
@@ -23,6 +29,51 @@ pub struct SimHand {
     /// Every hand body id with its link name (`"palm"`, `"<finger>/<link>"`),
     /// named once here rather than on every grip readout.
     pub names: Vec<(String, usize)>,
+    /// The actuated drive: per finger and row, the row's body and its joint
+    /// (`None`: the kinematic drive).
+    pub servos: Option<Vec<Vec<(usize, ArticulationJoint)>>>,
+    /// The actuated drive's articulation root (collider-less, at the palm).
+    pub base: Option<usize>,
+}
+
+/// One joint's actuator for [`SimHand::add_actuated`] (scene units: force
+/// mass·length/s², torque mass·length²/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servo {
+    /// Largest force or torque.
+    pub max_force: f64,
+    /// Stiffness (per radian or length unit of error).
+    pub stiffness: f64,
+    /// Damping (per radian/s or length unit/s).
+    pub damping: f64,
+}
+
+/// A rotation whose x axis is the unit vector `a` (the joint frames of an
+/// articulation move about or along their x axis).
+fn x_to(a: [f64; 3]) -> Mat4 {
+    let x = a;
+    let h = if x[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let cross = |u: [f64; 3], v: [f64; 3]| {
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    };
+    let y = cross(x, h);
+    let n = crate::geom::norm(y);
+    let y = y.map(|v| v / n);
+    let z = cross(x, y);
+    [
+        [x[0], y[0], z[0], 0.0],
+        [x[1], y[1], z[1], 0.0],
+        [x[2], y[2], z[2], 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
 }
 
 impl SimHand {
@@ -81,15 +132,165 @@ impl SimHand {
             links,
             state,
             names,
+            servos: None,
+            base: None,
         })
+    }
+
+    /// Adds the actuated hand at `state`: the palm a kinematic body (given
+    /// collision pieces or not), every row of every finger a dynamic body
+    /// (links without pieces get `empty_mass` as a ball of `empty_radius`)
+    /// joined to its parent by a multibody joint with servo `servos[f][row]`
+    /// (fixed rows ignore theirs). Gravity does not act on the hand's bodies.
+    /// Contacts between the hand's own bodies are off, as in the kinematic
+    /// drive.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_actuated(
+        world: &mut World,
+        hand: Hand,
+        state: HandState,
+        prefix: &str,
+        material: Material,
+        servos: &[Vec<Servo>],
+        empty_mass: f64,
+        empty_radius: f64,
+    ) -> Result<Self, super::PhysicsError> {
+        let state = clamp_state(&hand, state);
+        let palm = world.add_pieces(
+            &format!("{prefix}/palm"),
+            &hand.palm.collision,
+            &state.palm,
+            BodyKind::Kinematic,
+            material,
+        )?;
+        // The articulation's root: a collider-less kinematic body at the
+        // palm, so the palm's own contacts are those of the kinematic drive
+        // (measured: with the palm itself as the multibody's kinematic root,
+        // a palm merely touching the object pushed it away at ≈ 1 m/s in the
+        // first step).
+        let root = world.add_pieces(
+            &format!("{prefix}/base"),
+            &[],
+            &state.palm,
+            BodyKind::Kinematic,
+            material,
+        )?;
+        let frames = hand.frames(&state);
+        let mut links = Vec::new();
+        let mut all = Vec::new();
+        for (f, fin) in hand.fingers.iter().enumerate() {
+            let values = fin.chain.expand(&state.joints[f]);
+            let mut ids = Vec::new();
+            let mut rows = Vec::new();
+            let mut parent = root;
+            for (l, g) in fin.links.iter().enumerate() {
+                let id = world.add_pieces(
+                    &format!("{prefix}/{}/{l}", fin.name),
+                    &g.collision,
+                    &frames[f][l],
+                    BodyKind::Dynamic,
+                    material,
+                )?;
+                if g.collision.is_empty() {
+                    world.add_mass(id, empty_mass, empty_radius);
+                }
+                world.set_gravity_scale(id, 0.0);
+                let j = &fin.chain.joints[l];
+                let r = x_to(j.axis);
+                let before = if l == 0 {
+                    mul(&fin.chain.base, &j.origin)
+                } else {
+                    j.origin
+                };
+                let sv = servos[f][l];
+                let aj = ArticulationJoint {
+                    kind: j.kind,
+                    frame1: mul(&before, &r),
+                    frame2: mul(&crate::model::kinematics::inverse(&j.post), &r),
+                    limits: (j.offset + j.limits.0, j.offset + j.limits.1),
+                    start: j.offset + values[l],
+                    stiffness: sv.stiffness,
+                    damping: sv.damping,
+                    max_force: sv.max_force,
+                };
+                if !world.articulate(parent, id, &aj) {
+                    return Err(super::PhysicsError::DegenerateHull);
+                }
+                rows.push((id, aj));
+                ids.push((!g.collision.is_empty()).then_some(id));
+                parent = id;
+            }
+            links.push(ids);
+            all.push(rows);
+        }
+        world.place_articulations();
+        let mut own = vec![palm];
+        own.extend(all.iter().flatten().map(|r| r.0));
+        world.exclude_mutual_contacts(&own);
+        let mut names: Vec<(String, usize)> = if hand.palm.collision.is_empty() {
+            Vec::new()
+        } else {
+            vec![("palm".into(), palm)]
+        };
+        for (f, ids) in links.iter().enumerate() {
+            for (l, id) in ids.iter().enumerate() {
+                if let Some(id) = id {
+                    names.push((format!("{}/{l}", hand.fingers[f].name), *id));
+                }
+            }
+        }
+        Ok(SimHand {
+            hand,
+            palm: Some(palm),
+            links,
+            state,
+            names,
+            servos: Some(all),
+            base: Some(root),
+        })
+    }
+
+    /// The actuated joint values the hand has now (the actuated drive: read
+    /// from the multibody; the kinematic drive: the commanded state).
+    pub fn joint_values(&self, world: &World) -> Vec<Vec<f64>> {
+        let Some(servos) = &self.servos else {
+            return self.state.joints.clone();
+        };
+        self.hand
+            .fingers
+            .iter()
+            .zip(servos)
+            .map(|(fin, rows)| {
+                fin.chain
+                    .actuated()
+                    .iter()
+                    .map(|&i| world.joint_coordinate(rows[i].0) - fin.chain.joints[i].offset)
+                    .collect()
+            })
+            .collect()
     }
 
     /// Commands `state` (clamped into the joint limits, couplings applied) for
     /// the end of the next step.
+    /// With the actuated drive, the joints' servo targets are set instead
+    /// (mimic and coupled rows follow their leaders' targets).
     pub fn drive(&mut self, world: &mut World, state: HandState) {
         self.state = clamp_state(&self.hand, state);
         if let Some(p) = self.palm {
             world.set_kinematic(p, &self.state.palm);
+        }
+        if let Some(b) = self.base {
+            world.set_kinematic(b, &self.state.palm);
+        }
+        if let Some(servos) = &self.servos {
+            for (f, rows) in servos.iter().enumerate() {
+                let fin = &self.hand.fingers[f];
+                let values = fin.chain.expand(&self.state.joints[f]);
+                for (l, (id, j)) in rows.iter().enumerate() {
+                    world.set_joint_target(*id, fin.chain.joints[l].offset + values[l], j);
+                }
+            }
+            return;
         }
         let frames = self.hand.frames(&self.state);
         for (f, ids) in self.links.iter().enumerate() {

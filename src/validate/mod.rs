@@ -20,9 +20,14 @@
 //! thresholds are this project's (DexGraspNet's published threshold is not
 //! restated here).
 //!
-//! Drives: `kinematic` (the thesis's: joints follow their targets exactly,
-//! an infinitely strong hand). An actuated hand (joint motors with effort
-//! limits) is not built yet.
+//! Drives ([`Drive`]): `kinematic` (the thesis's: joints follow their
+//! targets exactly, an infinitely strong hand) and `actuated` (thesis §8.2's
+//! dynamic hand: the palm fixed, the fingers one rapier multibody whose
+//! joints are position servos — stiffness `effort / saturation_angle`
+//! (revolute) or `effort / saturation_length` (prismatic), damping
+//! `servo_damping_time` × stiffness — limited to each joint's rated effort
+//! (URDF `effort`, MJCF actuator `forcerange`, a hand file's `effort`, else
+//! `default_effort`) × `effort_scale`).
 //!
 //! Frames: the object at the origin of the world (object frame); the palm at
 //! `palm_in_object`.
@@ -32,10 +37,10 @@ use crate::collision::{ConvexBody, Target};
 use crate::geom::pose_of;
 use crate::mechanics::{ConeSpec, TorqueScale};
 use crate::model::hand::{Hand, HandState};
-use crate::model::kinematics::{inverse, mul, IDENTITY};
+use crate::model::kinematics::{inverse, mul, JointKind, IDENTITY};
 use crate::model::shape::Pose;
 use crate::model::TriMesh;
-use crate::physics::hand::SimHand;
+use crate::physics::hand::{Servo, SimHand};
 use crate::physics::{BodyKind, Material, World, WorldSettings};
 use crate::synthesis::{quality_of, GraspContact, Source};
 use serde::{Deserialize, Serialize};
@@ -79,6 +84,41 @@ pub struct Protocol {
     /// A grasp whose links reach deeper than this into the object is refused
     /// (a per-grasp error), m.
     pub max_start_penetration: f64,
+    /// Actuated drive: effort of joints the hand does not rate (N·m revolute,
+    /// N prismatic).
+    pub default_effort: f64,
+    /// Actuated drive: every joint's effort limit is multiplied by this (the
+    /// weak-hand control: 0.01).
+    pub effort_scale: f64,
+    /// Actuated drive: a revolute servo reaches its effort limit at this
+    /// position error, rad.
+    pub saturation_angle: f64,
+    /// Actuated drive: a prismatic servo reaches its effort limit at this
+    /// position error, m.
+    pub saturation_length: f64,
+    /// Actuated drive: servo damping ÷ stiffness, s.
+    pub servo_damping_time: f64,
+}
+
+/// How the hand's joints are driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Drive {
+    /// Joints follow their targets exactly (kinematic bodies).
+    Kinematic,
+    /// Joints are effort-limited position servos of a multibody.
+    Actuated,
+}
+
+impl Drive {
+    /// `"kinematic"` or `"actuated"`.
+    pub fn parse(s: &str) -> Option<Drive> {
+        match s {
+            "kinematic" => Some(Drive::Kinematic),
+            "actuated" => Some(Drive::Actuated),
+            _ => None,
+        }
+    }
 }
 
 impl Default for Protocol {
@@ -98,6 +138,11 @@ impl Default for Protocol {
             solver_iterations: 4,
             contact_distance: 0.001,
             max_start_penetration: 0.01,
+            default_effort: 1.0,
+            effort_scale: 1.0,
+            saturation_angle: 0.004,
+            saturation_length: 0.0002,
+            servo_damping_time: 0.02,
         }
     }
 }
@@ -113,6 +158,10 @@ impl Protocol {
             ("max_rotation_deg", self.max_rotation_deg),
             ("contact_distance", self.contact_distance),
             ("max_start_penetration", self.max_start_penetration),
+            ("default_effort", self.default_effort),
+            ("effort_scale", self.effort_scale),
+            ("saturation_angle", self.saturation_angle),
+            ("saturation_length", self.saturation_length),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err((n.into(), "must be finite and > 0".into()));
@@ -125,6 +174,7 @@ impl Protocol {
             ("squeeze", self.squeeze),
             ("acceleration", self.acceleration),
             ("duration", self.duration),
+            ("servo_damping_time", self.servo_damping_time),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err((n.into(), "must be finite and ≥ 0".into()));
@@ -219,6 +269,8 @@ pub struct Validator<'a> {
     pub spec: ConeSpec,
     /// Whether the object is convex ([`is_convex`]): simulated as its hull.
     pub convex: bool,
+    /// How the hand is driven.
+    pub drive: Drive,
 }
 
 /// Whether a closed mesh is convex: its volume within 0.1 % of its convex
@@ -440,6 +492,39 @@ impl Validator<'_> {
         out
     }
 
+    /// The actuated drive's servos per finger and row (scene units).
+    pub fn servos(&self) -> Vec<Vec<Servo>> {
+        let p = &self.protocol;
+        let u = p.length_unit;
+        self.hand
+            .fingers
+            .iter()
+            .map(|fin| {
+                let js = &fin.chain.joints;
+                js.iter()
+                    .map(|j| {
+                        let rated = j
+                            .effort
+                            .or_else(|| j.mimic.and_then(|m| js[m.joint].effort))
+                            .unwrap_or(p.default_effort)
+                            * p.effort_scale;
+                        let (max_force, sat) = match j.kind {
+                            JointKind::Revolute => (rated * u * u, p.saturation_angle),
+                            JointKind::Prismatic => (rated * u, p.saturation_length * u),
+                            JointKind::Fixed => (0.0, 1.0),
+                        };
+                        let stiffness = max_force / sat;
+                        Servo {
+                            max_force,
+                            stiffness,
+                            damping: stiffness * p.servo_damping_time,
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     fn material(&self) -> Material {
         let u = self.protocol.length_unit;
         Material {
@@ -490,16 +575,38 @@ impl Validator<'_> {
                 return t;
             }
         };
-        let mut sh = match SimHand::add(
-            &mut w,
-            self.hand.clone(),
-            HandState {
-                palm: *palm,
-                joints: pre.to_vec(),
-            },
-            "hand",
-            self.material(),
-        ) {
+        let start = HandState {
+            palm: *palm,
+            joints: pre.to_vec(),
+        };
+        let built = match self.drive {
+            Drive::Kinematic => {
+                SimHand::add(&mut w, self.hand.clone(), start, "hand", self.material())
+            }
+            Drive::Actuated => {
+                // Hand–object contacts are dynamic–dynamic here: give them
+                // the softness rapier gives contacts with a non-dynamic body
+                // (the kinematic drive's), so the drives differ only in how
+                // the joints move (measured: at rapier's 30 Hz the pads of a
+                // parallel gripper sink into the object and slip).
+                w.set_contact_softness(60.0, 10.0);
+                // Rows without pieces: a 5 mm ball of the material.
+                let u = p.length_unit;
+                let r = 0.005 * u;
+                let m = self.material().density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+                SimHand::add_actuated(
+                    &mut w,
+                    self.hand.clone(),
+                    start,
+                    "hand",
+                    self.material(),
+                    &self.servos(),
+                    m,
+                    r,
+                )
+            }
+        };
+        let mut sh = match built {
             Ok(h) => h,
             Err(e) => {
                 t.stopped = Some(e.to_string());

@@ -1,5 +1,5 @@
 //! `simrun validate --hand H --object M --grasps FILE --json OUT [--protocol P.ron]
-//! [--drive kinematic] [--threads T] [--package-root DIR] [--scale S]`: the
+//! [--drive kinematic|actuated] [--threads T] [--package-root DIR] [--scale S]`: the
 //! six-direction disturbance test (library: `grasplab::validate`).
 
 use anyhow::{anyhow, bail, Result};
@@ -7,7 +7,7 @@ use grasplab::error::{write_json, LoadError};
 use grasplab::mechanics::ConeSpec;
 use grasplab::model::hand::Hand;
 use grasplab::model::TriMesh;
-use grasplab::validate::{auc, validate_all_with, GraspInput, Protocol, Validator};
+use grasplab::validate::{auc, validate_all_with, Drive, GraspInput, Protocol, Validator};
 use std::path::Path;
 use std::time::Instant;
 
@@ -63,11 +63,8 @@ pub fn run(
     threads: Option<usize>,
     package_root: Option<&Path>,
 ) -> Result<u8> {
-    if drive != "kinematic" {
-        bail!(
-            "--drive {drive}: only the kinematic drive exists yet (the actuated hand is not built)"
-        );
-    }
+    let drive_kind = Drive::parse(drive)
+        .ok_or_else(|| anyhow!("--drive {drive:?}: expected kinematic or actuated"))?;
     let protocol: Protocol = match protocol {
         Some(p) => {
             let pr: Protocol = grasplab::error::read_ron(p)?;
@@ -94,6 +91,7 @@ pub fn run(
             q: 2,
         },
         convex: grasplab::validate::is_convex(&m),
+        drive: drive_kind,
     };
     let t0 = Instant::now();
     // A progress line on a terminal (standard error), none otherwise.
