@@ -105,6 +105,7 @@ fn main() {
             spec,
             convex: grasplab::validate::is_convex(&object),
             drive: grasplab::validate::Drive::Kinematic,
+            frames_per_test: 0,
         };
         let out = validate_all(&v, &grasps, 2);
         let few = &grasps[..timed.min(grasps.len())];

@@ -344,7 +344,50 @@ fn the_actuated_hand_holds_at_its_rated_effort_and_drops_at_one_percent() {
     let g = &rated["grasps"][0];
     assert_eq!(g["error"], Value::Null, "{g}");
     assert_eq!(g["success"], true, "rated effort holds: {g}");
-    let weak = run("(length_unit: 100.0, mu: 0.5, effort_scale: 0.01)", "weak");
+    let weak_p = write(
+        &d,
+        "weak.ron",
+        "(length_unit: 100.0, mu: 0.5, effort_scale: 0.01)",
+    );
+    let frames = d.join("frames");
+    let weak = validate(
+        &[
+            "--hand",
+            &h,
+            "--object",
+            b,
+            "--grasps",
+            &grasps,
+            "--protocol",
+            &weak_p,
+            "--drive",
+            "actuated",
+            "--frames",
+            frames.to_str().unwrap(),
+            "--size",
+            "160x120",
+        ],
+        &d.join("weak.json"),
+    );
+    // --frames: 8 pictures per direction and a contact sheet of the last ones
+    // (6 half-size tiles, 4 per row); the box leaves the +x pictures.
+    let g0 = frames.join("grasp_000");
+    let n = std::fs::read_dir(&g0).unwrap().count();
+    assert_eq!(n, 6 * 8 + 1, "pictures in {}", g0.display());
+    let load = |f: &str| grasplab::render::Image::load(&g0.join(f)).unwrap();
+    let sheet = load("contact_sheet.png");
+    assert_eq!((sheet.width, sheet.height), (320, 120));
+    let (first, end) = (load("px_00.png"), load("px_07.png"));
+    let changed = first
+        .rgba
+        .chunks(4)
+        .zip(end.rgba.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > 100,
+        "the box left the picture: {changed} pixels changed"
+    );
     let g = &weak["grasps"][0];
     assert_eq!(g["success"], false, "1 % of the effort drops it: {g}");
     let failed = g["tests"]
@@ -389,6 +432,7 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
             },
             convex: true,
             drive: Drive::Actuated,
+            frames_per_test: 0,
         };
         let mut settings = WorldSettings::cm();
         settings.gravity = [0.0; 3];

@@ -326,3 +326,35 @@ pub fn wrench_scene(wrenches: &[[f64; 6]], epsilon: f64, size: (u32, u32)) -> Re
         msaa: false,
     }
 }
+
+/// A contact sheet: the images (all of one size) as half-size tiles, 4 per
+/// row, white where a row is short. Panics on an empty list.
+pub fn contact_sheet(imgs: &[super::Image]) -> super::Image {
+    let (w, h) = (imgs[0].width / 2, imgs[0].height / 2);
+    let cols = imgs.len().min(4) as u32;
+    let rows = (imgs.len() as u32).div_ceil(4);
+    let (sw, sh) = (cols * w, rows * h);
+    let mut rgba = vec![255u8; (sw * sh * 4) as usize];
+    for (i, img) in imgs.iter().enumerate() {
+        let (ox, oy) = ((i as u32 % 4) * w, (i as u32 / 4) * h);
+        for y in 0..h {
+            for x in 0..w {
+                // 2×2 box filter.
+                let mut acc = [0u32; 4];
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let s = (((2 * y + dy) * img.width + 2 * x + dx) * 4) as usize;
+                    for (c, a) in acc.iter_mut().enumerate() {
+                        *a += img.rgba[s + c] as u32;
+                    }
+                }
+                let d = (((oy + y) * sw + ox + x) * 4) as usize;
+                rgba[d..d + 4].copy_from_slice(&acc.map(|v| (v / 4) as u8));
+            }
+        }
+    }
+    super::Image {
+        width: sw,
+        height: sh,
+        rgba,
+    }
+}

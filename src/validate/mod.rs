@@ -223,6 +223,21 @@ pub struct DirectionTest {
     pub rotation_deg: f64,
     /// Set when the simulation stopped (a watchdog: the object flew off).
     pub stopped: Option<String>,
+    /// Snapshots for pictures ([`Validator::frames_per_test`]; not written).
+    #[serde(skip)]
+    pub frames: Vec<Snapshot>,
+}
+
+/// The hand's joint values and the object's pose (object frame at the start)
+/// at one moment of a test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Actuated joint values per finger (as driven, or as the servos reached).
+    pub joints: Vec<Vec<f64>>,
+    /// The object's pose.
+    pub object: crate::model::kinematics::Mat4,
 }
 
 /// One grasp's outcome.
@@ -271,6 +286,8 @@ pub struct Validator<'a> {
     pub convex: bool,
     /// How the hand is driven.
     pub drive: Drive,
+    /// Snapshots kept per direction, evenly over the test (0: none).
+    pub frames_per_test: usize,
 }
 
 /// Whether a closed mesh is convex: its volume within 0.1 % of its convex
@@ -566,6 +583,7 @@ impl Validator<'_> {
             translation: 0.0,
             rotation_deg: 0.0,
             stopped: None,
+            frames: Vec::new(),
         };
         let mut w = self.world();
         let obj = match self.add_object(&mut w) {
@@ -647,6 +665,15 @@ impl Validator<'_> {
                 t.translation = f64::INFINITY;
                 t.rotation_deg = 180.0;
                 return t;
+            }
+            let total = n_close + n_settle + n_push;
+            let nf = self.frames_per_test;
+            if nf > 0 && (0..nf).any(|j| (j + 1) * total / nf == k + 1) {
+                t.frames.push(Snapshot {
+                    time: w.time,
+                    joints: sh.joint_values(&w),
+                    object: w.pose(obj),
+                });
             }
             if let Some(s0) = &start {
                 let rel = sh.relative(&w, obj);

@@ -264,7 +264,8 @@ enum Command {
         /// Protocol (RON; default: the README's).
         #[arg(long)]
         protocol: Option<PathBuf>,
-        /// Hand drive: kinematic (the actuated drive is not built yet).
+        /// Hand drive: kinematic (joints follow exactly) or actuated
+        /// (effort-limited joint servos of a rapier multibody).
         #[arg(long, default_value = "kinematic")]
         drive: String,
         /// Worker threads (default: all cores); results do not depend on it.
@@ -273,6 +274,12 @@ enum Command {
         /// Folder that URDF `package://` paths resolve against.
         #[arg(long)]
         package_root: Option<PathBuf>,
+        /// Render each test into DIR/grasp_III/ (8 frames per direction) with
+        /// a contact sheet per grasp (the last frame of each direction).
+        #[arg(long, value_name = "DIR")]
+        frames: Option<PathBuf>,
+        #[command(flatten)]
+        view: FrameArgs,
     },
     #[command(external_subcommand)]
     External(Vec<String>),
@@ -474,6 +481,8 @@ fn main() -> ExitCode {
             drive,
             threads,
             package_root,
+            frames,
+            view,
         } => cmd::validate::run(
             &hand,
             &object,
@@ -484,6 +493,7 @@ fn main() -> ExitCode {
             &drive,
             threads,
             package_root.as_deref(),
+            frames.as_deref().map(|d| (d, view.into())),
         ),
         Command::External(_) => unreachable!("handled above"),
         Command::Hand {

@@ -5,8 +5,8 @@ use anyhow::{anyhow, bail, Result};
 use grasplab::error::{create_dir, write_json};
 use grasplab::mechanics::ContactModel;
 use grasplab::model::HandState;
-use grasplab::render::grasp::{grasp_scene, GraspMeshes, Overlay};
-use grasplab::render::{Image, Renderer};
+use grasplab::render::grasp::{contact_sheet, grasp_scene, GraspMeshes, Overlay};
+use grasplab::render::Renderer;
 use grasplab::synthesis::planner::{LoadedPlan, PlanFile, PlanReport, PlanSettings};
 use std::path::{Path, PathBuf};
 
@@ -260,35 +260,4 @@ fn pictures(
         n += 1;
     }
     Ok(n)
-}
-
-/// Half-size tiles, 4 per row, white between them.
-fn contact_sheet(imgs: &[Image]) -> Image {
-    let (w, h) = (imgs[0].width / 2, imgs[0].height / 2);
-    let cols = imgs.len().min(4) as u32;
-    let rows = (imgs.len() as u32).div_ceil(4);
-    let (sw, sh) = (cols * w, rows * h);
-    let mut rgba = vec![255u8; (sw * sh * 4) as usize];
-    for (i, img) in imgs.iter().enumerate() {
-        let (ox, oy) = ((i as u32 % 4) * w, (i as u32 / 4) * h);
-        for y in 0..h {
-            for x in 0..w {
-                // 2×2 box filter.
-                let mut acc = [0u32; 4];
-                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    let s = (((2 * y + dy) * img.width + 2 * x + dx) * 4) as usize;
-                    for (c, a) in acc.iter_mut().enumerate() {
-                        *a += img.rgba[s + c] as u32;
-                    }
-                }
-                let d = (((oy + y) * sw + ox + x) * 4) as usize;
-                rgba[d..d + 4].copy_from_slice(&acc.map(|v| (v / 4) as u8));
-            }
-        }
-    }
-    Image {
-        width: sw,
-        height: sh,
-        rgba,
-    }
 }

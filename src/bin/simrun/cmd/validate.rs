@@ -6,10 +6,95 @@ use anyhow::{anyhow, bail, Result};
 use grasplab::error::{write_json, LoadError};
 use grasplab::mechanics::ConeSpec;
 use grasplab::model::hand::Hand;
+use grasplab::model::hand::HandState;
 use grasplab::model::TriMesh;
+use grasplab::render::grasp::{contact_sheet, grasp_scene, GraspMeshes};
+use grasplab::render::Renderer;
+use grasplab::validate::GraspOutcome;
 use grasplab::validate::{auc, validate_all_with, Drive, GraspInput, Protocol, Validator};
 use std::path::Path;
 use std::time::Instant;
+
+/// Snapshots rendered per direction with `--frames`.
+const FRAMES_PER_TEST: usize = 8;
+
+/// `+x`… as file-name labels, in [`grasplab::validate::DIRECTIONS`] order.
+const LABELS: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
+
+/// `DIR/grasp_III/<dir>_JJ.png` (each direction's snapshots, view 0) and
+/// `DIR/grasp_III/contact_sheet.png` (the last snapshot of each direction).
+fn pictures(
+    v: &Validator,
+    input: &[GraspInput],
+    out: &[GraspOutcome],
+    r: &Renderer,
+    dir: &Path,
+    view: super::grasp::View,
+) -> Result<usize> {
+    let meshes = GraspMeshes::new(v.hand, v.object);
+    let mut n = 0;
+    for o in out.iter().filter(|o| o.error.is_none()) {
+        let gdir = dir.join(format!("grasp_{:03}", o.index));
+        std::fs::create_dir_all(&gdir)
+            .map_err(|e| anyhow!("{}: cannot create: {e}", gdir.display()))?;
+        let palm = input[o.index].palm_in_object.matrix();
+        let mut last = Vec::new();
+        // One camera and ground per grasp, framing the hand on the object
+        // where it started: an object that flies off leaves the picture.
+        let fixed = o.tests.first().and_then(|t| t.frames.first()).map(|s| {
+            grasp_scene(
+                v.hand,
+                &meshes,
+                &HandState {
+                    palm,
+                    joints: s.joints.clone(),
+                },
+                &grasplab::model::kinematics::IDENTITY,
+                &[],
+                v.spec,
+                v.protocol.mu,
+                0,
+                view.size,
+            )
+        });
+        for (t, label) in o.tests.iter().zip(LABELS) {
+            for (j, s) in t.frames.iter().enumerate() {
+                let state = HandState {
+                    palm,
+                    joints: s.joints.clone(),
+                };
+                let mut scene = grasp_scene(
+                    v.hand,
+                    &meshes,
+                    &state,
+                    &s.object,
+                    &[],
+                    v.spec,
+                    v.protocol.mu,
+                    0,
+                    view.size,
+                );
+                scene.msaa = view.msaa;
+                if let Some(f) = &fixed {
+                    scene.camera = f.camera.clone();
+                    scene.ground = f.ground;
+                    scene.grid = f.grid;
+                }
+                let img = r.render(&scene)?;
+                img.save(&gdir.join(format!("{label}_{j:02}.png")))?;
+                n += 1;
+                if j + 1 == t.frames.len() {
+                    last.push(img);
+                }
+            }
+        }
+        if !last.is_empty() {
+            contact_sheet(&last).save(&gdir.join("contact_sheet.png"))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
 
 /// Grasps from `simrun plan`'s JSON (`{"grasps":[..]}`) or JSON Lines (one
 /// grasp per line); errors name the file and the line.
@@ -62,6 +147,7 @@ pub fn run(
     drive: &str,
     threads: Option<usize>,
     package_root: Option<&Path>,
+    frames: Option<(&Path, super::grasp::View)>,
 ) -> Result<u8> {
     let drive_kind = Drive::parse(drive)
         .ok_or_else(|| anyhow!("--drive {drive:?}: expected kinematic or actuated"))?;
@@ -92,7 +178,15 @@ pub fn run(
         },
         convex: grasplab::validate::is_convex(&m),
         drive: drive_kind,
+        frames_per_test: if frames.is_some() { FRAMES_PER_TEST } else { 0 },
     };
+    let renderer = frames
+        .map(|(_, v)| -> Result<Renderer> {
+            let r = Renderer::new(grasplab::render::Backend::from_env(v.backend)?)?;
+            eprintln!("simrun: rendering with {}", r.adapter_info);
+            Ok(r)
+        })
+        .transpose()?;
     let t0 = Instant::now();
     // A progress line on a terminal (standard error), none otherwise.
     let tty = {
@@ -145,5 +239,9 @@ pub fn run(
             "time_s": time_s,
         }),
     )?;
+    if let (Some(r), Some((dir, view))) = (renderer, frames) {
+        let n = pictures(&v, &input, &out, &r, dir, view)?;
+        println!("{n} pictures in {}", dir.display());
+    }
     Ok(0)
 }
