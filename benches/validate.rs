@@ -1,7 +1,8 @@
 //! `simrun validate` as a bench binary (BENCHMARKS.md): for each thesis hand
 //! × object, the best `N` distinct force-closure grasps `simrun plan` finds
 //! (128 attempts, seed 0), validated with the default protocol at
-//! `length_unit` 100 (centimetres), kinematic drive; the same for the 16-DOF
+//! `length_unit` 100 (centimetres), with the kinematic and with the actuated
+//! drive (default effort 1 N·m; robot16's rated 0.7 N·m); the same for the 16-DOF
 //! metre-scale robot hand on the sphere. Reported: success rate and ROC AUC
 //! of ε as a predictor of success over all of them (one run, 2 threads), and
 //! the speed on the first `T` of them: median wall time with 1 and with 2
@@ -14,7 +15,7 @@ use grasplab::mechanics::{ConeSpec, ContactModel, TorqueScale};
 use grasplab::model::hand::Hand;
 use grasplab::model::TriMesh;
 use grasplab::synthesis::planner::{PlanSettings, Planner};
-use grasplab::validate::{auc, validate_all, GraspInput, Protocol, Validator};
+use grasplab::validate::{auc, validate_all, Drive, GraspInput, Protocol, Validator};
 use std::path::Path;
 use std::time::Instant;
 
@@ -26,11 +27,7 @@ type Case<'a> = (&'a str, Option<&'a str>, &'a str, f64, f64, Option<u32>);
 
 fn main() {
     let bench = std::env::args().any(|a| a == "--bench");
-    let (reps, attempts, wanted, timed) = if bench {
-        (3, 128, 50, 10)
-    } else {
-        (1, 4, 2, 2)
-    };
+    let (reps, attempts, wanted, timed) = if bench { (3, 128, 50, 5) } else { (1, 4, 2, 2) };
     let mut cases: Vec<Case> = Vec::new();
     for h in [
         "hands/three_finger.ron",
@@ -58,8 +55,8 @@ fn main() {
             Some(4),
         ));
     }
-    println!("| hand | object | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let spec = ConeSpec {
         model: ContactModel::Pf,
         edges: 8,
@@ -95,40 +92,41 @@ fn main() {
                 epsilon: Some(g.epsilon),
             })
             .collect();
-        let v = Validator {
-            hand: &hand,
-            object: &object,
-            protocol: Protocol {
-                length_unit: unit,
-                ..Default::default()
-            },
-            spec,
-            convex: grasplab::validate::is_convex(&object),
-            drive: grasplab::validate::Drive::Kinematic,
-            frames_per_test: 0,
-        };
-        let out = validate_all(&v, &grasps, 2);
-        let few = &grasps[..timed.min(grasps.len())];
-        let (mut t1, mut t2) = (Vec::new(), Vec::new());
-        for _ in 0..reps {
-            let t0 = Instant::now();
-            let a = validate_all(&v, few, 1);
-            t1.push(t0.elapsed().as_secs_f64());
-            let t0 = Instant::now();
-            let b = validate_all(&v, few, 2);
-            t2.push(t0.elapsed().as_secs_f64());
-            assert_eq!(a, b, "thread-independent");
-            assert_eq!(a[..], out[..few.len()], "the same as in the full run");
-        }
-        let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
-        let ok = valid.iter().filter(|o| o.success).count();
-        let pairs: Vec<(f64, bool)> = valid
-            .iter()
-            .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
-            .collect();
-        let (m1, m2) = (median(t1), median(t2));
-        println!(
-            "| {} | {} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} |",
+        for drive in [Drive::Kinematic, Drive::Actuated] {
+            let v = Validator {
+                hand: &hand,
+                object: &object,
+                protocol: Protocol {
+                    length_unit: unit,
+                    ..Default::default()
+                },
+                spec,
+                convex: grasplab::validate::is_convex(&object),
+                drive,
+                frames_per_test: 0,
+            };
+            let out = validate_all(&v, &grasps, 2);
+            let few = &grasps[..timed.min(grasps.len())];
+            let (mut t1, mut t2) = (Vec::new(), Vec::new());
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                let a = validate_all(&v, few, 1);
+                t1.push(t0.elapsed().as_secs_f64());
+                let t0 = Instant::now();
+                let b = validate_all(&v, few, 2);
+                t2.push(t0.elapsed().as_secs_f64());
+                assert_eq!(a, b, "thread-independent");
+                assert_eq!(a[..], out[..few.len()], "the same as in the full run");
+            }
+            let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
+            let ok = valid.iter().filter(|o| o.success).count();
+            let pairs: Vec<(f64, bool)> = valid
+                .iter()
+                .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
+                .collect();
+            let (m1, m2) = (median(t1), median(t2));
+            println!(
+            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} |",
             hand.name,
             Path::new(o).file_stem().unwrap().to_string_lossy(),
             out.len(),
@@ -143,5 +141,6 @@ fn main() {
             m1 / m2,
             few.len() as f64 / m1
         );
+        }
     }
 }

@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod batch;
 pub mod collision;
 pub mod convex;
 pub mod error;

@@ -27,7 +27,10 @@
 //! (revolute) or `effort / saturation_length` (prismatic), damping
 //! `servo_damping_time` × stiffness — limited to each joint's rated effort
 //! (URDF `effort`, MJCF actuator `forcerange`, a hand file's `effort`, else
-//! `default_effort`) × `effort_scale`).
+//! `default_effort`) × `effort_scale`). Actuated joints that close are
+//! commanded `overshoot_angle` (`overshoot_length`) past the squeezed grasp
+//! ("close until blocked"), so a finger the object stops presses with its
+//! full effort.
 //!
 //! Frames: the object at the origin of the world (object frame); the palm at
 //! `palm_in_object`.
@@ -98,6 +101,11 @@ pub struct Protocol {
     pub saturation_length: f64,
     /// Actuated drive: servo damping ÷ stiffness, s.
     pub servo_damping_time: f64,
+    /// Actuated drive: revolute joints that close are commanded this far
+    /// past the squeezed grasp, rad.
+    pub overshoot_angle: f64,
+    /// Actuated drive: the same for prismatic joints, m.
+    pub overshoot_length: f64,
 }
 
 /// How the hand's joints are driven.
@@ -143,6 +151,8 @@ impl Default for Protocol {
             saturation_angle: 0.004,
             saturation_length: 0.0002,
             servo_damping_time: 0.02,
+            overshoot_angle: 0.1,
+            overshoot_length: 0.0005,
         }
     }
 }
@@ -175,6 +185,8 @@ impl Protocol {
             ("acceleration", self.acceleration),
             ("duration", self.duration),
             ("servo_damping_time", self.servo_damping_time),
+            ("overshoot_angle", self.overshoot_angle),
+            ("overshoot_length", self.overshoot_length),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err((n.into(), "must be finite and ≥ 0".into()));
@@ -498,7 +510,30 @@ impl Validator<'_> {
             out.epsilon = self.epsilon(&palm, &q);
         }
         let open: Vec<Vec<f64>> = pre.clone();
-        let closed = crate::scene::task::squeezed(self.hand, &open, &q, p.squeeze * unit);
+        let mut closed = crate::scene::task::squeezed(self.hand, &open, &q, p.squeeze * unit);
+        if self.drive == Drive::Actuated {
+            // A servo presses only as hard as its position error asks: every
+            // joint that closes is commanded `overshoot` past the squeezed
+            // grasp, so a finger the object stops presses with its joints'
+            // full effort ("close until blocked"; measured: with the squeeze
+            // alone, or 2 × saturation past it, the Three Finger hand's
+            // knuckles reached their targets by sinking into the soft
+            // contact and pressed at 0.5–2 N of their 33 N; every sphere
+            // grasp slipped).
+            for (f, fin) in self.hand.fingers.iter().enumerate() {
+                let js = &fin.chain.joints;
+                for (k, &row) in fin.chain.actuated().iter().enumerate() {
+                    let over = match js[row].kind {
+                        JointKind::Prismatic => p.overshoot_length * unit,
+                        _ => p.overshoot_angle,
+                    };
+                    let d = q[f][k] - open[f][k];
+                    if d.abs() > 1e-12 {
+                        closed[f][k] += over * d.signum();
+                    }
+                }
+            }
+        }
         let mut all = true;
         for (di, d) in DIRECTIONS.iter().enumerate() {
             let t = self.push(&palm, &pre, &closed, *d, di == 0, &mut out.contacts);

@@ -76,7 +76,7 @@ fn pictures(
                 );
                 scene.msaa = view.msaa;
                 if let Some(f) = &fixed {
-                    scene.camera = f.camera.clone();
+                    scene.camera = f.camera;
                     scene.ground = f.ground;
                     scene.grid = f.grid;
                 }

@@ -1,0 +1,177 @@
+//! The batch report: one self-contained HTML page (styles, the sorting
+//! script and the pictures inline as `data:` URIs; nothing fetched to view
+//! it): the summary table (sortable by any column), per object × hand the
+//! best grasps' pictures and numbers, and the failed and missing items.
+
+use super::{Coverage, Record, SummaryRow};
+use base64::Engine;
+
+/// One picture of a grasp for the report.
+pub struct Picture {
+    /// Object label.
+    pub object: String,
+    /// Hand label.
+    pub hand: String,
+    /// Caption (rank, ε, seed, success).
+    pub caption: String,
+    /// PNG bytes.
+    pub png: Vec<u8>,
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn num(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}"))
+        .unwrap_or_else(|| "–".into())
+}
+
+/// The best `n` grasps per object × hand over all seeds: `(object, hand,
+/// seed, grasp)` by decreasing ε.
+pub fn best_grasps(records: &[Record], n: usize) -> Vec<(String, String, u64, super::GraspBrief)> {
+    type Group = ((String, String), Vec<(u64, super::GraspBrief)>);
+    let mut groups: Vec<Group> = Vec::new();
+    for r in records {
+        let Some(p) = &r.plan else { continue };
+        let key = (r.object.clone(), r.hand.clone());
+        let k = match groups.iter().position(|g| g.0 == key) {
+            Some(k) => k,
+            None => {
+                groups.push((key, Vec::new()));
+                groups.len() - 1
+            }
+        };
+        groups[k]
+            .1
+            .extend(p.grasps.iter().map(|g| (r.seed, g.clone())));
+    }
+    let mut out = Vec::new();
+    for ((o, h), mut gs) in groups {
+        gs.sort_by(|a, b| b.1.epsilon.total_cmp(&a.1.epsilon).then(a.0.cmp(&b.0)));
+        for (seed, g) in gs.into_iter().take(n) {
+            out.push((o.clone(), h.clone(), seed, g));
+        }
+    }
+    out
+}
+
+/// The page.
+pub fn html(
+    title: &str,
+    rows: &[SummaryRow],
+    records: &[Record],
+    coverage: &Coverage,
+    pictures: &[Picture],
+) -> String {
+    let mut s = String::new();
+    s += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";
+    s += &format!("<title>grasplab batch: {}</title>\n", esc(title));
+    s += "<style>body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}\
+th,td{border:1px solid #bbb;padding:4px 8px;text-align:right}th{background:#eef;cursor:pointer}\
+td:first-child,td:nth-child(2){text-align:left}figure{display:inline-block;margin:6px}\
+figcaption{font-size:small}.bad{color:#a00}</style>\n</head><body>\n";
+    s += &format!("<h1>grasplab batch: {}</h1>\n", esc(title));
+    s += &format!(
+        "<p id=\"coverage\">{} of {} items done, {} failed, {} missing, {} stale.</p>\n",
+        coverage.done,
+        coverage.expected,
+        coverage.failed.len(),
+        coverage.missing.len(),
+        coverage.stale.len()
+    );
+    s += "<h2>Summary</h2>\n<p>Click a column header to sort.</p>\n<table id=\"summary\"><thead><tr>";
+    for h in [
+        "object",
+        "hand",
+        "items",
+        "failed",
+        "grasps found",
+        "best ε",
+        "success rate",
+        "plan time (s)",
+        "validation time (s)",
+    ] {
+        s += &format!("<th>{h}</th>");
+    }
+    s += "</tr></thead><tbody>\n";
+    for r in rows {
+        s += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td></tr>\n",
+            esc(&r.object),
+            esc(&r.hand),
+            r.items,
+            r.failed,
+            r.grasps_found,
+            num(r.best_epsilon, 4),
+            r.success_rate.map(|x| format!("{:.0} %", 100.0 * x)).unwrap_or_else(|| "–".into()),
+            r.plan_time_s,
+            r.validate_time_s
+        );
+    }
+    s += "</tbody></table>\n<h2>Best grasps</h2>\n";
+    let mut last: Option<(&str, &str)> = None;
+    for p in pictures {
+        if last != Some((&p.object, &p.hand)) {
+            s += &format!("<h3>{} × {}</h3>\n", esc(&p.object), esc(&p.hand));
+            last = Some((&p.object, &p.hand));
+        }
+        s += &format!(
+            "<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\"><figcaption>{}</figcaption></figure>\n",
+            esc(&p.caption),
+            base64::engine::general_purpose::STANDARD.encode(&p.png),
+            esc(&p.caption)
+        );
+    }
+    if pictures.is_empty() {
+        s += "<p>No grasps to show.</p>\n";
+    }
+    s += "<h2>Failures</h2>\n<ul id=\"failures\">\n";
+    let mut any = false;
+    for r in records.iter().filter(|r| r.status != "ok") {
+        any = true;
+        s += &format!(
+            "<li class=\"bad\">{} ({} × {}, seed {}): {}</li>\n",
+            esc(&r.id),
+            esc(&r.object),
+            esc(&r.hand),
+            r.seed,
+            esc(r.error.as_deref().unwrap_or("failed"))
+        );
+    }
+    for id in &coverage.missing {
+        any = true;
+        s += &format!("<li class=\"bad\">{} missing (not run yet)</li>\n", esc(id));
+    }
+    if !any {
+        s += "<li>none</li>\n";
+    }
+    s += "</ul>\n";
+    // Sorting: numbers numerically ("–" last), text alphabetically; a second
+    // click reverses.
+    s += r#"<script>
+document.querySelectorAll('#summary th').forEach(function (th, col) {
+  th.addEventListener('click', function () {
+    var body = document.querySelector('#summary tbody');
+    var rows = Array.prototype.slice.call(body.rows);
+    var dir = th.dataset.dir === 'asc' ? -1 : 1;
+    th.dataset.dir = dir === 1 ? 'asc' : 'desc';
+    var key = function (r) { var t = r.cells[col].textContent; var v = parseFloat(t); return isNaN(v) ? t : v; };
+    rows.sort(function (a, b) {
+      var x = key(a), y = key(b);
+      if (typeof x === 'number' && typeof y === 'number') return dir * (x - y);
+      if (typeof x === 'number') return -1;
+      if (typeof y === 'number') return 1;
+      return dir * String(x).localeCompare(String(y));
+    });
+    rows.forEach(function (r) { body.appendChild(r); });
+  });
+});
+</script>
+</body></html>
+"#;
+    s
+}
