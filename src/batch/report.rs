@@ -170,6 +170,13 @@ document.querySelectorAll('#summary th').forEach(function (th, col) {
     rows.forEach(function (r) { body.appendChild(r); });
   });
 });
+// For checks (headless browsers): how many pictures decoded.
+window.addEventListener('load', function () {
+  var ok = Array.prototype.filter.call(document.images, function (i) {
+    return i.complete && i.naturalWidth > 0;
+  }).length;
+  document.body.setAttribute('data-images-ok', String(ok));
+});
 </script>
 </body></html>
 "#;

@@ -55,6 +55,13 @@ enum Command {
         /// Pretty-print the JSON.
         #[arg(long)]
         pretty: bool,
+        /// One request per line in, one result per line out, in order
+        /// (a bad line gives an error record with its line number).
+        #[arg(long)]
+        jsonl: bool,
+        /// Worker threads for --jsonl (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Summary of a triangle mesh (STL, binary or ASCII, or OBJ): counts, bounding box,
     /// closedness, degenerate triangles.
@@ -281,6 +288,12 @@ enum Command {
         #[command(flatten)]
         view: FrameArgs,
     },
+    /// Batches over a manifest: run a shard, merge, Slurm scripts, report
+    /// (README "Batches").
+    Batch {
+        #[command(subcommand)]
+        action: BatchCmd,
+    },
     #[command(external_subcommand)]
     External(Vec<String>),
     /// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
@@ -358,7 +371,15 @@ fn main() -> ExitCode {
             file,
             no_volume,
             pretty,
-        } => cmd::quality::run(&file, no_volume, pretty),
+            jsonl,
+            threads,
+        } => {
+            if jsonl {
+                cmd::threads(threads).and_then(|t| cmd::quality::run_jsonl(&file, no_volume, t))
+            } else {
+                cmd::quality::run(&file, no_volume, pretty)
+            }
+        }
         Command::Mesh { file, json } => cmd::mesh::run(&file, json),
         Command::GenerateObjects { dir } => cmd::generate::objects(&dir),
         Command::GenerateHands { dir } => cmd::generate::hands(&dir),
@@ -495,6 +516,47 @@ fn main() -> ExitCode {
             package_root.as_deref(),
             frames.as_deref().map(|d| (d, view.into())),
         ),
+        Command::Batch { action } => match action {
+            BatchCmd::Run {
+                manifest,
+                out,
+                shard,
+                shard_count,
+                threads,
+            } => cmd::batch::run(&manifest, &out, shard.as_deref(), shard_count, threads),
+            BatchCmd::Merge {
+                manifest,
+                out,
+                shards,
+            } => cmd::batch::merge(&manifest, &out, shards),
+            BatchCmd::Slurm {
+                manifest,
+                out,
+                shards,
+                partition,
+                time,
+                cpus,
+                mem,
+                submit,
+            } => cmd::batch::slurm(
+                &manifest,
+                &out,
+                &cmd::batch::SlurmArgs {
+                    shards,
+                    partition: partition.as_deref(),
+                    time: time.as_deref(),
+                    cpus,
+                    mem: mem.as_deref(),
+                    submit,
+                },
+            ),
+            BatchCmd::Report {
+                out,
+                manifest,
+                pictures,
+                view,
+            } => cmd::batch::report(&out, manifest.as_deref(), pictures, view.into()),
+        },
         Command::External(_) => unreachable!("handled above"),
         Command::Hand {
             file,
@@ -513,6 +575,85 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+#[derive(Subcommand)]
+enum BatchCmd {
+    /// Runs one shard's items not yet done (each result written atomically
+    /// to DIR/items/<id>.json).
+    Run {
+        /// Batch manifest (RON).
+        #[arg(long)]
+        manifest: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard I/N (0-based I); default: $SLURM_ARRAY_TASK_ID of
+        /// $SLURM_ARRAY_TASK_COUNT, or $JOB_COMPLETION_INDEX of --shard-count.
+        #[arg(long)]
+        shard: Option<String>,
+        /// The shard count where the environment gives only the index.
+        #[arg(long)]
+        shard_count: Option<usize>,
+        /// Worker threads per item (default: all cores); results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Checks coverage and writes records.jsonl, summary.csv, summary.json
+    /// (exit 1 while items are missing).
+    Merge {
+        /// Batch manifest (RON).
+        #[arg(long)]
+        manifest: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard count for listing missing shards (default: DIR/slurm/shards.txt).
+        #[arg(long)]
+        shards: Option<usize>,
+    },
+    /// Writes the sbatch script of a job array over the shards and a
+    /// resubmit script for missing shards; submits with --submit.
+    Slurm {
+        /// Batch manifest (RON).
+        #[arg(long)]
+        manifest: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Array tasks.
+        #[arg(long)]
+        shards: usize,
+        /// Slurm partition.
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit per task (Slurm syntax, e.g. 01:00:00).
+        #[arg(long)]
+        time: Option<String>,
+        /// CPUs per task (= threads).
+        #[arg(long, default_value_t = 1)]
+        cpus: usize,
+        /// Memory per task (Slurm syntax, e.g. 4G).
+        #[arg(long)]
+        mem: Option<String>,
+        /// Run sbatch.
+        #[arg(long)]
+        submit: bool,
+    },
+    /// Writes DIR/report.html: summary table, best grasps' pictures, failures.
+    Report {
+        /// Output folder of a batch.
+        #[arg(long)]
+        out: PathBuf,
+        /// Manifest (default: the one recorded in DIR/batch.json).
+        #[arg(long)]
+        manifest: Option<PathBuf>,
+        /// Pictures per object × hand.
+        #[arg(long, default_value_t = 3)]
+        pictures: usize,
+        #[command(flatten)]
+        view: FrameArgs,
+    },
 }
 
 impl From<FrameArgs> for cmd::grasp::View {

@@ -2,6 +2,7 @@
 //! result (0, or 1 for a negative result where the subcommand defines one) and
 //! an error for refused input or a failed environment (exit 2, decided in `main`).
 
+pub mod batch;
 pub mod diff;
 pub mod generate;
 pub mod grasp;

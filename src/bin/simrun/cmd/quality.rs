@@ -26,10 +26,10 @@ fn read_input(file: &Path) -> Result<(String, String)> {
     Ok((name, s))
 }
 
-/// Prints the quality JSON of the request in `file`.
-pub fn run(file: &Path, no_volume: bool, pretty: bool) -> Result<u8> {
-    let (name, text) = read_input(file)?;
-    let req = parse_quality_request(&text).map_err(|e| anyhow!("{name}: {e}"))?;
+/// The quality JSON of one request (`name` for messages; warnings to
+/// standard error).
+fn one(name: &str, text: &str, no_volume: bool) -> Result<serde_json::Value> {
+    let req = parse_quality_request(text).map_err(|e| anyhow!("{name}: {e}"))?;
     for k in &req.unknown_keys {
         eprintln!("simrun: warning: {name}: unknown key {k:?} ignored");
     }
@@ -45,7 +45,57 @@ pub fn run(file: &Path, no_volume: bool, pretty: bool) -> Result<u8> {
             "simrun: warning: {name}: ray shooting stopped at its iteration cap: force closure is not claimed"
         );
     }
-    let v = quality_json(&req, &q);
+    Ok(quality_json(&req, &q))
+}
+
+/// `--jsonl`: one request per line, one result per line in input order
+/// (blank lines skipped), computed on `threads` threads; a bad line gives
+/// `{"line": N, "error": "..."}` and the rest go on.
+pub fn run_jsonl(file: &Path, no_volume: bool, threads: usize) -> Result<u8> {
+    use std::io::Write;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let (name, text) = read_input(file)?;
+    let lines: Vec<(usize, &str)> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .collect();
+    let next = AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<String>>> =
+        lines.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= lines.len() {
+                    break;
+                }
+                let (ln, l) = lines[k];
+                let place = format!("{name}: line {}", ln + 1);
+                let v = match one(&place, l, no_volume) {
+                    Ok(mut v) => {
+                        v["line"] = serde_json::json!(ln + 1);
+                        v
+                    }
+                    Err(e) => serde_json::json!({"line": ln + 1, "error": e.to_string()}),
+                };
+                *results[k].lock().unwrap() = Some(v.to_string());
+            });
+        }
+    });
+    let out = std::io::stdout();
+    let mut w = std::io::BufWriter::new(out.lock());
+    for r in results {
+        writeln!(w, "{}", r.into_inner().unwrap().unwrap_or_default())?;
+    }
+    w.flush()?;
+    Ok(0)
+}
+
+/// Prints the quality JSON of the request in `file`.
+pub fn run(file: &Path, no_volume: bool, pretty: bool) -> Result<u8> {
+    let (name, text) = read_input(file)?;
+    let v = one(&name, &text, no_volume)?;
     let out = if pretty {
         serde_json::to_string_pretty(&v)?
     } else {

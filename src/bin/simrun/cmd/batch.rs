@@ -1,0 +1,385 @@
+//! `simrun batch run|merge|slurm|report`: batches over a manifest (library:
+//! `grasplab::batch`). Exit 2 for refused input (a manifest error, a bad
+//! shard, a folder of another manifest, an unwritable folder); `merge` exits
+//! 1 while items are missing.
+
+use anyhow::{anyhow, bail, Result};
+use grasplab::batch::report::{best_grasps, html, Picture};
+use grasplab::batch::{
+    collect, prepare, read_record, record_path, resolve_shard, resubmit_script, sbatch_script,
+    summarize, summary_csv, Batch, FolderStamp,
+};
+use grasplab::error::{write_file, write_json};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+fn load(manifest: &Path) -> Result<Batch> {
+    let mut b = Batch::load(manifest)?;
+    // The folder stamp names the manifest absolutely (report finds it).
+    if let Ok(p) = std::fs::canonicalize(manifest) {
+        b.file = p.display().to_string();
+    }
+    Ok(b)
+}
+
+/// `batch run`: this shard's items not yet done, each written atomically.
+pub fn run(
+    manifest: &Path,
+    out: &Path,
+    shard: Option<&str>,
+    shard_count: Option<usize>,
+    threads: Option<usize>,
+) -> Result<u8> {
+    let batch = load(manifest)?;
+    let (i, n) = resolve_shard(shard, shard_count, &|k| std::env::var(k).ok())
+        .map_err(|e| anyhow!(e))?;
+    let threads = super::threads(threads)?;
+    prepare(&batch, out).map_err(|e| anyhow!(e))?;
+    let mine = batch.shard(i, n);
+    let todo: Vec<_> = mine
+        .iter()
+        .filter(|it| read_record(&record_path(out, &it.id)).is_none())
+        .collect();
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(todo.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} items  {per_sec}  ETA {eta}  {msg}",
+            )
+            .expect("a valid template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let t0 = Instant::now();
+    let mut failed = 0;
+    for it in &todo {
+        if let Some(b) = &bar {
+            b.set_message(format!("{} × {}", it.object_label, it.hand_label));
+        }
+        let rec = batch.run_item(it, threads);
+        if rec.status != "ok" {
+            failed += 1;
+            eprintln!(
+                "simrun: item {} ({} × {}) failed: {}",
+                rec.id,
+                rec.object,
+                rec.hand,
+                rec.error.as_deref().unwrap_or("")
+            );
+        }
+        write_json(&record_path(out, &it.id), &rec)?;
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let dt = t0.elapsed().as_secs_f64();
+    println!(
+        "shard {i}/{n}: {} items, {} already done, {} run ({failed} failed) in {dt:.1} s ({:.3} items/s) on {threads} threads",
+        mine.len(),
+        mine.len() - todo.len(),
+        todo.len(),
+        if dt > 0.0 { todo.len() as f64 / dt } else { 0.0 }
+    );
+    Ok(0)
+}
+
+fn check_stamp(batch: &Batch, out: &Path) -> Result<()> {
+    let stamp = out.join("batch.json");
+    let text = std::fs::read_to_string(&stamp)
+        .map_err(|e| anyhow!("{}: cannot read ({e}): not a batch folder", stamp.display()))?;
+    let s: FolderStamp =
+        serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", stamp.display()))?;
+    if s.manifest_hash != batch.hash {
+        bail!(
+            "{}: this folder holds results of a different manifest ({}): hash {}… ≠ {}…",
+            out.display(),
+            s.manifest,
+            &s.manifest_hash[..12],
+            &batch.hash[..12]
+        );
+    }
+    Ok(())
+}
+
+fn shard_count(out: &Path, flag: Option<usize>) -> Option<usize> {
+    flag.or_else(|| {
+        std::fs::read_to_string(out.join("slurm").join("shards.txt"))
+            .ok()?
+            .trim()
+            .parse()
+            .ok()
+    })
+}
+
+/// `batch merge`: coverage, `records.jsonl`, `summary.csv`, `summary.json`.
+pub fn merge(manifest: &Path, out: &Path, shards: Option<usize>) -> Result<u8> {
+    let batch = load(manifest)?;
+    check_stamp(&batch, out)?;
+    if shards == Some(0) {
+        bail!("--shards: must be ≥ 1");
+    }
+    let (records, cov) = collect(&batch, out, shard_count(out, shards));
+    let mut lines = String::new();
+    for r in &records {
+        lines += &serde_json::to_string(r)?;
+        lines.push('\n');
+    }
+    write_file(&out.join("records.jsonl"), lines.as_bytes())?;
+    let rows = summarize(&records);
+    write_file(&out.join("summary.csv"), summary_csv(&rows).as_bytes())?;
+    write_json(
+        &out.join("summary.json"),
+        &serde_json::json!({
+            "manifest": batch.file,
+            "manifest_hash": batch.hash,
+            "coverage": cov,
+            "rows": rows,
+        }),
+    )?;
+    let list: Vec<String> = cov.missing_shards.iter().map(|s| s.to_string()).collect();
+    write_file(
+        &out.join("missing_shards.txt"),
+        format!("{}\n", list.join(",")).as_bytes(),
+    )?;
+    println!(
+        "{} of {} items merged into {}: {} failed, {} missing, {} stale",
+        cov.done,
+        cov.expected,
+        out.join("records.jsonl").display(),
+        cov.failed.len(),
+        cov.missing.len(),
+        cov.stale.len()
+    );
+    for (what, ids) in [
+        ("failed", &cov.failed),
+        ("missing", &cov.missing),
+        ("stale", &cov.stale),
+    ] {
+        if !ids.is_empty() {
+            println!("{what}: {}", ids.join(" "));
+        }
+    }
+    if !cov.missing_shards.is_empty() {
+        println!("missing shards: {}", list.join(","));
+    }
+    Ok(if cov.missing.is_empty() { 0 } else { 1 })
+}
+
+/// Options of `batch slurm`.
+pub struct SlurmArgs<'a> {
+    /// Shards (array tasks).
+    pub shards: usize,
+    /// `--partition`.
+    pub partition: Option<&'a str>,
+    /// `--time`.
+    pub time: Option<&'a str>,
+    /// CPUs per task (and `--threads`).
+    pub cpus: usize,
+    /// `--mem`.
+    pub mem: Option<&'a str>,
+    /// Run `sbatch`.
+    pub submit: bool,
+}
+
+/// `batch slurm`: `DIR/slurm/array.sbatch`, `resubmit.sh`, `shards.txt`.
+pub fn slurm(manifest: &Path, out: &Path, a: &SlurmArgs) -> Result<u8> {
+    if a.shards == 0 {
+        bail!("--shards: must be ≥ 1");
+    }
+    if a.cpus == 0 {
+        bail!("--cpus: must be ≥ 1");
+    }
+    let batch = load(manifest)?;
+    prepare(&batch, out).map_err(|e| anyhow!(e))?;
+    let sdir = out.join("slurm");
+    std::fs::create_dir_all(sdir.join("logs"))
+        .map_err(|e| anyhow!("{}: cannot create: {e}", sdir.display()))?;
+    let abs = |p: &Path| -> Result<PathBuf> {
+        std::fs::canonicalize(p).map_err(|e| anyhow!("{}: {e}", p.display()))
+    };
+    let simrun = abs(&std::env::current_exe()?)?;
+    let (m, o) = (abs(manifest)?, abs(out)?);
+    let name = if batch.manifest.name.is_empty() {
+        "batch".to_string()
+    } else {
+        batch.manifest.name.clone()
+    };
+    let script = sdir.join("array.sbatch");
+    write_file(
+        &script,
+        sbatch_script(
+            &simrun,
+            &m,
+            &o,
+            &name,
+            a.shards,
+            a.partition,
+            a.time,
+            a.cpus,
+            a.mem,
+        )
+        .as_bytes(),
+    )?;
+    let resubmit = sdir.join("resubmit.sh");
+    write_file(
+        &resubmit,
+        resubmit_script(&simrun, &m, &o, a.shards).as_bytes(),
+    )?;
+    {
+        use std::os::unix::fs::PermissionsExt;
+        for f in [&script, &resubmit] {
+            std::fs::set_permissions(f, std::fs::Permissions::from_mode(0o755))
+                .map_err(|e| anyhow!("{}: {e}", f.display()))?;
+        }
+    }
+    write_file(
+        &sdir.join("shards.txt"),
+        format!("{}\n", a.shards).as_bytes(),
+    )?;
+    println!(
+        "{} items in {} shards: {} (resubmit missing shards: {})",
+        batch.items.len(),
+        a.shards,
+        script.display(),
+        resubmit.display()
+    );
+    if a.submit {
+        let o = std::process::Command::new("sbatch")
+            .arg("--parsable")
+            .arg(&script)
+            .output()
+            .map_err(|e| anyhow!("sbatch: cannot run ({e}); is Slurm installed?"))?;
+        if !o.status.success() {
+            bail!(
+                "sbatch failed: {}",
+                String::from_utf8_lossy(&o.stderr).trim()
+            );
+        }
+        println!("submitted job {}", String::from_utf8_lossy(&o.stdout).trim());
+    }
+    Ok(0)
+}
+
+/// `batch report`: `DIR/report.html`, self-contained.
+pub fn report(
+    out: &Path,
+    manifest: Option<&Path>,
+    pictures: usize,
+    view: super::grasp::View,
+) -> Result<u8> {
+    let manifest: PathBuf = match manifest {
+        Some(m) => m.to_path_buf(),
+        None => {
+            let stamp = out.join("batch.json");
+            let text = std::fs::read_to_string(&stamp).map_err(|e| {
+                anyhow!("{}: cannot read ({e}): not a batch folder", stamp.display())
+            })?;
+            let s: FolderStamp =
+                serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", stamp.display()))?;
+            PathBuf::from(s.manifest)
+        }
+    };
+    let batch = load(&manifest)?;
+    check_stamp(&batch, out)?;
+    let (records, cov) = collect(&batch, out, shard_count(out, None));
+    let rows = summarize(&records);
+    let mut pics = Vec::new();
+    let best = best_grasps(&records, pictures);
+    if !best.is_empty() {
+        use grasplab::model::hand::{Hand, HandState};
+        use grasplab::render::grasp::{grasp_scene, GraspMeshes};
+        let r = grasplab::render::Renderer::new(grasplab::render::Backend::from_env(
+            view.backend,
+        )?)?;
+        eprintln!("simrun: rendering with {}", r.adapter_info);
+        let mut last: Option<(String, String, Hand, grasplab::model::TriMesh)> = None;
+        for (object, hand, seed, g) in &best {
+            let Some(item) = batch
+                .items
+                .iter()
+                .find(|it| &it.object_label == object && &it.hand_label == hand)
+            else {
+                continue;
+            };
+            if last
+                .as_ref()
+                .is_none_or(|l| &l.0 != object || &l.1 != hand)
+            {
+                let h = Hand::load(&item.hand_path, item.package_root.as_deref())?;
+                let m = grasplab::model::TriMesh::load(&item.object, item.scale)?;
+                last = Some((object.clone(), hand.clone(), h, m));
+            }
+            let (_, _, h, m) = last.as_ref().expect("loaded");
+            let meshes = GraspMeshes::new(h, m);
+            let joints: Vec<Vec<f64>> = h
+                .fingers
+                .iter()
+                .map(|f| {
+                    g.joints
+                        .get(&f.name)
+                        .cloned()
+                        .unwrap_or_else(|| f.profiles.iter().map(|p| p.start).collect())
+                })
+                .collect();
+            let spec = grasplab::mechanics::ConeSpec {
+                model: h.contact_model,
+                edges: h.edges,
+                q: 2,
+            };
+            let mut scene = grasp_scene(
+                h,
+                &meshes,
+                &HandState {
+                    palm: g.palm_in_object.matrix(),
+                    joints,
+                },
+                &grasplab::model::kinematics::IDENTITY,
+                &[],
+                spec,
+                h.mu,
+                0,
+                view.size,
+            );
+            scene.msaa = view.msaa;
+            let img = r.render(&scene)?;
+            pics.push(Picture {
+                object: object.clone(),
+                hand: hand.clone(),
+                caption: format!(
+                    "rank {} (seed {seed}): ε {:.4}{}",
+                    g.rank,
+                    g.epsilon,
+                    match g.success {
+                        Some(true) => ", held",
+                        Some(false) => ", dropped",
+                        None => "",
+                    }
+                ),
+                png: img.png()?,
+            });
+        }
+    }
+    let title = if batch.manifest.name.is_empty() {
+        batch.file.clone()
+    } else {
+        batch.manifest.name.clone()
+    };
+    let page = html(&title, &rows, &records, &cov, &pics);
+    let path = out.join("report.html");
+    write_file(&path, page.as_bytes())?;
+    println!(
+        "{}: {} rows, {} pictures, {} failed, {} missing",
+        path.display(),
+        rows.len(),
+        pics.len(),
+        cov.failed.len(),
+        cov.missing.len()
+    );
+    Ok(0)
+}
