@@ -5,6 +5,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/ensure-deps.sh
+# Headless Chromium for the batch report test (tests/batch.rs), Debian's package.
+if ! command -v chromium >/dev/null 2>&1; then
+  if [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null 2>&1; then
+    echo "grasplab: installing chromium with apt-get (the report test loads the page in it)" >&2
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null \
+      || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null; } \
+      || echo "grasplab: SKIPPED installing chromium: apt-get failed; the report test will say it skipped its Chromium half" >&2
+  else
+    echo "grasplab: chromium is not installed (not root with apt-get): the report test will skip its Chromium half" >&2
+  fi
+fi
 cargo --version
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
@@ -23,6 +34,10 @@ if cargo clippy --version >/dev/null 2>&1; then
 else
   echo "grasplab: SKIPPED clippy: it is not installed (rustup component add clippy)" >&2
 fi
+# A real one-node Slurm: a 4-task job array, one task killed, the missing
+# shard resubmitted, the merge compared with one process (skips with a
+# message where Slurm cannot be installed).
+bash scripts/slurm-test.sh target/debug/simrun 2>&1 | tee -a "$log"
 passed=$(grep -Eo 'test result: [a-zA-Z]+\. [0-9]+ passed' "$log" | awk '{s+=$4} END {print s+0}')
 failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s+=$1} END {print s+0}')
 echo "tests: $passed passed, $failed failed"

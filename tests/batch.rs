@@ -79,7 +79,16 @@ fn shards_resume_and_merge_equal_one_process() {
     let m = tiny_manifest(&d);
     let (sharded, single) = (d.join("sharded"), d.join("single"));
     let (s, o) = (sharded.to_str().unwrap(), single.to_str().unwrap());
-    run_ok(&["batch", "run", "--manifest", &m, "--out", s, "--shard", "0/2"]);
+    run_ok(&[
+        "batch",
+        "run",
+        "--manifest",
+        &m,
+        "--out",
+        s,
+        "--shard",
+        "0/2",
+    ]);
     // Half done: merge lists the missing items and their shard, exit 1.
     let (code, out, _) = simrun(&[
         "batch",
@@ -94,7 +103,16 @@ fn shards_resume_and_merge_equal_one_process() {
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("2 of 4 items"), "{out}");
     assert!(out.contains("missing shards: 1"), "{out}");
-    run_ok(&["batch", "run", "--manifest", &m, "--out", s, "--shard", "1/2"]);
+    run_ok(&[
+        "batch",
+        "run",
+        "--manifest",
+        &m,
+        "--out",
+        s,
+        "--shard",
+        "1/2",
+    ]);
     run_ok(&["batch", "merge", "--manifest", &m, "--out", s]);
     run_ok(&[
         "batch",
@@ -182,12 +200,19 @@ fn shards_resume_and_merge_equal_one_process() {
     };
     let (e1, e2) = (d.join("slurm-env"), d.join("k8s-env"));
     let out = envrun(
-        &[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_COUNT", "2")],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+        ],
         &[],
         &e1,
     );
     assert!(out.starts_with("shard 1/2: 2 items"), "{out}");
-    let out = envrun(&[("JOB_COMPLETION_INDEX", "0")], &["--shard-count", "2"], &e2);
+    let out = envrun(
+        &[("JOB_COMPLETION_INDEX", "0")],
+        &["--shard-count", "2"],
+        &e2,
+    );
     assert!(out.starts_with("shard 0/2: 2 items"), "{out}");
     // The two environment shards hold exactly the sharded run's files.
     let names = |dir: &Path| -> Vec<String> {
@@ -215,7 +240,16 @@ fn bad_batch_input_is_refused_with_exit_2_and_failed_items_do_not_stop_the_rest(
         assert_eq!(err.lines().count(), 1, "one line: {err}");
     };
     refused(
-        &["batch", "run", "--manifest", &m, "--out", o, "--shard", "5/4"],
+        &[
+            "batch",
+            "run",
+            "--manifest",
+            &m,
+            "--out",
+            o,
+            "--shard",
+            "5/4",
+        ],
         "shard 5 of 4 does not exist",
     );
     refused(
@@ -234,7 +268,10 @@ fn bad_batch_input_is_refused_with_exit_2_and_failed_items_do_not_stop_the_rest(
         "bad.ron: objects[0].path",
     );
     let typo = write(&d, "typo.ron", "(objects: [], hands: [], plann: ())");
-    refused(&["batch", "run", "--manifest", &typo, "--out", o], "typo.ron");
+    refused(
+        &["batch", "run", "--manifest", &typo, "--out", o],
+        "typo.ron",
+    );
     // An unwritable folder (a path under a regular file).
     let file = write(&d, "plain.txt", "x");
     refused(
@@ -274,15 +311,24 @@ fn bad_batch_input_is_refused_with_exit_2_and_failed_items_do_not_stop_the_rest(
     // The broken mesh failed alone; merge lists it, the sphere is fine.
     let (code, stdout, _) = simrun(&["batch", "merge", "--manifest", &mixed, "--out", o]);
     assert_eq!(code, 0, "complete, with a failure: {stdout}");
-    assert!(stdout.contains("2 of 2 items") && stdout.contains("1 failed"), "{stdout}");
+    assert!(
+        stdout.contains("2 of 2 items") && stdout.contains("1 failed"),
+        "{stdout}"
+    );
     let recs = records(&out);
-    let broken = recs.iter().find(|r| r["object"] == "objs/b_broken.stl").unwrap();
+    let broken = recs
+        .iter()
+        .find(|r| r["object"] == "objs/b_broken.stl")
+        .unwrap();
     assert_eq!(broken["status"], "failed");
     assert!(
         broken["error"].as_str().unwrap().contains("b_broken.stl"),
         "{broken}"
     );
-    let ok = recs.iter().find(|r| r["object"] == "objs/a_sphere.stl").unwrap();
+    let ok = recs
+        .iter()
+        .find(|r| r["object"] == "objs/a_sphere.stl")
+        .unwrap();
     assert_eq!(ok["status"], "ok", "{ok}");
 }
 
@@ -396,11 +442,17 @@ fn quality_jsonl_answers_each_line_in_order_like_single_calls() {
     lines.insert(3, String::new());
     let input = write(&d, "in.jsonl", &(lines.join("\n") + "\n"));
     let out = run_ok(&["quality", "--jsonl", &input, "--threads", "2"]);
-    let rows: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let rows: Vec<Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
     assert_eq!(rows.len(), 5);
     assert_eq!(rows[2]["line"], 3);
     assert!(
-        rows[2]["error"].as_str().unwrap().contains("in.jsonl: line 3"),
+        rows[2]["error"]
+            .as_str()
+            .unwrap()
+            .contains("in.jsonl: line 3"),
         "{}",
         rows[2]
     );
@@ -408,7 +460,10 @@ fn quality_jsonl_answers_each_line_in_order_like_single_calls() {
     for (k, f) in [0, 1, 3, 4].into_iter().zip(files) {
         let one: Value = serde_json::from_str(&run_ok(&["quality", &repo(f)])).unwrap();
         let r = &rows[k];
-        assert_eq!(r["line"], expect_lines[[0, 1, 3, 4].iter().position(|x| *x == k).unwrap()]);
+        assert_eq!(
+            r["line"],
+            expect_lines[[0, 1, 3, 4].iter().position(|x| *x == k).unwrap()]
+        );
         for key in ["force_closure", "epsilon", "volume", "rank", "n_wrenches"] {
             assert_eq!(r[key], one[key], "{f}: {key}");
         }

@@ -405,6 +405,63 @@ fn the_actuated_hand_holds_at_its_rated_effort_and_drops_at_one_percent() {
     }
 }
 
+/// Two hinged fingers (cm; 4 × 1 × 1 links standing on a palm, axes along
+/// ±x at y = ±2.2) that touch the 2 cm wide box at q ≈ 0.18.
+const HINGED: &str = r#"(name: "hinged", palm: [(shape: Box(size: (4.0, 8.0, 1.0)), pose: (xyz: (0.0, 0.0, -0.5)))],
+  fingers: [
+    (name: "left", base: (xyz: (0.0, 2.2, 0.0), rpy: (0.0, 1.5707963267948966, 0.0)),
+     joints: [(a: 0.0, alpha: 0.0, theta: 3.141592653589793, limits: (-1.0, 1.0), effort: 1.0,
+               geometry: [(shape: Box(size: (4.0, 1.0, 1.0)), pose: (xyz: (2.0, 0.0, 0.0)))])]),
+    (name: "right", base: (xyz: (0.0, -2.2, 0.0), rpy: (0.0, -1.5707963267948966, 0.0)),
+     joints: [(a: 0.0, alpha: 0.0, limits: (-1.0, 1.0), effort: 1.0,
+               geometry: [(shape: Box(size: (4.0, 1.0, 1.0)), pose: (xyz: (2.0, 0.0, 0.0)))])])])"#;
+
+#[test]
+fn hinged_fingers_rated_1_nm_hold_and_at_1_percent_drop() {
+    let d = tmp("hinged");
+    let boxm = d.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&boxm)
+        .unwrap();
+    let b = boxm.to_str().unwrap();
+    let h = write(&d, "hinged.ron", HINGED);
+    let g = write(
+        &d,
+        "g.jsonl",
+        "{\"palm_in_object\":{\"xyz\":[0.0,0.0,-2.5],\"rpy\":[0.0,0.0,0.0]},\"joints\":{\"left\":[0.18],\"right\":[0.18]}}\n",
+    );
+    let run = |proto: &str, name: &str| {
+        let p = write(&d, &format!("{name}.ron"), proto);
+        let r = validate(
+            &[
+                "--hand",
+                &h,
+                "--object",
+                b,
+                "--grasps",
+                &g,
+                "--protocol",
+                &p,
+                "--drive",
+                "actuated",
+            ],
+            &d.join(format!("{name}.json")),
+        );
+        r["grasps"][0].clone()
+    };
+    let rated = run(CM, "rated");
+    assert_eq!(
+        rated["success"], true,
+        "1 N·m hinges hold the 16 g box: {rated}"
+    );
+    let weak = run("(length_unit: 100.0, mu: 0.5, effort_scale: 0.01)", "weak");
+    assert_eq!(weak["success"], false, "0.01 N·m drops it: {weak}");
+    // Without armature (reflected rotor inertia) the light links sink into
+    // the soft contact instead of pressing: the grasp is lost (measured).
+    let bare = run("(length_unit: 100.0, mu: 0.5, armature: 1e-12)", "bare");
+    assert_eq!(bare["success"], false, "{bare}");
+}
+
 #[test]
 fn the_articulation_places_links_where_forward_kinematics_does() {
     use grasplab::model::hand::{palm_pose, Hand, HandState};

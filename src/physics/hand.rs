@@ -46,6 +46,8 @@ pub struct Servo {
     pub stiffness: f64,
     /// Damping (per radian/s or length unit/s).
     pub damping: f64,
+    /// Reflected rotor inertia of the joint (mass·length² or mass).
+    pub armature: f64,
 }
 
 /// A rotation whose x axis is the unit vector `a` (the joint frames of an
@@ -212,6 +214,7 @@ impl SimHand {
                     stiffness: sv.stiffness,
                     damping: sv.damping,
                     max_force: sv.max_force,
+                    armature: sv.armature,
                 };
                 if !world.articulate(parent, id, &aj) {
                     return Err(super::PhysicsError::DegenerateHull);

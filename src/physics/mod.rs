@@ -624,6 +624,10 @@ impl World {
                 if let Some(l) = mb.link_mut(link) {
                     l.joint.apply_displacement(&[j.start]);
                 }
+                // The new link's one degree of freedom is the last one.
+                if let Some(a) = mb.armature_mut().as_mut_slice().last_mut() {
+                    *a = j.armature;
+                }
             }
         }
         true
@@ -699,6 +703,9 @@ pub struct ArticulationJoint {
     pub damping: f64,
     /// Largest servo force or torque (the actuator's effort limit).
     pub max_force: f64,
+    /// Reflected rotor inertia added to the coordinate's mass (MuJoCo's
+    /// `armature`): mass·length² (revolute) or mass (prismatic).
+    pub armature: f64,
 }
 
 impl ArticulationJoint {

@@ -27,10 +27,11 @@
 //! (revolute) or `effort / saturation_length` (prismatic), damping
 //! `servo_damping_time` × stiffness — limited to each joint's rated effort
 //! (URDF `effort`, MJCF actuator `forcerange`, a hand file's `effort`, else
-//! `default_effort`) × `effort_scale`). Actuated joints that close are
-//! commanded `overshoot_angle` (`overshoot_length`) past the squeezed grasp
-//! ("close until blocked"), so a finger the object stops presses with its
-//! full effort.
+//! `default_effort`) × `effort_scale`). Each finger is commanded past the
+//! squeezed grasp along its closing direction (grasp − pre-grasp), its
+//! most-moving joint by `overshoot_angle` (`overshoot_length`), the others in
+//! proportion ("close until blocked"), so a finger the object stops presses
+//! with its full effort.
 //!
 //! Frames: the object at the origin of the world (object frame); the palm at
 //! `palm_in_object`.
@@ -106,6 +107,11 @@ pub struct Protocol {
     pub overshoot_angle: f64,
     /// Actuated drive: the same for prismatic joints, m.
     pub overshoot_length: f64,
+    /// Actuated drive: reflected rotor inertia of each revolute joint
+    /// (MuJoCo's `armature`), kg·m².
+    pub armature: f64,
+    /// Actuated drive: the same for prismatic joints, kg.
+    pub armature_prismatic: f64,
 }
 
 /// How the hand's joints are driven.
@@ -153,6 +159,8 @@ impl Default for Protocol {
             servo_damping_time: 0.02,
             overshoot_angle: 0.1,
             overshoot_length: 0.0005,
+            armature: 0.01,
+            armature_prismatic: 0.01,
         }
     }
 }
@@ -187,6 +195,8 @@ impl Protocol {
             ("servo_damping_time", self.servo_damping_time),
             ("overshoot_angle", self.overshoot_angle),
             ("overshoot_length", self.overshoot_length),
+            ("armature", self.armature),
+            ("armature_prismatic", self.armature_prismatic),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err((n.into(), "must be finite and ≥ 0".into()));
@@ -522,14 +532,28 @@ impl Validator<'_> {
             // grasp slipped).
             for (f, fin) in self.hand.fingers.iter().enumerate() {
                 let js = &fin.chain.joints;
-                for (k, &row) in fin.chain.actuated().iter().enumerate() {
-                    let over = match js[row].kind {
-                        JointKind::Prismatic => p.overshoot_length * unit,
-                        _ => p.overshoot_angle,
+                let rows = fin.chain.actuated();
+                // Along the finger's closing direction (q − open), the joint
+                // that moves most going `overshoot` further (abduction joints
+                // that barely move stay nearly where they are).
+                for prismatic in [false, true] {
+                    let of_kind: Vec<usize> = (0..rows.len())
+                        .filter(|&k| (js[rows[k]].kind == JointKind::Prismatic) == prismatic)
+                        .collect();
+                    let m = of_kind
+                        .iter()
+                        .map(|&k| (q[f][k] - open[f][k]).abs())
+                        .fold(0.0, f64::max);
+                    if m < 1e-12 {
+                        continue;
+                    }
+                    let over = if prismatic {
+                        p.overshoot_length * unit
+                    } else {
+                        p.overshoot_angle
                     };
-                    let d = q[f][k] - open[f][k];
-                    if d.abs() > 1e-12 {
-                        closed[f][k] += over * d.signum();
+                    for &k in &of_kind {
+                        closed[f][k] += over * (q[f][k] - open[f][k]) / m;
                     }
                 }
             }
@@ -560,16 +584,21 @@ impl Validator<'_> {
                             .or_else(|| j.mimic.and_then(|m| js[m.joint].effort))
                             .unwrap_or(p.default_effort)
                             * p.effort_scale;
-                        let (max_force, sat) = match j.kind {
-                            JointKind::Revolute => (rated * u * u, p.saturation_angle),
-                            JointKind::Prismatic => (rated * u, p.saturation_length * u),
-                            JointKind::Fixed => (0.0, 1.0),
+                        let (max_force, sat, armature) = match j.kind {
+                            JointKind::Revolute => {
+                                (rated * u * u, p.saturation_angle, p.armature * u * u)
+                            }
+                            JointKind::Prismatic => {
+                                (rated * u, p.saturation_length * u, p.armature_prismatic)
+                            }
+                            JointKind::Fixed => (0.0, 1.0, 0.0),
                         };
                         let stiffness = max_force / sat;
                         Servo {
                             max_force,
                             stiffness,
                             damping: stiffness * p.servo_damping_time,
+                            armature,
                         }
                     })
                     .collect()

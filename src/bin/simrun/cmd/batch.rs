@@ -32,8 +32,8 @@ pub fn run(
     threads: Option<usize>,
 ) -> Result<u8> {
     let batch = load(manifest)?;
-    let (i, n) = resolve_shard(shard, shard_count, &|k| std::env::var(k).ok())
-        .map_err(|e| anyhow!(e))?;
+    let (i, n) =
+        resolve_shard(shard, shard_count, &|k| std::env::var(k).ok()).map_err(|e| anyhow!(e))?;
     let threads = super::threads(threads)?;
     prepare(&batch, out).map_err(|e| anyhow!(e))?;
     let mine = batch.shard(i, n);
@@ -261,7 +261,10 @@ pub fn slurm(manifest: &Path, out: &Path, a: &SlurmArgs) -> Result<u8> {
                 String::from_utf8_lossy(&o.stderr).trim()
             );
         }
-        println!("submitted job {}", String::from_utf8_lossy(&o.stdout).trim());
+        println!(
+            "submitted job {}",
+            String::from_utf8_lossy(&o.stdout).trim()
+        );
     }
     Ok(0)
 }
@@ -294,9 +297,8 @@ pub fn report(
     if !best.is_empty() {
         use grasplab::model::hand::{Hand, HandState};
         use grasplab::render::grasp::{grasp_scene, GraspMeshes};
-        let r = grasplab::render::Renderer::new(grasplab::render::Backend::from_env(
-            view.backend,
-        )?)?;
+        let r =
+            grasplab::render::Renderer::new(grasplab::render::Backend::from_env(view.backend)?)?;
         eprintln!("simrun: rendering with {}", r.adapter_info);
         let mut last: Option<(String, String, Hand, grasplab::model::TriMesh)> = None;
         for (object, hand, seed, g) in &best {
@@ -307,10 +309,7 @@ pub fn report(
             else {
                 continue;
             };
-            if last
-                .as_ref()
-                .is_none_or(|l| &l.0 != object || &l.1 != hand)
-            {
+            if last.as_ref().is_none_or(|l| &l.0 != object || &l.1 != hand) {
                 let h = Hand::load(&item.hand_path, item.package_root.as_deref())?;
                 let m = grasplab::model::TriMesh::load(&item.object, item.scale)?;
                 last = Some((object.clone(), hand.clone(), h, m));
