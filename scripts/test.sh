@@ -17,6 +17,18 @@ if ! command -v chromium >/dev/null 2>&1; then
   fi
 fi
 cargo --version
+# Python with numpy + scipy (PyPI, in a venv under target/) for the Qhull
+# cross-check of `simrun quality --jsonl` (benches/quality_jsonl.rs).
+venv=target/pyvenv
+if command -v python3 >/dev/null 2>&1; then
+  if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import numpy, scipy" >/dev/null 2>&1; then
+    { python3 -m venv "$venv" && "$venv/bin/pip" install --quiet numpy scipy; } \
+      || echo "grasplab: SKIPPED the scipy baseline: could not install numpy + scipy into $venv" >&2
+  fi
+  [ -x "$venv/bin/python" ] && export GRASPLAB_PYTHON="$PWD/$venv/bin/python"
+else
+  echo "grasplab: python3 is not installed: the scipy baseline of quality --jsonl is SKIPPED" >&2
+fi
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 # Benchmarks compile and run once (criterion's test mode) so they cannot rot.

@@ -885,3 +885,59 @@ pub fn resubmit_script(simrun: &Path, manifest: &Path, out: &Path, shards: usize
         o = out.display()
     )
 }
+
+/// What [`run_shard`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShardRun {
+    /// Items in the shard.
+    pub items: usize,
+    /// Items that already had a result (skipped).
+    pub already_done: usize,
+    /// Items run now.
+    pub run: usize,
+    /// Of those, failed.
+    pub failed: usize,
+}
+
+/// Runs shard `i` of `n` of `batch` into `out` ([`prepare`]d first): every
+/// item without a result, in id order, each record written atomically as
+/// soon as it is done; `each(item, record)` is called after each.
+pub fn run_shard(
+    batch: &Batch,
+    out: &Path,
+    i: usize,
+    n: usize,
+    threads: usize,
+    each: &mut dyn FnMut(&Item, &Record),
+) -> Result<ShardRun, String> {
+    prepare(batch, out)?;
+    let mine = batch.shard(i, n);
+    let todo: Vec<&&Item> = mine
+        .iter()
+        .filter(|it| read_record(&record_path(out, &it.id)).is_none())
+        .collect();
+    let mut failed = 0;
+    for it in &todo {
+        let rec = batch.run_item(it, threads);
+        if rec.status != "ok" {
+            failed += 1;
+        }
+        crate::error::write_json(&record_path(out, &it.id), &rec).map_err(|e| e.to_string())?;
+        each(it, &rec);
+    }
+    Ok(ShardRun {
+        items: mine.len(),
+        already_done: mine.len() - todo.len(),
+        run: todo.len(),
+        failed,
+    })
+}
+
+/// The items of shard `i` of `n` that have no result in `out` yet.
+pub fn pending<'a>(batch: &'a Batch, out: &Path, i: usize, n: usize) -> Vec<&'a Item> {
+    batch
+        .shard(i, n)
+        .into_iter()
+        .filter(|it| read_record(&record_path(out, &it.id)).is_none())
+        .collect()
+}

@@ -350,3 +350,17 @@ pub fn quality_json(req: &QualityRequest, q: &Quality) -> Value {
         }
     })
 }
+
+/// Evaluates a parsed request as `simrun quality` does (the volume only when
+/// asked and `volume`): `(output JSON, ray shooting converged)`; the error
+/// names the contact (`contacts[i]: …`) or the hull failure.
+pub fn evaluate_request(req: &QualityRequest, volume: bool) -> Result<(Value, bool), String> {
+    let ws = super::WrenchSpace::new(&req.contacts, req.spec, req.center, req.torque_scale, None)
+        .map_err(|(i, e)| format!("contacts[{i}]: {e}"))?;
+    let opts = super::QualityOptions {
+        volume: req.volume && volume,
+        ..Default::default()
+    };
+    let q = super::evaluate(&ws, opts).map_err(|e| e.to_string())?;
+    Ok((quality_json(req, &q), q.closure.converged))
+}

@@ -6,8 +6,8 @@
 use anyhow::{anyhow, bail, Result};
 use grasplab::batch::report::{best_grasps, html, Picture};
 use grasplab::batch::{
-    collect, prepare, read_record, record_path, resolve_shard, resubmit_script, sbatch_script,
-    summarize, summary_csv, Batch, FolderStamp,
+    collect, prepare, resolve_shard, resubmit_script, run_shard, sbatch_script, summarize,
+    summary_csv, Batch, FolderStamp,
 };
 use grasplab::error::{write_file, write_json};
 use std::io::IsTerminal;
@@ -36,13 +36,9 @@ pub fn run(
         resolve_shard(shard, shard_count, &|k| std::env::var(k).ok()).map_err(|e| anyhow!(e))?;
     let threads = super::threads(threads)?;
     prepare(&batch, out).map_err(|e| anyhow!(e))?;
-    let mine = batch.shard(i, n);
-    let todo: Vec<_> = mine
-        .iter()
-        .filter(|it| read_record(&record_path(out, &it.id)).is_none())
-        .collect();
+    let todo = grasplab::batch::pending(&batch, out, i, n).len();
     let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(todo.len() as u64);
+        let b = indicatif::ProgressBar::new(todo as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:30} {pos}/{len} items  {per_sec}  ETA {eta}  {msg}",
@@ -54,37 +50,37 @@ pub fn run(
         None
     };
     let t0 = Instant::now();
-    let mut failed = 0;
-    for it in &todo {
-        if let Some(b) = &bar {
-            b.set_message(format!("{} × {}", it.object_label, it.hand_label));
-        }
-        let rec = batch.run_item(it, threads);
+    let r = run_shard(&batch, out, i, n, threads, &mut |it, rec| {
         if rec.status != "ok" {
-            failed += 1;
-            eprintln!(
+            let msg = format!(
                 "simrun: item {} ({} × {}) failed: {}",
                 rec.id,
                 rec.object,
                 rec.hand,
                 rec.error.as_deref().unwrap_or("")
             );
+            match &bar {
+                Some(b) => b.println(msg),
+                None => eprintln!("{msg}"),
+            }
         }
-        write_json(&record_path(out, &it.id), &rec)?;
         if let Some(b) = &bar {
+            b.set_message(format!("{} × {}", it.object_label, it.hand_label));
             b.inc(1);
         }
-    }
+    })
+    .map_err(|e| anyhow!(e))?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     let dt = t0.elapsed().as_secs_f64();
     println!(
-        "shard {i}/{n}: {} items, {} already done, {} run ({failed} failed) in {dt:.1} s ({:.3} items/s) on {threads} threads",
-        mine.len(),
-        mine.len() - todo.len(),
-        todo.len(),
-        if dt > 0.0 { todo.len() as f64 / dt } else { 0.0 }
+        "shard {i}/{n}: {} items, {} already done, {} run ({} failed) in {dt:.1} s ({:.3} items/s) on {threads} threads",
+        r.items,
+        r.already_done,
+        r.run,
+        r.failed,
+        if dt > 0.0 { r.run as f64 / dt } else { 0.0 }
     );
     Ok(0)
 }

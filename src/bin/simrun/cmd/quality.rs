@@ -1,8 +1,7 @@
 //! `simrun quality FILE|-`: force closure, ε and volume of a contacts JSON.
 
 use anyhow::{anyhow, Context, Result};
-use grasplab::mechanics::json::{parse_quality_request, quality_json};
-use grasplab::mechanics::{evaluate, QualityOptions, WrenchSpace};
+use grasplab::mechanics::json::{evaluate_request, parse_quality_request};
 use std::io::Read;
 use std::path::Path;
 
@@ -33,19 +32,13 @@ fn one(name: &str, text: &str, no_volume: bool) -> Result<serde_json::Value> {
     for k in &req.unknown_keys {
         eprintln!("simrun: warning: {name}: unknown key {k:?} ignored");
     }
-    let ws = WrenchSpace::new(&req.contacts, req.spec, req.center, req.torque_scale, None)
-        .map_err(|(i, e)| anyhow!("{name}: contacts[{i}]: {e}"))?;
-    let opts = QualityOptions {
-        volume: req.volume && !no_volume,
-        ..Default::default()
-    };
-    let q = evaluate(&ws, opts).map_err(|e| anyhow!("{name}: {e}"))?;
-    if !q.closure.converged {
+    let (v, converged) = evaluate_request(&req, !no_volume).map_err(|e| anyhow!("{name}: {e}"))?;
+    if !converged {
         eprintln!(
             "simrun: warning: {name}: ray shooting stopped at its iteration cap: force closure is not claimed"
         );
     }
-    Ok(quality_json(&req, &q))
+    Ok(v)
 }
 
 /// `--jsonl`: one request per line, one result per line in input order

@@ -1,0 +1,133 @@
+"""Type stubs of grasplab (the Rust module grasplab._grasplab)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Path = Union[str, "PathLike[str]"]
+_F64 = npt.NDArray[np.float64]
+
+def quality(
+    points: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    *,
+    tangents: Optional[npt.ArrayLike] = None,
+    mu: float = 0.5,
+    model: str = "PF",
+    cone_edges: int = 8,
+    gamma: float = 0.0,
+    Q: int = 2,
+    torque_scale: Union[None, float, str] = None,
+    center: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    volume: bool = False,
+) -> Dict[str, Any]:
+    """Force closure, ε and volume of one grasp (the keys of ``simrun quality``).
+
+    ``points``, ``normals``: (k, 3) float64, object frame, normals into the object.
+    """
+
+def quality_batch(
+    points: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    *,
+    mu: float = 0.5,
+    model: str = "PF",
+    cone_edges: int = 8,
+    gamma: float = 0.0,
+    Q: int = 2,
+    torque_scale: Union[None, float, str] = None,
+    center: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    volume: bool = False,
+    threads: Optional[int] = None,
+) -> Dict[str, npt.NDArray[Any]]:
+    """``quality`` of N grasps, (N, k, 3) arrays, in parallel with the GIL released."""
+
+class Hand:
+    """A hand (RON hand file, URDF or MJCF), compiled once."""
+
+    @staticmethod
+    def load(path: _Path, package_root: Optional[_Path] = None) -> "Hand": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def fingers(self) -> List[str]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_limits(self) -> Dict[str, _F64]:
+        """finger → (n, 2) array of (min, max) per actuated joint."""
+    def fk(
+        self,
+        joints: Optional[Mapping[str, Sequence[float]]] = None,
+        palm: Optional[npt.ArrayLike] = None,
+    ) -> Dict[str, _F64]:
+        """finger → (n, 4, 4) world frames of its joint rows (``simrun hand --json``)."""
+
+class Mesh:
+    """A triangle mesh (STL or OBJ), scaled on load."""
+
+    @staticmethod
+    def load(path: _Path, scale: float = 1.0) -> "Mesh": ...
+    @property
+    def vertices(self) -> _F64: ...
+    @property
+    def triangles(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def closed(self) -> bool: ...
+
+class Grasp:
+    """A planned grasp."""
+
+    @property
+    def palm_in_object(self) -> _F64:
+        """4×4 palm pose in the object frame."""
+    @property
+    def joints(self) -> Dict[str, _F64]: ...
+    @property
+    def epsilon(self) -> float: ...
+    @property
+    def force_closure(self) -> bool: ...
+    @property
+    def contact_points(self) -> _F64: ...
+    @property
+    def contact_normals(self) -> _F64: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """The grasp as ``simrun plan`` writes it."""
+
+def plan(
+    hand: Hand,
+    mesh: Mesh,
+    *,
+    grasps: int = 10,
+    seed: int = 0,
+    time_budget: Optional[float] = None,
+    threads: Optional[int] = None,
+    **settings: Any,
+) -> List[Grasp]:
+    """Ranked, distinct force-closure grasps (``simrun plan``)."""
+
+def validate(
+    hand: Hand,
+    mesh: Mesh,
+    grasps: Sequence[Union[Grasp, Mapping[str, Any]]],
+    *,
+    protocol: Optional[Mapping[str, Any]] = None,
+    drive: str = "kinematic",
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The six-direction disturbance test (``simrun validate``'s JSON as a dict)."""
+
+def run_scene(path: _Path, out: Optional[_Path] = None, render: bool = False) -> Dict[str, Any]:
+    """Runs a task scene; returns its result.json."""
+
+def render_grasp(
+    hand: Hand,
+    mesh: Mesh,
+    grasp: Union[Grasp, Mapping[str, Any]],
+    size: Tuple[int, int] = (640, 480),
+) -> npt.NDArray[np.uint8]:
+    """(H, W, 3) RGB picture of a grasp."""

@@ -1,0 +1,187 @@
+"""grasplab from Python, checked against the simrun CLI on the same inputs.
+
+Run by scripts/test.sh (pytest, after `pip install ./python`). SIMRUN names
+the simrun binary (default: target/release/simrun, then target/debug/simrun).
+"""
+
+import json
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import grasplab
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def simrun():
+    env = os.environ.get("SIMRUN")
+    if env:
+        return env
+    for p in ("target/release/simrun", "target/debug/simrun"):
+        if (ROOT / p).exists():
+            return str(ROOT / p)
+    pytest.skip("no simrun binary built (set SIMRUN)")
+
+
+def cli(*args):
+    out = subprocess.run([simrun(), *map(str, args)], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+EXAMPLES = ["tetra_pf", "antipodal_pf", "antipodal_sfce", "cube7_fpc"]
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_quality_equals_the_cli_bit_for_bit(name):
+    path = ROOT / "tests" / "data" / f"{name}.json"
+    req = json.loads(path.read_text())
+    p = np.array([c["p"] for c in req["contacts"]], dtype=np.float64)
+    n = np.array([c["n"] for c in req["contacts"]], dtype=np.float64)
+    kw = {k: req[k] for k in ("mu", "model", "cone_edges", "gamma", "Q", "torque_scale", "center") if k in req}
+    if "center" in kw:
+        kw["center"] = tuple(kw["center"])
+    ours = grasplab.quality(p, n, volume=True, **kw)
+    theirs = json.loads(cli("quality", path))
+    for key in ("force_closure", "epsilon", "volume", "rank", "n_wrenches", "torque_scale_used"):
+        assert ours[key] == theirs[key], key
+
+
+def test_quality_batch_equals_single_calls_and_releases_the_gil():
+    rng = np.random.default_rng(3)
+    pts = rng.normal(size=(400, 20, 3))
+    pts /= np.linalg.norm(pts, axis=2, keepdims=True)
+    normals = -pts
+    # A second Python thread counts while the batch runs.
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    t0 = time.perf_counter()
+    out = grasplab.quality_batch(pts, normals, threads=2)
+    t1 = time.perf_counter()
+    stop.set()
+    t.join()
+    during = [x for x in ticks if t0 < x < t1]
+    assert t1 - t0 > 0.05, "the batch should take a while"
+    assert len(during) >= 10, f"the other thread ran only {len(during)} times in {t1 - t0:.3f} s"
+    assert out["epsilon"].shape == (400,) and out["epsilon"].dtype == np.float64
+    assert out["force_closure"].dtype == np.bool_
+    for k in (0, 17, 399):
+        one = grasplab.quality(pts[k], normals[k])
+        assert one["epsilon"] == out["epsilon"][k]
+        assert one["force_closure"] == out["force_closure"][k]
+
+
+def test_bad_input_raises_the_right_exception():
+    p = np.zeros((2, 3))
+    n = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    with pytest.raises(ValueError, match="expected shape"):
+        grasplab.quality(np.zeros((2, 2)), n)
+    with pytest.raises(ValueError, match="not finite"):
+        grasplab.quality(np.array([[np.nan, 0, 0], [1, 0, 0]]), n)
+    with pytest.raises(ValueError, match="unknown contact model"):
+        grasplab.quality(p, n, model="XYZ")
+    with pytest.raises(ValueError, match="normal has zero length"):
+        grasplab.quality(p, np.zeros((2, 3)))
+    with pytest.raises(FileNotFoundError, match="nonexistent.ron"):
+        grasplab.Hand.load("/nonexistent.ron")
+    with pytest.raises(FileNotFoundError, match="nonexistent.stl"):
+        grasplab.Mesh.load("/nonexistent.stl")
+    with pytest.raises(ValueError, match="outside the limits"):
+        grasplab.Hand.load(ROOT / "hands" / "rowdy.ron").fk({"index": [9.0, 0.0, 0.0, 0.0]})
+    with pytest.raises(ValueError, match="no finger named"):
+        grasplab.Hand.load(ROOT / "hands" / "rowdy.ron").fk({"pinky": [0.0]})
+
+
+@pytest.mark.parametrize(
+    "path,root",
+    [("hands/rowdy.ron", None), ("hands/robot16/robot16.urdf", "hands/robot16"), ("hands/robot16/robot16.xml", None)],
+)
+def test_fk_equals_simrun_hand_json(path, root):
+    h = grasplab.Hand.load(ROOT / path, package_root=(ROOT / root) if root else None)
+    assert h.dof == sum(len(v) for v in h.joint_limits.values())
+    f0 = h.fingers[0]
+    lim = h.joint_limits[f0]
+    q = [float(x) for x in 0.3 * lim[:, 0] + 0.7 * lim[:, 1]]
+    args = ["hand", ROOT / path, "--json", "--joints", f"{f0}=" + ",".join(repr(x) for x in q)]
+    if root:
+        args += ["--package-root", ROOT / root]
+    theirs = json.loads(cli(*args))
+    ours = h.fk({f0: q})
+    assert h.name == theirs["name"] and h.fingers == [f["name"] for f in theirs["fingers"]]
+    for f in theirs["fingers"]:
+        frames = np.array([l["frame"] for l in f["links"]])
+        assert ours[f["name"]].shape == frames.shape
+        assert np.array_equal(ours[f["name"]], frames), f["name"]
+
+
+def test_mesh_arrays():
+    m = grasplab.Mesh.load(ROOT / "objects" / "rook.stl")
+    assert m.vertices.dtype == np.float64 and m.vertices.shape[1] == 3
+    assert m.triangles.shape[1] == 3 and m.triangles.max() < len(m.vertices)
+    assert m.closed
+    half = grasplab.Mesh.load(ROOT / "objects" / "rook.stl", scale=0.5)
+    assert np.allclose(half.vertices, 0.5 * m.vertices)
+
+
+def test_plan_equals_simrun_plan_for_a_seed(tmp_path):
+    h = grasplab.Hand.load(ROOT / "hands" / "rowdy.ron")
+    m = grasplab.Mesh.load(ROOT / "objects" / "sphere.stl")
+    gs = grasplab.plan(h, m, grasps=3, seed=5, attempts=8, threads=2)
+    out = tmp_path / "plan.json"
+    cli("plan", "--hand", "hands/rowdy.ron", "--object", "objects/sphere.stl", "--grasps", 3,
+        "--seed", 5, "--attempts", 8, "--json", out)
+    theirs = json.loads(out.read_text())["grasps"]
+    assert len(gs) == len(theirs) >= 1
+    for g, t in zip(gs, theirs):
+        d = g.to_dict()
+        for k in ("rank", "palm_in_object", "joints", "force_closure", "epsilon", "contacts"):
+            assert d[k] == t[k], k
+        assert g.palm_in_object.shape == (4, 4)
+        assert g.contact_points.shape == g.contact_normals.shape
+        assert g.epsilon == t["epsilon"]
+
+
+def test_validate_equals_simrun_validate(tmp_path):
+    h = grasplab.Hand.load(ROOT / "hands" / "rowdy.ron")
+    m = grasplab.Mesh.load(ROOT / "objects" / "rook.stl")
+    gs = grasplab.plan(h, m, grasps=2, seed=0, attempts=8)
+    grasps = tmp_path / "g.jsonl"
+    grasps.write_text("".join(json.dumps({k: g.to_dict()[k] for k in ("palm_in_object", "joints", "epsilon")}) + "\n" for g in gs))
+    proto = tmp_path / "p.ron"
+    proto.write_text("(length_unit: 100.0, duration: 0.5)")
+    for drive in ("kinematic", "actuated"):
+        r = grasplab.validate(h, m, gs, protocol={"length_unit": 100.0, "duration": 0.5}, drive=drive, threads=2)
+        out = tmp_path / f"{drive}.json"
+        cli("validate", "--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--grasps", grasps,
+            "--protocol", proto, "--drive", drive, "--json", out)
+        theirs = json.loads(out.read_text())
+        assert r["drive"] == drive
+        assert r["success_rate"] == theirs["success_rate"]
+        assert r["grasps"] == theirs["grasps"], drive
+    with pytest.raises(ValueError, match="drive"):
+        grasplab.validate(h, m, gs, drive="telepathic")
+    with pytest.raises(ValueError, match="protocol"):
+        grasplab.validate(h, m, gs, protocol={"mu": -1.0})
+
+
+def test_render_grasp_is_an_rgb_picture():
+    h = grasplab.Hand.load(ROOT / "hands" / "rowdy.ron")
+    m = grasplab.Mesh.load(ROOT / "objects" / "sphere.stl")
+    g = grasplab.plan(h, m, grasps=1, attempts=4)[0]
+    img = grasplab.render_grasp(h, m, g, size=(160, 120))
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 20, "a picture, not a flat colour"
