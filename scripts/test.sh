@@ -5,7 +5,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/ensure-deps.sh
-# Headless Chromium for the batch report test (tests/batch.rs), Debian's package.
+# Headless Chromium for the batch report test and ffmpeg for the MP4 preview
+# test (tests/batch.rs), Debian's packages.
+if ! command -v ffmpeg >/dev/null 2>&1 && [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null 2>&1; then
+  echo "grasplab: installing ffmpeg with apt-get (the MP4 preview test)" >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends ffmpeg >/dev/null \
+    || echo "grasplab: SKIPPED installing ffmpeg: apt-get failed; the video test will say it skipped its MP4 half" >&2
+fi
 if ! command -v chromium >/dev/null 2>&1; then
   if [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null 2>&1; then
     echo "grasplab: installing chromium with apt-get (the report test loads the page in it)" >&2
@@ -50,6 +56,15 @@ fi
 # shard resubmitted, the merge compared with one process (skips with a
 # message where Slurm cannot be installed).
 bash scripts/slurm-test.sh target/debug/simrun 2>&1 | tee -a "$log"
+# The Python package (python/): built by pip with maturin from PyPI (an abi3
+# wheel), tested with pytest against the CLI.
+if [ -x "$venv/bin/python" ]; then
+  "$venv/bin/pip" install --quiet pytest ./python
+  SIMRUN="$PWD/target/debug/simrun" "$venv/bin/python" -m pytest -q python/tests 2>&1 | tee -a "$log"
+else
+  echo "grasplab: SKIPPED the Python package tests: no Python venv (python3 -m venv failed)" >&2
+fi
 passed=$(grep -Eo 'test result: [a-zA-Z]+\. [0-9]+ passed' "$log" | awk '{s+=$4} END {print s+0}')
+passed=$((passed + $(grep -Eo '^[0-9]+ passed' "$log" | awk '{s+=$1} END {print s+0}')))
 failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s+=$1} END {print s+0}')
 echo "tests: $passed passed, $failed failed"

@@ -469,3 +469,59 @@ fn quality_jsonl_answers_each_line_in_order_like_single_calls() {
         }
     }
 }
+
+#[test]
+fn a_task_scene_writes_an_animated_preview() {
+    let d = common::fresh_dir("video");
+    let out = d.join("pp");
+    let gif = d.join("preview.gif");
+    let o = out.to_str().unwrap();
+    let g = gif.to_str().unwrap();
+    let scene = repo("scenes/pick_place.ron");
+    let stdout = run_ok(&[
+        "run", &scene, "--out", o, "--size", "160x120", "--fps", "10", "-q", "--video", g,
+    ]);
+    let frames = std::fs::read_dir(out.join("frames")).unwrap().count();
+    assert!(
+        stdout.contains(&format!("preview.gif: {frames} frames")),
+        "{stdout}"
+    );
+    // A GIF of every frame (fewer than 300), 160 × 120, decodable.
+    use image::AnimationDecoder;
+    let dec = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&gif).unwrap(),
+    ))
+    .unwrap();
+    let all: Vec<image::Frame> = dec.into_frames().collect::<Result<_, _>>().unwrap();
+    assert_eq!(all.len(), frames);
+    assert_eq!(all[0].buffer().dimensions(), (160, 120));
+    assert_ne!(
+        all[0].buffer().as_raw(),
+        all[all.len() - 1].buffer().as_raw(),
+        "the scene moves"
+    );
+    let (code, _, err) = simrun(&["run", &scene, "--out", o, "--no-render", "--video", g]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--video needs frames"), "{err}");
+    let (code, _, err) = simrun(&["run", &scene, "--out", o, "--video", "x.avi"]);
+    assert_eq!(code, 2, "{err}");
+    if Command::new("ffmpeg").arg("-version").output().is_ok() {
+        let mp4 = d.join("preview.mp4");
+        run_ok(&[
+            "run",
+            &scene,
+            "--out",
+            o,
+            "--size",
+            "160x120",
+            "--fps",
+            "10",
+            "-q",
+            "--video",
+            mp4.to_str().unwrap(),
+        ]);
+        assert!(std::fs::metadata(&mp4).unwrap().len() > 1000);
+    } else {
+        eprintln!("grasplab: SKIPPED the MP4 half of the video test: ffmpeg is not installed");
+    }
+}

@@ -14,6 +14,7 @@ pub mod grasp;
 
 pub mod projection;
 pub mod scene;
+pub mod video;
 
 pub use scene::{Backend, Camera, Image, Item, RenderError, RenderScene};
 

@@ -183,6 +183,10 @@ enum Command {
         /// No progress bar (it is shown only when standard error is a terminal).
         #[arg(long, short)]
         quiet: bool,
+        /// Also write an animated preview of the frames: `.gif` (≤ 300 frames,
+        /// ≤ 320 px wide) or `.mp4` (ffmpeg, every frame).
+        #[arg(long, value_name = "FILE")]
+        video: Option<PathBuf>,
     },
     /// Automatic grasp planning: palm poses sampled around the object, finger
     /// order chosen by rule, both stages at each pose; writes the ranked,
@@ -434,9 +438,11 @@ fn main() -> ExitCode {
             size,
             backend,
             quiet,
+            video,
         } => cmd::run::run(
             &scene,
             out,
+            video.as_deref(),
             grasplab::scene::RunOptions {
                 out: PathBuf::new(),
                 no_render,

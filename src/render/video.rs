@@ -1,0 +1,129 @@
+//! Animated previews of a frame folder (`simrun run SCENE --video OUT`): an
+//! animated GIF written with the `image` crate (frames subsampled to at most
+//! `max_frames`, scaled to at most `max_width` pixels wide, looping), or an
+//! MP4 through `ffmpeg` (libx264, every frame) when it is installed. Written
+//! to a temporary file and renamed, so a failed encode leaves nothing half
+//! written.
+
+use std::path::{Path, PathBuf};
+
+/// The `frame_*.png` files of `dir`, sorted.
+pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: cannot read: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "png")
+                && p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("frame_"))
+        })
+        .collect();
+    v.sort();
+    if v.is_empty() {
+        return Err(format!(
+            "{}: no frame_*.png to make a video of",
+            dir.display()
+        ));
+    }
+    Ok(v)
+}
+
+fn tmp_of(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    out.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Writes the frames of `dir` (taken at `fps` per simulated second) to `out`:
+/// `.gif` (at most `max_frames` frames, at most `max_width` wide) or `.mp4`
+/// (ffmpeg). Returns the number of frames written.
+pub fn write_video(
+    dir: &Path,
+    out: &Path,
+    fps: f64,
+    max_frames: usize,
+    max_width: u32,
+) -> Result<usize, String> {
+    let files = frame_files(dir)?;
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let tmp = tmp_of(out);
+    let res = match ext.as_str() {
+        "gif" => gif(&files, &tmp, fps, max_frames.max(1), max_width.max(16)),
+        "mp4" => mp4(dir, &tmp, fps, files.len()),
+        _ => Err(format!(
+            "{}: the video must end in .gif or .mp4",
+            out.display()
+        )),
+    };
+    match res {
+        Ok(n) => std::fs::rename(&tmp, out)
+            .map(|_| n)
+            .map_err(|e| format!("{}: {e}", out.display())),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn gif(
+    files: &[PathBuf],
+    tmp: &Path,
+    fps: f64,
+    max_frames: usize,
+    max_width: u32,
+) -> Result<usize, String> {
+    use image::codecs::gif::{GifEncoder, Repeat};
+    use image::{Delay, Frame};
+    let stride = files.len().div_ceil(max_frames);
+    let ms = (1000.0 * stride as f64 / fps.max(1e-3)).round().max(10.0) as u32;
+    let f = std::fs::File::create(tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(f), 10);
+    enc.set_repeat(Repeat::Infinite)
+        .map_err(|e| format!("{}: {e}", tmp.display()))?;
+    let mut n = 0;
+    for p in files.iter().step_by(stride) {
+        let img = image::open(p)
+            .map_err(|e| format!("{}: {e}", p.display()))?
+            .to_rgba8();
+        let img = if img.width() > max_width {
+            let h = (img.height() as u64 * max_width as u64 / img.width() as u64).max(1) as u32;
+            image::imageops::resize(&img, max_width, h, image::imageops::FilterType::Triangle)
+        } else {
+            img
+        };
+        enc.encode_frame(Frame::from_parts(
+            img,
+            0,
+            0,
+            Delay::from_numer_denom_ms(ms, 1),
+        ))
+        .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        n += 1;
+    }
+    Ok(n)
+}
+
+fn mp4(dir: &Path, tmp: &Path, fps: f64, n: usize) -> Result<usize, String> {
+    let o = std::process::Command::new("ffmpeg")
+        .args(["-loglevel", "error", "-y", "-framerate"])
+        .arg(format!("{fps}"))
+        .arg("-i")
+        .arg(dir.join("frame_%06d.png"))
+        .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4"])
+        .arg(tmp)
+        .output()
+        .map_err(|e| format!("ffmpeg: cannot run ({e}); install ffmpeg or write a .gif"))?;
+    if !o.status.success() {
+        return Err(format!(
+            "ffmpeg failed: {}",
+            String::from_utf8_lossy(&o.stderr).trim()
+        ));
+    }
+    Ok(n)
+}
