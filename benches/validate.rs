@@ -3,13 +3,13 @@
 //! (128 attempts, seed 0), validated with the default protocol at
 //! `length_unit` 100 (centimetres), with the kinematic and with the actuated
 //! drive (default effort 1 N·m; robot16's rated 0.7 N·m); the same for the 16-DOF
-//! metre-scale robot hand on the sphere. Reported: success rate and ROC AUC
+//! metre-scale robot hand on the sphere (its best 20, 3 timed). Reported: success rate and ROC AUC
 //! of ε as a predictor of success over all of them (one run, 2 threads), and
 //! the speed on the first `T` of them: median wall time with 1 and with 2
 //! threads (3 repetitions each, the outcomes asserted equal to the full
 //! run's), grasps per second per core (1 thread).
-//! `cargo bench --bench validate` measures; `cargo test --benches` runs a
-//! tiny case once.
+//! `cargo bench --bench validate` measures (`VALIDATE_CASES=rowdy/rook,robot16`
+//! picks cases); `cargo test --benches` runs a tiny case once.
 
 use grasplab::mechanics::{ConeSpec, ContactModel, TorqueScale};
 use grasplab::model::hand::Hand;
@@ -62,7 +62,23 @@ fn main() {
         edges: 8,
         q: 2,
     };
+    // `VALIDATE_CASES=three_finger/sphere,robot16`: only cases whose
+    // "hand file/object file" contains one of the parts.
+    let only: Option<Vec<String>> = std::env::var("VALIDATE_CASES")
+        .ok()
+        .map(|v| v.split(',').map(|x| x.trim().to_string()).collect());
     for (h, root, o, scale, unit, steps) in cases {
+        let key = format!(
+            "{}/{}",
+            Path::new(h).file_stem().unwrap().to_string_lossy(),
+            Path::new(o).file_stem().unwrap().to_string_lossy()
+        );
+        if only
+            .as_ref()
+            .is_some_and(|v| !v.iter().any(|x| key.contains(x.as_str())))
+        {
+            continue;
+        }
         let hand = Hand::load(Path::new(h), root.map(Path::new)).unwrap();
         let object = TriMesh::load(Path::new(o), scale).unwrap();
         let plan = Planner {
@@ -75,7 +91,12 @@ fn main() {
             obstacles: Vec::new(),
             settings: PlanSettings {
                 attempts,
-                grasps: wanted,
+                // robot16 (21 link bodies, ≈ 9 s per grasp): 20 grasps.
+                grasps: if steps.is_some() {
+                    wanted.min(20)
+                } else {
+                    wanted
+                },
                 steps,
                 ..Default::default()
             },
@@ -106,6 +127,7 @@ fn main() {
                 frames_per_test: 0,
             };
             let out = validate_all(&v, &grasps, 2);
+            let timed = if steps.is_some() { timed.min(3) } else { timed };
             let few = &grasps[..timed.min(grasps.len())];
             let (mut t1, mut t2) = (Vec::new(), Vec::new());
             for _ in 0..reps {
