@@ -78,6 +78,19 @@ fn resting_box_contact_force_is_its_weight() {
         (f - weight).abs() < 0.02 * weight,
         "force {f} vs weight {weight}"
     );
+    // The force vector on the box points up, the floor's points down.
+    let up = w.contact_force_on(b, &[floor, c]);
+    assert!(
+        (up[2] - weight).abs() < 0.02 * weight && up[0].abs() < 1e-6 * weight,
+        "force on the box {up:?} vs weight {weight}"
+    );
+    let down = w.contact_force_on(floor, &[b]);
+    assert!(
+        (down[2] + up[2]).abs() < 1e-9 * weight,
+        "{down:?} vs {up:?}"
+    );
+    let (v, om) = w.velocity(b);
+    assert!(v.iter().chain(&om).all(|x| x.abs() < 1e-2), "{v:?} {om:?}");
 }
 
 #[test]

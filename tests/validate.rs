@@ -11,6 +11,7 @@
 mod common;
 
 use common::{simrun, write};
+use grasplab::model::kinematics::Mat4;
 use grasplab::validate::auc;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -525,7 +526,7 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
             r,
         )
         .unwrap();
-        let dev = |w: &World, sh: &SimHand, q: &[Vec<f64>]| {
+        let dev_at = |w: &World, sh: &SimHand, palm: Mat4, q: &[Vec<f64>]| {
             let fk = h.frames(&HandState {
                 palm,
                 joints: q.to_vec(),
@@ -545,6 +546,7 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
             }
             d
         };
+        let dev = |w: &World, sh: &SimHand, q: &[Vec<f64>]| dev_at(w, sh, palm, q);
         assert!(dev(&w, &sh, &from) < 1e-9 * unit, "{path}: start pose");
         for _ in 0..240 {
             sh.drive(
@@ -561,5 +563,66 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
             assert!((a - b).abs() < 1e-6, "{path}: joint {a} vs target {b}");
         }
         assert!(dev(&w, &sh, &q) < 1e-9 * unit, "{path}: links off their FK");
+        // A moving palm carries the fingers (the multibody's kinematic root
+        // follows it): 5 cm and a turn over 0.5 s, then a hold.
+        let palm2 = palm_pose([0.1 + 0.05 * unit, 0.2, 0.3 - 0.02 * unit, 0.4, -0.2, 0.5]);
+        for k in 0..60 {
+            let u = (k + 1) as f64 / 60.0;
+            let mut p = palm;
+            for i in 0..3 {
+                for j in 0..4 {
+                    p[i][j] = palm[i][j] + u * (palm2[i][j] - palm[i][j]);
+                }
+            }
+            let p = if k == 59 { palm2 } else { reorthonormal(p) };
+            sh.drive(
+                &mut w,
+                HandState {
+                    palm: p,
+                    joints: to.clone(),
+                },
+            );
+            w.step().unwrap();
+        }
+        for _ in 0..60 {
+            sh.drive(
+                &mut w,
+                HandState {
+                    palm: palm2,
+                    joints: to.clone(),
+                },
+            );
+            w.step().unwrap();
+        }
+        let q = sh.joint_values(&w);
+        let d = dev_at(&w, &sh, palm2, &q);
+        assert!(
+            d < 1e-6 * unit,
+            "{path}: links left behind by the moving palm by {d}"
+        );
     }
+}
+
+/// `m` with its rotation re-orthonormalised (Gram–Schmidt on the columns).
+fn reorthonormal(mut m: Mat4) -> Mat4 {
+    let col = |m: &Mat4, j: usize| [m[0][j], m[1][j], m[2][j]];
+    let n = |v: [f64; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        v.map(|x| x / l)
+    };
+    let x = n(col(&m, 0));
+    let y0 = col(&m, 1);
+    let d = x[0] * y0[0] + x[1] * y0[1] + x[2] * y0[2];
+    let y = n([y0[0] - d * x[0], y0[1] - d * x[1], y0[2] - d * x[2]]);
+    let z = [
+        x[1] * y[2] - x[2] * y[1],
+        x[2] * y[0] - x[0] * y[2],
+        x[0] * y[1] - x[1] * y[0],
+    ];
+    for i in 0..3 {
+        m[i][0] = x[i];
+        m[i][1] = y[i];
+        m[i][2] = z[i];
+    }
+    m
 }

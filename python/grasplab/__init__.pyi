@@ -131,3 +131,40 @@ def render_grasp(
     size: Tuple[int, int] = (640, 480),
 ) -> npt.NDArray[np.uint8]:
     """(H, W, 3) RGB picture of a grasp."""
+
+class Simulation:
+    """A task scene stepped from Python (world frame, the scene's units).
+
+    Without ``tasks`` the hand holds its initial state until commanded; with
+    ``tasks=True`` the scene's task list drives it as ``simrun run`` does.
+    The drive is the scene's ``hand.drive`` (``kinematic`` or ``actuated``).
+    """
+
+    def __init__(self, scene_path: _Path, tasks: bool = False) -> None: ...
+    def step(
+        self,
+        n: int = 1,
+        palm: Optional[npt.ArrayLike] = None,
+        joint_targets: Optional[Mapping[str, Sequence[float]]] = None,
+    ) -> None:
+        """Commands the hand (palm 4×4 world pose; joint targets per finger),
+        then advances ``n`` steps. ValueError for a bad command, RuntimeError
+        once the watchdog has stopped the simulation."""
+    def observe(self) -> Dict[str, Any]:
+        """``time``, ``names``, ``poses`` (N,4,4), ``linear_velocity`` and
+        ``angular_velocity`` (N,3), ``joints`` and ``joint_targets`` (finger →
+        array), ``palm`` (4×4), ``links``, ``contact_forces`` (L,3) and
+        ``contacts`` [(link, body, force (3,))]: normal contact forces on the
+        hand's links from the other bodies in the last step."""
+    def render(self, size: Tuple[int, int] = (640, 480)) -> npt.NDArray[np.uint8]:
+        """(H, W, 3) RGB from the scene's camera."""
+    def body(self, name: str) -> Optional[int]:
+        """Body id by name (an index into ``poses``)."""
+    @property
+    def time(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def drive(self) -> Optional[str]: ...
+    @property
+    def tasks_done(self) -> bool: ...

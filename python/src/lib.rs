@@ -868,6 +868,178 @@ fn render_grasp<'py>(
     Ok(a.into_pyarray(py))
 }
 
+/// A task scene stepped from Python: `Simulation(scene_path, tasks=False)`.
+/// Without `tasks` the hand holds its initial state until `step` is given a
+/// `palm` (4×4 world pose) or `joint_targets` (dict finger → values); with
+/// `tasks=True` the scene's own task list drives it, as `simrun run` does.
+/// The drive is the scene's `hand.drive` (kinematic, or actuated servos).
+/// World frame, the scene's units; deterministic for the same calls.
+#[pyclass(module = "grasplab", unsendable)]
+struct Simulation {
+    inner: grasplab::scene::Simulation,
+}
+
+fn dict_of_rows<'py>(py: Python<'py>, rows: &[(String, Vec<f64>)]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (n, q) in rows {
+        d.set_item(n, Array1::from_vec(q.clone()).into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+fn vec3_array<'py>(py: Python<'py>, v: &[[f64; 3]]) -> Bound<'py, numpy::PyArray2<f64>> {
+    Array2::from_shape_fn((v.len(), 3), |(i, j)| v[i][j]).into_pyarray(py)
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (scene_path, tasks=false))]
+    fn new(scene_path: PathBuf, tasks: bool) -> PyResult<Self> {
+        let scene = grasplab::scene::Scene::load(&scene_path)
+            .map_err(|e| load_err(&scene_path, e.to_string()))?;
+        let inner = grasplab::scene::Simulation::new(scene, tasks)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Simulation { inner })
+    }
+
+    /// Commands the hand (`palm`: 4×4 world pose, `joint_targets`: dict
+    /// finger → values, each optional; what is not given keeps its last
+    /// command), then advances `n` steps of the scene's dt. Raises
+    /// `ValueError` for a bad command, `RuntimeError` once the watchdog has
+    /// stopped the simulation.
+    #[pyo3(signature = (n=1, palm=None, joint_targets=None))]
+    fn step(
+        &mut self,
+        n: u64,
+        palm: Option<Bound<'_, PyAny>>,
+        joint_targets: Option<Bound<'_, PyDict>>,
+    ) -> PyResult<()> {
+        let palm = palm.map(|p| mat_of(&p, "palm")).transpose()?;
+        let mut joints = Vec::new();
+        if let Some(d) = joint_targets {
+            for (k, v) in d.iter() {
+                let name: String = k.extract().map_err(|_| {
+                    PyValueError::new_err("joint_targets: keys must be finger names")
+                })?;
+                let q: Vec<f64> = v
+                    .call_method0("tolist")
+                    .and_then(|l| l.extract())
+                    .or_else(|_| v.extract())
+                    .or_else(|_| v.extract::<f64>().map(|x| vec![x]))
+                    .map_err(|_| {
+                        PyValueError::new_err(format!("joint_targets[{name:?}]: expected numbers"))
+                    })?;
+                joints.push((name, q));
+            }
+        }
+        if palm.is_some() || !joints.is_empty() {
+            self.inner
+                .command(palm, &joints)
+                .map_err(PyValueError::new_err)?;
+        }
+        self.inner
+            .step(n)
+            .map_err(pyo3::exceptions::PyRuntimeError::new_err)
+    }
+
+    /// The state now: `time`; per body (id order) `names`, `poses` (N, 4, 4),
+    /// `linear_velocity` and `angular_velocity` (N, 3); per finger `joints`
+    /// (values now) and `joint_targets` (commanded); `palm` (4×4, commanded);
+    /// per hand link with collision pieces `links` and `contact_forces`
+    /// (L, 3): the normal contact force on the link from the bodies that
+    /// are not the hand's, last step, world frame; `contacts`: the same by
+    /// touching body, a list of (link, body name, force (3,)).
+    fn observe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let o = self.inner.observe();
+        let d = PyDict::new(py);
+        d.set_item("time", o.time)?;
+        d.set_item("names", o.names.clone())?;
+        let poses = Array3::from_shape_fn((o.poses.len(), 4, 4), |(b, i, j)| o.poses[b][i][j]);
+        d.set_item("poses", poses.into_pyarray(py))?;
+        d.set_item("linear_velocity", vec3_array(py, &o.linear_velocity))?;
+        d.set_item("angular_velocity", vec3_array(py, &o.angular_velocity))?;
+        d.set_item("joints", dict_of_rows(py, &o.joints)?)?;
+        d.set_item("joint_targets", dict_of_rows(py, &o.joint_targets)?)?;
+        match &o.palm {
+            Some(p) => d.set_item("palm", mat_array(py, p))?,
+            None => d.set_item("palm", py.None())?,
+        }
+        d.set_item("links", o.links.clone())?;
+        d.set_item("contact_forces", vec3_array(py, &o.contact_forces))?;
+        let pairs = PyList::empty(py);
+        for (l, b, f) in &o.contacts {
+            pairs.append((
+                o.links[*l].clone(),
+                o.names[*b].clone(),
+                Array1::from_vec(f.to_vec()).into_pyarray(py),
+            ))?;
+        }
+        d.set_item("contacts", pairs)?;
+        Ok(d)
+    }
+
+    /// A picture from the scene's camera: (H, W, 3) uint8 RGB.
+    #[pyo3(signature = (size=(640, 480)))]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        size: (u32, u32),
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        if size.0 == 0 || size.1 == 0 {
+            return Err(PyValueError::new_err("size: both sides must be > 0"));
+        }
+        let img = self
+            .inner
+            .render(size)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let (w, h) = (img.width as usize, img.height as usize);
+        let a = Array3::from_shape_fn((h, w, 3), |(y, x, c)| img.rgba[(y * w + x) * 4 + c]);
+        Ok(a.into_pyarray(py))
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// The scene's time step, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.scene().spec.world.dt
+    }
+
+    /// `"kinematic"`, `"actuated"`, or None without a hand.
+    #[getter]
+    fn drive(&self) -> Option<&'static str> {
+        self.inner.drive().map(|d| match d {
+            grasplab::physics::hand::Drive::Kinematic => "kinematic",
+            grasplab::physics::hand::Drive::Actuated => "actuated",
+        })
+    }
+
+    /// Whether the scene's tasks are done (False when Python drives).
+    #[getter]
+    fn tasks_done(&self) -> bool {
+        self.inner.tasks_done()
+    }
+
+    /// Body id by name (`poses[id]`), None when there is no such body.
+    fn body(&self, name: &str) -> Option<usize> {
+        self.inner.world().find(name)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation({:?}, t={:.4} s, {} bodies)",
+            self.inner.scene().name(),
+            self.inner.time(),
+            self.inner.world().bodies.len()
+        )
+    }
+}
+
 /// The grasplab Python module.
 #[pymodule]
 fn _grasplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -880,6 +1052,7 @@ fn _grasplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Hand>()?;
     m.add_class::<Mesh>()?;
     m.add_class::<Grasp>()?;
+    m.add_class::<Simulation>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

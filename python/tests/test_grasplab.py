@@ -185,3 +185,99 @@ def test_render_grasp_is_an_rgb_picture():
     img = grasplab.render_grasp(h, m, g, size=(160, 120))
     assert img.shape == (120, 160, 3) and img.dtype == np.uint8
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 20, "a picture, not a flat colour"
+
+
+# --- Simulation: a control loop in Python -----------------------------------
+
+SCENE = ROOT / "scenes" / "control" / "grip_sphere.ron"
+
+
+def load_example():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "force_feedback", ROOT / "python" / "examples" / "force_feedback.py"
+    )
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+def test_force_feedback_grip_lifts_the_sphere_and_a_weak_one_loses_it():
+    ex = load_example()
+    strong = ex.grip_and_lift(3e5)
+    # Held by friction alone, the sphere rises with the palm.
+    assert abs(strong["palm_rise"] - 10.0) < 1e-9
+    assert abs(strong["rise"] - 10.0) < 0.3, strong["rise"]
+    # The rule holds each finger's force near its target.
+    for f, v in strong["end_forces"].items():
+        assert abs(v - 3e5) < 0.05 * 3e5, (f, v)
+    # A tenth of that cannot carry m·g ≈ 3.5e5 at μ = 1: it slips.
+    weak = ex.grip_and_lift(3e4)
+    assert weak["rise"] < 8.0, weak["rise"]
+
+
+def test_simulation_is_deterministic_and_observes_shapes():
+    def run():
+        sim = grasplab.Simulation(str(SCENE))
+        palm = sim.observe()["palm"].copy()
+        for k in range(30):
+            p = palm.copy()
+            p[2, 3] -= 0.2 * k
+            sim.step(2, palm=p, joint_targets={"finger2": [0.01 * k] * 3})
+        return sim, sim.observe()
+
+    (sim, a), (_, b) = run(), run()
+    n = len(a["names"])
+    assert a["poses"].shape == (n, 4, 4) and a["linear_velocity"].shape == (n, 3)
+    assert a["contact_forces"].shape == (len(a["links"]), 3)
+    assert abs(sim.time - 60 * sim.dt) < 1e-12
+    assert sim.drive == "kinematic"
+    # The kinematic drive has exactly its (clamped) command.
+    assert np.array_equal(a["joints"]["finger2"], np.full(3, 0.29))
+    for k in ("poses", "linear_velocity", "angular_velocity", "contact_forces"):
+        assert np.array_equal(a[k], b[k]), k
+    img = sim.render((160, 120))
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8 and img.std() > 1.0
+
+
+def test_simulation_bad_commands_raise(tmp_path):
+    sim = grasplab.Simulation(str(SCENE))
+    with pytest.raises(ValueError, match="no such finger"):
+        sim.step(joint_targets={"thumb": [0.0, 0.0, 0.0]})
+    with pytest.raises(ValueError, match="3 joints"):
+        sim.step(joint_targets={"finger1": [0.0]})
+    bad = np.eye(4)
+    bad[0, 3] = np.nan
+    with pytest.raises(ValueError, match="palm"):
+        sim.step(palm=bad)
+    with pytest.raises(FileNotFoundError):
+        grasplab.Simulation(str(tmp_path / "missing.ron"))
+    broken = tmp_path / "broken.ron"
+    broken.write_text(SCENE.read_text().replace("drive: kinematic", "drive: magnetic"))
+    with pytest.raises(ValueError, match="broken.ron"):
+        grasplab.Simulation(str(broken))
+    # A scene driven by its own tasks refuses Python's commands.
+    tasks = grasplab.Simulation(str(ROOT / "scenes" / "falling_boxes.ron"), tasks=True)
+    z0 = tasks.observe()["poses"][:, 2, 3].copy()
+    tasks.step(30)
+    assert (tasks.observe()["poses"][:, 2, 3] < z0 - 1e-3).any()  # boxes fall
+    assert (tasks.observe()["poses"][:, 2, 3] <= z0 + 1e-9).all()
+    with pytest.raises(ValueError):
+        tasks.step(palm=np.eye(4))
+
+
+def test_simulation_actuated_drive_servos_reach_their_targets(tmp_path):
+    scene = tmp_path / "actuated.ron"
+    text = SCENE.read_text().replace("drive: kinematic", "drive: actuated")
+    text = text.replace('"../../hands/', '"' + str(ROOT / "hands") + "/")
+    scene.write_text(text)
+    sim = grasplab.Simulation(str(scene))
+    assert sim.drive == "actuated"
+    q = {"finger1": [0.3, 0.2, 0.1], "finger2": [-0.2, 0.0, 0.4], "finger3": [0.5, 0.5, 0.5]}
+    sim.step(round(1.0 / sim.dt), joint_targets=q)
+    o = sim.observe()
+    for f, v in q.items():
+        # Free of contact, the servos settle on their targets.
+        assert np.allclose(o["joints"][f], v, atol=1e-4), (f, o["joints"][f])
+        assert np.array_equal(o["joint_targets"][f], np.array(v))

@@ -14,7 +14,142 @@
 
 use super::{ArticulationJoint, BodyKind, Material, World};
 use crate::model::hand::{Hand, HandState};
-use crate::model::kinematics::{mul, Mat4};
+use crate::model::kinematics::{mul, JointKind, Mat4};
+use serde::{Deserialize, Serialize};
+
+/// How a simulated hand's joints are driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Drive {
+    /// Joints follow their targets exactly (kinematic bodies: the thesis's hand).
+    #[default]
+    Kinematic,
+    /// Joints are effort-limited position servos of a multibody (thesis §8.2).
+    Actuated,
+}
+
+impl Drive {
+    /// `"kinematic"` or `"actuated"`.
+    pub fn parse(s: &str) -> Option<Drive> {
+        match s {
+            "kinematic" => Some(Drive::Kinematic),
+            "actuated" => Some(Drive::Actuated),
+            _ => None,
+        }
+    }
+}
+
+/// The actuated drive's servo settings, in SI units, converted to a world's
+/// units by `length_unit` and `mass_unit` (one description shared by
+/// `simrun validate`'s protocol and the task scenes' `hand.actuators`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Actuators {
+    /// World length units per metre (100: centimetres, the thesis scenes').
+    pub length_unit: f64,
+    /// World mass units per kilogram (1000: grams; with centimetres a
+    /// density of 1 is water's).
+    pub mass_unit: f64,
+    /// Effort of joints the hand does not rate (N·m revolute, N prismatic).
+    pub default_effort: f64,
+    /// Every joint's effort limit is multiplied by this.
+    pub effort_scale: f64,
+    /// A revolute servo reaches its effort limit at this position error, rad.
+    pub saturation_angle: f64,
+    /// A prismatic servo reaches its effort limit at this position error, m.
+    pub saturation_length: f64,
+    /// Servo damping ÷ stiffness, s.
+    pub servo_damping_time: f64,
+    /// Reflected rotor inertia of each revolute joint (MuJoCo's
+    /// `armature`), kg·m².
+    pub armature: f64,
+    /// The same for prismatic joints, kg.
+    pub armature_prismatic: f64,
+}
+
+impl Default for Actuators {
+    fn default() -> Self {
+        Actuators {
+            length_unit: 100.0,
+            mass_unit: 1000.0,
+            default_effort: 1.0,
+            effort_scale: 1.0,
+            saturation_angle: 0.004,
+            saturation_length: 0.0002,
+            servo_damping_time: 0.02,
+            armature: 0.01,
+            armature_prismatic: 0.01,
+        }
+    }
+}
+
+impl Actuators {
+    /// Checks every value; the error is `(field, message)`.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        for (n, v, zero_ok) in [
+            ("length_unit", self.length_unit, false),
+            ("mass_unit", self.mass_unit, false),
+            ("default_effort", self.default_effort, false),
+            ("effort_scale", self.effort_scale, false),
+            ("saturation_angle", self.saturation_angle, false),
+            ("saturation_length", self.saturation_length, false),
+            ("servo_damping_time", self.servo_damping_time, true),
+            ("armature", self.armature, true),
+            ("armature_prismatic", self.armature_prismatic, true),
+        ] {
+            let ok = v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0));
+            if !ok {
+                let want = if zero_ok { ">= 0" } else { "> 0" };
+                return Err((n.into(), format!("must be finite and {want}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The servo of every finger row of `hand`, in world units (torque
+    /// mass·length²/s², force mass·length/s²): the joint's rated effort
+    /// (its own, its mimic leader's, or `default_effort`) × `effort_scale`;
+    /// stiffness = effort ÷ saturation error; damping = stiffness ×
+    /// `servo_damping_time`.
+    pub fn servos(&self, hand: &Hand) -> Vec<Vec<Servo>> {
+        let (u, m) = (self.length_unit, self.mass_unit);
+        hand.fingers
+            .iter()
+            .map(|fin| {
+                let js = &fin.chain.joints;
+                js.iter()
+                    .map(|j| {
+                        let rated = j
+                            .effort
+                            .or_else(|| j.mimic.and_then(|mm| js[mm.joint].effort))
+                            .unwrap_or(self.default_effort)
+                            * self.effort_scale;
+                        let (max_force, sat, armature) = match j.kind {
+                            JointKind::Revolute => (
+                                rated * m * u * u,
+                                self.saturation_angle,
+                                self.armature * m * u * u,
+                            ),
+                            JointKind::Prismatic => (
+                                rated * m * u,
+                                self.saturation_length * u,
+                                self.armature_prismatic * m,
+                            ),
+                            JointKind::Fixed => (0.0, 1.0, 0.0),
+                        };
+                        let stiffness = max_force / sat;
+                        Servo {
+                            max_force,
+                            stiffness,
+                            damping: stiffness * self.servo_damping_time,
+                            armature,
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
 
 /// The hand's bodies in a world.
 pub struct SimHand {
@@ -283,7 +418,9 @@ impl SimHand {
             world.set_kinematic(p, &self.state.palm);
         }
         if let Some(b) = self.base {
-            world.set_kinematic(b, &self.state.palm);
+            // The fingers follow the root at the start of the step, the
+            // palm's colliders during it: the fingers lead by one step.
+            world.move_root(b, &self.state.palm);
         }
         if let Some(servos) = &self.servos {
             for (f, rows) in servos.iter().enumerate() {

@@ -328,6 +328,24 @@ impl World {
         self.world.bodies[h].set_next_kinematic_position(next);
     }
 
+    /// Moves the kinematic root of an articulation (see
+    /// [`World::articulate`]) to `pose` now, so its links follow from this
+    /// step on. rapier writes a multibody's link poses, its root's included,
+    /// at the start of each step from the root's current pose, which
+    /// overwrites a next kinematic pose (measured: a root given only
+    /// [`World::set_kinematic`] never moved its fingers).
+    pub fn move_root(&mut self, id: usize, pose: &Mat4) {
+        if self.bodies[id].removed.is_some() {
+            return;
+        }
+        let h = self.bodies[id].handle;
+        let mut p = pose_of(pose);
+        if p.rotation.dot(self.world.bodies[h].position().rotation) < 0.0 {
+            p.rotation = -p.rotation;
+        }
+        self.world.bodies[h].set_position(p, true);
+    }
+
     /// The normal contact force (length·mass/s² units) between bodies `a` and
     /// `b` in the last step: the solver's accumulated normal impulses of the
     /// step ÷ dt (checked against m·g for a resting box in the tests).
@@ -541,6 +559,46 @@ impl World {
             Some(_) => 0.0,
             None => self.world.bodies[self.bodies[id].handle].linvel().length(),
         }
+    }
+
+    /// The linear velocity (length/s, world) and angular velocity (rad/s,
+    /// world) of body `id` (zero once removed).
+    pub fn velocity(&self, id: usize) -> ([f64; 3], [f64; 3]) {
+        match self.bodies[id].removed {
+            Some(_) => ([0.0; 3], [0.0; 3]),
+            None => {
+                let b = &self.world.bodies[self.bodies[id].handle];
+                let (v, w) = (b.linvel(), b.angvel());
+                ([v.x, v.y, v.z], [w.x, w.y, w.z])
+            }
+        }
+    }
+
+    /// The normal contact force (world, length·mass/s²) that the bodies
+    /// `others` exerted on body `id` in the last step: each contact pair's
+    /// normal impulses along its normal ÷ dt, signed so that it pushes `id`
+    /// away from the others (a box resting on the floor feels +z·m·g).
+    pub fn contact_force_on(&self, id: usize, others: &[usize]) -> [f64; 3] {
+        let mut sum = [0.0; 3];
+        for &ca in &self.bodies[id].colliders {
+            for &o in others {
+                if o == id {
+                    continue;
+                }
+                for &cb in &self.bodies[o].colliders {
+                    if let Some(p) = self.world.narrow_phase.contact_pair(ca, cb) {
+                        // rapier's manifold normal points from collider1 to
+                        // collider2; the impulse pushes collider2 along it.
+                        let i = p.total_impulse();
+                        let s = if p.collider1 == ca { -1.0 } else { 1.0 };
+                        sum[0] += s * i.x;
+                        sum[1] += s * i.y;
+                        sum[2] += s * i.z;
+                    }
+                }
+            }
+        }
+        sum.map(|v| v / self.settings.dt)
     }
 
     /// Body id by name.

@@ -197,6 +197,9 @@ fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
         if !(h.friction >= 0.0) {
             return bad("hand.friction", "must be ≥ 0");
         }
+        if let Err((f, m)) = h.actuators.check() {
+            return bad(&format!("hand.actuators.{f}"), &m);
+        }
     }
     Ok(())
 }

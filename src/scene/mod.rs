@@ -16,10 +16,12 @@ pub mod grasps;
 pub mod load;
 mod motion;
 pub mod run;
+pub mod sim;
 pub mod spec;
 pub mod task;
 
 pub use checks::matches;
 pub use load::{CompiledShape, Scene, SceneBody};
 pub use run::{run, RunOptions};
+pub use sim::{Observation, Simulation};
 pub use spec::{BodySpec, CameraSpec, Check, FrameSpec, Generator, HandSpec, TaskScene, WorldSpec};

@@ -16,7 +16,7 @@ use super::task::{Action, Controller, Grasp};
 use crate::error::{Error, LoadError};
 use crate::geom::Mat4;
 use crate::model::TriMesh;
-use crate::physics::hand::SimHand;
+use crate::physics::hand::{Drive, SimHand};
 use crate::physics::{BodyKind, Material, World, WorldSettings};
 use crate::render::frames::FrameWriter;
 use crate::render::{Backend, Camera};
@@ -43,7 +43,7 @@ pub struct RunOptions {
 }
 
 /// What was drawn: a world body, its render mesh and colour.
-type DrawItem = (usize, Arc<TriMesh>, [f32; 3]);
+pub type DrawItem = (usize, Arc<TriMesh>, [f32; 3]);
 
 /// Stage 1: the world and the scene's bodies (body id = index in the scene).
 /// Returns the world and one draw item per body.
@@ -112,8 +112,30 @@ pub fn add_hand(
         angular_damping: 0.0,
         mass: None,
     };
-    let h = SimHand::add(world, model.clone(), state, "hand", material)
-        .map_err(|e| scene.error("hand", e))?;
+    let h = match spec.drive {
+        Drive::Kinematic => SimHand::add(world, model.clone(), state, "hand", material),
+        Drive::Actuated => {
+            // As in `simrun validate --drive actuated`: hand–object contacts
+            // are dynamic–dynamic, given the stiffer softness rapier gives
+            // contacts with kinematic bodies (every contact of the world).
+            world.set_contact_softness(60.0, 10.0);
+            let a = &spec.actuators;
+            // Rows without collision pieces: a 5 mm ball of the hand's density.
+            let r = 0.005 * a.length_unit;
+            let m = material.density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+            SimHand::add_actuated(
+                world,
+                model.clone(),
+                state,
+                "hand",
+                material,
+                &a.servos(model),
+                m,
+                r,
+            )
+        }
+    }
+    .map_err(|e| scene.error("hand", e))?;
     for (i, f) in h.hand.fingers.iter().enumerate() {
         for (l, id) in h.links[i].iter().enumerate() {
             if let Some(id) = id {
@@ -215,14 +237,7 @@ impl Output {
         };
         // Only after every check: a refused run leaves no folder behind.
         crate::error::create_dir(&dir)?;
-        let camera = Camera {
-            eye: s.camera.eye,
-            target: s.camera.target,
-            up: s.camera.up,
-            fov_y_deg: s.camera.fov_y_deg,
-            width: size.0,
-            height: size.1,
-        };
+        let camera = camera(scene, size);
         Ok(Output {
             dir,
             writer,
@@ -241,25 +256,7 @@ impl Output {
         if !step.is_multiple_of(self.every) {
             return Ok(());
         }
-        let scene = RenderScene {
-            items: self
-                .items
-                .iter()
-                .map(|(h, m, c)| Item {
-                    mesh: m.clone(),
-                    pose: world.pose(*h),
-                    color: *c,
-                    unlit: false,
-                })
-                .collect(),
-            camera: self.camera,
-            light_dir: [-0.4, 0.3, -1.0],
-            ground: None,
-            grid: 10.0,
-            background: [0.93, 0.94, 0.96],
-            shadows: true,
-            msaa: false,
-        };
+        let scene = picture(&self.items, world, self.camera);
         wr.submit(
             self.dir.join(format!("frame_{:06}.png", self.frames)),
             scene,
@@ -274,6 +271,42 @@ impl Output {
             wr.finish()?;
         }
         Ok(())
+    }
+}
+
+/// The scene's camera for frames of `size` pixels.
+pub fn camera(scene: &Scene, size: (u32, u32)) -> Camera {
+    let c = &scene.spec.camera;
+    Camera {
+        eye: c.eye,
+        target: c.target,
+        up: c.up,
+        fov_y_deg: c.fov_y_deg,
+        width: size.0,
+        height: size.1,
+    }
+}
+
+/// The world as the frames draw it: every draw item at its body's pose,
+/// seen by `camera`.
+pub fn picture(items: &[DrawItem], world: &World, camera: Camera) -> RenderScene {
+    RenderScene {
+        items: items
+            .iter()
+            .map(|(h, m, c)| Item {
+                mesh: m.clone(),
+                pose: world.pose(*h),
+                color: *c,
+                unlit: false,
+            })
+            .collect(),
+        camera,
+        light_dir: [-0.4, 0.3, -1.0],
+        ground: None,
+        grid: 10.0,
+        background: [0.93, 0.94, 0.96],
+        shadows: true,
+        msaa: false,
     }
 }
 

@@ -144,6 +144,15 @@ pub struct HandSpec {
     /// Colour.
     #[serde(default = "d_hand_color")]
     pub color: [f32; 3],
+    /// How the joints are driven: `kinematic` (default; the thesis's hand,
+    /// infinitely strong) or `actuated` (effort-limited joint servos of a
+    /// rapier multibody, the palm kinematic; see `actuators`).
+    #[serde(default)]
+    pub drive: crate::physics::hand::Drive,
+    /// The actuated drive's servos (SI efforts from the hand file, converted
+    /// by `length_unit`/`mass_unit`; defaults: centimetres and grams).
+    #[serde(default)]
+    pub actuators: crate::physics::hand::Actuators,
 }
 
 fn d_hand_color() -> [f32; 3] {

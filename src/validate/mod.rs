@@ -44,7 +44,7 @@ use crate::model::hand::{Hand, HandState};
 use crate::model::kinematics::{inverse, mul, JointKind, IDENTITY};
 use crate::model::shape::Pose;
 use crate::model::TriMesh;
-use crate::physics::hand::{Servo, SimHand};
+use crate::physics::hand::{Actuators, Servo, SimHand};
 use crate::physics::{BodyKind, Material, World, WorldSettings};
 use crate::synthesis::{quality_of, GraspContact, Source};
 use serde::{Deserialize, Serialize};
@@ -114,26 +114,7 @@ pub struct Protocol {
     pub armature_prismatic: f64,
 }
 
-/// How the hand's joints are driven.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Drive {
-    /// Joints follow their targets exactly (kinematic bodies).
-    Kinematic,
-    /// Joints are effort-limited position servos of a multibody.
-    Actuated,
-}
-
-impl Drive {
-    /// `"kinematic"` or `"actuated"`.
-    pub fn parse(s: &str) -> Option<Drive> {
-        match s {
-            "kinematic" => Some(Drive::Kinematic),
-            "actuated" => Some(Drive::Actuated),
-            _ => None,
-        }
-    }
-}
+pub use crate::physics::hand::Drive;
 
 impl Default for Protocol {
     fn default() -> Self {
@@ -166,6 +147,21 @@ impl Default for Protocol {
 }
 
 impl Protocol {
+    /// The protocol's actuator settings (masses in kg: densities are kg/m³).
+    pub fn actuators(&self) -> Actuators {
+        Actuators {
+            length_unit: self.length_unit,
+            mass_unit: 1.0,
+            default_effort: self.default_effort,
+            effort_scale: self.effort_scale,
+            saturation_angle: self.saturation_angle,
+            saturation_length: self.saturation_length,
+            servo_damping_time: self.servo_damping_time,
+            armature: self.armature,
+            armature_prismatic: self.armature_prismatic,
+        }
+    }
+
     /// Checks every value; the error is `(field, message)`.
     pub fn check(&self) -> Result<(), (String, String)> {
         for (n, v) in [
@@ -570,40 +566,7 @@ impl Validator<'_> {
 
     /// The actuated drive's servos per finger and row (scene units).
     pub fn servos(&self) -> Vec<Vec<Servo>> {
-        let p = &self.protocol;
-        let u = p.length_unit;
-        self.hand
-            .fingers
-            .iter()
-            .map(|fin| {
-                let js = &fin.chain.joints;
-                js.iter()
-                    .map(|j| {
-                        let rated = j
-                            .effort
-                            .or_else(|| j.mimic.and_then(|m| js[m.joint].effort))
-                            .unwrap_or(p.default_effort)
-                            * p.effort_scale;
-                        let (max_force, sat, armature) = match j.kind {
-                            JointKind::Revolute => {
-                                (rated * u * u, p.saturation_angle, p.armature * u * u)
-                            }
-                            JointKind::Prismatic => {
-                                (rated * u, p.saturation_length * u, p.armature_prismatic)
-                            }
-                            JointKind::Fixed => (0.0, 1.0, 0.0),
-                        };
-                        let stiffness = max_force / sat;
-                        Servo {
-                            max_force,
-                            stiffness,
-                            damping: stiffness * p.servo_damping_time,
-                            armature,
-                        }
-                    })
-                    .collect()
-            })
-            .collect()
+        self.protocol.actuators().servos(self.hand)
     }
 
     fn material(&self) -> Material {

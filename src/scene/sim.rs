@@ -1,0 +1,274 @@
+//! A task scene stepped by the caller's own control loop (the thesis's last
+//! future-work item, §8.2: control design tools coupled to the simulation).
+//!
+//! [`Simulation::new`] builds what [`super::run`] builds (the world, the
+//! synthesized grasps, the hand with the scene's `hand.drive`), then the
+//! caller alternates [`Simulation::command`] (a palm pose and joint targets),
+//! [`Simulation::step`] and [`Simulation::observe`] (body poses and
+//! velocities, joint values, per-link contact forces), and may draw the
+//! world with [`Simulation::render`]. With `tasks` the scene's own task list
+//! drives the hand instead, exactly as `simrun run` does.
+//!
+//! Frames and units are the scene's (world frame, its length unit, seconds,
+//! radians). The same calls give the same numbers: nothing here is random.
+
+use super::load::Scene;
+use super::run::{add_hand, build_world, camera, picture, start_controller, DrawItem};
+use super::task::Controller;
+use crate::error::Error;
+use crate::model::hand::HandState;
+use crate::model::kinematics::Mat4;
+use crate::physics::hand::{Drive, SimHand};
+use crate::physics::World;
+use crate::render::{Backend, Image, Renderer};
+
+/// A scene being stepped by its caller.
+pub struct Simulation {
+    scene: Scene,
+    world: World,
+    hand: Option<SimHand>,
+    items: Vec<DrawItem>,
+    ctrl: Option<Controller>,
+    /// The hand command held until the next [`Simulation::command`].
+    target: Option<HandState>,
+    renderer: Option<Renderer>,
+    stopped: Option<String>,
+    hand_ids: Vec<usize>,
+    others: Vec<usize>,
+}
+
+/// What [`Simulation::observe`] reads (world frame, scene units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Every body's name, in id order (the scene's bodies first, then the
+    /// hand's `hand/palm`, `hand/<finger>/<link>`, and with the actuated
+    /// drive the collider-less `hand/base`).
+    pub names: Vec<String>,
+    /// Every body's world pose.
+    pub poses: Vec<Mat4>,
+    /// Every body's linear velocity, length/s.
+    pub linear_velocity: Vec<[f64; 3]>,
+    /// Every body's angular velocity, rad/s.
+    pub angular_velocity: Vec<[f64; 3]>,
+    /// Per finger (the hand's order): its name and actuated joint values now
+    /// (the actuated drive reads the multibody; the kinematic drive has
+    /// exactly the command).
+    pub joints: Vec<(String, Vec<f64>)>,
+    /// Per finger: the commanded joint values (limits and couplings applied).
+    pub joint_targets: Vec<(String, Vec<f64>)>,
+    /// The palm pose commanded.
+    pub palm: Option<Mat4>,
+    /// The hand's links with collision pieces (`palm`, `<finger>/<link>`).
+    pub links: Vec<String>,
+    /// Per link: the normal contact force on it from every body that is not
+    /// the hand's, in the last step (mass·length/s², world).
+    pub contact_forces: Vec<[f64; 3]>,
+    /// The same forces by touching body: `(link index, body id, force)` for
+    /// every link–body pair in contact (non-zero force), links in order.
+    pub contacts: Vec<(usize, usize, [f64; 3])>,
+}
+
+impl Simulation {
+    /// Builds the scene's world, grasps and hand, and checks the start as
+    /// `simrun run` does (bad input: an error naming the file and place).
+    /// With `tasks`, the scene's task list drives the hand on every step;
+    /// else the hand holds its initial state until commanded.
+    pub fn new(scene: Scene, tasks: bool) -> Result<Self, Error> {
+        let (mut world, mut items) = build_world(&scene)?;
+        let grasps = super::grasps::synthesize(&scene)?;
+        let hand = add_hand(&scene, &mut world, &grasps, &mut items)?;
+        let ctrl = start_controller(&scene, &world, grasps, hand.is_some() || !tasks)?;
+        let hand_ids: Vec<usize> = hand
+            .as_ref()
+            .map(|h| {
+                let mut ids: Vec<usize> = h.names.iter().map(|(_, id)| *id).collect();
+                ids.extend(h.palm);
+                ids.extend(h.base);
+                ids.extend(h.links.iter().flatten().flatten());
+                ids.sort_unstable();
+                ids.dedup();
+                ids
+            })
+            .unwrap_or_default();
+        let others = (0..world.bodies.len())
+            .filter(|i| hand_ids.binary_search(i).is_err())
+            .collect();
+        let target = hand.as_ref().map(|h| h.state.clone());
+        Ok(Simulation {
+            scene,
+            world,
+            hand,
+            items,
+            ctrl: tasks.then_some(ctrl),
+            target,
+            renderer: None,
+            stopped: None,
+            hand_ids,
+            others,
+        })
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The world (read-only: bodies, time, steps).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The hand in the world, if the scene has one.
+    pub fn hand(&self) -> Option<&SimHand> {
+        self.hand.as_ref()
+    }
+
+    /// The hand's drive (`None` without a hand).
+    pub fn drive(&self) -> Option<Drive> {
+        self.scene.spec.hand.as_ref().map(|h| h.drive)
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.world.time
+    }
+
+    /// Whether the scene's task list is done (false when the caller drives).
+    pub fn tasks_done(&self) -> bool {
+        self.ctrl.as_ref().is_some_and(|c| c.done())
+    }
+
+    /// Commands the hand from the next step on: the palm pose (world;
+    /// `None` keeps the last) and joint targets per finger name (fingers not
+    /// named keep theirs). The kinematic drive reaches the command at the
+    /// end of the next step (so a controller commands small increments); the
+    /// actuated drive's servos pull toward it within their effort limits.
+    /// Values are clamped into the joint limits. The error names the finger
+    /// or value.
+    pub fn command(
+        &mut self,
+        palm: Option<Mat4>,
+        joints: &[(String, Vec<f64>)],
+    ) -> Result<(), String> {
+        if self.ctrl.is_some() {
+            return Err("the scene's tasks drive the hand (made with tasks=true)".into());
+        }
+        let (Some(h), Some(t)) = (&self.hand, &mut self.target) else {
+            return Err("the scene has no hand".into());
+        };
+        let mut next = t.clone();
+        if let Some(p) = palm {
+            if p.iter().flatten().any(|v| !v.is_finite()) {
+                return Err("palm: not finite".into());
+            }
+            next.palm = p;
+        }
+        for (name, q) in joints {
+            let f = h.hand.finger(name).ok_or_else(|| {
+                let known: Vec<&str> = h.hand.fingers.iter().map(|f| f.name.as_str()).collect();
+                format!("joint_targets[{name:?}]: no such finger (the hand has {known:?})")
+            })?;
+            let dof = h.hand.fingers[f].dof();
+            if q.len() != dof {
+                return Err(format!(
+                    "joint_targets[{name:?}]: {} values for {dof} joints",
+                    q.len()
+                ));
+            }
+            if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+                return Err(format!("joint_targets[{name:?}][{i}]: not finite"));
+            }
+            next.joints[f] = q.clone();
+        }
+        *t = crate::physics::hand::clamp_state(&h.hand, next);
+        Ok(())
+    }
+
+    /// Advances `n` steps of the scene's `dt`, the hand driven by the last
+    /// command (or by the tasks). A step the watchdog stops (NaN, a body out
+    /// of bounds, a runaway speed) ends the simulation: this and every later
+    /// call return the reason.
+    pub fn step(&mut self, n: u64) -> Result<(), String> {
+        for _ in 0..n {
+            if let Some(s) = &self.stopped {
+                return Err(format!("the simulation was stopped: {s}"));
+            }
+            if let Some(h) = self.hand.as_mut() {
+                let state = match self.ctrl.as_mut() {
+                    Some(c) => c.next(&self.world, h, self.scene.spec.world.dt, self.world.time),
+                    None => self.target.clone().expect("a hand has a target"),
+                };
+                h.drive(&mut self.world, state);
+            }
+            if let Err(e) = self.world.step() {
+                let s = e.to_string();
+                self.stopped = Some(s.clone());
+                return Err(format!("the simulation was stopped: {s}"));
+            }
+            if let (Some(c), Some(h)) = (self.ctrl.as_mut(), &self.hand) {
+                c.observe(&self.world, h);
+            }
+        }
+        Ok(())
+    }
+
+    /// The state now (see [`Observation`]).
+    pub fn observe(&self) -> Observation {
+        let w = &self.world;
+        let n = w.bodies.len();
+        let (lin, ang): (Vec<_>, Vec<_>) = (0..n).map(|i| w.velocity(i)).unzip();
+        let mut o = Observation {
+            time: w.time,
+            names: w.bodies.iter().map(|b| b.name.clone()).collect(),
+            poses: (0..n).map(|i| w.pose(i)).collect(),
+            linear_velocity: lin,
+            angular_velocity: ang,
+            joints: Vec::new(),
+            joint_targets: Vec::new(),
+            palm: None,
+            links: Vec::new(),
+            contact_forces: Vec::new(),
+            contacts: Vec::new(),
+        };
+        if let Some(h) = &self.hand {
+            let names = h.hand.fingers.iter().map(|f| f.name.clone());
+            o.joints = names.clone().zip(h.joint_values(w)).collect();
+            o.joint_targets = names.zip(h.state.joints.clone()).collect();
+            o.palm = Some(h.state.palm);
+            for (l, (name, id)) in h.names.iter().enumerate() {
+                o.links.push(name.clone());
+                let mut total = [0.0; 3];
+                for &b in &self.others {
+                    let f = w.contact_force_on(*id, &[b]);
+                    if f != [0.0; 3] {
+                        o.contacts.push((l, b, f));
+                        for k in 0..3 {
+                            total[k] += f[k];
+                        }
+                    }
+                }
+                o.contact_forces.push(total);
+            }
+        }
+        o
+    }
+
+    /// Ids of the hand's bodies (sorted).
+    pub fn hand_ids(&self) -> &[usize] {
+        &self.hand_ids
+    }
+
+    /// A picture of the world now from the scene's camera, `size` pixels
+    /// (the renderer starts on the first call: software Vulkan/GL where
+    /// there is no GPU).
+    pub fn render(&mut self, size: (u32, u32)) -> Result<Image, Error> {
+        if self.renderer.is_none() {
+            self.renderer = Some(Renderer::new(Backend::from_env(None)?)?);
+        }
+        let r = self.renderer.as_ref().expect("just made");
+        let scene = picture(&self.items, &self.world, camera(&self.scene, size));
+        Ok(r.render(&scene)?)
+    }
+}
