@@ -56,3 +56,8 @@ print(f"| quality_batch, {N} grasps, 1 thread | {t1:.3f} s | {N / t1:.0f} grasps
 print(f"| quality_batch, {N} grasps, 2 threads | {t2:.3f} s | {N / t2 / 2:.0f} grasps/s per core ({t1 / t2:.2f}×) |")
 print(f"| scipy ConvexHull ε, {M} grasps, 1 thread | {ts:.3f} s | {M / ts:.0f} grasps/s |")
 print(f"quality_batch per core ÷ scipy: {(N / t1) / (M / ts):.0f}×; largest |ε − ε_scipy| over {M}: {np.abs(ours - theirs).max():.2e}")
+# The per-call overhead: one call's median against the per-grasp cost of the
+# same computation inside Rust (quality_batch on one thread, no Python per grasp).
+rust_per_grasp = t1 / N
+print(f"per-call overhead of grasplab.quality: {(per_call - rust_per_grasp) * 1e6:.0f} µs "
+      f"({per_call * 1e6:.0f} µs per call vs {rust_per_grasp * 1e6:.0f} µs per grasp in Rust, {per_call / rust_per_grasp:.2f}×)")
