@@ -348,6 +348,15 @@ fn load_err(path: &Path, msg: String) -> PyErr {
     }
 }
 
+/// An RGBA8 image as a (H, W, 3) uint8 array (alpha dropped).
+fn rgb_array<'py>(
+    py: Python<'py>,
+    img: &grasplab::render::Image,
+) -> Bound<'py, numpy::PyArray3<u8>> {
+    let (w, h) = (img.width as usize, img.height as usize);
+    Array3::from_shape_fn((h, w, 3), |(y, x, c)| img.rgba[(y * w + x) * 4 + c]).into_pyarray(py)
+}
+
 fn mat_array<'py>(py: Python<'py>, m: &Mat4) -> Bound<'py, numpy::PyArray2<f64>> {
     Array2::from_shape_fn((4, 4), |(i, j)| m[i][j]).into_pyarray(py)
 }
@@ -824,16 +833,7 @@ fn render_grasp<'py>(
     let g: grasplab::validate::GraspInput =
         serde_json::from_value(v).map_err(|e| PyValueError::new_err(format!("grasp: {e}")))?;
     let h = &hand.inner;
-    let joints: Vec<Vec<f64>> = h
-        .fingers
-        .iter()
-        .map(|f| {
-            g.joints
-                .get(&f.name)
-                .cloned()
-                .unwrap_or_else(|| f.profiles.iter().map(|p| p.start).collect())
-        })
-        .collect();
+    let joints = h.named_joints(&g.joints);
     let img = py
         .detach(|| -> Result<grasplab::render::Image, String> {
             let r = grasplab::render::Renderer::new(
@@ -863,9 +863,7 @@ fn render_grasp<'py>(
             r.render(&scene).map_err(|e| e.to_string())
         })
         .map_err(PyValueError::new_err)?;
-    let (w, hh) = (img.width as usize, img.height as usize);
-    let a = Array3::from_shape_fn((hh, w, 3), |(y, x, c)| img.rgba[(y * w + x) * 4 + c]);
-    Ok(a.into_pyarray(py))
+    Ok(rgb_array(py, &img))
 }
 
 /// A task scene stepped from Python: `Simulation(scene_path, tasks=False)`.
@@ -993,9 +991,7 @@ impl Simulation {
             .inner
             .render(size)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let (w, h) = (img.width as usize, img.height as usize);
-        let a = Array3::from_shape_fn((h, w, 3), |(y, x, c)| img.rgba[(y * w + x) * 4 + c]);
-        Ok(a.into_pyarray(py))
+        Ok(rgb_array(py, &img))
     }
 
     /// Simulated time, s.

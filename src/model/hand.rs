@@ -302,6 +302,29 @@ impl Hand {
         self.fingers.iter().position(|f| f.name == name)
     }
 
+    /// Every finger's open posture: the starts of its joint profiles (the
+    /// search's pre-shape), hand order.
+    pub fn profile_starts(&self) -> Vec<Vec<f64>> {
+        self.fingers
+            .iter()
+            .map(|f| f.profiles.iter().map(|p| p.start).collect())
+            .collect()
+    }
+
+    /// Joint vectors in finger order from values by finger name: the named
+    /// fingers' values as given (not checked: for pictures), the others at
+    /// their open posture ([`Hand::profile_starts`]).
+    pub fn named_joints(
+        &self,
+        named: &std::collections::BTreeMap<String, Vec<f64>>,
+    ) -> Vec<Vec<f64>> {
+        self.fingers
+            .iter()
+            .zip(self.profile_starts())
+            .map(|(f, open)| named.get(&f.name).cloned().unwrap_or(open))
+            .collect()
+    }
+
     /// The state with the palm at `palm` and every joint at 0 clamped into its limits.
     pub fn rest_state(&self, palm: Mat4) -> HandState {
         let mut s = HandState {

@@ -339,12 +339,7 @@ impl Validator<'_> {
         named: &BTreeMap<String, Vec<f64>>,
         what: &str,
     ) -> Result<Vec<Vec<f64>>, String> {
-        let mut q: Vec<Vec<f64>> = self
-            .hand
-            .fingers
-            .iter()
-            .map(|f| f.profiles.iter().map(|p| p.start).collect())
-            .collect();
+        let mut q = self.hand.profile_starts();
         for (name, v) in named {
             let f = self
                 .hand
@@ -448,12 +443,7 @@ impl Validator<'_> {
             }
         };
         let pre = match &g.pregrasp {
-            None => self
-                .hand
-                .fingers
-                .iter()
-                .map(|f| f.profiles.iter().map(|p| p.start).collect())
-                .collect(),
+            None => self.hand.profile_starts(),
             Some(m) => match self.joints(m, "pregrasp") {
                 Ok(q) => q,
                 Err(e) => {

@@ -312,16 +312,7 @@ pub fn report(
             }
             let (_, _, h, m) = last.as_ref().expect("loaded");
             let meshes = GraspMeshes::new(h, m);
-            let joints: Vec<Vec<f64>> = h
-                .fingers
-                .iter()
-                .map(|f| {
-                    g.joints
-                        .get(&f.name)
-                        .cloned()
-                        .unwrap_or_else(|| f.profiles.iter().map(|p| p.start).collect())
-                })
-                .collect();
+            let joints = h.named_joints(&g.joints);
             let spec = grasplab::mechanics::ConeSpec {
                 model: h.contact_model,
                 edges: h.edges,
