@@ -565,3 +565,64 @@ fn open_dataset_meshes_are_planned_on_with_a_warning_and_units_are_checked() {
     ]);
     assert!(err.contains("far smaller than the hand"), "{err}");
 }
+
+#[test]
+fn an_approach_cone_keeps_every_palm_on_its_side_and_an_empty_cone_is_an_error() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let hand = Hand::load(&root.join("hands/rowdy.ron"), None).unwrap();
+    let sphere = TriMesh::load(&root.join("objects/sphere.stl"), 1.0).unwrap();
+    let cone = planner::ApproachCone {
+        dir: [0.0, 0.0, 2.0],
+        max_deg: 20.0,
+    };
+    let settings = PlanSettings {
+        attempts: 16,
+        grasps: 4,
+        approach_cone: Some(cone),
+        ..Default::default()
+    };
+    let axis = planner::approach_axis(&hand);
+    let r = planner(&hand, &sphere, settings.clone()).run(2).unwrap();
+    assert!(!r.grasps.is_empty(), "{:?}", r.warnings);
+    for g in &r.grasps {
+        let n = g.approach.normal;
+        let deg = n[2].clamp(-1.0, 1.0).acos().to_degrees();
+        assert!(deg <= 20.0 + 1e-9, "sample normal {n:?} is {deg}° from +z");
+        // The palm's approach axis (object frame) points down, within the cone.
+        let m = g.palm;
+        let d: Vec<f64> = (0..3)
+            .map(|k| (0..3).map(|j| m[k][j] * axis[j]).sum())
+            .collect();
+        let down = (-d[2] / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()).acos();
+        assert!(down.to_degrees() <= 20.0 + 1e-6, "{}", down.to_degrees());
+    }
+    // Without the cone the same seed samples the whole surface.
+    let all = planner(
+        &hand,
+        &sphere,
+        PlanSettings {
+            approach_cone: None,
+            ..settings.clone()
+        },
+    )
+    .run(2)
+    .unwrap();
+    assert!(all
+        .grasps
+        .iter()
+        .any(|g| g.approach.normal[2].acos().to_degrees() > 20.0));
+    // A cone no face of a box points into: a clear error, not a panic.
+    let block = TriMesh::load(&root.join("objects/block.stl"), 1.0).unwrap();
+    let none = PlanSettings {
+        approach_cone: Some(planner::ApproachCone {
+            dir: [1.0, 1.0, 1.0],
+            max_deg: 5.0,
+        }),
+        ..settings
+    };
+    let e = planner(&hand, &block, none).run(1).unwrap_err().to_string();
+    assert!(
+        e.contains("no triangle") && e.contains("approach cone"),
+        "{e}"
+    );
+}

@@ -274,6 +274,29 @@ fn bad_task_lists_are_reported_before_simulating() {
             ),
             "profiles[\"finger1\"][0]",
         ),
+        (
+            scene.replace(r#"avoid: ["pedestal_a"],"#, r#"avoid: ["pedestal_a"], from_above_deg: 20.0,"#),
+            "settings of the automatic planner: leave out palm",
+        ),
+        (
+            scene.replace(
+                "palm: (xyz: (0.0, 0.0, 4.01), rpy: (3.141592653589793, 0.0, 0.0)),",
+                "",
+            ),
+            "chooses the finger order and open posture itself",
+        ),
+        (
+            scene
+                .replace("palm: (xyz: (0.0, 0.0, 4.01), rpy: (3.141592653589793, 0.0, 0.0)),", "planner: (attempts: 0),")
+                .replace(r#"search_order: ["finger2", "finger1", "finger3"],"#, ""),
+            "Synthesize \"sphere\".planner.attempts: must be in 1..=10000000",
+        ),
+        (
+            scene
+                .replace("palm: (xyz: (0.0, 0.0, 4.01), rpy: (3.141592653589793, 0.0, 0.0)),", "planner: (attempts: 8), from_above_deg: 0.0,")
+                .replace(r#"search_order: ["finger2", "finger1", "finger3"],"#, ""),
+            "no triangle",
+        ),
     ];
     for (i, (text, want)) in cases.iter().enumerate() {
         assert_ne!(text, &scene, "case {i} did not change the scene");

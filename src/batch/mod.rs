@@ -62,6 +62,30 @@ pub struct Manifest {
     /// Seeds: one item per object × hand × seed.
     #[serde(default = "seeds")]
     pub seeds: Vec<u64>,
+    /// Run a task scene per item: a template whose object body and hand
+    /// each item fills in (see [`SceneTemplate`]); its automatic
+    /// `Synthesize` is then the item's planning (with `plan`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<SceneTemplate>,
+}
+
+/// A task-scene template of a batch ([`crate::scene::template`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneTemplate {
+    /// The task scene file (relative to the manifest), in the hands' units.
+    pub file: String,
+    /// The dynamic body each item's object replaces (a `Synthesize` task
+    /// must plan on it).
+    pub body: String,
+    /// Set each object down with its lowest point at this world height, its
+    /// bounding box centred on the body's x, y (default: the mesh's own
+    /// origin at the body's pose).
+    #[serde(default)]
+    pub rest_z: Option<f64>,
+    /// Write each item's frames into `DIR/scenes/<id>/frames/` (default: none).
+    #[serde(default)]
+    pub frames: bool,
 }
 
 /// One object entry.
@@ -147,6 +171,8 @@ pub struct Batch {
     pub items: Vec<Item>,
     /// Manifest hash (64 hex).
     pub hash: String,
+    /// The scene template, parsed once (with its file), when the manifest has one.
+    pub template: Option<(crate::scene::TaskScene, PathBuf)>,
 }
 
 fn sha_hex(bytes: &[u8]) -> String {
@@ -247,8 +273,44 @@ pub struct Record {
     pub plan: Option<PlanSummary>,
     /// Validation.
     pub validation: Option<ValidationSummary>,
+    /// The task scene's outcome (with a scene template).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<SceneSummary>,
     /// Provenance.
     pub provenance: Provenance,
+}
+
+/// One check of a scene run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckBrief {
+    /// The check's name (`held`, `at_target_position`, …).
+    pub name: String,
+    /// Whether it passed.
+    pub passed: bool,
+    /// The measured value.
+    pub value: serde_json::Value,
+}
+
+/// What the item's task scene did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneSummary {
+    /// Every check passed.
+    pub passed: bool,
+    /// The checks.
+    pub checks: Vec<CheckBrief>,
+    /// Why the watchdog stopped the run, if it did.
+    pub stopped: Option<String>,
+    /// ε of the grasp the scene used (the planner's best that its
+    /// `from_above_deg` allows).
+    pub grasp_epsilon: Option<f64>,
+    /// Rank of that grasp among the planner's.
+    pub grasp_rank: Option<usize>,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Wall time of the simulation, s.
+    pub time_s: f64,
+    /// The full `result.json`, relative to the output folder.
+    pub result: String,
 }
 
 /// This build's git commit (build script), if known.
@@ -343,13 +405,32 @@ impl Batch {
             let bytes = read(format!("hands[{i}].path"), &p)?;
             hands.push((p, sha_hex(&bytes)));
         }
+        // The scene template: parsed and checked once, its bytes hashed.
+        let mut template = None;
+        let mut template_hash = None;
+        if let Some(t) = &manifest.scene {
+            let p = dir.join(&t.file);
+            let bytes = read("scene.file".into(), &p)?;
+            let label = p.display().to_string();
+            let text = String::from_utf8(bytes.clone())
+                .map_err(|_| err("scene.file".into(), format!("{label}: not UTF-8 text")))?;
+            let spec: crate::scene::TaskScene = crate::error::parse_ron(&label, &text)?;
+            crate::scene::template::check(&spec, &label, &t.body)?;
+            template_hash = Some(serde_json::json!({
+                "sha256": sha_hex(&bytes),
+                "body": t.body,
+                "rest_z": t.rest_z,
+                "frames": t.frames,
+            }));
+            template = Some((spec, p));
+        }
         let mut items = Vec::new();
         let mut seen = BTreeSet::new();
         for (label, path, scale, osha) in &objects {
             for (hi, (hpath, hsha)) in hands.iter().enumerate() {
                 let h = &manifest.hands[hi];
                 for &seed in &manifest.seeds {
-                    let settings = serde_json::json!({
+                    let mut settings = serde_json::json!({
                         "plan": PlanSettings { seed, ..manifest.plan.clone() },
                         "validate": manifest.validate,
                         "length_unit": h.length_unit,
@@ -357,6 +438,10 @@ impl Batch {
                         "contact": h.contact,
                         "package_root": h.package_root,
                     });
+                    if let Some(t) = &template_hash {
+                        // Only with a template: ids of plain manifests stay as they were.
+                        settings["scene"] = t.clone();
+                    }
                     let settings_hash = sha_hex(settings.to_string().as_bytes())[..16].to_string();
                     let name = Path::new(label)
                         .file_name()
@@ -400,6 +485,7 @@ impl Batch {
             file: file.to_string(),
             items,
             hash,
+            template,
         })
     }
 
@@ -420,7 +506,9 @@ impl Batch {
 
     /// Runs one item on `threads` threads: plan, then validate when asked.
     /// Never fails: an error becomes a `"failed"` record.
-    pub fn run_item(&self, item: &Item, threads: usize) -> Record {
+    /// A scene template writes the item's `result.json` (and frames when
+    /// asked) into `out/scenes/<id>/`.
+    pub fn run_item(&self, item: &Item, threads: usize, out: &Path) -> Record {
         let t0 = Instant::now();
         let h = &self.manifest.hands[item.hand];
         let mut rec = Record {
@@ -434,6 +522,7 @@ impl Batch {
             error: None,
             plan: None,
             validation: None,
+            scene: None,
             provenance: Provenance {
                 grasplab_version: env!("CARGO_PKG_VERSION").into(),
                 git_commit: git_commit(),
@@ -445,7 +534,11 @@ impl Batch {
                 threads,
             },
         };
-        if let Err(e) = self.plan_and_validate(item, h, threads, &mut rec) {
+        let done = match &self.template {
+            Some((spec, tfile)) => self.run_scene(item, h, spec, tfile, threads, out, &mut rec),
+            None => self.plan_and_validate(item, h, threads, &mut rec),
+        };
+        if let Err(e) = done {
             rec.status = "failed".into();
             rec.error = Some(e);
         }
@@ -477,69 +570,224 @@ impl Batch {
             LoadedPlan::from_file(&pf, &self.file, Path::new("")).map_err(|e| e.to_string())?;
         rec.hand_name = lp.hand.name.clone();
         let report = lp.planner().run(threads).map_err(|e| e.to_string())?;
-        let mut plan = PlanSummary {
-            attempts: report.attempts,
-            force_closure_attempts: report.force_closure_attempts,
-            grasps_found: report.grasps.len(),
-            best_epsilon: report.grasps.first().map(|g| g.epsilon),
-            time_s: report.time_s,
-            grasps: report
-                .grasps
-                .iter()
-                .map(|g| GraspBrief {
-                    rank: g.rank,
-                    palm_in_object: g.palm_in_object,
-                    joints: g.joints.clone(),
-                    epsilon: g.epsilon,
-                    success: None,
-                })
-                .collect(),
-        };
+        let mut plan = plan_summary(&report);
         if let Some(vs) = &self.manifest.validate {
-            let t0 = Instant::now();
-            let v = Validator {
-                hand: &lp.hand,
-                object: &lp.object,
-                protocol: Protocol {
-                    length_unit: h.length_unit,
-                    ..vs.protocol.clone()
-                },
-                spec: lp.spec,
-                convex: crate::validate::is_convex(&lp.object),
-                drive: vs.drive,
-                frames_per_test: 0,
-            };
-            let input: Vec<GraspInput> = report
-                .grasps
-                .iter()
-                .map(|g| GraspInput {
-                    palm_in_object: g.palm_in_object,
-                    joints: g.joints.clone(),
-                    pregrasp: None,
-                    epsilon: Some(g.epsilon),
-                })
-                .collect();
-            let out = validate_all(&v, &input, threads);
-            let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
-            for (g, o) in plan.grasps.iter_mut().zip(&out) {
-                g.success = o.error.is_none().then_some(o.success);
-            }
-            let ok = valid.iter().filter(|o| o.success).count();
-            let pairs: Vec<(f64, bool)> = valid
-                .iter()
-                .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
-                .collect();
-            rec.validation = Some(ValidationSummary {
-                drive: vs.drive,
-                validated: valid.len(),
-                succeeded: ok,
-                success_rate: (!valid.is_empty()).then(|| ok as f64 / valid.len() as f64),
-                epsilon_auc: auc(&pairs),
-                time_s: t0.elapsed().as_secs_f64(),
-            });
+            rec.validation = Some(validate_grasps(
+                vs, h, &lp.hand, &lp.object, lp.spec, &report, &mut plan, threads,
+            ));
         }
         rec.plan = Some(plan);
         Ok(())
+    }
+
+    /// The item through the scene template: filled in, planned by the
+    /// scene's automatic `Synthesize`, validated when asked, simulated.
+    #[allow(clippy::too_many_arguments)]
+    fn run_scene(
+        &self,
+        item: &Item,
+        h: &HandEntry,
+        spec: &crate::scene::TaskScene,
+        tfile: &Path,
+        threads: usize,
+        out: &Path,
+        rec: &mut Record,
+    ) -> Result<(), String> {
+        use crate::scene::template::{fill, Fill};
+        let t = self
+            .manifest
+            .scene
+            .as_ref()
+            .expect("a template has its entry");
+        let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        let (object, hand) = (abs(&item.object), abs(&item.hand_path));
+        let root = item.package_root.as_deref().map(abs);
+        let plan = PlanSettings {
+            seed: item.seed,
+            ..self.manifest.plan.clone()
+        };
+        let label = tfile.display().to_string();
+        let filled = fill(
+            spec,
+            &label,
+            &t.body,
+            &Fill {
+                object: &object,
+                scale: item.scale,
+                hand: &hand,
+                package_root: root.as_deref(),
+                contact: h.contact.as_ref(),
+                plan: &plan,
+                rest_z: t.rest_z,
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        let tdir = tfile.parent().unwrap_or(Path::new("."));
+        let scene =
+            crate::scene::Scene::from_spec(filled, &label, tdir).map_err(|e| e.to_string())?;
+        let model = scene.hand.as_ref().expect("a template has a hand");
+        rec.hand_name = model.name.clone();
+        let t0 = Instant::now();
+        let grasps =
+            crate::scene::grasps::synthesize_on(&scene, threads).map_err(|e| e.to_string())?;
+        // The template body's automatic synthesis is the item's planning.
+        let mut used = None;
+        for (g, a) in grasps.iter().zip(
+            scene
+                .spec
+                .tasks
+                .iter()
+                .filter(|a| matches!(a, crate::scene::task::Action::Synthesize { .. })),
+        ) {
+            if let crate::scene::task::Action::Synthesize {
+                object, contact, ..
+            } = a
+            {
+                if object == &t.body && g.planned.is_some() && used.is_none() {
+                    used = Some((g, contact.clone()));
+                }
+            }
+        }
+        let (g, contact) = used.ok_or("the template's Synthesize on its body did not plan")?;
+        let report = g.planned.as_ref().expect("checked above");
+        let mut plan = plan_summary(report);
+        if let Some(vs) = &self.manifest.validate {
+            let (cone, _) = crate::synthesis::scene::cone_spec(model, contact.as_ref())
+                .map_err(|(p, m)| format!("{p}: {m}"))?;
+            let body = scene
+                .bodies
+                .iter()
+                .find(|b| b.spec.name == t.body)
+                .expect("the template's body");
+            rec.validation = Some(validate_grasps(
+                vs,
+                h,
+                model,
+                &body.shape.mesh,
+                cone,
+                report,
+                &mut plan,
+                threads,
+            ));
+        }
+        let rank = report
+            .grasps
+            .iter()
+            .position(|p| p.palm == g.palm_in_object)
+            .map(|k| k + 1);
+        let epsilon = g.report.epsilon;
+        rec.plan = Some(plan);
+        let dir = out.join("scenes").join(&item.id);
+        let opts = crate::scene::RunOptions {
+            out: dir,
+            no_render: !t.frames,
+            fps: None,
+            size: None,
+            backend: None,
+            quiet: true,
+        };
+        let result =
+            crate::scene::run::run_grasps(&scene, &opts, grasps, t0).map_err(|e| e.to_string())?;
+        let checks = result["checks"]
+            .as_array()
+            .map(|cs| {
+                cs.iter()
+                    .map(|c| CheckBrief {
+                        name: c["name"].as_str().unwrap_or("").to_string(),
+                        passed: c["passed"] == true,
+                        value: c["value"].clone(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        rec.scene = Some(SceneSummary {
+            passed: result["passed"] == true,
+            checks,
+            stopped: result["stopped"].as_str().map(String::from),
+            grasp_epsilon: epsilon,
+            grasp_rank: rank,
+            sim_time_s: result["sim_time_s"].as_f64().unwrap_or(0.0),
+            time_s: t0.elapsed().as_secs_f64(),
+            result: format!("scenes/{}/result.json", item.id),
+        });
+        Ok(())
+    }
+}
+
+/// The record's planning summary of a planner run.
+fn plan_summary(report: &crate::synthesis::planner::PlanReport) -> PlanSummary {
+    PlanSummary {
+        attempts: report.attempts,
+        force_closure_attempts: report.force_closure_attempts,
+        grasps_found: report.grasps.len(),
+        best_epsilon: report.grasps.first().map(|g| g.epsilon),
+        time_s: report.time_s,
+        grasps: report
+            .grasps
+            .iter()
+            .map(|g| GraspBrief {
+                rank: g.rank,
+                palm_in_object: g.palm_in_object,
+                joints: g.joints.clone(),
+                epsilon: g.epsilon,
+                success: None,
+            })
+            .collect(),
+    }
+}
+
+/// Validates the planned grasps (marking each brief's `success`).
+#[allow(clippy::too_many_arguments)]
+fn validate_grasps(
+    vs: &ValidateSpec,
+    h: &HandEntry,
+    hand: &crate::model::hand::Hand,
+    object: &crate::model::TriMesh,
+    spec: crate::mechanics::ConeSpec,
+    report: &crate::synthesis::planner::PlanReport,
+    plan: &mut PlanSummary,
+    threads: usize,
+) -> ValidationSummary {
+    let t0 = Instant::now();
+    let v = Validator {
+        hand,
+        object,
+        protocol: Protocol {
+            length_unit: h.length_unit,
+            ..vs.protocol.clone()
+        },
+        spec,
+        convex: crate::validate::is_convex(object),
+        drive: vs.drive,
+        frames_per_test: 0,
+    };
+    let input: Vec<GraspInput> = report
+        .grasps
+        .iter()
+        .map(|g| GraspInput {
+            palm_in_object: g.palm_in_object,
+            joints: g.joints.clone(),
+            pregrasp: None,
+            epsilon: Some(g.epsilon),
+        })
+        .collect();
+    let out = validate_all(&v, &input, threads);
+    let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
+    for (g, o) in plan.grasps.iter_mut().zip(&out) {
+        g.success = o.error.is_none().then_some(o.success);
+    }
+    let ok = valid.iter().filter(|o| o.success).count();
+    let pairs: Vec<(f64, bool)> = valid
+        .iter()
+        .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
+        .collect();
+    ValidationSummary {
+        drive: vs.drive,
+        validated: valid.len(),
+        succeeded: ok,
+        success_rate: (!valid.is_empty()).then(|| ok as f64 / valid.len() as f64),
+        epsilon_auc: auc(&pairs),
+        time_s: t0.elapsed().as_secs_f64(),
     }
 }
 
@@ -692,6 +940,8 @@ pub struct SummaryRow {
     pub plan_time_s: f64,
     /// Validation time, s (sum).
     pub validate_time_s: f64,
+    /// Task scenes passed ÷ task scenes run (scene templates only).
+    pub scene_pass_rate: Option<f64>,
 }
 
 /// Reads every record of `out` and checks coverage: `(records in item
@@ -758,6 +1008,7 @@ pub fn collect(batch: &Batch, out: &Path, shards: Option<usize>) -> (Vec<Record>
 pub fn summarize(records: &[Record]) -> Vec<SummaryRow> {
     let mut rows: Vec<SummaryRow> = Vec::new();
     let mut counts: Vec<(usize, usize)> = Vec::new(); // validated, succeeded
+    let mut scenes: Vec<(usize, usize)> = Vec::new(); // run, passed
     for r in records {
         let k = match rows
             .iter()
@@ -775,8 +1026,10 @@ pub fn summarize(records: &[Record]) -> Vec<SummaryRow> {
                     success_rate: None,
                     plan_time_s: 0.0,
                     validate_time_s: 0.0,
+                    scene_pass_rate: None,
                 });
                 counts.push((0, 0));
+                scenes.push((0, 0));
                 rows.len() - 1
             }
         };
@@ -797,9 +1050,14 @@ pub fn summarize(records: &[Record]) -> Vec<SummaryRow> {
             counts[k].1 += v.succeeded;
             row.validate_time_s += v.time_s;
         }
+        if let Some(sc) = &r.scene {
+            scenes[k].0 += 1;
+            scenes[k].1 += sc.passed as usize;
+        }
     }
-    for (row, (n, ok)) in rows.iter_mut().zip(counts) {
+    for ((row, (n, ok)), (ns, passed)) in rows.iter_mut().zip(counts).zip(scenes) {
         row.success_rate = (n > 0).then(|| ok as f64 / n as f64);
+        row.scene_pass_rate = (ns > 0).then(|| passed as f64 / ns as f64);
     }
     let mut sorted = rows;
     sorted.sort_by(|a, b| (&a.object, &a.hand).cmp(&(&b.object, &b.hand)));
@@ -817,11 +1075,11 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
     };
     let o = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
     let mut s = String::from(
-        "object,hand,items,failed,grasps_found,best_epsilon,success_rate,plan_time_s,validate_time_s\n",
+        "object,hand,items,failed,grasps_found,best_epsilon,success_rate,plan_time_s,validate_time_s,scene_pass_rate\n",
     );
     for r in rows {
         s += &format!(
-            "{},{},{},{},{},{},{},{:.3},{:.3}\n",
+            "{},{},{},{},{},{},{},{:.3},{:.3},{}\n",
             q(&r.object),
             q(&r.hand),
             r.items,
@@ -830,7 +1088,8 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
             o(r.best_epsilon),
             o(r.success_rate),
             r.plan_time_s,
-            r.validate_time_s
+            r.validate_time_s,
+            o(r.scene_pass_rate)
         );
     }
     s
@@ -918,7 +1177,7 @@ pub fn run_shard(
         .collect();
     let mut failed = 0;
     for it in &todo {
-        let rec = batch.run_item(it, threads);
+        let rec = batch.run_item(it, threads, out);
         if rec.status != "ok" {
             failed += 1;
         }

@@ -94,13 +94,14 @@ figcaption{font-size:small}.bad{color:#a00}</style>\n</head><body>\n";
         "success rate",
         "plan time (s)",
         "validation time (s)",
+        "scenes passed",
     ] {
         s += &format!("<th>{h}</th>");
     }
     s += "</tr></thead><tbody>\n";
     for r in rows {
         s += &format!(
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td></tr>\n",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td></tr>\n",
             esc(&r.object),
             esc(&r.hand),
             r.items,
@@ -109,7 +110,8 @@ figcaption{font-size:small}.bad{color:#a00}</style>\n</head><body>\n";
             num(r.best_epsilon, 4),
             r.success_rate.map(|x| format!("{:.0} %", 100.0 * x)).unwrap_or_else(|| "–".into()),
             r.plan_time_s,
-            r.validate_time_s
+            r.validate_time_s,
+            r.scene_pass_rate.map(|x| format!("{:.0} %", 100.0 * x)).unwrap_or_else(|| "–".into())
         );
     }
     s += "</tbody></table>\n<h2>Best grasps</h2>\n";
@@ -128,6 +130,36 @@ figcaption{font-size:small}.bad{color:#a00}</style>\n</head><body>\n";
     }
     if pictures.is_empty() {
         s += "<p>No grasps to show.</p>\n";
+    }
+    let scenes: Vec<&Record> = records.iter().filter(|r| r.scene.is_some()).collect();
+    if !scenes.is_empty() {
+        s += "<h2>Task scenes</h2>\n<ul id=\"scenes\">\n";
+        for r in scenes {
+            let sc = r.scene.as_ref().expect("filtered");
+            let failed: Vec<String> = sc
+                .checks
+                .iter()
+                .filter(|c| !c.passed)
+                .map(|c| format!("{} = {}", c.name, c.value))
+                .collect();
+            s += &format!(
+                "<li{}>{} × {} (seed {}): {}{}</li>\n",
+                if sc.passed { "" } else { " class=\"bad\"" },
+                esc(&r.object),
+                esc(&r.hand),
+                r.seed,
+                if sc.passed {
+                    "passed".to_string()
+                } else {
+                    format!("failed: {}", esc(&failed.join(", ")))
+                },
+                sc.stopped
+                    .as_ref()
+                    .map(|w| format!(" (stopped: {})", esc(w)))
+                    .unwrap_or_default()
+            );
+        }
+        s += "</ul>\n";
     }
     s += "<h2>Failures</h2>\n<ul id=\"failures\">\n";
     let mut any = false;

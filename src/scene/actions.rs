@@ -136,15 +136,31 @@ pub enum Action {
     /// Runs the grasp planner (issue 4's two stages) for the scene's hand and
     /// the body `object`, with the palm at `palm` in the object's frame; the
     /// grasp (palm relative to the object, joint values) is stored as `name`.
-    /// Runs before the simulation starts (it depends only on the models).
+    /// Without `palm`, the automatic planner (`simrun plan`: sampled palm
+    /// placements, automatic finger order and open posture, ranked distinct
+    /// grasps) runs with the `planner` settings and the best-ranked grasp
+    /// (that passes `from_above_deg`) is stored. Runs before the simulation
+    /// starts (it depends only on the models).
     Synthesize {
         /// Name of the stored grasp.
         name: String,
         /// Body planned on (its shape; its pose is ignored).
         object: String,
-        /// Palm pose in the object frame.
-        palm: Pose,
-        /// Finger search order (default: the hand's).
+        /// Palm pose in the object frame (absent: chosen by the automatic planner).
+        #[serde(default)]
+        palm: Option<Pose>,
+        /// Settings of the automatic planner (only without `palm`; default:
+        /// the planner's defaults).
+        #[serde(default)]
+        planner: Option<crate::synthesis::planner::PlanSettings>,
+        /// Automatic planner only: keep the grasps whose palm approaches from
+        /// above — its approach axis within this angle, degrees, of world −z
+        /// with the object at its start pose (the vertical descent of
+        /// `Approach`/`PickPlace` then meets the object head on).
+        #[serde(default)]
+        from_above_deg: Option<f64>,
+        /// Finger search order (default: the hand's; the automatic planner
+        /// chooses its own and refuses one given).
         #[serde(default)]
         search_order: Vec<String>,
         /// Contact model (default: the hand's).
@@ -265,6 +281,8 @@ pub struct Grasp {
     pub report: crate::synthesis::GraspReport,
     /// The squeeze used and how it was chosen (result.json's `squeeze` entry).
     pub squeeze: SqueezeReport,
+    /// The automatic planner's run, when it chose the palm.
+    pub planned: Option<crate::synthesis::planner::PlanReport>,
 }
 
 /// How a grasp's squeeze was chosen.

@@ -6,8 +6,10 @@
 use super::load::Scene;
 use super::task::{self, Action, Grasp};
 use crate::error::LoadError;
+use crate::geom::Mat4;
 use crate::model::shape::LinkGeometry;
 use crate::model::TriMesh;
+use crate::synthesis::planner::{approach_axis, ApproachCone, PlannedGrasp, Planner};
 use crate::synthesis::report::ReportContext;
 use crate::synthesis::scene::{cone_spec, floor_obstacle, resolve_profiles, search_order};
 use crate::synthesis::{plan, GraspReport, PlanInput};
@@ -17,8 +19,17 @@ fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
 }
 
 /// Runs every `Synthesize` action (before simulating: a grasp depends only on
-/// the models) and returns the stored grasps.
+/// the models) and returns the stored grasps; the automatic planner uses
+/// every core (its results do not depend on the thread count).
 pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    synthesize_on(scene, threads)
+}
+
+/// [`synthesize`] with the automatic planner on `threads` threads.
+pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadError> {
     let file = scene.file.as_str();
     let s = &scene.spec;
     let hand = scene.hand.as_ref();
@@ -28,6 +39,8 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             name,
             object,
             palm,
+            planner,
+            from_above_deg,
             search_order: names,
             contact,
             floor,
@@ -48,26 +61,10 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             .find(|b| &b.spec.name == object)
             .ok_or_else(|| err(file, &place, format!("no body named {object:?}")))?;
         let mesh = &b.shape.mesh;
-        let order =
-            search_order(hand, names).map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
         let (spec, mu) = cone_spec(hand, contact.as_ref())
             .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
-        let input = PlanInput {
-            hand,
-            object: mesh,
-            object_pose: crate::model::kinematics::IDENTITY,
-            palm: palm.matrix(),
-            order,
-            profiles: resolve_profiles(hand, profiles)
-                .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?,
-            spec,
-            mu,
-            torque_scale: crate::mechanics::TorqueScale::MaxRadius,
-            search: Default::default(),
-            volume: false,
-            obstacles: floor.map(floor_obstacle).into_iter().collect(),
-        };
-        let mut input = input;
+        let mut obstacles: Vec<(Mat4, LinkGeometry)> =
+            floor.map(floor_obstacle).into_iter().collect();
         let to_object = crate::model::kinematics::inverse(&b.spec.pose.matrix());
         for n in avoid {
             let o = scene
@@ -80,12 +77,136 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
                 mesh: TriMesh::default(),
             };
             let pose = crate::model::kinematics::mul(&to_object, &o.spec.pose.matrix());
-            input.obstacles.push((pose, g));
+            obstacles.push((pose, g));
         }
-        let r = plan(&input).map_err(|e| err(file, &place, e))?;
-        if let Some(f) = &r.failure {
-            return Err(err(file, &place, format!("no force-closure grasp: {f}")));
-        }
+        let (input, r, planned) = match palm {
+            Some(palm) => {
+                if planner.is_some() || from_above_deg.is_some() {
+                    return Err(err(
+                        file,
+                        &place,
+                        "planner and from_above_deg are settings of the automatic planner: leave out palm to use it",
+                    ));
+                }
+                let order = search_order(hand, names)
+                    .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
+                let input = PlanInput {
+                    hand,
+                    object: mesh,
+                    object_pose: crate::model::kinematics::IDENTITY,
+                    palm: palm.matrix(),
+                    order,
+                    profiles: resolve_profiles(hand, profiles)
+                        .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?,
+                    spec,
+                    mu,
+                    torque_scale: crate::mechanics::TorqueScale::MaxRadius,
+                    search: Default::default(),
+                    volume: false,
+                    obstacles,
+                };
+                let r = plan(&input).map_err(|e| err(file, &place, e))?;
+                if let Some(f) = &r.failure {
+                    return Err(err(file, &place, format!("no force-closure grasp: {f}")));
+                }
+                (input, r, None)
+            }
+            None => {
+                if !names.is_empty() || !profiles.is_empty() {
+                    return Err(err(
+                        file,
+                        &place,
+                        "the automatic planner (no palm given) chooses the finger order and open posture itself: leave out search_order and profiles",
+                    ));
+                }
+                let mut settings = planner.clone().unwrap_or_default();
+                let body = b.spec.pose.matrix();
+                if let Some(d) = from_above_deg {
+                    if settings.approach_cone.is_some() {
+                        return Err(err(
+                            file,
+                            &place,
+                            "give from_above_deg or planner.approach_cone, not both",
+                        ));
+                    }
+                    // World +z in the object frame: the palm comes from there.
+                    settings.approach_cone = Some(ApproachCone {
+                        dir: [body[2][0], body[2][1], body[2][2]],
+                        max_deg: *d,
+                    });
+                }
+                settings
+                    .check()
+                    .map_err(|(p, m)| err(file, &format!("{place}.planner.{p}"), m))?;
+                if let Some(d) = from_above_deg {
+                    if !(0.0..=180.0).contains(d) {
+                        return Err(err(
+                            file,
+                            &format!("{place}.from_above_deg"),
+                            "must be in [0, 180] degrees",
+                        ));
+                    }
+                }
+                let p = Planner {
+                    hand,
+                    object: mesh,
+                    object_name: object.clone(),
+                    spec,
+                    mu,
+                    torque_scale: crate::mechanics::TorqueScale::MaxRadius,
+                    obstacles: obstacles.clone(),
+                    settings,
+                };
+                let rep = p.run(threads).map_err(|e| err(file, &place, e))?;
+                let axis = approach_axis(hand);
+                // Each kept grasp's approach angle from straight down (world −z).
+                let tilt = |g: &PlannedGrasp| {
+                    let w = crate::model::kinematics::mul(&body, &g.palm);
+                    let d = [0, 1, 2].map(|k| (0..3).map(|j| w[k][j] * axis[j]).sum::<f64>());
+                    (-d[2] / crate::geom::norm(d))
+                        .clamp(-1.0, 1.0)
+                        .acos()
+                        .to_degrees()
+                };
+                let limit = from_above_deg.unwrap_or(f64::INFINITY);
+                let Some(g) = rep.grasps.iter().find(|g| tilt(g) <= limit) else {
+                    let tilts: Vec<String> = rep
+                        .grasps
+                        .iter()
+                        .map(|g| format!("{:.0}°", tilt(g)))
+                        .collect();
+                    return Err(err(
+                        file,
+                        &place,
+                        format!(
+                            "the automatic planner found no usable grasp: {} attempts, {} reached force closure, {} kept{}",
+                            rep.attempts,
+                            rep.force_closure_attempts,
+                            rep.grasps.len(),
+                            from_above_deg
+                                .map(|d| format!(" (approach angles from straight down: {}), none within from_above_deg {d}°", tilts.join(", ")))
+                                .unwrap_or_default()
+                        ),
+                    ));
+                };
+                let input = PlanInput {
+                    hand,
+                    object: mesh,
+                    object_pose: crate::model::kinematics::IDENTITY,
+                    palm: g.palm,
+                    order: rep.order.clone(),
+                    profiles: rep.profiles.clone(),
+                    spec,
+                    mu,
+                    torque_scale: crate::mechanics::TorqueScale::MaxRadius,
+                    search: Default::default(),
+                    volume: false,
+                    obstacles,
+                };
+                let r = g.result.clone();
+                (input, r, Some(rep))
+            }
+        };
         let open: Vec<Vec<f64>> = input
             .profiles
             .iter()
@@ -150,6 +271,7 @@ pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
             open,
             report,
             squeeze,
+            planned,
         });
     }
     Ok(out)

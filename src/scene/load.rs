@@ -51,8 +51,17 @@ impl Scene {
     /// Loads and compiles `path`; errors name the file and the place.
     pub fn load(path: &Path) -> Result<Scene, LoadError> {
         let file = path.display().to_string();
-        let (spec, specs) = parse(path)?;
+        let spec: TaskScene = read_ron(path)?;
         let dir = path.parent().unwrap_or(Path::new("."));
+        Scene::from_spec(spec, &file, dir)
+    }
+
+    /// Checks and compiles a scene already parsed (`file` names it in
+    /// errors; paths relative to `dir`) — e.g. a batch's template filled in
+    /// for one item.
+    pub fn from_spec(spec: TaskScene, file: &str, dir: &Path) -> Result<Scene, LoadError> {
+        let file = file.to_string();
+        let (spec, specs) = expand(&file, spec)?;
         let mut compiled: Vec<(Shape, Arc<CompiledShape>)> = Vec::new();
         let mut bodies = Vec::with_capacity(specs.len());
         let mut warnings = Vec::new();
@@ -82,10 +91,13 @@ impl Scene {
             bodies.push(SceneBody { spec: b, shape });
         }
         let hand = match &spec.hand {
-            Some(h) => Some(
-                Hand::load(&dir.join(&h.file), None)
-                    .map_err(|e| LoadError::new(&file, "hand", e))?,
-            ),
+            Some(h) => {
+                let root = h.package_root.as_ref().map(|r| dir.join(r));
+                Some(
+                    Hand::load(&dir.join(&h.file), root.as_deref())
+                        .map_err(|e| LoadError::new(&file, "hand", e))?,
+                )
+            }
             None => None,
         };
         Ok(Scene {
@@ -204,10 +216,9 @@ fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
     Ok(())
 }
 
-/// Parses a scene file and expands its generators into bodies (validated).
-fn parse(path: &Path) -> Result<(TaskScene, Vec<BodySpec>), LoadError> {
-    let file = path.display().to_string();
-    let s: TaskScene = read_ron(path)?;
+/// Validates a parsed scene and expands its generators into bodies.
+fn expand(file: &str, s: TaskScene) -> Result<(TaskScene, Vec<BodySpec>), LoadError> {
+    let file = file.to_string();
     if let Some(place) = crate::finite::first_non_finite(&s) {
         return Err(err(&file, &place, "value is not finite (NaN or infinite)"));
     }

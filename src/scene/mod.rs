@@ -19,6 +19,7 @@ pub mod run;
 pub mod sim;
 pub mod spec;
 pub mod task;
+pub mod template;
 
 pub use checks::matches;
 pub use load::{CompiledShape, Scene, SceneBody};

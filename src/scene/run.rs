@@ -368,10 +368,24 @@ impl Run<'_> {
 /// `"stopped"` string, and the call returns `Ok(false)`.
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     let t0 = Instant::now();
+    let grasps = super::grasps::synthesize(scene)?;
+    let result = run_grasps(scene, opts, grasps, t0)?;
+    Ok(result["passed"] == true)
+}
+
+/// [`run`] after the planning stage: simulates with `grasps` (from
+/// [`super::grasps::synthesize_on`]), writes frames and `result.json`, and
+/// returns the result (`"passed"`, `"checks"`, …); `t0` is when the run
+/// started (its `wall_time_s`).
+pub fn run_grasps(
+    scene: &Scene,
+    opts: &RunOptions,
+    grasps: Vec<Grasp>,
+    t0: Instant,
+) -> Result<serde_json::Value, Error> {
     let s = &scene.spec;
     let w = &s.world;
     let (mut world, mut items) = build_world(scene)?;
-    let grasps = super::grasps::synthesize(scene)?;
     let grasp_json: std::collections::BTreeMap<String, crate::synthesis::GraspReport> = grasps
         .iter()
         .map(|g| (g.name.clone(), g.report.clone()))
@@ -452,7 +466,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     if let Some(f) = &run.observed.failure {
         eprintln!("simrun: {}: the watchdog stopped the run: {f}", scene.file);
     }
-    Ok(passed)
+    Ok(result)
 }
 
 /// Stage 6: `out/result.json`, written atomically.

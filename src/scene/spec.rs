@@ -128,8 +128,12 @@ pub struct BodySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HandSpec {
-    /// Hand file (`.ron` or `.urdf`), relative to the scene.
+    /// Hand file (`.ron`, `.urdf` or MJCF `.xml`), relative to the scene.
     pub file: String,
+    /// Folder URDF `package://` paths resolve against (relative to the scene;
+    /// then `ROS_PACKAGE_PATH`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub package_root: Option<String>,
     /// Initial palm pose (world).
     #[serde(default)]
     pub palm: Pose,

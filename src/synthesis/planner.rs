@@ -87,6 +87,22 @@ pub struct PlanSettings {
     /// about `(steps + 1)^(joints − 1)` sweeps per finger, so this is the
     /// main speed/coverage trade-off for hands with many joints per finger.
     pub steps: Option<u32>,
+    /// Sample only surface points whose outward normal lies within
+    /// `max_deg` of `dir` (object frame): the palm, which approaches along
+    /// the inward normal, then comes from the `dir` side, e.g.
+    /// `(dir: (0, 0, 1), max_deg: 30)` = from above. Default: everywhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub approach_cone: Option<ApproachCone>,
+}
+
+/// A cone of approach directions (see [`PlanSettings::approach_cone`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ApproachCone {
+    /// Axis: the side the palm comes from (object frame; normalised).
+    pub dir: [f64; 3],
+    /// Half angle, degrees.
+    pub max_deg: f64,
 }
 
 impl Default for PlanSettings {
@@ -103,7 +119,57 @@ impl Default for PlanSettings {
             clear_closing: true,
             improve: true,
             steps: None,
+            approach_cone: None,
         }
+    }
+}
+
+impl PlanSettings {
+    /// Checks every value; `Err((field, message))`.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let s = self;
+        if s.grasps == 0 {
+            return Err(("grasps".into(), "must be ≥ 1".into()));
+        }
+        if s.attempts == 0 || s.attempts > 10_000_000 {
+            return Err(("attempts".into(), "must be in 1..=10000000".into()));
+        }
+        if s.steps
+            .is_some_and(|n| n == 0 || n > crate::model::hand::MAX_PROFILE_STEPS)
+        {
+            return Err(("steps".into(), "must be in 1..=10000".into()));
+        }
+        if s.rolls == 0 || s.rolls > 360 {
+            return Err(("rolls".into(), "must be in 1..=360".into()));
+        }
+        if s.standoffs.len() > 64 || s.standoffs.iter().any(|v| *v < 0.0) {
+            return Err(("standoffs".into(), "at most 64 values, each ≥ 0".into()));
+        }
+        if let Some(b) = s.time_budget_s {
+            if !(b > 0.0) {
+                return Err(("time_budget_s".into(), "must be > 0".into()));
+            }
+        }
+        if let Some(d) = s.min_distance {
+            if d < 0.0 {
+                return Err(("min_distance".into(), "must be ≥ 0".into()));
+            }
+        }
+        if !(s.min_angle_deg >= 0.0) {
+            return Err(("min_angle_deg".into(), "must be ≥ 0".into()));
+        }
+        if let Some(c) = &s.approach_cone {
+            if !(norm(c.dir) > 1e-12) {
+                return Err(("approach_cone.dir".into(), "must not be zero".into()));
+            }
+            if !(0.0..=180.0).contains(&c.max_deg) {
+                return Err((
+                    "approach_cone.max_deg".into(),
+                    "must be in [0, 180] degrees".into(),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -147,6 +213,13 @@ pub struct PlannedGrasp {
     pub time_s: f64,
     /// The approach that produced it.
     pub approach: ApproachReport,
+    /// The palm pose exactly (object frame; `palm_in_object` rounds it
+    /// through roll-pitch-yaw).
+    #[serde(skip)]
+    pub palm: Mat4,
+    /// The two-stage result of the attempt (contacts, stages, joints).
+    #[serde(skip)]
+    pub result: GraspResult,
 }
 
 /// What a planning run found.
@@ -203,6 +276,12 @@ pub struct PlanReport {
     pub warnings: Vec<String>,
     /// Ranked, distinct grasps.
     pub grasps: Vec<PlannedGrasp>,
+    /// The search order as finger indices.
+    #[serde(skip)]
+    pub order: Vec<usize>,
+    /// The joint profiles searched (open posture as their starts; `steps` applied).
+    #[serde(skip)]
+    pub profiles: Vec<Vec<JointProfile>>,
 }
 
 /// Everything the planner needs besides the settings.
@@ -467,12 +546,33 @@ fn rotation_between(a: [f64; 3], b: [f64; 3]) -> Mat4 {
     rot_axis(normalize(v), norm(v).atan2(c))
 }
 
-/// Area-weighted surface samples: `(point, outward unit normal)`.
-fn surface_samples(mesh: &TriMesh, seed: u64, count: usize) -> Vec<([f64; 3], [f64; 3])> {
+/// Area-weighted surface samples: `(point, outward unit normal)`; with a
+/// cone, only triangles whose outward normal lies in it (weight 0 else).
+fn surface_samples(
+    mesh: &TriMesh,
+    seed: u64,
+    count: usize,
+    cone: Option<&ApproachCone>,
+) -> Vec<([f64; 3], [f64; 3])> {
     let mut cdf = Vec::with_capacity(mesh.triangles.len());
     let mut total = 0.0;
+    let inside = |i: usize| match cone {
+        None => true,
+        Some(c) => {
+            let n = mesh.area_normal(i);
+            let (a, b) = (norm(n), norm(c.dir));
+            a > 0.0
+                && (dot(n, c.dir) / (a * b))
+                    .clamp(-1.0, 1.0)
+                    .acos()
+                    .to_degrees()
+                    <= c.max_deg
+        }
+    };
     for i in 0..mesh.triangles.len() {
-        total += mesh.double_area(i);
+        if inside(i) {
+            total += mesh.double_area(i);
+        }
         cdf.push(total);
     }
     let mut rng = SplitMix64::new(seed);
@@ -488,7 +588,7 @@ fn surface_samples(mesh: &TriMesh, seed: u64, count: usize) -> Vec<([f64; 3], [f
         let [a, b, c] = mesh.triangles[i].map(|k| mesh.vertices[k as usize]);
         let p = [0, 1, 2].map(|k| (1.0 - s) * a[k] + s * (1.0 - r2) * b[k] + s * r2 * c[k]);
         let n = mesh.area_normal(i);
-        if norm(n) > 0.0 {
+        if norm(n) > 0.0 && inside(i) {
             out.push((p, normalize(n)));
         }
     }
@@ -568,7 +668,21 @@ impl Planner<'_> {
             set.standoffs.clone()
         };
         let per_sample = rolls * standoffs.len();
-        let samples = surface_samples(self.object, set.seed, set.attempts.div_ceil(per_sample));
+        let samples = surface_samples(
+            self.object,
+            set.seed,
+            set.attempts.div_ceil(per_sample),
+            set.approach_cone.as_ref(),
+        );
+        if samples.is_empty() {
+            return Err(PlanError::NoSurface(match set.approach_cone {
+                Some(c) => format!(
+                    "no triangle of {} faces within {}° of the approach cone's direction {:?}",
+                    self.object_name, c.max_deg, c.dir
+                ),
+                None => format!("{}: the mesh has no triangle with area", self.object_name),
+            }));
+        }
         let palm_body = ConvexBody::from_geometry(&hand.palm);
         let threads = threads.max(1);
         let next = AtomicUsize::new(0);
@@ -776,6 +890,8 @@ impl Planner<'_> {
             min_angle_deg: set.min_angle_deg,
             warnings,
             grasps,
+            order,
+            profiles,
         })
     }
 
@@ -912,6 +1028,8 @@ impl Planner<'_> {
             closing_clear: r.closing_hit.is_none(),
             time_s: a.time_s,
             approach: a.approach.clone(),
+            palm,
+            result: r.clone(),
         }
     }
 }
@@ -999,40 +1117,9 @@ impl LoadedPlan {
         if let Some(place) = crate::finite::first_non_finite(plan) {
             return Err(err(&place, "value is not finite (NaN or infinite)".into()));
         }
-        let s = &plan.settings;
-        if s.grasps == 0 {
-            return Err(err("settings.grasps", "must be ≥ 1".into()));
-        }
-        if s.attempts == 0 || s.attempts > 10_000_000 {
-            return Err(err("settings.attempts", "must be in 1..=10000000".into()));
-        }
-        if s.steps
-            .is_some_and(|n| n == 0 || n > crate::model::hand::MAX_PROFILE_STEPS)
-        {
-            return Err(err("settings.steps", "must be in 1..=10000".into()));
-        }
-        if s.rolls == 0 || s.rolls > 360 {
-            return Err(err("settings.rolls", "must be in 1..=360".into()));
-        }
-        if s.standoffs.len() > 64 || s.standoffs.iter().any(|v| *v < 0.0) {
-            return Err(err(
-                "settings.standoffs",
-                "at most 64 values, each ≥ 0".into(),
-            ));
-        }
-        if let Some(b) = s.time_budget_s {
-            if !(b > 0.0) {
-                return Err(err("settings.time_budget_s", "must be > 0".into()));
-            }
-        }
-        if let Some(d) = s.min_distance {
-            if d < 0.0 {
-                return Err(err("settings.min_distance", "must be ≥ 0".into()));
-            }
-        }
-        if !(s.min_angle_deg >= 0.0) {
-            return Err(err("settings.min_angle_deg", "must be ≥ 0".into()));
-        }
+        plan.settings
+            .check()
+            .map_err(|(f, m)| err(&format!("settings.{f}"), m))?;
         if !(plan.scale > 0.0) {
             return Err(err("scale", "must be finite and positive".into()));
         }

@@ -130,6 +130,10 @@ pub enum PlanError {
         /// Actuated joints.
         dof: usize,
     },
+    /// No surface point to approach (no triangle with area, or none inside
+    /// the approach cone).
+    #[error("{0}")]
+    NoSurface(String),
     /// The object mesh cannot be queried.
     #[error(transparent)]
     Object(#[from] crate::collision::TargetError),
