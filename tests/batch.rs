@@ -664,3 +664,47 @@ fn a_template_sets_each_object_down_on_its_lowest_point() {
     let b = s.bodies.iter().find(|b| b.name == "object").unwrap();
     assert_eq!(b.pose.xyz, [-20.0, 0.0, 16.0]);
 }
+
+#[test]
+fn item_ids_follow_the_mesh_files_a_urdf_hand_names() {
+    let d = common::fresh_dir("batch-meshes");
+    let copy = |to: &Path| {
+        std::fs::create_dir_all(to.join("meshes")).unwrap();
+        for f in ["robot16.urdf", "meshes/palm.stl"] {
+            std::fs::copy(repo(&format!("hands/robot16/{f}")), to.join(f)).unwrap();
+        }
+        std::fs::copy(repo("objects/sphere.stl"), to.join("sphere.stl")).unwrap();
+        write(
+            to,
+            "m.ron",
+            r#"(objects: [(path: "sphere.stl", scale: 0.01)],
+  hands: [(path: "robot16.urdf", package_root: ".", length_unit: 1.0)])"#,
+        )
+    };
+    let ids = |m: &str| -> Vec<String> {
+        grasplab::batch::Batch::load(Path::new(m))
+            .unwrap()
+            .items
+            .iter()
+            .map(|i| i.id.clone())
+            .collect()
+    };
+    let (a, b) = (d.join("a"), d.join("b"));
+    let (ma, mb) = (copy(&a), copy(&b));
+    let hand = grasplab::model::hand::Hand::load(&a.join("robot16.urdf"), Some(&a)).unwrap();
+    assert_eq!(
+        hand.sources,
+        vec![a.join("meshes/palm.stl")],
+        "{:?}",
+        hand.sources
+    );
+    // The same content in another folder: the same ids.
+    assert_eq!(ids(&ma), ids(&mb));
+    // One float of the palm mesh changed (still a valid STL): new ids.
+    let stl = b.join("meshes/palm.stl");
+    let mut bytes = std::fs::read(&stl).unwrap();
+    bytes[84 + 12] ^= 1; // lowest mantissa byte of the first vertex's x
+    std::fs::write(&stl, &bytes).unwrap();
+    grasplab::model::hand::Hand::load(&b.join("robot16.urdf"), Some(&b)).unwrap();
+    assert_ne!(ids(&ma), ids(&mb));
+}

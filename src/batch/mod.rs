@@ -6,10 +6,12 @@
 //! **Item ids** come from the item's content, not its position: the SHA-256
 //! of a canonical JSON of the object file's bytes (its SHA-256), its name and
 //! scale, the hand file's bytes and its units, the plan and validation
-//! settings and the seed; the first 16 hex digits. Editing a mesh, a hand
-//! file or a setting gives new ids (old result files become *stale*);
-//! reordering or moving files does not. Meshes a URDF/MJCF hand references
-//! are not hashed (only the hand file itself).
+//! settings and the seed; the first 16 hex digits. The hand's content
+//! includes the mesh files it names (URDF visual and collision meshes, MJCF
+//! mesh assets, hand-file `Mesh` pieces); a scene template's content is its
+//! file's bytes (mesh files its *other* bodies name are not hashed). Editing
+//! a mesh, a hand file, a template or a setting gives new ids (old result
+//! files become *stale*); reordering or moving files does not.
 //!
 //! **Manifest hash**: the SHA-256 of the sorted item ids (one per line). An
 //! output folder remembers it (`DIR/batch.json`); running a different
@@ -403,7 +405,26 @@ impl Batch {
             }
             let p = dir.join(&h.path);
             let bytes = read(format!("hands[{i}].path"), &p)?;
-            hands.push((p, sha_hex(&bytes)));
+            let mut sha = sha_hex(&bytes);
+            // The mesh files the hand names are part of its content. A hand
+            // that does not load is hashed by its file alone (its items fail
+            // with the load error and the rest go on).
+            let root = h.package_root.as_ref().map(|r| dir.join(r));
+            let sources = crate::model::hand::Hand::load(&p, root.as_deref())
+                .map(|hand| hand.sources)
+                .unwrap_or_default();
+            if !sources.is_empty() {
+                let meshes: Vec<String> = sources
+                    .iter()
+                    .map(|m| std::fs::read(m).map(|b| sha_hex(&b)).unwrap_or_default())
+                    .collect();
+                sha = sha_hex(
+                    serde_json::json!({"file": sha, "meshes": meshes})
+                        .to_string()
+                        .as_bytes(),
+                );
+            }
+            hands.push((p, sha));
         }
         // The scene template: parsed and checked once, its bytes hashed.
         let mut template = None;

@@ -208,6 +208,10 @@ pub struct Hand {
     /// Load warnings, each naming file and element (dropped degenerate triangles,
     /// open meshes).
     pub warnings: Vec<String>,
+    /// The mesh files the hand file names (sorted, each once; URDF: every
+    /// link's visual and collision meshes, MJCF: every mesh asset) — what
+    /// besides the hand file itself its geometry depends on.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 /// A joint that follows a joint of another finger: `q[finger][joint] =
@@ -530,6 +534,21 @@ impl HandFile {
             }
             order
         };
+        let mut sources: Vec<std::path::PathBuf> = self
+            .palm
+            .iter()
+            .chain(
+                self.fingers
+                    .iter()
+                    .flat_map(|f| f.joints.iter().flat_map(|j| &j.geometry)),
+            )
+            .filter_map(|p| match &p.shape {
+                crate::model::shape::Shape::Mesh { file, .. } => Some(dir.join(file)),
+                _ => None,
+            })
+            .collect();
+        sources.sort();
+        sources.dedup();
         Ok(Hand {
             name: self.name.clone(),
             palm,
@@ -540,6 +559,7 @@ impl HandFile {
             edges: self.contact.edges,
             couplings: Vec::new(),
             warnings,
+            sources,
         })
     }
 

@@ -567,6 +567,14 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
     }
     let couplings = resolve_mimics(&mut fingers, pending, &file)?;
     default_profiles(&mut fingers);
+    let mut sources: Vec<PathBuf> = model
+        .assets
+        .meshes
+        .iter()
+        .filter_map(|m| m.file.as_ref().map(|f| cx.mesh_dir.join(f)))
+        .collect();
+    sources.sort();
+    sources.dedup();
     Ok(Hand {
         name: model.name.clone().unwrap_or_else(|| body_name(&model, top)),
         palm: palm_geo,
@@ -577,6 +585,7 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
         edges: 8,
         couplings,
         warnings: cx.warnings,
+        sources,
     })
 }
 

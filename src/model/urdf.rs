@@ -430,6 +430,22 @@ pub fn hand_from_urdf(
     }
     let couplings = resolve_mimics(&mut fingers, pending, file)?;
     default_profiles(&mut fingers);
+    let mut sources: Vec<std::path::PathBuf> = robot
+        .links
+        .iter()
+        .flat_map(|l| {
+            l.visual
+                .iter()
+                .map(|v| &v.geometry)
+                .chain(l.collision.iter().map(|c| &c.geometry))
+        })
+        .filter_map(|g| match g {
+            urdf_rs::Geometry::Mesh { filename, .. } => Some(resolve(filename, dirs.0, dirs.1)),
+            _ => None,
+        })
+        .collect();
+    sources.sort();
+    sources.dedup();
     Ok(Hand {
         name: robot.name.clone(),
         palm,
@@ -440,6 +456,7 @@ pub fn hand_from_urdf(
         edges: 8,
         couplings,
         warnings,
+        sources,
     })
 }
 
