@@ -658,7 +658,7 @@ fn a_template_sets_each_object_down_on_its_lowest_point() {
     let grasplab::scene::task::Action::Synthesize { palm, planner, .. } = &s.tasks[0] else {
         panic!("the first task synthesizes");
     };
-    assert!(palm.is_none() && planner.as_ref() == Some(&plan));
+    assert!(palm.is_none() && planner.as_deref() == Some(&plan));
     // Without rest_z the mesh's origin stays at the body's pose.
     let s = fill(&spec, "t.ron", "object", &f(None)).unwrap();
     let b = s.bodies.iter().find(|b| b.name == "object").unwrap();

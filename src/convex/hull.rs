@@ -26,26 +26,144 @@ use super::linalg::{det_in_place, dot, hyperplane_normal, norm, MAX_DIM};
 use super::support::PointSet;
 use crate::util::SplitMix64;
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::BinaryHeap;
 
-/// FxHash-style hasher for ridge keys (small arrays of vertex ids): the default
-/// SipHash is several times slower and its DoS resistance buys nothing here.
-#[derive(Default)]
-struct RidgeHasher(u64);
-impl Hasher for RidgeHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(4) {
-            let mut b = [0u8; 4];
-            b[..chunk.len()].copy_from_slice(chunk);
-            self.write_u32(u32::from_le_bytes(b));
+/// The ridges of the facets one insertion creates, waiting for their
+/// partner: an open-addressing table keyed by the ridge's `d − 2` vertices
+/// other than the new point (every such ridge contains it), cleared in O(1)
+/// by an epoch stamp and kept across insertions. Written by hand: a general
+/// `HashMap` spent a third of the ε computation hashing and comparing full
+/// fixed-size keys.
+struct RidgeTable {
+    slots: Vec<Slot>,
+    epoch: u32,
+    /// Entries inserted and not yet matched.
+    open: usize,
+    /// Slots used this epoch (matched ones stay as tombstones).
+    used: usize,
+}
+
+/// One slot: a ridge key (its `d − 2` sorted vertex ids), the new facet
+/// holding the ridge and the position `j` of the vertex opposite it there
+/// (`nf == u32::MAX`: matched, a tombstone), and the epoch that wrote it.
+#[derive(Clone, Copy)]
+struct Slot {
+    key: [u32; MAX_DIM - 2],
+    nf: u32,
+    j: u32,
+    stamp: u32,
+}
+
+impl RidgeTable {
+    /// A table without slots (a placeholder; never used).
+    fn empty() -> Self {
+        RidgeTable {
+            slots: Vec::new(),
+            epoch: 0,
+            open: 0,
+            used: 0,
         }
     }
-    fn write_u32(&mut self, i: u32) {
-        self.0 = (self.0.rotate_left(5) ^ i as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+
+    fn new() -> Self {
+        let mut t = Self::empty();
+        t.resize(1024);
+        t
+    }
+
+    fn resize(&mut self, cap: usize) {
+        self.slots = vec![
+            Slot {
+                key: [0; MAX_DIM - 2],
+                nf: u32::MAX,
+                j: 0,
+                stamp: 0,
+            };
+            cap
+        ];
+        self.epoch = 1;
+    }
+
+    /// Empties the table.
+    fn clear(&mut self) {
+        if self.epoch == u32::MAX {
+            self.slots.iter_mut().for_each(|s| s.stamp = 0);
+            self.epoch = 1;
+        } else {
+            self.epoch += 1;
+        }
+        self.open = 0;
+        self.used = 0;
+    }
+
+    #[inline]
+    fn hash(key: &[u32]) -> usize {
+        let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
+        for &v in key {
+            h = (h ^ v as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+        (h ^ (h >> 29)) as usize
+    }
+
+    /// Doubles the capacity, keeping the unmatched entries (`m`: key length).
+    fn grow(&mut self, m: usize) {
+        let e = self.epoch;
+        let live: Vec<Slot> = self
+            .slots
+            .iter()
+            .filter(|s| s.stamp == e && s.nf != u32::MAX)
+            .copied()
+            .collect();
+        self.resize(2 * self.slots.len());
+        let mask = self.slots.len() - 1;
+        for s in live {
+            let mut h = Self::hash(&s.key[..m]) & mask;
+            while self.slots[h].stamp == self.epoch {
+                h = (h + 1) & mask;
+            }
+            self.slots[h] = Slot {
+                stamp: self.epoch,
+                ..s
+            };
+        }
+        self.used = self.open;
+    }
+
+    /// The partner `(facet, j)` waiting under `key` (its first `m` ids,
+    /// sorted; removed), or `None` after storing `(nf, j)` under it.
+    #[inline]
+    fn match_or_insert(
+        &mut self,
+        key: &[u32; MAX_DIM - 2],
+        m: usize,
+        (nf, j): (u32, u32),
+    ) -> Option<(u32, u32)> {
+        if 2 * (self.used + 1) > self.slots.len() {
+            self.grow(m);
+        }
+        let mask = self.slots.len() - 1;
+        let mut h = Self::hash(&key[..m]) & mask;
+        loop {
+            let s = &mut self.slots[h];
+            if s.stamp != self.epoch {
+                *s = Slot {
+                    key: *key,
+                    nf,
+                    j,
+                    stamp: self.epoch,
+                };
+                self.open += 1;
+                self.used += 1;
+                return None;
+            }
+            if s.nf != u32::MAX && (0..m).all(|t| s.key[t] == key[t]) {
+                self.open -= 1;
+                let v = (s.nf, s.j);
+                s.nf = u32::MAX;
+                return Some(v);
+            }
+            h = (h + 1) & mask;
+        }
     }
 }
 
@@ -144,6 +262,29 @@ enum BuildError {
     TooLarge(usize),
 }
 
+/// The growable storage of a [`Polytope`], kept per thread between builds:
+/// one ε computation creates some 10⁴ facets, and fresh vectors each time
+/// cost page faults and copies (a tenth of the time).
+#[derive(Default)]
+struct Storage {
+    verts: Vec<u32>,
+    neigh: Vec<u32>,
+    normal: Vec<f64>,
+    offset: Vec<f64>,
+    alive: Vec<bool>,
+    vis_mark: Vec<u32>,
+    seen_mark: Vec<u32>,
+    ridges: Option<RidgeTable>,
+    stack: Vec<u32>,
+    last_visible: Vec<u32>,
+    last_new: Vec<u32>,
+    horizon: Vec<(u32, u32)>,
+}
+
+thread_local! {
+    static STORAGE: std::cell::RefCell<Storage> = std::cell::RefCell::new(Storage::default());
+}
+
 /// An incremental simplicial polytope over a borrowed point set.
 struct Polytope<'a> {
     d: usize,
@@ -159,11 +300,34 @@ struct Polytope<'a> {
     vis_mark: Vec<u32>,
     seen_mark: Vec<u32>,
     epoch: u32,
-    ridges: HashMap<[u32; MAX_DIM - 1], (u32, u32), BuildHasherDefault<RidgeHasher>>,
+    ridges: RidgeTable,
+    stack: Vec<u32>,
     last_visible: Vec<u32>,
     last_new: Vec<u32>,
     horizon: Vec<(u32, u32)>,
     max_facets: usize,
+}
+
+impl Drop for Polytope<'_> {
+    /// Hands the storage back to this thread for the next build.
+    fn drop(&mut self) {
+        let st = Storage {
+            verts: std::mem::take(&mut self.verts),
+            neigh: std::mem::take(&mut self.neigh),
+            normal: std::mem::take(&mut self.normal),
+            offset: std::mem::take(&mut self.offset),
+            alive: std::mem::take(&mut self.alive),
+            vis_mark: std::mem::take(&mut self.vis_mark),
+            seen_mark: std::mem::take(&mut self.seen_mark),
+            ridges: Some(std::mem::replace(&mut self.ridges, RidgeTable::empty())),
+            stack: std::mem::take(&mut self.stack),
+            last_visible: std::mem::take(&mut self.last_visible),
+            last_new: std::mem::take(&mut self.last_new),
+            horizon: std::mem::take(&mut self.horizon),
+        };
+        // A thread being torn down has no storage left to return to.
+        let _ = STORAGE.try_with(|s| *s.borrow_mut() = st);
+    }
 }
 
 impl<'a> Polytope<'a> {
@@ -256,26 +420,42 @@ impl<'a> Polytope<'a> {
                 interior[k] += pts[i as usize * d + k] / (d + 1) as f64;
             }
         }
+        let mut st = STORAGE.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        for v in [
+            &mut st.verts,
+            &mut st.neigh,
+            &mut st.vis_mark,
+            &mut st.seen_mark,
+        ] {
+            v.clear();
+        }
+        st.normal.clear();
+        st.offset.clear();
+        st.alive.clear();
         let mut poly = Polytope {
             d,
             pts,
-            verts: Vec::new(),
-            neigh: Vec::new(),
-            normal: Vec::new(),
-            offset: Vec::new(),
-            alive: Vec::new(),
+            verts: st.verts,
+            neigh: st.neigh,
+            normal: st.normal,
+            offset: st.offset,
+            alive: st.alive,
             n_alive: 0,
             interior,
             tol,
-            vis_mark: Vec::new(),
-            seen_mark: Vec::new(),
+            vis_mark: st.vis_mark,
+            seen_mark: st.seen_mark,
             epoch: 0,
-            ridges: HashMap::default(),
-            last_visible: Vec::new(),
-            last_new: Vec::new(),
-            horizon: Vec::new(),
+            ridges: st.ridges.unwrap_or_else(RidgeTable::new),
+            stack: st.stack,
+            last_visible: st.last_visible,
+            last_new: st.last_new,
+            horizon: st.horizon,
             max_facets,
         };
+        poly.last_visible.clear();
+        poly.last_new.clear();
+        poly.horizon.clear();
         for i in 0..=d {
             for j in 0..=d {
                 if j != i {
@@ -371,7 +551,9 @@ impl<'a> Polytope<'a> {
         let pt = &ptb[..d];
         self.last_visible.clear();
         self.last_new.clear();
-        let mut stack = vec![start];
+        let mut stack = std::mem::take(&mut self.stack);
+        stack.clear();
+        stack.push(start);
         self.vis_mark[start as usize] = ep;
         self.seen_mark[start as usize] = ep;
         while let Some(f) = stack.pop() {
@@ -388,9 +570,10 @@ impl<'a> Polytope<'a> {
                 }
             }
         }
-        self.ridges.clear();
+        self.stack = stack;
         self.horizon.clear();
         let visible = std::mem::take(&mut self.last_visible);
+        self.ridges.clear();
         for &f in &visible {
             for k in 0..d {
                 let g = self.neigh[f as usize * d + k];
@@ -413,31 +596,39 @@ impl<'a> Polytope<'a> {
                     .find(|&j| self.neigh[g as usize * d + j] == f)
                     .ok_or(BuildError::Topology)?;
                 self.neigh[g as usize * d + slot] = nf;
-                for j in 0..d {
-                    if j == k {
-                        continue;
+                // The ridge opposite vertex j (≠ k) holds p and the others:
+                // keyed by those d − 2 others, sorted. Sort the d − 1
+                // non-p vertices once; each key leaves one of them out.
+                let base = nf as usize * d;
+                let mut r = [(0u32, 0u32); MAX_DIM];
+                let mut c = 0;
+                for t in 0..d {
+                    if t != k {
+                        r[c] = (self.verts[base + t], t as u32);
+                        c += 1;
                     }
-                    let mut key = [u32::MAX; MAX_DIM - 1];
-                    let mut c = 0;
-                    for t in 0..d {
-                        if t != j {
-                            key[c] = self.verts[nf as usize * d + t];
-                            c += 1;
+                }
+                r[..c].sort_unstable();
+                for skip in 0..c {
+                    let mut key = [0u32; MAX_DIM - 2];
+                    let mut m = 0;
+                    for (i, &(v, _)) in r[..c].iter().enumerate() {
+                        if i != skip {
+                            key[m] = v;
+                            m += 1;
                         }
                     }
-                    key[..c].sort_unstable();
-                    if let Some((of, oj)) = self.ridges.remove(&key) {
-                        self.neigh[nf as usize * d + j] = of;
+                    let j = r[skip].1;
+                    if let Some((of, oj)) = self.ridges.match_or_insert(&key, m, (nf, j)) {
+                        self.neigh[base + j as usize] = of;
                         self.neigh[of as usize * d + oj as usize] = nf;
-                    } else {
-                        self.ridges.insert(key, (nf, j as u32));
                     }
                 }
                 self.last_new.push(nf);
                 self.horizon.push((f, g));
             }
         }
-        if !self.ridges.is_empty() {
+        if self.ridges.open != 0 {
             return Err(BuildError::Topology);
         }
         for &f in &visible {

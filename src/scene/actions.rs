@@ -152,7 +152,7 @@ pub enum Action {
         /// Settings of the automatic planner (only without `palm`; default:
         /// the planner's defaults).
         #[serde(default)]
-        planner: Option<crate::synthesis::planner::PlanSettings>,
+        planner: Option<Box<crate::synthesis::planner::PlanSettings>>,
         /// Automatic planner only: keep the grasps whose palm approaches from
         /// above — its approach axis within this angle, degrees, of world −z
         /// with the object at its start pose (the vertical descent of

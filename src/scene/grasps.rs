@@ -119,7 +119,7 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                         "the automatic planner (no palm given) chooses the finger order and open posture itself: leave out search_order and profiles",
                     ));
                 }
-                let mut settings = planner.clone().unwrap_or_default();
+                let mut settings = planner.as_deref().cloned().unwrap_or_default();
                 let body = b.spec.pose.matrix();
                 if let Some(d) = from_above_deg {
                     if settings.approach_cone.is_some() {

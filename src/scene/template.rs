@@ -132,7 +132,7 @@ pub fn fill(spec: &TaskScene, file: &str, body: &str, item: &Fill) -> Result<Tas
                 continue;
             }
             *palm = None;
-            *planner = Some(item.plan.clone());
+            *planner = Some(Box::new(item.plan.clone()));
             search_order.clear();
             profiles.clear();
             if let Some(c) = item.contact {
