@@ -708,3 +708,47 @@ fn item_ids_follow_the_mesh_files_a_urdf_hand_names() {
     grasplab::model::hand::Hand::load(&b.join("robot16.urdf"), Some(&b)).unwrap();
     assert_ne!(ids(&ma), ids(&mb));
 }
+
+#[test]
+fn a_template_with_frames_writes_each_items_frames_beside_its_result() {
+    let d = common::fresh_dir("batch-template-frames");
+    let template = std::fs::read_to_string(repo("scenes/batch/pick_place_template.ron"))
+        .unwrap()
+        .replace(
+            "frames: (fps: 30.0, size: (640, 480))",
+            "frames: (fps: 1.0, size: (64, 48))",
+        );
+    write(&d, "template.ron", &template);
+    let m = write(
+        &d,
+        "m.ron",
+        &format!(
+            r#"(objects: [(path: "{}")], hands: [(path: "{}", length_unit: 100.0)],
+  plan: (grasps: 2, attempts: 32),
+  scene: Some((file: "template.ron", body: "object", rest_z: Some(12.0), frames: true)))"#,
+            repo("objects/sphere.stl"),
+            repo("hands/rowdy.ron")
+        ),
+    );
+    let out = d.join("out");
+    run_ok(&[
+        "batch",
+        "run",
+        "--manifest",
+        &m,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let items = items(&out);
+    assert_eq!(items.len(), 1);
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&items[0]).unwrap()).unwrap();
+    let res_path = out.join(rec["scene"]["result"].as_str().unwrap());
+    let res: Value = serde_json::from_str(&std::fs::read_to_string(&res_path).unwrap()).unwrap();
+    let frames = std::fs::read_dir(res_path.parent().unwrap().join("frames"))
+        .unwrap()
+        .count() as u64;
+    // One frame per simulated second (120 steps) plus the first, as result.json counts them.
+    assert!(frames >= 2, "{frames}");
+    assert_eq!(Some(frames), res["frames"].as_u64());
+    assert_eq!(frames, res["steps"].as_u64().unwrap() / 120 + 1);
+}
