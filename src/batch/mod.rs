@@ -182,6 +182,22 @@ fn sha_hex(bytes: &[u8]) -> String {
     d.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Why a batch command could not go on (an item's own failure is a
+/// `"failed"` record instead).
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    /// No such shard, or the shard variables cannot be read.
+    #[error("{0}")]
+    Shard(String),
+    /// The output folder cannot be used: not creatable, unreadable, or
+    /// holding another manifest's results.
+    #[error("{0}")]
+    Folder(String),
+    /// A result could not be written.
+    #[error(transparent)]
+    Write(#[from] crate::error::Error),
+}
+
 /// Provenance written into every record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
@@ -819,6 +835,14 @@ pub fn resolve_shard(
     flag: Option<&str>,
     count: Option<usize>,
     env: &dyn Fn(&str) -> Option<String>,
+) -> Result<(usize, usize), BatchError> {
+    shard_from(flag, count, env).map_err(BatchError::Shard)
+}
+
+fn shard_from(
+    flag: Option<&str>,
+    count: Option<usize>,
+    env: &dyn Fn(&str) -> Option<String>,
 ) -> Result<(usize, usize), String> {
     let parse = |what: &str, s: &str| -> Result<usize, String> {
         s.trim()
@@ -876,25 +900,26 @@ pub struct FolderStamp {
 
 /// Prepares `out` for `batch`: creates it and `out/items`, writes the stamp
 /// or checks it (a folder from a different manifest is refused).
-pub fn prepare(batch: &Batch, out: &Path) -> Result<(), String> {
+pub fn prepare(batch: &Batch, out: &Path) -> Result<(), BatchError> {
+    let folder = BatchError::Folder;
     let items = out.join("items");
     std::fs::create_dir_all(&items)
-        .map_err(|e| format!("{}: cannot create: {e}", items.display()))?;
+        .map_err(|e| folder(format!("{}: cannot create: {e}", items.display())))?;
     let stamp = out.join("batch.json");
     if stamp.exists() {
         let text = std::fs::read_to_string(&stamp)
-            .map_err(|e| format!("{}: cannot read: {e}", stamp.display()))?;
+            .map_err(|e| folder(format!("{}: cannot read: {e}", stamp.display())))?;
         let s: FolderStamp = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not a batch stamp: {e}", stamp.display()))?;
+            .map_err(|e| folder(format!("{}: not a batch stamp: {e}", stamp.display())))?;
         if s.manifest_hash != batch.hash {
-            return Err(format!(
+            return Err(folder(format!(
                 "{}: this folder holds results of a different manifest ({}, hash {}…; {} has hash {}…): use another --out",
                 out.display(),
                 s.manifest,
                 &s.manifest_hash[..12],
                 batch.file,
                 &batch.hash[..12]
-            ));
+            )));
         }
         return Ok(());
     }
@@ -905,8 +930,8 @@ pub fn prepare(batch: &Batch, out: &Path) -> Result<(), String> {
             manifest: batch.file.clone(),
             items: batch.items.len(),
         },
-    )
-    .map_err(|e| e.to_string())
+    )?;
+    Ok(())
 }
 
 /// The result file of item `id` in `out`.
@@ -1189,7 +1214,7 @@ pub fn run_shard(
     n: usize,
     threads: usize,
     each: &mut dyn FnMut(&Item, &Record),
-) -> Result<ShardRun, String> {
+) -> Result<ShardRun, BatchError> {
     prepare(batch, out)?;
     let mine = batch.shard(i, n);
     let todo: Vec<&&Item> = mine
@@ -1202,7 +1227,7 @@ pub fn run_shard(
         if rec.status != "ok" {
             failed += 1;
         }
-        crate::error::write_json(&record_path(out, &it.id), &rec).map_err(|e| e.to_string())?;
+        crate::error::write_json(&record_path(out, &it.id), &rec)?;
         each(it, &rec);
     }
     Ok(ShardRun {

@@ -32,10 +32,9 @@ pub fn run(
     threads: Option<usize>,
 ) -> Result<u8> {
     let batch = load(manifest)?;
-    let (i, n) =
-        resolve_shard(shard, shard_count, &|k| std::env::var(k).ok()).map_err(|e| anyhow!(e))?;
+    let (i, n) = resolve_shard(shard, shard_count, &|k| std::env::var(k).ok())?;
     let threads = super::threads(threads)?;
-    prepare(&batch, out).map_err(|e| anyhow!(e))?;
+    prepare(&batch, out)?;
     let todo = grasplab::batch::pending(&batch, out, i, n).len();
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(todo as u64);
@@ -68,8 +67,7 @@ pub fn run(
             b.set_message(format!("{} × {}", it.object_label, it.hand_label));
             b.inc(1);
         }
-    })
-    .map_err(|e| anyhow!(e))?;
+    })?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -192,7 +190,7 @@ pub fn slurm(manifest: &Path, out: &Path, a: &SlurmArgs) -> Result<u8> {
         bail!("--cpus: must be ≥ 1");
     }
     let batch = load(manifest)?;
-    prepare(&batch, out).map_err(|e| anyhow!(e))?;
+    prepare(&batch, out)?;
     let sdir = out.join("slurm");
     std::fs::create_dir_all(sdir.join("logs"))
         .map_err(|e| anyhow!("{}: cannot create: {e}", sdir.display()))?;
