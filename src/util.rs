@@ -54,8 +54,24 @@ impl SplitMix64 {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
-/// flushed, then renamed over the target, so a reader never sees half a file.
+/// A temporary file name beside `name` (`.NAME.tmpPID-SERIAL-NANOS`), unique
+/// per writer: two threads of one process, or two Slurm tasks on different
+/// nodes that share a file system (and perhaps a pid), may write the same
+/// file at once (measured: the pid alone let one thread's rename take the
+/// other's temporary file).
+pub fn temp_name(name: &str) -> String {
+    static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let serial = SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.subsec_nanos())
+        .unwrap_or(0);
+    format!(".{name}.tmp{}-{serial}-{nanos}", std::process::id())
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file ([`temp_name`]) in
+/// the same folder, flushed, then renamed over the target, so a reader never
+/// sees half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path
         .parent()
@@ -65,20 +81,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    // Unique per writer: two threads of one process, or two Slurm tasks on
-    // different nodes that share a file system (and perhaps a pid), may
-    // write the same file at once (measured: the pid alone let one thread's
-    // rename take the other's temporary file).
-    static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let serial = SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.subsec_nanos())
-        .unwrap_or(0);
-    let tmp = dir.join(format!(
-        ".{name}.tmp{}-{serial}-{nanos}",
-        std::process::id()
-    ));
+    let tmp = dir.join(temp_name(&name));
     {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

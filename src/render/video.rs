@@ -33,7 +33,7 @@ fn tmp_of(out: &Path) -> PathBuf {
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
-    out.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+    out.with_file_name(crate::util::temp_name(&name))
 }
 
 /// Writes the frames of `dir` (taken at `fps` per simulated second) to `out`:
