@@ -103,16 +103,7 @@ fn main() {
         }
         .run(2)
         .unwrap();
-        let grasps: Vec<GraspInput> = plan
-            .grasps
-            .iter()
-            .map(|g| GraspInput {
-                palm_in_object: g.palm_in_object,
-                joints: g.joints.clone(),
-                pregrasp: None,
-                epsilon: Some(g.epsilon),
-            })
-            .collect();
+        let grasps: Vec<GraspInput> = plan.grasps.iter().map(GraspInput::from).collect();
         for drive in [Drive::Kinematic, Drive::Actuated] {
             let v = Validator {
                 hand: &hand,

@@ -798,16 +798,7 @@ fn validate_grasps(
         drive: vs.drive,
         frames_per_test: 0,
     };
-    let input: Vec<GraspInput> = report
-        .grasps
-        .iter()
-        .map(|g| GraspInput {
-            palm_in_object: g.palm_in_object,
-            joints: g.joints.clone(),
-            pregrasp: None,
-            epsilon: Some(g.epsilon),
-        })
-        .collect();
+    let input: Vec<GraspInput> = report.grasps.iter().map(GraspInput::from).collect();
     let out = validate_all(&v, &input, threads);
     let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
     for (g, o) in plan.grasps.iter_mut().zip(&out) {

@@ -79,7 +79,9 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
             let pose = crate::model::kinematics::mul(&to_object, &o.spec.pose.matrix());
             obstacles.push((pose, g));
         }
-        let (input, r, planned) = match palm {
+        // The palm, order and profiles: given, or the automatic planner's
+        // best grasp (its two-stage result kept).
+        let (palm_m, order, profiles, auto) = match palm {
             Some(palm) => {
                 if planner.is_some() || from_above_deg.is_some() {
                     return Err(err(
@@ -90,26 +92,9 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                 }
                 let order = search_order(hand, names)
                     .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
-                let input = PlanInput {
-                    hand,
-                    object: mesh,
-                    object_pose: crate::model::kinematics::IDENTITY,
-                    palm: palm.matrix(),
-                    order,
-                    profiles: resolve_profiles(hand, profiles)
-                        .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?,
-                    spec,
-                    mu,
-                    torque_scale: crate::mechanics::TorqueScale::MaxRadius,
-                    search: Default::default(),
-                    volume: false,
-                    obstacles,
-                };
-                let r = plan(&input).map_err(|e| err(file, &place, e))?;
-                if let Some(f) = &r.failure {
-                    return Err(err(file, &place, format!("no force-closure grasp: {f}")));
-                }
-                (input, r, None)
+                let profiles = resolve_profiles(hand, profiles)
+                    .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
+                (palm.matrix(), order, profiles, None)
             }
             None => {
                 if !names.is_empty() || !profiles.is_empty() {
@@ -189,22 +174,33 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                         ),
                     ));
                 };
-                let input = PlanInput {
-                    hand,
-                    object: mesh,
-                    object_pose: crate::model::kinematics::IDENTITY,
-                    palm: g.palm,
-                    order: rep.order.clone(),
-                    profiles: rep.profiles.clone(),
-                    spec,
-                    mu,
-                    torque_scale: crate::mechanics::TorqueScale::MaxRadius,
-                    search: Default::default(),
-                    volume: false,
-                    obstacles,
-                };
-                let r = g.result.clone();
-                (input, r, Some(rep))
+                let (palm, result) = (g.palm, g.result.clone());
+                let (order, profiles) = (rep.order.clone(), rep.profiles.clone());
+                (palm, order, profiles, Some((result, rep)))
+            }
+        };
+        let input = PlanInput {
+            hand,
+            object: mesh,
+            object_pose: crate::model::kinematics::IDENTITY,
+            palm: palm_m,
+            order,
+            profiles,
+            spec,
+            mu,
+            torque_scale: crate::mechanics::TorqueScale::MaxRadius,
+            search: Default::default(),
+            volume: false,
+            obstacles,
+        };
+        let (r, planned) = match auto {
+            Some((r, rep)) => (r, Some(rep)),
+            None => {
+                let r = plan(&input).map_err(|e| err(file, &place, e))?;
+                if let Some(f) = &r.failure {
+                    return Err(err(file, &place, format!("no force-closure grasp: {f}")));
+                }
+                (r, None)
             }
         };
         let open: Vec<Vec<f64>> = input

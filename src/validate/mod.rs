@@ -228,6 +228,18 @@ pub struct GraspInput {
     pub epsilon: Option<f64>,
 }
 
+impl From<&crate::synthesis::planner::PlannedGrasp> for GraspInput {
+    /// A planned grasp as validation input (no pre-grasp; its ε kept for the AUC).
+    fn from(g: &crate::synthesis::planner::PlannedGrasp) -> Self {
+        GraspInput {
+            palm_in_object: g.palm_in_object,
+            joints: g.joints.clone(),
+            pregrasp: None,
+            epsilon: Some(g.epsilon),
+        }
+    }
+}
+
 /// One direction's outcome.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DirectionTest {
