@@ -449,9 +449,9 @@ impl Batch {
             let p = dir.join(&t.file);
             let bytes = read("scene.file".into(), &p)?;
             let label = p.display().to_string();
-            let text = String::from_utf8(bytes.clone())
+            let text = std::str::from_utf8(&bytes)
                 .map_err(|_| err("scene.file".into(), format!("{label}: not UTF-8 text")))?;
-            let spec: crate::scene::TaskScene = crate::error::parse_ron(&label, &text)?;
+            let spec: crate::scene::TaskScene = crate::error::parse_ron(&label, text)?;
             crate::scene::template::check(&spec, &label, &t.body)?;
             template_hash = Some(serde_json::json!({
                 "sha256": sha_hex(&bytes),
@@ -668,29 +668,13 @@ impl Batch {
         let grasps =
             crate::scene::grasps::synthesize_on(&scene, threads).map_err(|e| e.to_string())?;
         // The template body's automatic synthesis is the item's planning.
-        let mut used = None;
-        for (g, a) in grasps.iter().zip(
-            scene
-                .spec
-                .tasks
-                .iter()
-                .filter(|a| matches!(a, crate::scene::task::Action::Synthesize { .. })),
-        ) {
-            if let crate::scene::task::Action::Synthesize {
-                object, contact, ..
-            } = a
-            {
-                if object == &t.body && g.planned.is_some() && used.is_none() {
-                    used = Some((g, contact.clone()));
-                }
-            }
-        }
-        let (g, contact) = used.ok_or("the template's Synthesize on its body did not plan")?;
-        let report = g.planned.as_ref().expect("checked above");
+        let g = grasps
+            .iter()
+            .find(|g| g.object == t.body && g.planned.is_some())
+            .ok_or("the template's Synthesize on its body did not plan")?;
+        let report = g.planned.as_ref().expect("found with a planner run");
         let mut plan = plan_summary(report);
         if let Some(vs) = &self.manifest.validate {
-            let (cone, _) = crate::synthesis::scene::cone_spec(model, contact.as_ref())
-                .map_err(|(p, m)| format!("{p}: {m}"))?;
             let body = scene
                 .bodies
                 .iter()
@@ -701,7 +685,7 @@ impl Batch {
                 h,
                 model,
                 &body.shape.mesh,
-                cone,
+                g.spec,
                 report,
                 &mut plan,
                 threads,

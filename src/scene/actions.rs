@@ -269,6 +269,10 @@ pub enum Action {
 pub struct Grasp {
     /// Name.
     pub name: String,
+    /// The body it was planned on.
+    pub object: String,
+    /// The contact model it was planned with.
+    pub spec: crate::mechanics::ConeSpec,
     /// Palm pose in the object frame.
     pub palm_in_object: Mat4,
     /// Joint values per finger (planner's final values).

@@ -9,7 +9,7 @@ use crate::error::LoadError;
 use crate::geom::Mat4;
 use crate::model::shape::LinkGeometry;
 use crate::model::TriMesh;
-use crate::synthesis::planner::{approach_axis, ApproachCone, PlannedGrasp, Planner};
+use crate::synthesis::planner::{ApproachCone, Planner};
 use crate::synthesis::report::ReportContext;
 use crate::synthesis::scene::{cone_spec, floor_obstacle, resolve_profiles, search_order};
 use crate::synthesis::{plan, GraspReport, PlanInput};
@@ -104,6 +104,15 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                         "the automatic planner (no palm given) chooses the finger order and open posture itself: leave out search_order and profiles",
                     ));
                 }
+                if let Some(d) = from_above_deg {
+                    if !(0.0..=180.0).contains(d) {
+                        return Err(err(
+                            file,
+                            &format!("{place}.from_above_deg"),
+                            "must be in [0, 180] degrees",
+                        ));
+                    }
+                }
                 let mut settings = planner.as_deref().cloned().unwrap_or_default();
                 let body = b.spec.pose.matrix();
                 if let Some(d) = from_above_deg {
@@ -123,15 +132,6 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                 settings
                     .check()
                     .map_err(|(p, m)| err(file, &format!("{place}.planner.{p}"), m))?;
-                if let Some(d) = from_above_deg {
-                    if !(0.0..=180.0).contains(d) {
-                        return Err(err(
-                            file,
-                            &format!("{place}.from_above_deg"),
-                            "must be in [0, 180] degrees",
-                        ));
-                    }
-                }
                 let p = Planner {
                     hand,
                     object: mesh,
@@ -143,33 +143,19 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                     settings,
                 };
                 let rep = p.run(threads).map_err(|e| err(file, &place, e))?;
-                let axis = approach_axis(hand);
-                // Each kept grasp's approach angle from straight down (world −z).
-                let tilt = |g: &PlannedGrasp| {
-                    let w = crate::model::kinematics::mul(&body, &g.palm);
-                    let d = [0, 1, 2].map(|k| (0..3).map(|j| w[k][j] * axis[j]).sum::<f64>());
-                    (-d[2] / crate::geom::norm(d))
-                        .clamp(-1.0, 1.0)
-                        .acos()
-                        .to_degrees()
-                };
-                let limit = from_above_deg.unwrap_or(f64::INFINITY);
-                let Some(g) = rep.grasps.iter().find(|g| tilt(g) <= limit) else {
-                    let tilts: Vec<String> = rep
-                        .grasps
-                        .iter()
-                        .map(|g| format!("{:.0}°", tilt(g)))
-                        .collect();
+                // With from_above_deg the approach cone already keeps every
+                // palm within it (the palm approaches along the inward normal
+                // of its sample): the best-ranked grasp is the one.
+                let Some(g) = rep.grasps.first() else {
                     return Err(err(
                         file,
                         &place,
                         format!(
-                            "the automatic planner found no usable grasp: {} attempts, {} reached force closure, {} kept{}",
+                            "the automatic planner found no usable grasp: {} attempts, {} reached force closure{}",
                             rep.attempts,
                             rep.force_closure_attempts,
-                            rep.grasps.len(),
                             from_above_deg
-                                .map(|d| format!(" (approach angles from straight down: {}), none within from_above_deg {d}°", tilts.join(", ")))
+                                .map(|d| format!(" (palms within from_above_deg {d}° of straight down)"))
                                 .unwrap_or_default()
                         ),
                     ));
@@ -261,6 +247,8 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
         );
         out.push(Grasp {
             name: name.clone(),
+            object: object.clone(),
+            spec,
             palm_in_object: input.palm,
             joints: r.final_joints.clone(),
             squeezed,
