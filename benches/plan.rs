@@ -11,7 +11,7 @@
 //! objects that are not shipped) join the robot-hand rows through
 //! `GRASPLAB_BENCH_MESHES=path[:scale],…`.
 
-use grasplab::mechanics::{ConeSpec, ContactModel, TorqueScale};
+use grasplab::mechanics::{ConeSpec, ContactModel};
 use grasplab::model::hand::Hand;
 use grasplab::model::TriMesh;
 use grasplab::synthesis::planner::{PlanSettings, Planner};
@@ -72,25 +72,20 @@ fn main() {
     for c in &cases {
         let hand = Hand::load(Path::new(c.hand), c.root.map(Path::new)).unwrap();
         let object = TriMesh::load(Path::new(&c.object), c.scale).unwrap();
-        let p = Planner {
-            hand: &hand,
-            object: &object,
-            object_name: c.object.clone(),
-            spec: ConeSpec {
-                model: ContactModel::Pf,
-                edges: 8,
-                q: 2,
-            },
-            mu: 0.5,
-            torque_scale: TorqueScale::MaxRadius,
-            obstacles: Vec::new(),
-            settings: PlanSettings {
+        let pf = ConeSpec {
+            model: ContactModel::Pf,
+            edges: 8,
+            q: 2,
+        };
+        let p = Planner::new(&hand, &object)
+            .object_name(c.object.clone())
+            .contact(pf, 0.5)
+            .settings(PlanSettings {
                 attempts,
                 grasps: attempts,
                 steps: c.steps,
                 ..Default::default()
-            },
-        };
+            });
         let (mut t1, mut t2, mut first) = (Vec::new(), Vec::new(), Vec::new());
         let mut last = None;
         for _ in 0..n {
@@ -107,12 +102,7 @@ fn main() {
         // Stage 1 only (no ε improvement), one thread.
         let mut q = p.settings.clone();
         q.improve = false;
-        let s1 = Planner {
-            settings: q,
-            obstacles: Vec::new(),
-            object_name: c.object.clone(),
-            ..p
-        };
+        let s1 = p.clone().settings(q);
         let mut ts = Vec::new();
         let mut rs = None;
         for _ in 0..n {
@@ -128,7 +118,8 @@ fn main() {
             rs.grasps.len() as f64 / median(ts),
             rs.grasps
                 .first()
-                .map(|g| format!("{:.4}", g.epsilon))
+                .and_then(|g| g.epsilon)
+                .map(|e| format!("{e:.4}"))
                 .unwrap_or_else(|| "–".into())
         );
         println!(
@@ -148,7 +139,8 @@ fn main() {
             r.grasps.len() as f64 / m1,
             r.grasps
                 .first()
-                .map(|g| format!("{:.4}", g.epsilon))
+                .and_then(|g| g.epsilon)
+                .map(|e| format!("{e:.4}"))
                 .unwrap_or_else(|| "–".into()),
             m1,
             m2,

@@ -11,11 +11,11 @@
 //! `cargo bench --bench validate` measures (`VALIDATE_CASES=rowdy/rook,robot16`
 //! picks cases); `cargo test --benches` runs a tiny case once.
 
-use grasplab::mechanics::{ConeSpec, ContactModel, TorqueScale};
+use grasplab::mechanics::{ConeSpec, ContactModel};
 use grasplab::model::hand::Hand;
 use grasplab::model::TriMesh;
 use grasplab::synthesis::planner::{PlanSettings, Planner};
-use grasplab::validate::{auc, validate_all, Drive, GraspInput, Protocol, Validator};
+use grasplab::validate::{validate_all, Drive, Protocol, Summary, Validator};
 use std::path::Path;
 use std::time::Instant;
 
@@ -81,15 +81,10 @@ fn main() {
         }
         let hand = Hand::load(Path::new(h), root.map(Path::new)).unwrap();
         let object = TriMesh::load(Path::new(o), scale).unwrap();
-        let plan = Planner {
-            hand: &hand,
-            object: &object,
-            object_name: o.into(),
-            spec,
-            mu: 0.5,
-            torque_scale: TorqueScale::MaxRadius,
-            obstacles: Vec::new(),
-            settings: PlanSettings {
+        let plan = Planner::new(&hand, &object)
+            .object_name(o)
+            .contact(spec, 0.5)
+            .settings(PlanSettings {
                 attempts,
                 // robot16 (21 link bodies, ≈ 9 s per grasp): 20 grasps.
                 grasps: if steps.is_some() {
@@ -99,24 +94,18 @@ fn main() {
                 },
                 steps,
                 ..Default::default()
-            },
-        }
-        .run(2)
-        .unwrap();
-        let grasps: Vec<GraspInput> = plan.grasps.iter().map(GraspInput::from).collect();
+            })
+            .run(2)
+            .unwrap();
+        let grasps = plan.grasps;
         for drive in [Drive::Kinematic, Drive::Actuated] {
-            let v = Validator {
-                hand: &hand,
-                object: &object,
-                protocol: Protocol {
+            let v = Validator::new(&hand, &object)
+                .protocol(Protocol {
                     length_unit: unit,
                     ..Default::default()
-                },
-                spec,
-                convex: grasplab::validate::is_convex(&object),
-                drive,
-                frames_per_test: 0,
-            };
+                })
+                .spec(spec)
+                .drive(drive);
             let out = validate_all(&v, &grasps, 2);
             let timed = if steps.is_some() { timed.min(3) } else { timed };
             let few = &grasps[..timed.min(grasps.len())];
@@ -131,21 +120,16 @@ fn main() {
                 assert_eq!(a, b, "thread-independent");
                 assert_eq!(a[..], out[..few.len()], "the same as in the full run");
             }
-            let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
-            let ok = valid.iter().filter(|o| o.success).count();
-            let pairs: Vec<(f64, bool)> = valid
-                .iter()
-                .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
-                .collect();
+            let sum = Summary::of(&out);
             let (m1, m2) = (median(t1), median(t2));
             println!(
             "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} |",
             hand.name,
             Path::new(o).file_stem().unwrap().to_string_lossy(),
             out.len(),
-            out.len() - valid.len(),
-            100.0 * ok as f64 / valid.len().max(1) as f64,
-            auc(&pairs)
+            out.len() - sum.validated,
+            100.0 * sum.success_rate.unwrap_or(0.0),
+            sum.epsilon_auc
                 .map(|a| format!("{a:.3}"))
                 .unwrap_or_else(|| "–".into()),
             few.len(),

@@ -1,6 +1,9 @@
-//! The one error of refused input ([`LoadError`]: file, place, message) and the
-//! one RON reader that produces it with line and column ([`parse_ron`],
-//! [`read_ron`]). Hand files, grasp scenes and task scenes all read through
+//! The bottom floor's errors: refused input ([`LoadError`]: file, place,
+//! message), a refused setting ([`FieldError`]: field, message) and an I/O
+//! error with its path ([`IoError`]); the one RON reader that produces
+//! `LoadError`s with line and column ([`parse_ron`], [`read_ron`]), and the
+//! atomic writers. Errors that join several floors live where they meet
+//! ([`crate::scene::Error`] for scenes, experiments and golden frames). Hand files, grasp scenes and task scenes all read through
 //! here, so every message has the form `FILE: PLACE: MESSAGE`.
 
 use serde::de::DeserializeOwned;
@@ -40,6 +43,42 @@ impl LoadError {
     }
 }
 
+/// A setting that was refused: which field (a dotted path such as
+/// `"settings.rolls"` or `"contact.mu"`) and why. Checks of settings structs
+/// return it; a loader turns it into a [`LoadError`] naming its file
+/// ([`FieldError::in_file`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct FieldError {
+    /// The field (dotted path).
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl FieldError {
+    /// `field` refused because of `message`.
+    pub fn new(field: impl Into<String>, message: impl std::fmt::Display) -> Self {
+        FieldError {
+            field: field.into(),
+            message: message.to_string(),
+        }
+    }
+
+    /// The same error with `prefix.` put before the field.
+    pub fn under(self, prefix: &str) -> Self {
+        FieldError {
+            field: format!("{prefix}.{}", self.field),
+            message: self.message,
+        }
+    }
+
+    /// The error as refused input of `file`, its place the field.
+    pub fn in_file(self, file: &str) -> LoadError {
+        LoadError::new(file, self.field, self.message)
+    }
+}
+
 /// `text` on one line: carriage returns dropped, line breaks shown as `⏎`
 /// (parsers below sometimes quote several lines of the input).
 pub fn one_line(text: String) -> String {
@@ -71,36 +110,20 @@ pub fn read_ron<T: DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
     parse_ron(&path.display().to_string(), &read_text(path)?)
 }
 
-/// Any error of the library's top-level calls (scenes, experiments, golden
-/// frames): the layers' own errors, converted where they meet.
+/// A file or folder that could not be read or written, with its path.
 #[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// Refused input (file, place, message).
-    #[error(transparent)]
-    Load(#[from] LoadError),
-    /// A mesh that could not be read.
-    #[error(transparent)]
-    Mesh(#[from] crate::model::MeshError),
-    /// Synthesis failed on valid input (e.g. a hull computation).
-    #[error(transparent)]
-    Plan(#[from] crate::synthesis::PlanError),
-    /// Rendering failed (no adapter, GPU, PNG).
-    #[error(transparent)]
-    Render(#[from] crate::render::RenderError),
-    /// A file or folder could not be written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file or folder.
-        path: String,
-        /// Why.
-        source: std::io::Error,
-    },
+#[error("{path}: {source}")]
+pub struct IoError {
+    /// The file or folder.
+    pub path: String,
+    /// Why.
+    pub source: std::io::Error,
 }
 
-impl Error {
+impl IoError {
     /// An I/O error on `path`.
-    pub fn io(path: &Path, source: std::io::Error) -> Self {
-        Error::Io {
+    pub fn new(path: &Path, source: std::io::Error) -> Self {
+        IoError {
             path: path.display().to_string(),
             source,
         }
@@ -108,18 +131,18 @@ impl Error {
 }
 
 /// Creates folder `dir` (and its parents); the error names it.
-pub fn create_dir(dir: &Path) -> Result<(), Error> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
+pub fn create_dir(dir: &Path) -> Result<(), IoError> {
+    std::fs::create_dir_all(dir).map_err(|e| IoError::new(dir, e))
 }
 
 /// Writes `bytes` to `path` atomically ([`crate::util::write_atomic`]); the error names it.
-pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    crate::util::write_atomic(path, bytes).map_err(|e| Error::io(path, e))
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    crate::util::write_atomic(path, bytes).map_err(|e| IoError::new(path, e))
 }
 
 /// Writes `value` as pretty JSON plus a newline to `path`, atomically.
-pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), Error> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Error::io(path, e.into()))?;
+pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), IoError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| IoError::new(path, e.into()))?;
     write_file(path, format!("{text}\n").as_bytes())
 }
 

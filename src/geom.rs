@@ -94,6 +94,13 @@ pub fn mat_of(p: &Pose) -> Mat4 {
     ]
 }
 
+/// Smoothstep 3u² − 2u³ of `u` clamped to [0, 1] (zero speed at both
+/// ends): how task-scene motions and the validation's closing are timed.
+pub fn smoothstep(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

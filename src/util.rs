@@ -91,3 +91,141 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     })
 }
+
+/// The default number of worker threads: every core the operating system
+/// gives this process (1 when it cannot tell). The one place this default is
+/// chosen; results never depend on it.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// An ordered parallel map over `0..n` on `threads` threads (at least 1).
+///
+/// Each thread builds its own state once with `init`, then takes the next
+/// index from a shared counter and computes `work(&mut state, k)`. Before each
+/// index it asks `go_on()` (e.g. a time budget): once that says no, threads
+/// stop taking indices. An error from `init` or `work` stops every thread and
+/// is returned (the first one recorded). Otherwise the results come back in
+/// index order, cut to the prefix `0..m` that finished without a gap (all of
+/// `0..n` unless `go_on` stopped the run), so the output depends only on the
+/// inputs and on how far the run got, never on the thread count or timing.
+pub fn ordered_map<S, R, E>(
+    n: usize,
+    threads: usize,
+    init: impl Fn() -> Result<S, E> + Sync,
+    work: impl Fn(&mut S, usize) -> Result<R, E> + Sync,
+    go_on: impl Fn() -> bool + Sync,
+) -> Result<Vec<R>, E>
+where
+    R: Send,
+    E: Send,
+{
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Mutex;
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<(usize, R)>> = Mutex::new(Vec::new());
+    let first_error: Mutex<Option<E>> = Mutex::new(None);
+    std::thread::scope(|scope| {
+        for _ in 0..threads.max(1) {
+            scope.spawn(|| {
+                let mut state = match init() {
+                    Ok(s) => s,
+                    Err(e) => {
+                        first_error.lock().unwrap().get_or_insert(e);
+                        return;
+                    }
+                };
+                loop {
+                    if !go_on() || first_error.lock().unwrap().is_some() {
+                        break;
+                    }
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= n {
+                        break;
+                    }
+                    match work(&mut state, k) {
+                        Ok(r) => results.lock().unwrap().push((k, r)),
+                        Err(e) => {
+                            first_error.lock().unwrap().get_or_insert(e);
+                            break;
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = first_error.into_inner().unwrap() {
+        return Err(e);
+    }
+    let mut results = results.into_inner().unwrap();
+    results.sort_by_key(|(k, _)| *k);
+    let done = results
+        .iter()
+        .enumerate()
+        .take_while(|(i, (k, _))| i == k)
+        .count();
+    results.truncate(done);
+    Ok(results.into_iter().map(|(_, r)| r).collect())
+}
+
+/// [`ordered_map`] without per-thread state, errors or a stop: `f(k)` for
+/// every `k` in `0..n`, in index order.
+pub fn par_map<R: Send>(n: usize, threads: usize, f: impl Fn(usize) -> R + Sync) -> Vec<R> {
+    match ordered_map::<(), R, std::convert::Infallible>(
+        n,
+        threads,
+        || Ok(()),
+        |_, k| Ok(f(k)),
+        || true,
+    ) {
+        Ok(v) => v,
+        Err(e) => match e {},
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ordered_map_keeps_index_order_for_any_thread_count() {
+        let want: Vec<u64> = (0..200u64).map(|k| k * k).collect();
+        for t in [1, 2, 7] {
+            assert_eq!(par_map(200, t, |k| (k as u64) * (k as u64)), want);
+        }
+    }
+
+    #[test]
+    fn ordered_map_returns_an_error_and_a_finished_prefix() {
+        let r: Result<Vec<usize>, String> = ordered_map(
+            50,
+            3,
+            || Ok(()),
+            |_, k| {
+                if k == 17 {
+                    Err(format!("bad {k}"))
+                } else {
+                    Ok(k)
+                }
+            },
+            || true,
+        );
+        assert_eq!(r, Err("bad 17".to_string()));
+        // A stop after 10 indices were handed out: the prefix 0..10.
+        let taken = std::sync::atomic::AtomicUsize::new(0);
+        let r: Result<Vec<usize>, ()> = ordered_map(
+            50,
+            2,
+            || Ok(()),
+            |_, k| Ok(k),
+            || taken.fetch_add(1, std::sync::atomic::Ordering::SeqCst) < 10,
+        );
+        let r = r.unwrap();
+        assert!(
+            r.len() <= 10 && r.iter().enumerate().all(|(i, k)| i == *k),
+            "{r:?}"
+        );
+    }
+}

@@ -1,20 +1,10 @@
 //! `simrun hand` and `simrun mesh` end to end: JSON schema, Fig. 6.4 through a
 //! hand file, URDF input, and exit status 2 with one error line on bad input.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn simrun(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_simrun"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::simrun;
+use std::path::Path;
 
 /// The planar part of Prototype1's index finger (Fig. 6.4) as a one-finger hand file.
 const FIG_6_4: &str = r#"(

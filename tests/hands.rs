@@ -1,6 +1,8 @@
 //! Hands: the shipped thesis hands, forward kinematics through whole hands,
 //! URDF loading, and every bad-input case of the hand loaders.
 
+mod common;
+
 use grasplab::model::generate;
 use grasplab::model::hand::{palm_pose, Hand};
 use grasplab::model::kinematics::{mul, IDENTITY};
@@ -8,9 +10,7 @@ use grasplab::model::{ConvexShape, JointKind};
 use std::path::{Path, PathBuf};
 
 fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasplab-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir(tag)
 }
 
 fn pos(m: &[[f64; 4]; 4]) -> [f64; 3] {

@@ -130,7 +130,7 @@ fn no_link_of_a_planned_grasp_is_inside_the_object() {
     assert!(!r.grasps.is_empty());
     let target = Target::new(&object, &IDENTITY).unwrap();
     for g in &r.grasps {
-        let palm = g.palm_in_object.matrix();
+        let palm = *g.palm;
         let pb = ConvexBody::from_geometry(&hand.palm);
         assert!(!target.intersects(&pb, &pose_of(&palm)), "palm inside");
         for f in &hand.fingers {
@@ -139,7 +139,7 @@ fn no_link_of_a_planned_grasp_is_inside_the_object() {
                 let b = ConvexBody::from_geometry(l);
                 assert!(
                     b.is_empty() || !target.intersects(&b, &pose_of(fr)),
-                    "rank {}: {} link {k} inside the object",
+                    "rank {:?}: {} link {k} inside the object",
                     g.rank,
                     f.name
                 );
@@ -245,20 +245,15 @@ fn tolerances_scale_by_decades_with_the_hand() {
 
 /// The planner over `hand` and `object` (PF, μ 0.5, 8 edges, MaxRadius).
 fn planner<'a>(hand: &'a Hand, object: &'a TriMesh, settings: PlanSettings) -> Planner<'a> {
-    Planner {
-        hand,
-        object,
-        object_name: "test object".into(),
-        spec: grasplab::mechanics::ConeSpec {
-            model: grasplab::mechanics::ContactModel::Pf,
-            edges: 8,
-            q: 2,
-        },
-        mu: 0.5,
-        torque_scale: grasplab::mechanics::TorqueScale::MaxRadius,
-        obstacles: Vec::new(),
-        settings,
-    }
+    let pf = grasplab::mechanics::ConeSpec {
+        model: grasplab::mechanics::ContactModel::Pf,
+        edges: 8,
+        q: 2,
+    };
+    Planner::new(hand, object)
+        .object_name("test object")
+        .contact(pf, 0.5)
+        .settings(settings)
 }
 
 fn robot16_planner<'a>(hand: &'a Hand, object: &'a TriMesh) -> Planner<'a> {
@@ -585,11 +580,11 @@ fn an_approach_cone_keeps_every_palm_on_its_side_and_an_empty_cone_is_an_error()
     let r = planner(&hand, &sphere, settings.clone()).run(2).unwrap();
     assert!(!r.grasps.is_empty(), "{:?}", r.warnings);
     for g in &r.grasps {
-        let n = g.approach.normal;
+        let n = g.approach.as_ref().unwrap().normal;
         let deg = n[2].clamp(-1.0, 1.0).acos().to_degrees();
         assert!(deg <= 20.0 + 1e-9, "sample normal {n:?} is {deg}° from +z");
         // The palm's approach axis (object frame) points down, within the cone.
-        let m = g.palm;
+        let m = *g.palm;
         let d: Vec<f64> = (0..3)
             .map(|k| (0..3).map(|j| m[k][j] * axis[j]).sum())
             .collect();
@@ -610,7 +605,7 @@ fn an_approach_cone_keeps_every_palm_on_its_side_and_an_empty_cone_is_an_error()
     assert!(all
         .grasps
         .iter()
-        .any(|g| g.approach.normal[2].acos().to_degrees() > 20.0));
+        .any(|g| g.approach.as_ref().unwrap().normal[2].acos().to_degrees() > 20.0));
     // A cone no face of a box points into: a clear error, not a panic.
     let block = TriMesh::load(&root.join("objects/block.stl"), 1.0).unwrap();
     let none = PlanSettings {

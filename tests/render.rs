@@ -15,9 +15,7 @@ fn renderer(b: Backend) -> Option<Renderer> {
 }
 
 fn tmp(tag: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("grasplab-render-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir(&format!("render-{tag}"))
 }
 
 #[test]

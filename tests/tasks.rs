@@ -8,10 +8,7 @@ mod common;
 use common::{check, result, simrun};
 
 fn tmp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasplab-tasks-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir(&format!("tasks-{tag}"))
 }
 
 /// The result without its wall times (the only thing allowed to differ):

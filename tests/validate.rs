@@ -476,22 +476,12 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
     ] {
         let h = Hand::load(Path::new(path), None).unwrap();
         let m = grasplab::model::TriMesh::cuboid(1.0, 1.0, 1.0);
-        let v = Validator {
-            hand: &h,
-            object: &m,
-            protocol: Protocol {
+        let v = Validator::new(&h, &m)
+            .protocol(Protocol {
                 length_unit: unit,
                 ..Default::default()
-            },
-            spec: grasplab::mechanics::ConeSpec {
-                model: h.contact_model,
-                edges: h.edges,
-                q: 2,
-            },
-            convex: true,
-            drive: Drive::Actuated,
-            frames_per_test: 0,
-        };
+            })
+            .drive(Drive::Actuated);
         let mut settings = WorldSettings::cm();
         settings.gravity = [0.0; 3];
         settings.bounds = ([-1e4; 3], [1e4; 3]);

@@ -9,10 +9,7 @@ mod common;
 use common::{check, result, simrun};
 
 fn tmp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grasplab-verdicts-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir(&format!("verdicts-{tag}"))
 }
 
 /// Runs scene text (written to DIR/NAME.ron), physics only; exit code and result.json.

@@ -32,8 +32,8 @@ fn num(v: Option<f64>, digits: usize) -> String {
 
 /// The best `n` grasps per object × hand over all seeds: `(object, hand,
 /// seed, grasp)` by decreasing ε.
-pub fn best_grasps(records: &[Record], n: usize) -> Vec<(String, String, u64, super::GraspBrief)> {
-    type Group = ((String, String), Vec<(u64, super::GraspBrief)>);
+pub fn best_grasps(records: &[Record], n: usize) -> Vec<(String, String, u64, super::RecordGrasp)> {
+    type Group = ((String, String), Vec<(u64, super::RecordGrasp)>);
     let mut groups: Vec<Group> = Vec::new();
     for r in records {
         let Some(p) = &r.plan else { continue };
@@ -51,7 +51,8 @@ pub fn best_grasps(records: &[Record], n: usize) -> Vec<(String, String, u64, su
     }
     let mut out = Vec::new();
     for ((o, h), mut gs) in groups {
-        gs.sort_by(|a, b| b.1.epsilon.total_cmp(&a.1.epsilon).then(a.0.cmp(&b.0)));
+        let eps = |g: &super::RecordGrasp| g.grasp.epsilon.unwrap_or(0.0);
+        gs.sort_by(|a, b| eps(&b.1).total_cmp(&eps(&a.1)).then(a.0.cmp(&b.0)));
         for (seed, g) in gs.into_iter().take(n) {
             out.push((o.clone(), h.clone(), seed, g));
         }
@@ -163,7 +164,7 @@ figcaption{font-size:small}.bad{color:#a00}</style>\n</head><body>\n";
     }
     s += "<h2>Failures</h2>\n<ul id=\"failures\">\n";
     let mut any = false;
-    for r in records.iter().filter(|r| r.status != "ok") {
+    for r in records.iter().filter(|r| r.status != super::Status::Ok) {
         any = true;
         s += &format!(
             "<li class=\"bad\">{} ({} × {}, seed {}): {}</li>\n",

@@ -44,6 +44,22 @@ pub struct InputError {
     pub message: String,
 }
 
+/// Why a parsed request could not be evaluated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    /// A contact whose frame cannot be built (e.g. a zero normal).
+    #[error("contacts[{index}]: {source}")]
+    Contact {
+        /// Index of the contact.
+        index: usize,
+        /// Why.
+        source: super::FrameError,
+    },
+    /// A hull computation failed.
+    #[error(transparent)]
+    Hull(#[from] crate::convex::hull::HullError),
+}
+
 fn err(where_: impl Into<String>, message: impl Into<String>) -> InputError {
     InputError {
         where_: where_.into(),
@@ -354,13 +370,13 @@ pub fn quality_json(req: &QualityRequest, q: &Quality) -> Value {
 /// Evaluates a parsed request as `simrun quality` does (the volume only when
 /// asked and `volume`): `(output JSON, ray shooting converged)`; the error
 /// names the contact (`contacts[i]: …`) or the hull failure.
-pub fn evaluate_request(req: &QualityRequest, volume: bool) -> Result<(Value, bool), String> {
+pub fn evaluate_request(req: &QualityRequest, volume: bool) -> Result<(Value, bool), EvalError> {
     let ws = super::WrenchSpace::new(&req.contacts, req.spec, req.center, req.torque_scale, None)
-        .map_err(|(i, e)| format!("contacts[{i}]: {e}"))?;
+        .map_err(|(index, source)| EvalError::Contact { index, source })?;
     let opts = super::QualityOptions {
         volume: req.volume && volume,
         ..Default::default()
     };
-    let q = super::evaluate(&ws, opts).map_err(|e| e.to_string())?;
+    let q = super::evaluate(&ws, opts)?;
     Ok((quality_json(req, &q), q.closure.converged))
 }

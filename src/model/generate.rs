@@ -555,13 +555,13 @@ pub fn hands() -> Vec<(&'static str, HandFile)> {
 
 /// Writes the generated thesis objects ([`objects`]) as binary STL into `dir`;
 /// returns each file with its triangle count.
-pub fn write_objects(dir: &Path) -> Result<Vec<(PathBuf, usize)>, crate::error::Error> {
+pub fn write_objects(dir: &Path) -> Result<Vec<(PathBuf, usize)>, crate::error::IoError> {
     crate::error::create_dir(dir)?;
     let mut out = Vec::new();
     for (name, m) in objects() {
         let p = dir.join(name);
         m.write_stl(&p)
-            .map_err(|e| crate::error::Error::io(&p, e))?;
+            .map_err(|e| crate::error::IoError::new(&p, e))?;
         out.push((p, m.triangles.len()));
     }
     Ok(out)
@@ -569,7 +569,7 @@ pub fn write_objects(dir: &Path) -> Result<Vec<(PathBuf, usize)>, crate::error::
 
 /// Writes the generated thesis hands ([`hands`]) as RON hand files into `dir`;
 /// returns the files written.
-pub fn write_hands(dir: &Path) -> Result<Vec<PathBuf>, crate::error::Error> {
+pub fn write_hands(dir: &Path) -> Result<Vec<PathBuf>, crate::error::IoError> {
     crate::error::create_dir(dir)?;
     let mut out = Vec::new();
     for (name, h) in hands() {

@@ -113,7 +113,7 @@ pub struct FingerFile {
     pub palm_exclude: Option<usize>,
 }
 
-/// A hand file (`hands/*.ron`); see README "Hand files".
+/// A hand file (`hands/*.ron`); see docs/hands-and-objects.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HandFile {

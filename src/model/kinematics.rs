@@ -319,6 +319,13 @@ pub fn origin_distance(a: &Mat4, b: &Mat4) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
 }
 
+/// The rotation angle of a transform's rotation part, radians in [0, π]
+/// (from its trace).
+pub fn rotation_angle(m: &Mat4) -> f64 {
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
+}
+
 /// The inverse of a rigid transform (rotation + translation).
 pub fn inverse(m: &Mat4) -> Mat4 {
     let mut r = [[0.0; 4]; 4];

@@ -146,6 +146,24 @@ impl TriMesh {
             .count()
     }
 
+    /// Whether the mesh is closed and convex: its volume within 0.1 % of
+    /// its convex hull's (parry's hull).
+    pub fn is_convex(&self) -> bool {
+        let v = self.signed_volume().abs();
+        let pts: Vec<parry3d_f64::math::Vector> = self
+            .vertices
+            .iter()
+            .map(|p| parry3d_f64::math::Vector::new(p[0], p[1], p[2]))
+            .collect();
+        match parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&pts) {
+            Some(h) => {
+                let hv = parry3d_f64::shape::Shape::mass_properties(&h, 1.0).mass();
+                self.is_closed() && hv > 0.0 && (hv - v).abs() <= 1e-3 * hv
+            }
+            None => false,
+        }
+    }
+
     /// Signed enclosed volume (positive for outward-oriented closed meshes).
     pub fn signed_volume(&self) -> f64 {
         self.triangles

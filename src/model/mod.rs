@@ -10,9 +10,25 @@ pub mod kinematics;
 pub mod mesh;
 pub mod mjcf;
 pub mod shape;
+pub mod squeeze;
 pub mod urdf;
 
 pub use hand::{Coupling, Finger, Hand, HandFile, HandState, JointProfile};
 pub use kinematics::{Chain, DhRow, Joint, JointKind, Mat4};
 pub use mesh::{MeshError, TriMesh};
 pub use shape::{ConvexPiece, ConvexShape, LinkGeometry, Piece, Pose, Shape};
+
+/// An error of loading models: refused hand or scene input, an unreadable
+/// mesh, or a file that could not be written (generated objects and hands).
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// Refused input (file, place, message).
+    #[error(transparent)]
+    Load(#[from] crate::error::LoadError),
+    /// A mesh that could not be read.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// A file or folder could not be written.
+    #[error(transparent)]
+    Io(#[from] crate::error::IoError),
+}

@@ -84,8 +84,8 @@ impl Default for Actuators {
 }
 
 impl Actuators {
-    /// Checks every value; the error is `(field, message)`.
-    pub fn check(&self) -> Result<(), (String, String)> {
+    /// Checks every value; the error names the field.
+    pub fn check(&self) -> Result<(), crate::error::FieldError> {
         for (n, v, zero_ok) in [
             ("length_unit", self.length_unit, false),
             ("mass_unit", self.mass_unit, false),
@@ -100,7 +100,10 @@ impl Actuators {
             let ok = v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0));
             if !ok {
                 let want = if zero_ok { ">= 0" } else { "> 0" };
-                return Err((n.into(), format!("must be finite and {want}")));
+                return Err(crate::error::FieldError::new(
+                    n,
+                    format!("must be finite and {want}"),
+                ));
             }
         }
         Ok(())
@@ -452,6 +455,38 @@ impl SimHand {
                 (f > 0.0).then(|| (n.clone(), f))
             })
             .collect()
+    }
+
+    /// The deepest overlap (world length units) between hand bodies that
+    /// may not touch: links of different fingers, and the palm with links
+    /// not attached to it.
+    pub fn self_penetration(&self, world: &World) -> f64 {
+        let mut d: f64 = 0.0;
+        let bodies: Vec<(usize, usize, usize)> = self
+            .links
+            .iter()
+            .enumerate()
+            .flat_map(|(f, ids)| {
+                ids.iter()
+                    .enumerate()
+                    .filter_map(move |(l, id)| id.map(|id| (f, l, id)))
+            })
+            .collect();
+        for (i, &(fa, _, a)) in bodies.iter().enumerate() {
+            for &(fb, _, b) in &bodies[i + 1..] {
+                if fa != fb {
+                    d = d.max(world.depth_between(a, b));
+                }
+            }
+        }
+        if let Some(palm) = self.palm {
+            for &(f, l, id) in &bodies {
+                if l >= self.hand.fingers[f].palm_rows {
+                    d = d.max(world.depth_between(palm, id));
+                }
+            }
+        }
+        d
     }
 
     /// The world pose of `object` relative to the palm body (palm⁻¹ · object).

@@ -13,7 +13,11 @@ use crate::model::kinematics::Mat4;
 use crate::model::shape::{ConvexPiece, ConvexShape};
 use rapier3d_f64::prelude::*;
 
+mod articulation;
 pub mod hand;
+mod queries;
+
+pub use articulation::ArticulationJoint;
 
 /// How a body moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -346,69 +350,12 @@ impl World {
         self.world.bodies[h].set_position(p, true);
     }
 
-    /// The normal contact force (length·mass/s² units) between bodies `a` and
-    /// `b` in the last step: the solver's accumulated normal impulses of the
-    /// step ÷ dt (checked against m·g for a resting box in the tests).
-    pub fn contact_force(&self, a: usize, b: usize) -> f64 {
-        let mut sum = 0.0;
-        for &ca in &self.bodies[a].colliders {
-            for &cb in &self.bodies[b].colliders {
-                if let Some(p) = self.world.narrow_phase.contact_pair(ca, cb) {
-                    sum += p.total_impulse_magnitude();
-                }
-            }
-        }
-        sum / self.settings.dt
-    }
-
     /// Mass of a body.
     pub fn mass(&self, id: usize) -> f64 {
         match self.bodies[id].removed {
             Some(_) => 0.0,
             None => self.world.bodies[self.bodies[id].handle].mass(),
         }
-    }
-
-    /// Pairs of bodies whose colliders overlap deeper than `tol` now (static or
-    /// kinematic pairs aside): `(a, b, depth)`. Run before simulating.
-    pub fn overlaps(&self, tol: f64) -> Vec<(usize, usize, f64)> {
-        let mut aabbs = Vec::new();
-        for (i, b) in self.bodies.iter().enumerate() {
-            for &c in &b.colliders {
-                aabbs.push((i, c, self.world.colliders[c].compute_aabb()));
-            }
-        }
-        let mut out: Vec<(usize, usize, f64)> = Vec::new();
-        // Sweep and prune along x: only boxes whose x ranges overlap are compared.
-        aabbs.sort_by(|a, b| a.2.mins.x.total_cmp(&b.2.mins.x));
-        for x in 0..aabbs.len() {
-            for y in x + 1..aabbs.len() {
-                let (i, ci, ai) = &aabbs[x];
-                let (j, cj, aj) = &aabbs[y];
-                if aj.mins.x > ai.maxs.x {
-                    break;
-                }
-                let (i, j, ci, cj) = if i < j {
-                    (i, j, ci, cj)
-                } else {
-                    (j, i, cj, ci)
-                };
-                if i == j
-                    || (self.bodies[*i].kind != BodyKind::Dynamic
-                        && self.bodies[*j].kind != BodyKind::Dynamic)
-                    || !ai.intersects(aj)
-                {
-                    continue;
-                }
-                let depth = self.pair_depth(*ci, *cj);
-                if depth > tol && !out.iter().any(|o| o.0 == *i && o.1 == *j) {
-                    out.push((*i, *j, depth));
-                }
-            }
-        }
-        // Report in body order, whatever the sweep order was.
-        out.sort_by_key(|o| (o.0, o.1));
-        out
     }
 
     /// Sets the gravity (length units / s²) from the next step on — the
@@ -419,69 +366,6 @@ impl World {
         for (_, b) in self.world.bodies.iter_mut() {
             b.wake_up(true);
         }
-    }
-
-    /// The deepest penetration (≥ 0) between any collider of body `a` and any
-    /// of body `b` at their current poses (whatever their kinds).
-    pub fn depth_between(&self, a: usize, b: usize) -> f64 {
-        let mut d: f64 = 0.0;
-        for &ca in &self.bodies[a].colliders {
-            for &cb in &self.bodies[b].colliders {
-                d = d.max(self.pair_depth(ca, cb));
-            }
-        }
-        d
-    }
-
-    /// Penetration depth (≥ 0) of two colliders at their current poses; 0
-    /// when apart or touching. Pairs without a contact query (e.g. round
-    /// shapes) that intersect count as an overlap of unknown (infinite) depth.
-    fn pair_depth(&self, ci: ColliderHandle, cj: ColliderHandle) -> f64 {
-        let (c1, c2) = (&self.world.colliders[ci], &self.world.colliders[cj]);
-        let (p1, p2) = (c1.position(), c2.position());
-        match parry3d_f64::query::contact(p1, c1.shape(), p2, c2.shape(), 0.0) {
-            Ok(Some(c)) => (-c.dist).max(0.0),
-            Ok(None) => 0.0,
-            Err(_) => match parry3d_f64::query::intersection_test(p1, c1.shape(), p2, c2.shape()) {
-                Ok(r) if r.intersecting => f64::INFINITY,
-                _ => 0.0,
-            },
-        }
-    }
-
-    /// The deepest penetration (≥ 0, length units) of any collider of the
-    /// bodies `ids` into any static body, and that static body — rapier
-    /// computes no contacts between kinematic and static bodies, so a
-    /// kinematic hand passing through the floor would otherwise go unseen.
-    pub fn static_penetration(&self, ids: &[usize]) -> (f64, Option<usize>) {
-        let mut best = (0.0, None);
-        let statics: Vec<(usize, ColliderHandle, _)> = self
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.kind == BodyKind::Static && b.removed.is_none())
-            .flat_map(|(i, b)| b.colliders.iter().map(move |&c| (i, c)))
-            .map(|(i, c)| (i, c, self.world.colliders[c].compute_aabb()))
-            .collect();
-        for &id in ids {
-            if self.bodies[id].removed.is_some() {
-                continue;
-            }
-            for &ch in &self.bodies[id].colliders {
-                let a = self.world.colliders[ch].compute_aabb();
-                for (si, sc, sa) in &statics {
-                    let (si, sc) = (*si, *sc);
-                    if !a.intersects(sa) {
-                        continue;
-                    }
-                    let d = self.pair_depth(ch, sc);
-                    if d > best.0 {
-                        best = (d, Some(si));
-                    }
-                }
-            }
-        }
-        best
     }
 
     /// Removes body `id` and its colliders while running (its id stays
@@ -574,33 +458,6 @@ impl World {
         }
     }
 
-    /// The normal contact force (world, length·mass/s²) that the bodies
-    /// `others` exerted on body `id` in the last step: each contact pair's
-    /// normal impulses along its normal ÷ dt, signed so that it pushes `id`
-    /// away from the others (a box resting on the floor feels +z·m·g).
-    pub fn contact_force_on(&self, id: usize, others: &[usize]) -> [f64; 3] {
-        let mut sum = [0.0; 3];
-        for &ca in &self.bodies[id].colliders {
-            for &o in others {
-                if o == id {
-                    continue;
-                }
-                for &cb in &self.bodies[o].colliders {
-                    if let Some(p) = self.world.narrow_phase.contact_pair(ca, cb) {
-                        // rapier's manifold normal points from collider1 to
-                        // collider2; the impulse pushes collider2 along it.
-                        let i = p.total_impulse();
-                        let s = if p.collider1 == ca { -1.0 } else { 1.0 };
-                        sum[0] += s * i.x;
-                        sum[1] += s * i.y;
-                        sum[2] += s * i.z;
-                    }
-                }
-            }
-        }
-        sum.map(|v| v / self.settings.dt)
-    }
-
     /// Body id by name.
     pub fn find(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)
@@ -649,129 +506,5 @@ impl World {
         let i = 0.4 * mass * radius * radius;
         let mp = MassProperties::new(Vector::ZERO, mass, Vector::new(i, i, i));
         self.world.bodies[h].set_additional_mass_properties(mp, false);
-    }
-
-    /// Joins `child` to `parent` by a joint of a rapier multibody (reduced
-    /// coordinates: the chain cannot come apart), with a position servo on
-    /// its coordinate. The bodies' poses follow from the coordinates: call
-    /// [`World::place_articulations`] once every joint is added.
-    pub fn articulate(&mut self, parent: usize, child: usize, j: &ArticulationJoint) -> bool {
-        let locked = match j.kind {
-            crate::model::kinematics::JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
-            crate::model::kinematics::JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
-            crate::model::kinematics::JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
-        };
-        let mut b = GenericJointBuilder::new(locked)
-            .local_frame1(pose_of(&j.frame1))
-            .local_frame2(pose_of(&j.frame2))
-            .contacts_enabled(false);
-        if let Some(axis) = j.axis() {
-            b = b
-                .limits(axis, [j.limits.0, j.limits.1])
-                .motor_model(axis, MotorModel::ForceBased)
-                .motor_position(axis, j.start, j.stiffness, j.damping)
-                .motor_max_force(axis, j.max_force);
-        }
-        let (hp, hc) = (self.bodies[parent].handle, self.bodies[child].handle);
-        let Some(handle) = self.world.multibody_joints.insert(hp, hc, b.build(), true) else {
-            return false;
-        };
-        if let Some((mb, link)) = self.world.multibody_joints.get_mut(handle) {
-            mb.set_self_contacts_enabled(false);
-            if j.axis().is_some() {
-                if let Some(l) = mb.link_mut(link) {
-                    l.joint.apply_displacement(&[j.start]);
-                }
-                // The new link's one degree of freedom is the last one.
-                if let Some(a) = mb.armature_mut().as_mut_slice().last_mut() {
-                    *a = j.armature;
-                }
-            }
-        }
-        true
-    }
-
-    /// Places every articulated body from its joint coordinates (after
-    /// [`World::articulate`]).
-    pub fn place_articulations(&mut self) {
-        let w = &mut self.world;
-        let roots: Vec<RigidBodyHandle> = w
-            .multibody_joints
-            .multibodies()
-            .map(|m| m.root().rigid_body_handle())
-            .collect();
-        for r in roots {
-            if let Some(link) = w.multibody_joints.rigid_body_link(r).copied() {
-                if let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) {
-                    mb.forward_kinematics(&w.bodies, true);
-                    mb.update_rigid_bodies(&mut w.bodies, true);
-                }
-            }
-        }
-    }
-
-    /// Sets the servo target of the joint that attaches articulated body
-    /// `child` to its parent (its coordinate: radians or length units).
-    pub fn set_joint_target(&mut self, child: usize, target: f64, j: &ArticulationJoint) {
-        let Some(axis) = j.axis() else { return };
-        let h = MultibodyJointHandle(self.bodies[child].handle.0);
-        if let Some((mb, link)) = self.world.multibody_joints.get_mut(h) {
-            if let Some(l) = mb.link_mut(link) {
-                l.joint
-                    .data
-                    .set_motor_position(axis, target, j.stiffness, j.damping);
-            }
-        }
-    }
-
-    /// The coordinate of the joint attaching articulated body `child`.
-    pub fn joint_coordinate(&self, child: usize) -> f64 {
-        let h = MultibodyJointHandle(self.bodies[child].handle.0);
-        match self.world.multibody_joints.get(h) {
-            Some((mb, link)) => {
-                let j = &mb.link(link).expect("link of a joint").joint;
-                let c = j.coords();
-                if j.data.locked_axes.contains(JointAxesMask::LIN_X) {
-                    c[3]
-                } else {
-                    c[0]
-                }
-            }
-            None => 0.0,
-        }
-    }
-}
-
-/// A joint of an articulation (rapier multibody) with a position servo.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ArticulationJoint {
-    /// Revolute (about the frames' x axis), prismatic (along it) or fixed.
-    pub kind: crate::model::kinematics::JointKind,
-    /// The joint frame in the parent body's frame (x: the motion axis).
-    pub frame1: Mat4,
-    /// The joint frame in the child body's frame at coordinate 0.
-    pub frame2: Mat4,
-    /// Limits of the coordinate.
-    pub limits: (f64, f64),
-    /// Initial coordinate (and servo target).
-    pub start: f64,
-    /// Servo stiffness (force or torque per unit of coordinate error).
-    pub stiffness: f64,
-    /// Servo damping (force or torque per unit of coordinate rate).
-    pub damping: f64,
-    /// Largest servo force or torque (the actuator's effort limit).
-    pub max_force: f64,
-    /// Reflected rotor inertia added to the coordinate's mass (MuJoCo's
-    /// `armature`): mass·length² (revolute) or mass (prismatic).
-    pub armature: f64,
-}
-
-impl ArticulationJoint {
-    fn axis(&self) -> Option<JointAxis> {
-        match self.kind {
-            crate::model::kinematics::JointKind::Revolute => Some(JointAxis::AngX),
-            crate::model::kinematics::JointKind::Prismatic => Some(JointAxis::LinX),
-            crate::model::kinematics::JointKind::Fixed => None,
-        }
     }
 }

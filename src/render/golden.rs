@@ -5,8 +5,8 @@
 
 use super::grasp::{grasp_scene, GraspMeshes, Overlay};
 use super::RenderScene;
-use crate::error::Error;
 use crate::model::hand::Hand;
+use crate::model::ModelError as Error;
 use std::path::Path;
 
 /// The golden scenes (`tests/golden/`): a hand and an object at fixed joint

@@ -7,10 +7,29 @@
 
 use std::path::{Path, PathBuf};
 
+/// Why a preview could not be written: the file (or `ffmpeg`) and what went wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{what}: {message}")]
+pub struct VideoError {
+    /// The file or folder, or `ffmpeg`.
+    pub what: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+impl VideoError {
+    fn at(path: &Path, message: impl std::fmt::Display) -> Self {
+        VideoError {
+            what: path.display().to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
 /// The `frame_*.png` files of `dir`, sorted.
-pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, VideoError> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: cannot read: {e}", dir.display()))?
+        .map_err(|e| VideoError::at(dir, format!("cannot read: {e}")))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.extension().is_some_and(|x| x == "png")
@@ -20,10 +39,7 @@ pub fn frame_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
         .collect();
     v.sort();
     if v.is_empty() {
-        return Err(format!(
-            "{}: no frame_*.png to make a video of",
-            dir.display()
-        ));
+        return Err(VideoError::at(dir, "no frame_*.png to make a video of"));
     }
     Ok(v)
 }
@@ -45,7 +61,7 @@ pub fn write_video(
     fps: f64,
     max_frames: usize,
     max_width: u32,
-) -> Result<usize, String> {
+) -> Result<usize, VideoError> {
     let files = frame_files(dir)?;
     let ext = out
         .extension()
@@ -55,15 +71,12 @@ pub fn write_video(
     let res = match ext.as_str() {
         "gif" => gif(&files, &tmp, fps, max_frames.max(1), max_width.max(16)),
         "mp4" => mp4(dir, &tmp, fps, files.len()),
-        _ => Err(format!(
-            "{}: the video must end in .gif or .mp4",
-            out.display()
-        )),
+        _ => Err(VideoError::at(out, "the video must end in .gif or .mp4")),
     };
     match res {
         Ok(n) => std::fs::rename(&tmp, out)
             .map(|_| n)
-            .map_err(|e| format!("{}: {e}", out.display())),
+            .map_err(|e| VideoError::at(out, e)),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
             Err(e)
@@ -77,20 +90,18 @@ fn gif(
     fps: f64,
     max_frames: usize,
     max_width: u32,
-) -> Result<usize, String> {
+) -> Result<usize, VideoError> {
     use image::codecs::gif::{GifEncoder, Repeat};
     use image::{Delay, Frame};
     let stride = files.len().div_ceil(max_frames);
     let ms = (1000.0 * stride as f64 / fps.max(1e-3)).round().max(10.0) as u32;
-    let f = std::fs::File::create(tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    let f = std::fs::File::create(tmp).map_err(|e| VideoError::at(tmp, e))?;
     let mut enc = GifEncoder::new_with_speed(std::io::BufWriter::new(f), 10);
     enc.set_repeat(Repeat::Infinite)
-        .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        .map_err(|e| VideoError::at(tmp, e))?;
     let mut n = 0;
     for p in files.iter().step_by(stride) {
-        let img = image::open(p)
-            .map_err(|e| format!("{}: {e}", p.display()))?
-            .to_rgba8();
+        let img = image::open(p).map_err(|e| VideoError::at(p, e))?.to_rgba8();
         let img = if img.width() > max_width {
             let h = (img.height() as u64 * max_width as u64 / img.width() as u64).max(1) as u32;
             image::imageops::resize(&img, max_width, h, image::imageops::FilterType::Triangle)
@@ -103,13 +114,13 @@ fn gif(
             0,
             Delay::from_numer_denom_ms(ms, 1),
         ))
-        .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        .map_err(|e| VideoError::at(tmp, e))?;
         n += 1;
     }
     Ok(n)
 }
 
-fn mp4(dir: &Path, tmp: &Path, fps: f64, n: usize) -> Result<usize, String> {
+fn mp4(dir: &Path, tmp: &Path, fps: f64, n: usize) -> Result<usize, VideoError> {
     let o = std::process::Command::new("ffmpeg")
         .args(["-loglevel", "error", "-y", "-framerate"])
         .arg(format!("{fps}"))
@@ -118,12 +129,15 @@ fn mp4(dir: &Path, tmp: &Path, fps: f64, n: usize) -> Result<usize, String> {
         .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4"])
         .arg(tmp)
         .output()
-        .map_err(|e| format!("ffmpeg: cannot run ({e}); install ffmpeg or write a .gif"))?;
+        .map_err(|e| VideoError {
+            what: "ffmpeg".into(),
+            message: format!("cannot run ({e}); install ffmpeg or write a .gif"),
+        })?;
     if !o.status.success() {
-        return Err(format!(
-            "ffmpeg failed: {}",
-            String::from_utf8_lossy(&o.stderr).trim()
-        ));
+        return Err(VideoError {
+            what: "ffmpeg".into(),
+            message: format!("failed: {}", String::from_utf8_lossy(&o.stderr).trim()),
+        });
     }
     Ok(n)
 }

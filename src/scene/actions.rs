@@ -3,8 +3,6 @@
 //! posture) and finished carries ([`Carry`]). Units follow the scene (length
 //! units, seconds, radians unless a field says degrees).
 
-use crate::model::hand::Hand;
-use crate::model::kinematics::{origin_distance, Mat4};
 use crate::model::shape::Pose;
 use serde::{Deserialize, Serialize};
 
@@ -273,10 +271,10 @@ pub struct Grasp {
     pub object: String,
     /// The contact model it was planned with.
     pub spec: crate::mechanics::ConeSpec,
-    /// Palm pose in the object frame.
-    pub palm_in_object: Mat4,
-    /// Joint values per finger (planner's final values).
-    pub joints: Vec<Vec<f64>>,
+    /// The grasp: palm pose in the object frame, the planner's joint values
+    /// per finger, ε, contacts (and rank and approach when the automatic
+    /// planner chose it).
+    pub grasp: crate::synthesis::Grasp,
     /// The closed state used in the simulation: joints plus the squeeze.
     pub squeezed: Vec<Vec<f64>>,
     /// Open joint values (profile starts).
@@ -304,33 +302,6 @@ pub struct SqueezeReport {
     pub epsilon: Option<f64>,
     /// Derived only: the total normal force needed, `safety · load / ε`.
     pub grip_needed: Option<f64>,
-}
-
-/// Joint values `q` pushed further along each used finger's closing direction
-/// (`q − open`) until its fingertip (last joint frame origin) has travelled
-/// `squeeze` length units (first-order; unused fingers unchanged).
-pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) -> Vec<Vec<f64>> {
-    let palm = crate::model::kinematics::IDENTITY;
-    hand.fingers
-        .iter()
-        .enumerate()
-        .map(|(f, fin)| {
-            let d: Vec<f64> = q[f].iter().zip(&open[f]).map(|(a, b)| a - b).collect();
-            let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if n < 1e-9 || squeeze == 0.0 {
-                return q[f].clone();
-            }
-            let tip = |qq: &[f64]| fin.frames(&palm, qq).last().copied().unwrap_or(palm);
-            let h = 1e-4;
-            let q2: Vec<f64> = q[f].iter().zip(&d).map(|(a, b)| a + h * b / n).collect();
-            let rate = origin_distance(&tip(&q[f]), &tip(&q2)) / h;
-            if rate < 1e-9 {
-                return q[f].clone();
-            }
-            let k = squeeze / rate;
-            q[f].iter().zip(&d).map(|(a, b)| a + k * b / n).collect()
-        })
-        .collect()
 }
 
 /// One carry: from closing on a body to opening.

@@ -8,7 +8,8 @@ use super::task::Controller;
 use crate::geom::Mat4;
 use crate::model::kinematics::origin_distance;
 use crate::physics::{BodyKind, World};
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 /// What the run observed for the checks, beyond the final world.
 #[derive(Debug, Clone, Default)]
@@ -44,13 +45,51 @@ pub fn lowest(world: &World) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-fn check(name: &str, passed: bool, value: Value, limit: f64) -> Value {
-    json!({"name": name, "passed": passed, "value": value, "limit": limit})
+/// One verdict of `result.json` (fields in the order the file writes them).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckResult {
+    /// The limit it was held to (null for `tasks_done` and `watchdog`).
+    pub limit: Option<f64>,
+    /// The check's name (`held`, `at_target_position`, …).
+    pub name: String,
+    /// Whether it passed.
+    pub passed: bool,
+    /// `max_drift`: seconds since the last release (null: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub since_release_s: Option<Option<f64>>,
+    /// The measured value (a number, or a boolean or text).
+    pub value: Value,
+    /// `hand_clear`, `max_drift`: the body that made the worst value (null: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_body: Option<Option<String>>,
+}
+
+fn check(name: &str, passed: bool, value: Value, limit: f64) -> CheckResult {
+    CheckResult {
+        limit: Some(limit),
+        name: name.into(),
+        passed,
+        since_release_s: None,
+        value,
+        worst_body: None,
+    }
+}
+
+fn flag(name: &str, passed: bool, value: Value) -> CheckResult {
+    CheckResult {
+        limit: None,
+        ..check(name, passed, value, 0.0)
+    }
 }
 
 /// Every check of the scene, in file order, after `tasks_done` (when there
 /// are tasks) and before `watchdog` (when it stopped the run).
-pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed) -> Vec<Value> {
+pub fn evaluate(
+    scene: &Scene,
+    world: &World,
+    ctrl: &Controller,
+    seen: &Observed,
+) -> Vec<CheckResult> {
     let s = &scene.spec;
     let names: Vec<&str> = world.bodies.iter().map(|b| b.name.as_str()).collect();
     let dynamic: Vec<usize> = (0..world.bodies.len())
@@ -59,7 +98,7 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
     let mut checks = Vec::new();
     if !s.tasks.is_empty() {
         let done = ctrl.done();
-        checks.push(json!({"name": "tasks_done", "passed": done, "value": done, "limit": null}));
+        checks.push(flag("tasks_done", done, done.into()));
     }
     for c in &s.checks {
         match c {
@@ -83,8 +122,7 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
             } => {
                 let (mut worst, mut worst_yaw, mut worst_tilt, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
                 for &b in &dynamic {
-                    let (Some(t), true) = (super::run::target(scene, b), matches(pat, names[b]))
-                    else {
+                    let (Some(t), true) = (scene.target(b), matches(pat, names[b])) else {
                         continue;
                     };
                     n += 1;
@@ -143,7 +181,7 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
             Check::HandClear { max_depth } => {
                 let (d, b) = seen.hand_depth;
                 let mut c = check("hand_clear", d <= *max_depth, d.into(), *max_depth);
-                c["worst_body"] = b.map(|b| names[b]).into();
+                c.worst_body = Some(b.map(|b| names[b].to_string()));
                 checks.push(c);
             }
             Check::MaxDrift {
@@ -153,7 +191,7 @@ pub fn evaluate(scene: &Scene, world: &World, ctrl: &Controller, seen: &Observed
         }
     }
     if let Some(f) = &seen.failure {
-        checks.push(json!({"name": "watchdog", "passed": false, "value": f, "limit": null}));
+        checks.push(flag("watchdog", false, f.as_str().into()));
     }
     checks
 }
@@ -167,7 +205,7 @@ fn drift_check(
     names: &[&str],
     pat: &str,
     limit: f64,
-) -> Value {
+) -> CheckResult {
     let worst = ctrl.last_release.as_ref().map(|(_, poses)| {
         dynamic
             .iter()
@@ -189,7 +227,7 @@ fn drift_check(
     let ok = v.is_some_and(|v| v <= limit);
     let stood = ctrl.last_release.as_ref().map(|(t, _)| world.time - t);
     let mut c = check("max_drift", ok, v.into(), limit);
-    c["since_release_s"] = stood.into();
-    c["worst_body"] = worst.into();
+    c.since_release_s = Some(stood);
+    c.worst_body = Some(worst);
     c
 }

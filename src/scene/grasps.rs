@@ -4,7 +4,7 @@
 //! obstacles.
 
 use super::load::Scene;
-use super::task::{self, Action, Grasp};
+use super::task::{self, Action, Grasp as StoredGrasp};
 use crate::error::LoadError;
 use crate::geom::Mat4;
 use crate::model::shape::LinkGeometry;
@@ -12,7 +12,7 @@ use crate::model::TriMesh;
 use crate::synthesis::planner::{ApproachCone, Planner};
 use crate::synthesis::report::ReportContext;
 use crate::synthesis::scene::{cone_spec, floor_obstacle, resolve_profiles, search_order};
-use crate::synthesis::{plan, GraspReport, PlanInput};
+use crate::synthesis::{plan, Grasp, GraspReport, PlanInput};
 
 fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
     LoadError::new(file, place, msg)
@@ -21,19 +21,16 @@ fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
 /// Runs every `Synthesize` action (before simulating: a grasp depends only on
 /// the models) and returns the stored grasps; the automatic planner uses
 /// every core (its results do not depend on the thread count).
-pub fn synthesize(scene: &Scene) -> Result<Vec<Grasp>, LoadError> {
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
-    synthesize_on(scene, threads)
+pub fn synthesize(scene: &Scene) -> Result<Vec<StoredGrasp>, LoadError> {
+    synthesize_on(scene, crate::util::default_threads())
 }
 
 /// [`synthesize`] with the automatic planner on `threads` threads.
-pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadError> {
+pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<StoredGrasp>, LoadError> {
     let file = scene.file.as_str();
     let s = &scene.spec;
     let hand = scene.hand.as_ref();
-    let mut out: Vec<Grasp> = Vec::new();
+    let mut out: Vec<StoredGrasp> = Vec::new();
     for (i, a) in s.tasks.iter().enumerate() {
         let Action::Synthesize {
             name,
@@ -61,8 +58,8 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
             .find(|b| &b.spec.name == object)
             .ok_or_else(|| err(file, &place, format!("no body named {object:?}")))?;
         let mesh = &b.shape.mesh;
-        let (spec, mu) = cone_spec(hand, contact.as_ref())
-            .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
+        let (spec, mu) =
+            cone_spec(hand, contact.as_ref()).map_err(|e| e.under(&place).in_file(file))?;
         let mut obstacles: Vec<(Mat4, LinkGeometry)> =
             floor.map(floor_obstacle).into_iter().collect();
         let to_object = crate::model::kinematics::inverse(&b.spec.pose.matrix());
@@ -90,10 +87,9 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                         "planner and from_above_deg are settings of the automatic planner: leave out palm to use it",
                     ));
                 }
-                let order = search_order(hand, names)
-                    .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
-                let profiles = resolve_profiles(hand, profiles)
-                    .map_err(|(p, m)| err(file, &format!("{place}.{p}"), m))?;
+                let order = search_order(hand, names).map_err(|e| e.under(&place).in_file(file))?;
+                let profiles =
+                    resolve_profiles(hand, profiles).map_err(|e| e.under(&place).in_file(file))?;
                 (palm.matrix(), order, profiles, None)
             }
             None => {
@@ -131,17 +127,12 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                 }
                 settings
                     .check()
-                    .map_err(|(p, m)| err(file, &format!("{place}.planner.{p}"), m))?;
-                let p = Planner {
-                    hand,
-                    object: mesh,
-                    object_name: object.clone(),
-                    spec,
-                    mu,
-                    torque_scale: crate::mechanics::TorqueScale::MaxRadius,
-                    obstacles: obstacles.clone(),
-                    settings,
-                };
+                    .map_err(|e| e.under("planner").under(&place).in_file(file))?;
+                let p = Planner::new(hand, mesh)
+                    .object_name(object.clone())
+                    .contact(spec, mu)
+                    .obstacles(obstacles.clone())
+                    .settings(settings);
                 let rep = p.run(threads).map_err(|e| err(file, &place, e))?;
                 // With from_above_deg the approach cone already keeps every
                 // palm within it (the palm approaches along the inward normal
@@ -160,9 +151,9 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                         ),
                     ));
                 };
-                let (palm, result) = (g.palm, g.result.clone());
                 let (order, profiles) = (rep.order.clone(), rep.profiles.clone());
-                (palm, order, profiles, Some((result, rep)))
+                let g = g.clone();
+                (*g.palm, order, profiles, Some((g, rep)))
             }
         };
         let input = PlanInput {
@@ -179,16 +170,20 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
             volume: false,
             obstacles,
         };
-        let (r, planned) = match auto {
-            Some((r, rep)) => (r, Some(rep)),
+        let (grasp, planned) = match auto {
+            Some((g, rep)) => (g, Some(rep)),
             None => {
                 let r = plan(&input).map_err(|e| err(file, &place, e))?;
                 if let Some(f) = &r.failure {
                     return Err(err(file, &place, format!("no force-closure grasp: {f}")));
                 }
-                (r, None)
+                (Grasp::from_result(hand, input.palm, r, spec, mu), None)
             }
         };
+        let r = grasp
+            .result
+            .as_deref()
+            .expect("a planned grasp keeps its result");
         let open: Vec<Vec<f64>> = input
             .profiles
             .iter()
@@ -230,7 +225,7 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                 }
             }
         };
-        let squeezed = task::squeezed(hand, &open, &r.final_joints, squeeze.value);
+        let squeezed = crate::model::squeeze::squeezed(hand, &open, &r.final_joints, squeeze.value);
         let report = GraspReport::new(
             &ReportContext {
                 scene: name,
@@ -243,16 +238,15 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<Grasp>, LoadEr
                 mu,
                 thesis: None,
             },
-            &r,
+            r,
         );
-        out.push(Grasp {
+        out.push(StoredGrasp {
             name: name.clone(),
             object: object.clone(),
             spec,
-            palm_in_object: input.palm,
-            joints: r.final_joints.clone(),
             squeezed,
             open,
+            grasp,
             report,
             squeeze,
             planned,

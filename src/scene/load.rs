@@ -48,6 +48,14 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The target pose (world) of body `id`, when it has one.
+    pub fn target(&self, id: usize) -> Option<crate::geom::Mat4> {
+        self.bodies
+            .get(id)
+            .and_then(|b| b.spec.target.as_ref())
+            .map(|t| t.matrix())
+    }
+
     /// Loads and compiles `path`; errors name the file and the place.
     pub fn load(path: &Path) -> Result<Scene, LoadError> {
         let file = path.display().to_string();
@@ -209,8 +217,8 @@ fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
         if !(h.friction >= 0.0) {
             return bad("hand.friction", "must be ≥ 0");
         }
-        if let Err((f, m)) = h.actuators.check() {
-            return bad(&format!("hand.actuators.{f}"), &m);
+        if let Err(e) = h.actuators.check() {
+            return Err(e.under("hand.actuators").in_file(file));
         }
     }
     Ok(())

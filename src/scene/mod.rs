@@ -12,17 +12,21 @@
 
 pub mod actions;
 pub mod checks;
+pub mod error;
 pub mod grasps;
 pub mod load;
 mod motion;
+pub mod result;
 pub mod run;
 pub mod sim;
 pub mod spec;
 pub mod task;
 pub mod template;
 
-pub use checks::matches;
+pub use checks::{matches, CheckResult};
+pub use error::Error;
 pub use load::{CompiledShape, Scene, SceneBody};
+pub use result::SceneResult;
 pub use run::{run, RunOptions};
-pub use sim::{Observation, Simulation};
+pub use sim::{Observation, SimError, Simulation};
 pub use spec::{BodySpec, CameraSpec, Check, FrameSpec, Generator, HandSpec, TaskScene, WorldSpec};

@@ -12,11 +12,7 @@ pub(crate) fn world_z(m: &Mat4, up: f64) -> Mat4 {
     r
 }
 
-/// The rotation angle of a transform's rotation part, radians in [0, π].
-pub(crate) fn angle_of(m: &Mat4) -> f64 {
-    let tr = m[0][0] + m[1][1] + m[2][2];
-    ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
-}
+pub(crate) use crate::model::kinematics::rotation_angle as angle_of;
 
 /// `m` turned by rotation `r` about the point `c` (world): T(c) · r · T(−c) · m.
 pub(crate) fn turned(c: [f64; 3], r: &Mat4, m: &Mat4) -> Mat4 {
@@ -27,11 +23,7 @@ pub(crate) fn turned(c: [f64; 3], r: &Mat4, m: &Mat4) -> Mat4 {
     mul(&about, m)
 }
 
-/// Smoothstep 3u² − 2u³ of `u` clamped to [0, 1] (zero speed at both ends).
-pub(crate) fn smooth(u: f64) -> f64 {
-    let u = u.clamp(0.0, 1.0);
-    u * u * (3.0 - 2.0 * u)
-}
+pub(crate) use crate::geom::smoothstep as smooth;
 
 /// The palm pose a fraction `s` of the way from `a` to `b`: linear position, slerped rotation.
 pub(crate) fn interp_palm(a: &Mat4, b: &Mat4, s: f64) -> Mat4 {

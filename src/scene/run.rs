@@ -11,10 +11,11 @@
 
 use super::checks::{self, Observed};
 use super::load::Scene;
+use super::result::SceneResult;
 use super::spec::Check;
 use super::task::{Action, Controller, Grasp};
-use crate::error::{Error, LoadError};
-use crate::geom::Mat4;
+use super::Error;
+use crate::error::LoadError;
 use crate::model::TriMesh;
 use crate::physics::hand::{Drive, SimHand};
 use crate::physics::{BodyKind, Material, World, WorldSettings};
@@ -165,7 +166,7 @@ pub fn start_controller(
             .iter()
             .position(|b| b.name == n && b.kind == BodyKind::Dynamic)
     };
-    let target_of = |id: usize| target(scene, id);
+    let target_of = |id: usize| scene.target(id);
     let needs_hand = s
         .tasks
         .iter()
@@ -185,15 +186,6 @@ pub fn start_controller(
         ));
     }
     Ok(ctrl)
-}
-
-/// The target of body `id` (world), when it has one.
-pub fn target(scene: &Scene, id: usize) -> Option<Mat4> {
-    scene
-        .bodies
-        .get(id)
-        .and_then(|b| b.spec.target.as_ref())
-        .map(|t| t.matrix())
 }
 
 /// The frames of a run: folder, writer (none with `--no-render`), camera and rate.
@@ -370,27 +362,27 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
     let t0 = Instant::now();
     let grasps = super::grasps::synthesize(scene)?;
     let result = run_grasps(scene, opts, grasps, t0)?;
-    Ok(result["passed"] == true)
+    Ok(result.passed)
 }
 
 /// [`run`] after the planning stage: simulates with `grasps` (from
 /// [`super::grasps::synthesize_on`]), writes frames and `result.json`, and
-/// returns the result (`"passed"`, `"checks"`, …); `t0` is when the run
+/// returns the result; `t0` is when the run
 /// started (its `wall_time_s`).
 pub fn run_grasps(
     scene: &Scene,
     opts: &RunOptions,
     grasps: Vec<Grasp>,
     t0: Instant,
-) -> Result<serde_json::Value, Error> {
+) -> Result<SceneResult, Error> {
     let s = &scene.spec;
     let w = &s.world;
     let (mut world, mut items) = build_world(scene)?;
-    let grasp_json: std::collections::BTreeMap<String, crate::synthesis::GraspReport> = grasps
+    let grasp_reports = grasps
         .iter()
         .map(|g| (g.name.clone(), g.report.clone()))
         .collect();
-    let squeeze_json: std::collections::BTreeMap<String, super::task::SqueezeReport> = grasps
+    let squeezes = grasps
         .iter()
         .map(|g| (g.name.clone(), g.squeeze.clone()))
         .collect();
@@ -447,21 +439,20 @@ pub fn run_grasps(
     let frames = out.frames;
     out.finish()?;
     let checks = checks::evaluate(scene, &run.world, &run.ctrl, &run.observed);
-    let passed = checks.iter().all(|c| c["passed"] == true);
-    let result = serde_json::json!({
-        "scene": s.name,
-        "passed": passed,
-        "checks": checks,
-        "grasp": grasp_json,
-        "squeeze": squeeze_json,
-        "carries": run.ctrl.carries,
-        "sim_time_s": run.world.time,
-        "wall_time_s": t0.elapsed().as_secs_f64(),
-        "steps": run.world.steps,
-        "bodies": scene.bodies.len(),
-        "frames": frames,
-        "stopped": run.observed.failure,
-    });
+    let result = SceneResult {
+        bodies: scene.bodies.len(),
+        carries: run.ctrl.carries.clone(),
+        passed: checks.iter().all(|c| c.passed),
+        checks,
+        frames,
+        grasp: grasp_reports,
+        scene: s.name.clone(),
+        sim_time_s: run.world.time,
+        squeeze: squeezes,
+        steps: run.world.steps,
+        stopped: run.observed.failure.clone(),
+        wall_time_s: t0.elapsed().as_secs_f64(),
+    };
     write_result(opts, &result)?;
     if let Some(f) = &run.observed.failure {
         eprintln!("simrun: {}: the watchdog stopped the run: {f}", scene.file);
@@ -469,9 +460,12 @@ pub fn run_grasps(
     Ok(result)
 }
 
-/// Stage 6: `out/result.json`, written atomically.
-pub fn write_result(opts: &RunOptions, result: &serde_json::Value) -> Result<(), Error> {
-    crate::error::write_json(&opts.out.join("result.json"), result)
+/// Stage 6: `out/result.json`, written atomically (through a JSON value,
+/// so every object's keys come out sorted, as the file always had them).
+pub fn write_result(opts: &RunOptions, result: &SceneResult) -> Result<(), Error> {
+    let path = opts.out.join("result.json");
+    let v = serde_json::to_value(result).map_err(|e| Error::io(&path, e.into()))?;
+    Ok(crate::error::write_json(&path, &v)?)
 }
 
 /// The progress line on a terminal (standard error), four times a second.

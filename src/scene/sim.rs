@@ -15,7 +15,7 @@
 use super::load::Scene;
 use super::run::{add_hand, build_world, camera, picture, start_controller, DrawItem};
 use super::task::Controller;
-use crate::error::Error;
+use super::Error;
 use crate::model::hand::HandState;
 use crate::model::kinematics::Mat4;
 use crate::physics::hand::{Drive, SimHand};
@@ -68,6 +68,49 @@ pub struct Observation {
     /// The same forces by touching body: `(link index, body id, force)` for
     /// every link–body pair in contact (non-zero force), links in order.
     pub contacts: Vec<(usize, usize, [f64; 3])>,
+}
+
+/// A command or step the simulation refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SimError {
+    /// The scene's tasks drive the hand.
+    #[error("the scene's tasks drive the hand (made with tasks=true)")]
+    TasksDrive,
+    /// There is no hand to command.
+    #[error("the scene has no hand")]
+    NoHand,
+    /// A palm pose with a NaN or infinite entry.
+    #[error("palm: not finite")]
+    PalmNotFinite,
+    /// A finger name the hand does not have.
+    #[error("joint_targets[{name:?}]: no such finger (the hand has {known:?})")]
+    UnknownFinger {
+        /// The name given.
+        name: String,
+        /// The hand's fingers.
+        known: Vec<String>,
+    },
+    /// A joint list of the wrong length.
+    #[error("joint_targets[{name:?}]: {given} values for {dof} joints")]
+    JointCount {
+        /// Finger.
+        name: String,
+        /// Values given.
+        given: usize,
+        /// Actuated joints.
+        dof: usize,
+    },
+    /// A NaN or infinite joint target.
+    #[error("joint_targets[{name:?}][{index}]: not finite")]
+    NotFinite {
+        /// Finger.
+        name: String,
+        /// Joint index.
+        index: usize,
+    },
+    /// The watchdog stopped the simulation (why).
+    #[error("the simulation was stopped: {0}")]
+    Stopped(String),
 }
 
 impl Simulation {
@@ -151,34 +194,38 @@ impl Simulation {
         &mut self,
         palm: Option<Mat4>,
         joints: &[(String, Vec<f64>)],
-    ) -> Result<(), String> {
+    ) -> Result<(), SimError> {
         if self.ctrl.is_some() {
-            return Err("the scene's tasks drive the hand (made with tasks=true)".into());
+            return Err(SimError::TasksDrive);
         }
         let (Some(h), Some(t)) = (&self.hand, &mut self.target) else {
-            return Err("the scene has no hand".into());
+            return Err(SimError::NoHand);
         };
         let mut next = t.clone();
         if let Some(p) = palm {
             if p.iter().flatten().any(|v| !v.is_finite()) {
-                return Err("palm: not finite".into());
+                return Err(SimError::PalmNotFinite);
             }
             next.palm = p;
         }
         for (name, q) in joints {
-            let f = h.hand.finger(name).ok_or_else(|| {
-                let known: Vec<&str> = h.hand.fingers.iter().map(|f| f.name.as_str()).collect();
-                format!("joint_targets[{name:?}]: no such finger (the hand has {known:?})")
+            let f = h.hand.finger(name).ok_or_else(|| SimError::UnknownFinger {
+                name: name.clone(),
+                known: h.hand.fingers.iter().map(|f| f.name.clone()).collect(),
             })?;
             let dof = h.hand.fingers[f].dof();
             if q.len() != dof {
-                return Err(format!(
-                    "joint_targets[{name:?}]: {} values for {dof} joints",
-                    q.len()
-                ));
+                return Err(SimError::JointCount {
+                    name: name.clone(),
+                    given: q.len(),
+                    dof,
+                });
             }
             if let Some(i) = q.iter().position(|v| !v.is_finite()) {
-                return Err(format!("joint_targets[{name:?}][{i}]: not finite"));
+                return Err(SimError::NotFinite {
+                    name: name.clone(),
+                    index: i,
+                });
             }
             next.joints[f] = q.clone();
         }
@@ -190,10 +237,10 @@ impl Simulation {
     /// command (or by the tasks). A step the watchdog stops (NaN, a body out
     /// of bounds, a runaway speed) ends the simulation: this and every later
     /// call return the reason.
-    pub fn step(&mut self, n: u64) -> Result<(), String> {
+    pub fn step(&mut self, n: u64) -> Result<(), SimError> {
         for _ in 0..n {
             if let Some(s) = &self.stopped {
-                return Err(format!("the simulation was stopped: {s}"));
+                return Err(SimError::Stopped(s.clone()));
             }
             if let Some(h) = self.hand.as_mut() {
                 let state = match self.ctrl.as_mut() {
@@ -205,7 +252,7 @@ impl Simulation {
             if let Err(e) = self.world.step() {
                 let s = e.to_string();
                 self.stopped = Some(s.clone());
-                return Err(format!("the simulation was stopped: {s}"));
+                return Err(SimError::Stopped(s));
             }
             if let (Some(c), Some(h)) = (self.ctrl.as_mut(), &self.hand) {
                 c.observe(&self.world, h);

@@ -13,7 +13,7 @@ use crate::physics::World;
 use std::collections::VecDeque;
 
 pub use super::actions::{
-    squeezed, Action, Carry, ContactSpec, Grasp, GripRule, Motion, SqueezeReport, TaskError,
+    Action, Carry, ContactSpec, Grasp, GripRule, Motion, SqueezeReport, TaskError,
 };
 
 /// Where a palm motion goes, resolved when it starts.
@@ -506,13 +506,13 @@ impl Controller {
                 // pose in the hand instead (ground truth a robot lacks).
                 let held = |g: usize| match (&self.carrying, m.place_feedback) {
                     (Some(c), true) => inverse(&hand.relative(world, c.object)),
-                    _ => self.grasps[g].palm_in_object,
+                    _ => *self.grasps[g].grasp.palm,
                 };
                 let grasp_of = |g: usize, obj: &Mat4, up: f64, placing: bool| {
                     let rel = if placing {
                         held(g)
                     } else {
-                        self.grasps[g].palm_in_object
+                        *self.grasps[g].grasp.palm
                     };
                     let p = mul(obj, &rel);
                     if up.is_nan() {

@@ -33,23 +33,12 @@ pub fn touching_palm(
         );
         (m, pose_of(&m))
     };
-    let mut hi: f64 = 100.0;
-    assert!(!target.intersects(&palm, &at(hi).1));
-    // Find an intersecting offset by stepping in, then bisect the boundary.
-    let mut s = hi;
-    while s > -100.0 && !target.intersects(&palm, &at(s).1) {
-        hi = s;
-        s -= 0.05;
-    }
-    let mut lo = s;
-    while hi - lo > 1e-9 {
-        let mid = 0.5 * (lo + hi);
-        if target.intersects(&palm, &at(mid).1) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    // Moved in along the palm normal from 100 units out until it touches
+    // (the planner's bisection, in steps of 0.05 to 1e-9).
+    let hi = super::planner::touching_offset(100.0, 0.05, -100.0, 1e-9, |s| {
+        target.intersects(&palm, &at(s).1)
+    })
+    .expect("the generated palm line meets the object");
     let p = Pose::from_matrix(&at(hi).0);
     Pose {
         xyz: p.xyz.map(|v| (v * 1e9).round() / 1e9),
@@ -213,7 +202,7 @@ fn specs() -> Vec<Spec> {
 
 /// The experiment scenes as `(file name, scene)`; `root` is the repository root
 /// (hands and objects are read from it to compute touching palm poses).
-pub fn scenes(root: &Path) -> Result<Vec<(&'static str, GraspScene)>, crate::error::Error> {
+pub fn scenes(root: &Path) -> Result<Vec<(&'static str, GraspScene)>, crate::model::ModelError> {
     let mut out = Vec::new();
     for s in specs() {
         let hand = Hand::load(&root.join("hands").join(s.hand), None)?;
@@ -271,7 +260,7 @@ pub fn scene_files(dir: &Path) -> Result<Vec<std::path::PathBuf>, crate::error::
 pub fn write_scenes(
     root: &Path,
     dir: &Path,
-) -> Result<Vec<std::path::PathBuf>, crate::error::Error> {
+) -> Result<Vec<std::path::PathBuf>, crate::model::ModelError> {
     crate::error::create_dir(dir)?;
     let mut out = Vec::new();
     for (name, s) in scenes(root)? {

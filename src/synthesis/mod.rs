@@ -11,6 +11,7 @@
 //! origin, scaled by the torque scale.
 
 pub mod experiments;
+pub mod grasp;
 pub mod planner;
 pub mod report;
 pub mod result;
@@ -18,7 +19,8 @@ pub mod scene;
 pub mod select;
 pub mod wrenches;
 
-pub use report::{ContactSource, FingerReport, GraspReport};
+pub use grasp::{ContactSource, Grasp, PalmPose};
+pub use report::{FingerReport, GraspReport};
 pub use result::{
     ClosingHit, FingerOutcome, GraspContact, GraspResult, PlanError, Source, StageReport,
 };

@@ -5,23 +5,13 @@
 //! are exactly `simrun quality` inputs, so ε can be re-derived from the file.
 
 use super::scene::ThesisStage;
-use super::{contacts_json, GraspContact, GraspResult, Source, StageReport};
+use super::{contacts_json, ContactSource, GraspResult, StageReport};
 use crate::mechanics::ConeSpec;
 use crate::model::hand::Hand;
 use crate::model::kinematics::Mat4;
 use crate::model::shape::Pose;
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-/// Which body made a contact: `{"body":"palm"}` or `{"body":FINGER,"link":L}`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ContactSource {
-    /// `"palm"` or the finger's name.
-    pub body: String,
-    /// Link index in the finger's chain (absent for the palm).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub link: Option<usize>,
-}
 
 /// A finger's part in the grasp.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -116,20 +106,7 @@ impl GraspReport {
     /// The report of result `r`.
     pub fn new(cx: &ReportContext, r: &GraspResult) -> Self {
         let hand = cx.hand;
-        let sources = |cs: &[GraspContact]| -> Vec<ContactSource> {
-            cs.iter()
-                .map(|c| match c.source {
-                    Source::Palm => ContactSource {
-                        body: "palm".into(),
-                        link: None,
-                    },
-                    Source::Finger(f, l) => ContactSource {
-                        body: hand.fingers[f].name.clone(),
-                        link: Some(l),
-                    },
-                })
-                .collect()
-        };
+        let sources = |cs| ContactSource::of(hand, cs);
         GraspReport {
             scene: cx.scene.to_string(),
             hand: hand.name.clone(),
@@ -141,9 +118,9 @@ impl GraspReport {
                 .iter()
                 .map(|&i| hand.fingers[i].name.clone())
                 .collect(),
-            force_closure: r.failure.is_none() && r.stages.last().is_some_and(|s| s.force_closure),
+            force_closure: r.force_closure(),
             failure: r.failure.clone(),
-            epsilon: r.stages.last().map(|s| s.epsilon),
+            epsilon: r.epsilon(),
             stages: r.stages.clone(),
             joints: hand
                 .fingers

@@ -94,6 +94,20 @@ pub struct GraspResult {
     pub closing_hit: Option<ClosingHit>,
 }
 
+impl GraspResult {
+    /// Whether the grasp is force closure: no failure and the last stage run
+    /// closed (computed by the mechanics, never assumed). The one place this
+    /// is decided for a synthesis result.
+    pub fn force_closure(&self) -> bool {
+        self.failure.is_none() && self.stages.last().is_some_and(|s| s.force_closure)
+    }
+
+    /// ε of the last stage run (None when no stage ran).
+    pub fn epsilon(&self) -> Option<f64> {
+        self.stages.last().map(|s| s.epsilon)
+    }
+}
+
 /// A collision on the closing path (see [`GraspResult::closing_hit`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ClosingHit {

@@ -4,7 +4,7 @@
 
 use super::{plan, GraspResult, PlanError, PlanInput};
 use crate::collision::search::SearchOptions;
-use crate::error::LoadError;
+use crate::error::{FieldError, LoadError};
 use crate::mechanics::{ConeSpec, ContactModel, TorqueScale};
 use crate::model::hand::{Hand, JointProfile, MAX_PROFILE_STEPS};
 use crate::model::shape::Pose;
@@ -127,7 +127,7 @@ fn err(file: &str, place: &str, msg: impl std::fmt::Display) -> LoadError {
 
 /// Finger indices of `names` (the hand's default order when empty); an error
 /// gives the place (`search_order[i]`) and what is wrong.
-pub fn search_order(hand: &Hand, names: &[String]) -> Result<Vec<usize>, (String, String)> {
+pub fn search_order(hand: &Hand, names: &[String]) -> Result<Vec<usize>, FieldError> {
     if names.is_empty() {
         return Ok(hand.search_order.clone());
     }
@@ -136,9 +136,9 @@ pub fn search_order(hand: &Hand, names: &[String]) -> Result<Vec<usize>, (String
         let place = format!("search_order[{i}]");
         let f = hand
             .finger(n)
-            .ok_or_else(|| (place.clone(), format!("no finger named {n:?}")))?;
+            .ok_or_else(|| FieldError::new(&place, format!("no finger named {n:?}")))?;
         if o.contains(&f) {
-            return Err((place, format!("{n:?} listed twice")));
+            return Err(FieldError::new(place, format!("{n:?} listed twice")));
         }
         o.push(f);
     }
@@ -150,12 +150,12 @@ pub fn search_order(hand: &Hand, names: &[String]) -> Result<Vec<usize>, (String
 pub fn cone_spec(
     hand: &Hand,
     contact: Option<&ContactSpec>,
-) -> Result<(ConeSpec, f64), (String, String)> {
+) -> Result<(ConeSpec, f64), FieldError> {
     let (model, mu, edges) = match contact {
         Some(c) => (
             ContactModel::parse(&c.model).ok_or_else(|| {
-                (
-                    "contact.model".to_string(),
+                FieldError::new(
+                    "contact.model",
                     format!("unknown contact model {:?}", c.model),
                 )
             })?,
@@ -165,10 +165,10 @@ pub fn cone_spec(
         None => (hand.contact_model, hand.mu, hand.edges),
     };
     if !(mu.is_finite() && mu >= 0.0) {
-        return Err(("contact.mu".into(), "must be finite and ≥ 0".into()));
+        return Err(FieldError::new("contact.mu", "must be finite and ≥ 0"));
     }
     if model != ContactModel::Fpc && !(3..=1000).contains(&edges) {
-        return Err(("contact.edges".into(), "must be in 3..=1000".into()));
+        return Err(FieldError::new("contact.edges", "must be in 3..=1000"));
     }
     Ok((ConeSpec { model, edges, q: 2 }, mu))
 }
@@ -198,11 +198,9 @@ impl LoadedScene {
                 ),
             ));
         }
-        let order = search_order(&hand, &scene.search_order).map_err(|(p, m)| err(&file, &p, m))?;
-        let profiles =
-            resolve_profiles(&hand, &scene.profiles).map_err(|(p, m)| err(&file, &p, m))?;
-        let (spec, mu) =
-            cone_spec(&hand, scene.contact.as_ref()).map_err(|(p, m)| err(&file, &p, m))?;
+        let order = search_order(&hand, &scene.search_order).map_err(|e| e.in_file(&file))?;
+        let profiles = resolve_profiles(&hand, &scene.profiles).map_err(|e| e.in_file(&file))?;
+        let (spec, mu) = cone_spec(&hand, scene.contact.as_ref()).map_err(|e| e.in_file(&file))?;
         if let TorqueScaleSpec::Value(v) = scene.torque_scale {
             if !(v.is_finite() && v > 0.0) {
                 return Err(err(&file, "torque_scale", "must be finite and positive"));
@@ -268,20 +266,20 @@ impl LoadedScene {
 
 /// The hand's joint profiles with the per-finger `overrides` applied (one
 /// per actuated joint, inside the limits, 1..=10000 steps); their starts are
-/// the search's pre-shape (open posture). Errors: (place, message).
+/// the search's pre-shape (open posture). Errors name the place.
 pub fn resolve_profiles(
     hand: &Hand,
     overrides: &BTreeMap<String, Vec<JointProfile>>,
-) -> Result<Vec<Vec<JointProfile>>, (String, String)> {
+) -> Result<Vec<Vec<JointProfile>>, FieldError> {
     let mut profiles: Vec<Vec<JointProfile>> =
         hand.fingers.iter().map(|f| f.profiles.clone()).collect();
     for (name, ps) in overrides {
         let f = hand
             .finger(name)
-            .ok_or_else(|| (format!("profiles[{name:?}]"), "no such finger".to_string()))?;
+            .ok_or_else(|| FieldError::new(format!("profiles[{name:?}]"), "no such finger"))?;
         let fin = &hand.fingers[f];
         if ps.len() != fin.dof() {
-            return Err((
+            return Err(FieldError::new(
                 format!("profiles[{name:?}]"),
                 format!("{} profiles for {} actuated joints", ps.len(), fin.dof()),
             ));
@@ -289,7 +287,7 @@ pub fn resolve_profiles(
         for (k, (p, l)) in ps.iter().zip(fin.limits()).enumerate() {
             let inside = |v: f64| v.is_finite() && v >= l.0 - 1e-12 && v <= l.1 + 1e-12;
             if !inside(p.start) || !inside(p.end) || p.steps == 0 || p.steps > MAX_PROFILE_STEPS {
-                return Err((
+                return Err(FieldError::new(
                     format!("profiles[{name:?}][{k}]"),
                     format!(
                         "({}, {}, {} steps) must lie in the limits ({}, {}) with 1..=10000 steps",

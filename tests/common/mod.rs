@@ -1,5 +1,7 @@
-//! Helpers shared by the integration tests: running the `simrun` binary, an
-//! LP force-closure test and cofactor hyperplane normals (independent checks).
+//! Helpers shared by the integration tests: running the `simrun` binary
+//! (with or without standard input), fresh temporary folders, files written
+//! into them, repository paths, result.json checks, an LP force-closure test
+//! and cofactor hyperplane normals (independent checks).
 #![allow(dead_code, clippy::needless_range_loop)]
 
 use grasplab::convex::PointSet;
@@ -46,6 +48,52 @@ pub fn simrun(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// Runs `simrun args…` with `stdin` on its standard input; the whole output.
+pub fn simrun_with_stdin(args: &[&str], stdin: &str) -> std::process::Output {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_simrun"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", runtime_dir())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// A path inside the repository (absolute), for files written elsewhere.
+pub fn repo(p: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(p)
+        .display()
+        .to_string()
+}
+
+/// Runs `simrun args…`, asserting exit 0; its standard output.
+pub fn simrun_ok(args: &[&str]) -> String {
+    let (code, out, err) = simrun(args);
+    assert_eq!(code, 0, "simrun {args:?}\n{out}\n{err}");
+    out
+}
+
+/// The files of `dir`, sorted.
+pub fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut v: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    v.sort();
+    v
 }
 
 /// The check `name` of a result.json (panics when absent).

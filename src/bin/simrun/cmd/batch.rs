@@ -50,7 +50,7 @@ pub fn run(
     };
     let t0 = Instant::now();
     let r = run_shard(&batch, out, i, n, threads, &mut |it, rec| {
-        if rec.status != "ok" {
+        if rec.status != grasplab::batch::Status::Ok {
             let msg = format!(
                 "simrun: item {} ({} × {}) failed: {}",
                 rec.id,
@@ -310,7 +310,7 @@ pub fn report(
             }
             let (_, _, h, m) = last.as_ref().expect("loaded");
             let meshes = GraspMeshes::new(h, m);
-            let joints = h.named_joints(&g.joints);
+            let joints = h.named_joints(&g.grasp.joints);
             let spec = grasplab::mechanics::ConeSpec {
                 model: h.contact_model,
                 edges: h.edges,
@@ -320,7 +320,7 @@ pub fn report(
                 h,
                 &meshes,
                 &HandState {
-                    palm: g.palm_in_object.matrix(),
+                    palm: *g.grasp.palm,
                     joints,
                 },
                 &grasplab::model::kinematics::IDENTITY,
@@ -337,8 +337,8 @@ pub fn report(
                 hand: hand.clone(),
                 caption: format!(
                     "rank {} (seed {seed}): ε {:.4}{}",
-                    g.rank,
-                    g.epsilon,
+                    g.grasp.rank.unwrap_or(0),
+                    g.grasp.epsilon.unwrap_or(0.0),
                     match g.success {
                         Some(true) => ", held",
                         Some(false) => ", dropped",
@@ -366,4 +366,130 @@ pub fn report(
         cov.missing.len()
     );
     Ok(0)
+}
+
+/// Runs one shard's items not yet done (each result written atomically
+/// to DIR/items/<id>.json).
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Batch manifest (RON).
+    #[arg(long)]
+    pub manifest: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Shard I/N (0-based I); default: $SLURM_ARRAY_TASK_ID of
+    /// $SLURM_ARRAY_TASK_COUNT, or $JOB_COMPLETION_INDEX of --shard-count.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// The shard count where the environment gives only the index.
+    #[arg(long)]
+    pub shard_count: Option<usize>,
+    /// Worker threads per item (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Checks coverage and writes records.jsonl, summary.csv, summary.json
+/// (exit 1 while items are missing).
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// Batch manifest (RON).
+    #[arg(long)]
+    pub manifest: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Shard count for listing missing shards (default: DIR/slurm/shards.txt).
+    #[arg(long)]
+    pub shards: Option<usize>,
+}
+
+/// Writes the sbatch script of a job array over the shards and a
+/// resubmit script for missing shards; submits with --submit.
+#[derive(clap::Args)]
+pub struct SlurmCmd {
+    /// Batch manifest (RON).
+    #[arg(long)]
+    pub manifest: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Array tasks.
+    #[arg(long)]
+    pub shards: usize,
+    /// Slurm partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task (Slurm syntax, e.g. 01:00:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task (= threads).
+    #[arg(long, default_value_t = 1)]
+    pub cpus: usize,
+    /// Memory per task (Slurm syntax, e.g. 4G).
+    #[arg(long)]
+    pub mem: Option<String>,
+    /// Run sbatch.
+    #[arg(long)]
+    pub submit: bool,
+}
+
+/// Writes DIR/report.html: summary table, best grasps' pictures, failures.
+#[derive(clap::Args)]
+pub struct ReportArgs {
+    /// Output folder of a batch.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Manifest (default: the one recorded in DIR/batch.json).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
+    /// Pictures per object × hand.
+    #[arg(long, default_value_t = 3)]
+    pub pictures: usize,
+    #[command(flatten)]
+    pub view: super::FrameArgs,
+}
+
+/// Batches over a manifest: run a shard, merge, Slurm scripts, report
+/// (docs/batches.md).
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    action: Action,
+}
+
+#[derive(clap::Subcommand)]
+enum Action {
+    Run(RunArgs),
+    Merge(MergeArgs),
+    Slurm(SlurmCmd),
+    Report(ReportArgs),
+}
+
+/// `simrun batch run|merge|slurm|report`.
+pub fn exec(a: Args) -> Result<u8> {
+    match a.action {
+        Action::Run(a) => run(
+            &a.manifest,
+            &a.out,
+            a.shard.as_deref(),
+            a.shard_count,
+            a.threads,
+        ),
+        Action::Merge(a) => merge(&a.manifest, &a.out, a.shards),
+        Action::Slurm(a) => slurm(
+            &a.manifest,
+            &a.out,
+            &SlurmArgs {
+                shards: a.shards,
+                partition: a.partition.as_deref(),
+                time: a.time.as_deref(),
+                cpus: a.cpus,
+                mem: a.mem.as_deref(),
+                submit: a.submit,
+            },
+        ),
+        Action::Report(a) => report(&a.out, a.manifest.as_deref(), a.pictures, a.view.into()),
+    }
 }

@@ -10,6 +10,7 @@ use grasplab::render::Backend;
 use grasplab::synthesis::scene::LoadedScene;
 use grasplab::synthesis::{GraspContact, GraspResult, StageReport};
 use std::path::Path;
+use std::path::PathBuf;
 
 /// How frames are rendered.
 #[derive(Debug, Clone, Copy)]
@@ -277,4 +278,64 @@ fn wrench_pictures(
         writer.submit(dir.join(format!("wrench_stage{stage}.png")), scene)?;
     }
     Ok(())
+}
+
+/// Two-stage grasp synthesis (thesis Ch. 5) on a grasp scene; exit 1 when no
+/// force-closure grasp is found.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Grasp scene (`.ron`, see docs/grasp.md).
+    pub scene: PathBuf,
+    /// Write the result JSON here (atomically).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Also compute each stage's wrench-space volume (full hull; slower).
+    #[arg(long)]
+    pub volume: bool,
+    /// Write the views (start posture, stage-1 and improved grasp, two viewpoints
+    /// each, with contacts and friction cones) to DIR/frames/frame_NNNNNN.png.
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    #[command(flatten)]
+    pub view: super::FrameArgs,
+}
+
+/// Runs every experiment scene (the thesis's nine and the Ch. 7 block grasp)
+/// and prints the table of Tables 5.3/5.5/5.7 beside the thesis's values.
+#[derive(clap::Args)]
+pub struct ExperimentsArgs {
+    /// Folder of experiment scenes.
+    #[arg(long, default_value = "scenes/experiments")]
+    pub dir: PathBuf,
+    /// Write `{"runs":[…]}` here (atomically).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Also compute wrench-space volumes.
+    #[arg(long)]
+    pub volume: bool,
+    /// Write each run's views and wrench-space pictures under DIR/<scene>/.
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    #[command(flatten)]
+    pub view: super::FrameArgs,
+}
+
+/// `simrun grasp`.
+pub fn exec(a: Args) -> Result<u8> {
+    run(
+        &a.scene,
+        a.json.as_deref(),
+        a.volume,
+        a.frames.as_deref().map(|d| (d, a.view.into())),
+    )
+}
+
+/// `simrun experiments`.
+pub fn exec_experiments(a: ExperimentsArgs) -> Result<u8> {
+    experiments(
+        &a.dir,
+        a.json.as_deref(),
+        a.volume,
+        a.frames.as_deref().map(|d| (d, a.view.into())),
+    )
 }

@@ -3,6 +3,7 @@
 use anyhow::{bail, Result};
 use grasplab::model::hand::{palm_pose, Hand};
 use std::path::Path;
+use std::path::PathBuf;
 
 /// Summary and forward kinematics. Joints not given are 0 clamped into their
 /// limits; given values outside the limits are an error. JSON: one world frame
@@ -99,4 +100,34 @@ pub fn run(
         }
     }
     Ok(0)
+}
+
+/// Summary and forward kinematics of a hand (`.ron` hand file or `.urdf`).
+#[derive(clap::Args)]
+pub struct Args {
+    /// Hand file.
+    pub file: PathBuf,
+    /// Joint values of one finger, `finger=v1,v2,..` (one per actuated joint; repeatable).
+    #[arg(long = "joints", value_name = "FINGER=V1,V2,..", value_parser = crate::args::joints)]
+    pub joints: Vec<(String, Vec<f64>)>,
+    /// Palm pose `x,y,z,roll,pitch,yaw` (radians).
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::args::pose6)]
+    pub palm: Option<[f64; 6]>,
+    /// Folder that `package://` mesh paths resolve against (URDF; default: the URDF's folder).
+    #[arg(long)]
+    pub package_root: Option<PathBuf>,
+    /// Print JSON: one world frame (4×4, row-major) per joint of every finger.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `simrun hand`.
+pub fn exec(a: Args) -> Result<u8> {
+    run(
+        &a.file,
+        &a.joints,
+        a.palm,
+        a.package_root.as_deref(),
+        a.json,
+    )
 }

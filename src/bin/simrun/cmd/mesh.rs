@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use std::path::Path;
+use std::path::PathBuf;
 
 /// Prints counts, bounding box, closedness and degenerate triangles of `file`.
 pub fn run(file: &Path, json: bool) -> Result<u8> {
@@ -36,4 +37,20 @@ pub fn run(file: &Path, json: bool) -> Result<u8> {
         );
     }
     Ok(0)
+}
+
+/// Summary of a triangle mesh (STL, binary or ASCII, or OBJ): counts, bounding box,
+/// closedness, degenerate triangles.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Mesh file.
+    pub file: PathBuf,
+    /// Print JSON `{"triangles","vertices","bbox":{"min","max"},"closed","degenerate"}`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `simrun mesh`.
+pub fn exec(a: Args) -> Result<u8> {
+    run(&a.file, a.json)
 }

@@ -29,8 +29,30 @@ pub fn threads(t: Option<usize>) -> Result<usize> {
     match t {
         Some(0) => anyhow::bail!("--threads: must be ≥ 1"),
         Some(t) => Ok(t),
-        None => Ok(std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)),
+        None => Ok(grasplab::util::default_threads()),
+    }
+}
+
+/// How frames are rendered (`grasp`, `experiments`, `plan`, `validate`, `batch report`).
+#[derive(clap::Args)]
+pub struct FrameArgs {
+    /// Graphics backend: auto (Vulkan, else GL), vulkan or gl (default: $WGPU_BACKEND or auto).
+    #[arg(long, value_parser = crate::args::backend)]
+    pub backend: Option<Backend>,
+    /// Frame size WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480", value_parser = crate::args::size)]
+    pub size: (u32, u32),
+    /// 4× multisampling.
+    #[arg(long)]
+    pub msaa: bool,
+}
+
+impl From<FrameArgs> for grasp::View {
+    fn from(v: FrameArgs) -> Self {
+        grasp::View {
+            backend: v.backend,
+            size: v.size,
+            msaa: v.msaa,
+        }
     }
 }

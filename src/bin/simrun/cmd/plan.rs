@@ -179,7 +179,8 @@ pub fn run(
         report
             .grasps
             .first()
-            .map(|g| format!("{:.4}", g.epsilon))
+            .and_then(|g| g.epsilon)
+            .map(|e| format!("{e:.4}"))
             .unwrap_or_else(|| "–".into()),
         report.unplaced_attempts,
         report.closing_rejected,
@@ -214,7 +215,7 @@ fn pictures(
             .map(|f| g.joints[&f.name].clone())
             .collect();
         let state = HandState {
-            palm: g.palm_in_object.matrix(),
+            palm: *g.palm,
             joints,
         };
         let overlays: Vec<Overlay> = g.contacts["contacts"]
@@ -248,7 +249,7 @@ fn pictures(
             );
             scene.msaa = view.msaa;
             let img = r.render(&scene)?;
-            img.save(&dir.join(format!("grasp_{:03}_view_{v}.png", g.rank)))?;
+            img.save(&dir.join(format!("grasp_{:03}_view_{v}.png", g.rank.unwrap_or(0))))?;
             n += 1;
             if v == 0 {
                 thumbs.push(img);
@@ -260,4 +261,105 @@ fn pictures(
         n += 1;
     }
     Ok(n)
+}
+
+/// Automatic grasp planning: palm poses sampled around the object, finger
+/// order chosen by rule, both stages at each pose; writes the ranked,
+/// distinct force-closure grasps as JSON. Exit 1 when none is found.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Plan file (RON, see docs/plan.md); the flags override it.
+    pub plan: Option<PathBuf>,
+    /// Hand: `.ron` hand file or `.urdf`.
+    #[arg(long)]
+    pub hand: Option<PathBuf>,
+    /// Object mesh (STL or OBJ).
+    #[arg(long)]
+    pub object: Option<PathBuf>,
+    /// Uniform scale applied to the object on load.
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Distinct grasps wanted (default 10).
+    #[arg(long)]
+    pub grasps: Option<usize>,
+    /// Seed of the surface samples (default 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Stop starting attempts after this many seconds (the finished prefix is reported).
+    #[arg(long, value_name = "SECONDS")]
+    pub time_budget: Option<f64>,
+    /// Approaches tried, exactly (default 64).
+    #[arg(long)]
+    pub attempts: Option<usize>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Folder that URDF `package://` paths resolve against (then $ROS_PACKAGE_PATH).
+    #[arg(long)]
+    pub package_root: Option<PathBuf>,
+    /// Contact model: FPC, PF, SFCL or SFCE (default: the hand's).
+    #[arg(long)]
+    pub contact: Option<String>,
+    /// Friction coefficient μ (default: the hand's).
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Friction-cone edges (default: the hand's).
+    #[arg(long)]
+    pub edges: Option<usize>,
+    /// Roll angles per surface sample (default 4).
+    #[arg(long)]
+    pub rolls: Option<usize>,
+    /// Palm standoffs beyond touching, comma-separated (default 0).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub standoffs: Option<Vec<f64>>,
+    /// A floor: object-frame z of its top face; no link may reach below it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub floor: Option<f64>,
+    /// Steps of every joint profile (default: the hand's; fewer is faster).
+    #[arg(long)]
+    pub steps: Option<u32>,
+    /// Stop at stage 1 (force closure with the fewest fingers; no ε improvement).
+    #[arg(long)]
+    pub no_improve: bool,
+    /// Write the result here (atomically).
+    #[arg(long)]
+    pub json: PathBuf,
+    /// Write two views of each kept grasp and a contact sheet into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    #[command(flatten)]
+    pub view: super::FrameArgs,
+}
+
+/// `simrun plan`.
+pub fn exec(a: Args) -> Result<u8> {
+    let frames = a.frames.clone();
+    let (threads, json) = (a.threads, a.json.clone());
+    let plan = a.plan.clone();
+    let view: super::grasp::View = a.view.into();
+    let o = Overrides {
+        hand: a.hand,
+        object: a.object,
+        scale: a.scale,
+        grasps: a.grasps,
+        seed: a.seed,
+        time_budget: a.time_budget,
+        attempts: a.attempts,
+        package_root: a.package_root,
+        contact: a.contact,
+        mu: a.mu,
+        edges: a.edges,
+        rolls: a.rolls,
+        standoffs: a.standoffs,
+        floor: a.floor,
+        steps: a.steps,
+        no_improve: a.no_improve,
+    };
+    run(
+        plan.as_deref(),
+        &o,
+        threads,
+        &json,
+        frames.as_deref().map(|d| (d, view)),
+    )
 }

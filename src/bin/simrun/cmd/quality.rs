@@ -4,6 +4,7 @@ use anyhow::{anyhow, Context, Result};
 use grasplab::mechanics::json::{evaluate_request, parse_quality_request};
 use std::io::Read;
 use std::path::Path;
+use std::path::PathBuf;
 
 /// Reads `file` (or standard input for `-`) as UTF-8; returns its display name and text.
 fn read_input(file: &Path) -> Result<(String, String)> {
@@ -46,40 +47,28 @@ fn one(name: &str, text: &str, no_volume: bool) -> Result<serde_json::Value> {
 /// `{"line": N, "error": "..."}` and the rest go on.
 pub fn run_jsonl(file: &Path, no_volume: bool, threads: usize) -> Result<u8> {
     use std::io::Write;
-    use std::sync::atomic::{AtomicUsize, Ordering};
     let (name, text) = read_input(file)?;
     let lines: Vec<(usize, &str)> = text
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
         .collect();
-    let next = AtomicUsize::new(0);
-    let results: Vec<std::sync::Mutex<Option<String>>> =
-        lines.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                if k >= lines.len() {
-                    break;
-                }
-                let (ln, l) = lines[k];
-                let place = format!("{name}: line {}", ln + 1);
-                let v = match one(&place, l, no_volume) {
-                    Ok(mut v) => {
-                        v["line"] = serde_json::json!(ln + 1);
-                        v
-                    }
-                    Err(e) => serde_json::json!({"line": ln + 1, "error": e.to_string()}),
-                };
-                *results[k].lock().unwrap() = Some(v.to_string());
-            });
-        }
+    let results = grasplab::util::par_map(lines.len(), threads, |k| {
+        let (ln, l) = lines[k];
+        let place = format!("{name}: line {}", ln + 1);
+        let v = match one(&place, l, no_volume) {
+            Ok(mut v) => {
+                v["line"] = serde_json::json!(ln + 1);
+                v
+            }
+            Err(e) => serde_json::json!({"line": ln + 1, "error": e.to_string()}),
+        };
+        v.to_string()
     });
     let out = std::io::stdout();
     let mut w = std::io::BufWriter::new(out.lock());
     for r in results {
-        writeln!(w, "{}", r.into_inner().unwrap().unwrap_or_default())?;
+        writeln!(w, "{r}")?;
     }
     w.flush()?;
     Ok(0)
@@ -96,4 +85,36 @@ pub fn run(file: &Path, no_volume: bool, pretty: bool) -> Result<u8> {
     };
     println!("{out}");
     Ok(0)
+}
+
+/// Force closure, largest-ball quality ε and volume of a grasp given as contacts JSON.
+///
+/// Reads FILE (or standard input for `-`) in the contacts schema documented in
+/// docs/quality.md and prints one JSON object on standard output.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Contacts JSON file, or `-` for standard input.
+    pub file: PathBuf,
+    /// Skip the full-hull volume (ε and force closure need no hull).
+    #[arg(long)]
+    pub no_volume: bool,
+    /// Pretty-print the JSON.
+    #[arg(long)]
+    pub pretty: bool,
+    /// One request per line in, one result per line out, in order
+    /// (a bad line gives an error record with its line number).
+    #[arg(long)]
+    pub jsonl: bool,
+    /// Worker threads for --jsonl (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// `simrun quality`.
+pub fn exec(a: Args) -> Result<u8> {
+    if a.jsonl {
+        run_jsonl(&a.file, a.no_volume, super::threads(a.threads)?)
+    } else {
+        run(&a.file, a.no_volume, a.pretty)
+    }
 }

@@ -1,6 +1,7 @@
 //! `simrun run SCENE.ron [--out DIR] [--video FILE]` (also `simrun SCENE.ron`).
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
+use grasplab::render::Backend;
 use grasplab::scene::{RunOptions, Scene};
 use std::path::{Path, PathBuf};
 
@@ -36,9 +37,51 @@ pub fn run(
     );
     if let Some(v) = video {
         let fps = opts.fps.unwrap_or(scene.spec.frames.fps);
-        let n = grasplab::render::video::write_video(&opts.out.join("frames"), v, fps, 300, 320)
-            .map_err(|e| anyhow!(e))?;
+        let n = grasplab::render::video::write_video(&opts.out.join("frames"), v, fps, 300, 320)?;
         println!("{}: {n} frames", v.display());
     }
     Ok(if passed { 0 } else { 1 })
+}
+
+/// Runs a task scene (`scenes/*.ron`): frames in DIR/frames/, verdicts in
+/// DIR/result.json; exit 0 only when every check passes. `simrun SCENE.ron` is the same.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Task scene.
+    pub scene: PathBuf,
+    /// Output folder (default out/<scene name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Skip rendering frames.
+    #[arg(long)]
+    pub no_render: bool,
+    /// Frames per simulated second (default: the scene's).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Frame size WIDTHxHEIGHT (default: the scene's).
+    #[arg(long, value_parser = crate::args::size)]
+    pub size: Option<(u32, u32)>,
+    /// Graphics backend (auto, vulkan, gl).
+    #[arg(long, value_parser = crate::args::backend)]
+    pub backend: Option<Backend>,
+    /// No progress bar (it is shown only when standard error is a terminal).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Also write an animated preview of the frames: `.gif` (≤ 300 frames,
+    /// ≤ 320 px wide) or `.mp4` (ffmpeg, every frame).
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+}
+
+/// `simrun run` (and `simrun SCENE.ron`).
+pub fn exec(a: Args) -> Result<u8> {
+    let opts = RunOptions {
+        out: PathBuf::new(),
+        no_render: a.no_render,
+        fps: a.fps,
+        size: a.size,
+        backend: a.backend,
+        quiet: a.quiet,
+    };
+    run(&a.scene, a.out, a.video.as_deref(), opts)
 }

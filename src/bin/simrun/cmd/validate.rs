@@ -3,16 +3,17 @@
 //! six-direction disturbance test (library: `grasplab::validate`).
 
 use anyhow::{anyhow, bail, Result};
-use grasplab::error::{write_json, LoadError};
-use grasplab::mechanics::ConeSpec;
+use grasplab::error::write_json;
 use grasplab::model::hand::Hand;
 use grasplab::model::hand::HandState;
 use grasplab::model::TriMesh;
 use grasplab::render::grasp::{contact_sheet, grasp_scene, GraspMeshes};
 use grasplab::render::Renderer;
+use grasplab::synthesis::Grasp;
 use grasplab::validate::GraspOutcome;
-use grasplab::validate::{auc, validate_all_with, Drive, GraspInput, Protocol, Validator};
+use grasplab::validate::{read_grasps, validate_all_with, Drive, Protocol, Summary, Validator};
 use std::path::Path;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Snapshots rendered per direction with `--frames`.
@@ -25,7 +26,7 @@ const LABELS: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
 /// `DIR/grasp_III/contact_sheet.png` (the last snapshot of each direction).
 fn pictures(
     v: &Validator,
-    input: &[GraspInput],
+    input: &[Grasp],
     out: &[GraspOutcome],
     r: &Renderer,
     dir: &Path,
@@ -37,7 +38,7 @@ fn pictures(
         let gdir = dir.join(format!("grasp_{:03}", o.index));
         std::fs::create_dir_all(&gdir)
             .map_err(|e| anyhow!("{}: cannot create: {e}", gdir.display()))?;
-        let palm = input[o.index].palm_in_object.matrix();
+        let palm = *input[o.index].palm;
         let mut last = Vec::new();
         // One camera and ground per grasp, framing the hand on the object
         // where it started: an object that flies off leaves the picture.
@@ -96,44 +97,6 @@ fn pictures(
     Ok(n)
 }
 
-/// Grasps from `simrun plan`'s JSON (`{"grasps":[..]}`) or JSON Lines (one
-/// grasp per line); errors name the file and the line.
-pub fn read_grasps(path: &Path) -> Result<Vec<GraspInput>, LoadError> {
-    let file = path.display().to_string();
-    let text = grasplab::error::read_text(path)?;
-    if text.trim().is_empty() {
-        return Err(LoadError::new(&file, "", "no grasps (the file is empty)"));
-    }
-    let trimmed = text.trim_start();
-    if trimmed.starts_with('{') {
-        if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
-            if let Some(gs) = v.get("grasps").and_then(|g| g.as_array()) {
-                let mut out = Vec::new();
-                for (i, g) in gs.iter().enumerate() {
-                    out.push(serde_json::from_value(g.clone()).map_err(|e| {
-                        LoadError::new(&file, format!("grasps[{i}]"), e.to_string())
-                    })?);
-                }
-                if out.is_empty() {
-                    return Err(LoadError::new(&file, "grasps", "no grasps"));
-                }
-                return Ok(out);
-            }
-        }
-    }
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        out.push(
-            serde_json::from_str(line)
-                .map_err(|e| LoadError::new(&file, format!("line {}", i + 1), e.to_string()))?,
-        );
-    }
-    Ok(out)
-}
-
 /// Runs the test; exit 0 when every grasp was validated (whatever the
 /// outcomes), 2 for refused input.
 #[allow(clippy::too_many_arguments)]
@@ -155,7 +118,7 @@ pub fn run(
         Some(p) => {
             let pr: Protocol = grasplab::error::read_ron(p)?;
             pr.check()
-                .map_err(|(f, m)| anyhow!("{}: {f}: {m}", p.display()))?;
+                .map_err(|e| e.in_file(&p.display().to_string()))?;
             pr
         }
         None => Protocol::default(),
@@ -167,19 +130,10 @@ pub fn run(
     let m = TriMesh::load(object, scale)?;
     let input = read_grasps(grasps)?;
     let threads = super::threads(threads)?;
-    let v = Validator {
-        hand: &h,
-        object: &m,
-        protocol: protocol.clone(),
-        spec: ConeSpec {
-            model: h.contact_model,
-            edges: h.edges,
-            q: 2,
-        },
-        convex: grasplab::validate::is_convex(&m),
-        drive: drive_kind,
-        frames_per_test: if frames.is_some() { FRAMES_PER_TEST } else { 0 },
-    };
+    let v = Validator::new(&h, &m)
+        .protocol(protocol.clone())
+        .drive(drive_kind)
+        .frames_per_test(if frames.is_some() { FRAMES_PER_TEST } else { 0 });
     let renderer = frames
         .map(|(_, v)| -> Result<Renderer> {
             let r = Renderer::new(grasplab::render::Backend::from_env(v.backend)?)?;
@@ -202,25 +156,15 @@ pub fn run(
         }
     });
     let time_s = t0.elapsed().as_secs_f64();
-    let valid: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
-    let ok = valid.iter().filter(|o| o.success).count();
-    let rate = if valid.is_empty() {
-        None
-    } else {
-        Some(ok as f64 / valid.len() as f64)
-    };
-    let pairs: Vec<(f64, bool)> = valid
-        .iter()
-        .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
-        .collect();
-    let a = auc(&pairs);
+    let sum = Summary::of(&out);
+    let (ok, rate, a) = (sum.succeeded, sum.success_rate, sum.epsilon_auc);
     println!(
         "{} grasps validated in {:.2} s on {threads} threads: {ok} of {} succeed{}, ε AUC {}",
         out.len(),
         time_s,
-        valid.len(),
-        if valid.len() < out.len() {
-            format!(" ({} refused: see \"error\")", out.len() - valid.len())
+        sum.validated,
+        if sum.validated < out.len() {
+            format!(" ({} refused: see \"error\")", out.len() - sum.validated)
         } else {
             String::new()
         },
@@ -244,4 +188,60 @@ pub fn run(
         println!("{n} pictures in {}", dir.display());
     }
     Ok(0)
+}
+
+/// Validates grasps in physics: the hand closes on the free object, which
+/// is then pushed along ±x, ±y, ±z in turn (docs/validate.md).
+#[derive(clap::Args)]
+pub struct Args {
+    /// Hand: `.ron`, `.urdf` or MJCF `.xml`.
+    #[arg(long)]
+    pub hand: PathBuf,
+    /// Object mesh (STL or OBJ).
+    #[arg(long)]
+    pub object: PathBuf,
+    /// Uniform scale applied to the object on load.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// `simrun plan` output, or JSON Lines with one grasp per line.
+    #[arg(long)]
+    pub grasps: PathBuf,
+    /// Write the result here (atomically).
+    #[arg(long)]
+    pub json: PathBuf,
+    /// Protocol (RON; default: the one docs/validate.md gives).
+    #[arg(long)]
+    pub protocol: Option<PathBuf>,
+    /// Hand drive: kinematic (joints follow exactly) or actuated
+    /// (effort-limited joint servos of a rapier multibody).
+    #[arg(long, default_value = "kinematic")]
+    pub drive: String,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Folder that URDF `package://` paths resolve against.
+    #[arg(long)]
+    pub package_root: Option<PathBuf>,
+    /// Render each test into DIR/grasp_III/ (8 frames per direction) with
+    /// a contact sheet per grasp (the last frame of each direction).
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    #[command(flatten)]
+    pub view: super::FrameArgs,
+}
+
+/// `simrun validate`.
+pub fn exec(a: Args) -> Result<u8> {
+    run(
+        &a.hand,
+        &a.object,
+        a.scale,
+        &a.grasps,
+        &a.json,
+        a.protocol.as_deref(),
+        &a.drive,
+        a.threads,
+        a.package_root.as_deref(),
+        a.frames.as_deref().map(|d| (d, a.view.into())),
+    )
 }

@@ -1,0 +1,60 @@
+//! `validate`: the six-direction disturbance test.
+
+use crate::convert::{from_py, to_py};
+use crate::model::{Hand, Mesh};
+use crate::plan::Grasp;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde_json::json;
+
+/// The six-direction disturbance test of `simrun validate` on `grasps`
+/// (Grasp objects or dicts `{"palm_in_object": {"xyz", "rpy"}, "joints":
+/// {...}}`); `protocol`: a dict of protocol fields (default: the README's);
+/// `drive`: "kinematic" or "actuated". Returns the `simrun validate` JSON as
+/// a dict (`grasps`, `success_rate`, `epsilon_auc`, …).
+#[pyfunction]
+#[pyo3(signature = (hand, mesh, grasps, *, protocol=None, drive="kinematic", threads=None))]
+pub(crate) fn validate<'py>(
+    py: Python<'py>,
+    hand: &Hand,
+    mesh: &Mesh,
+    grasps: Bound<'py, PyAny>,
+    protocol: Option<Bound<'py, PyDict>>,
+    drive: &str,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use grasplab::validate::{validate_all, Drive, Protocol, Summary, Validator};
+    let drive = Drive::parse(drive).ok_or_else(|| {
+        PyValueError::new_err(format!("drive {drive:?}: expected kinematic or actuated"))
+    })?;
+    let protocol: Protocol = match &protocol {
+        Some(d) => serde_json::from_value(from_py(d.as_any())?)
+            .map_err(|e| PyValueError::new_err(format!("protocol: {e}")))?,
+        None => Protocol::default(),
+    };
+    protocol
+        .check()
+        .map_err(|e| PyValueError::new_err(format!("protocol.{e}")))?;
+    let mut input = Vec::new();
+    for (i, g) in grasps.try_iter()?.enumerate() {
+        input.push(Grasp::extract(&g?, &format!("grasps[{i}]"))?);
+    }
+    let threads = threads
+        .unwrap_or_else(grasplab::util::default_threads)
+        .max(1);
+    let (h, m) = (&hand.inner, &mesh.inner);
+    let out = py.detach(|| {
+        let v = Validator::new(h, m).protocol(protocol.clone()).drive(drive);
+        validate_all(&v, &input, threads)
+    });
+    let sum = Summary::of(&out);
+    let v = json!({
+        "protocol": protocol,
+        "drive": drive,
+        "grasps": out,
+        "success_rate": sum.success_rate,
+        "epsilon_auc": sum.epsilon_auc,
+    });
+    to_py(py, &v)
+}

@@ -1,0 +1,232 @@
+//! Hand analysis, done once per run before any attempt: the approach axis
+//! and aim point of the palm, the automatic finger order, the hand's extent
+//! and the decade tolerance scale, and the automatic open posture.
+
+use crate::collision::search::SearchOptions;
+use crate::collision::{ConvexBody, Environment, Obstacle};
+use crate::geom::{dot, norm, normalize, pose_of};
+use crate::model::hand::{Hand, JointProfile};
+use crate::model::kinematics::{origin, IDENTITY};
+
+/// The palm-frame axis along which the hand grasps: of ±x, ±y, ±z the one
+/// closest to the direction from the palm's centre to the mean fingertip
+/// frame at half closure (every joint halfway along its profile; fully closed
+/// fingers curl back past the palm).
+pub fn approach_axis(hand: &Hand) -> [f64; 3] {
+    let (lo, hi) = hand.palm.mesh.bbox();
+    let c = if hand.palm.mesh.vertices.is_empty() {
+        [0.0; 3]
+    } else {
+        [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0)
+    };
+    let mut m = [0.0; 3];
+    for f in &hand.fingers {
+        let q: Vec<f64> = f.profiles.iter().map(|p| 0.5 * (p.start + p.end)).collect();
+        let tip = origin(f.frames(&IDENTITY, &q).last().unwrap_or(&IDENTITY));
+        for k in 0..3 {
+            m[k] += tip[k] - c[k];
+        }
+    }
+    let axes: [[f64; 3]; 6] = [
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
+    if norm(m) < 1e-12 {
+        return axes[0];
+    }
+    let mut best = axes[0];
+    for a in axes {
+        if dot(a, m) > dot(best, m) + 1e-12 {
+            best = a;
+        }
+    }
+    best
+}
+
+/// The palm's aim point: its centre with the approach component removed
+/// (palm frame).
+pub(super) fn aim_point(hand: &Hand, axis: [f64; 3]) -> [f64; 3] {
+    if hand.palm.mesh.vertices.is_empty() {
+        return [0.0; 3];
+    }
+    let (lo, hi) = hand.palm.mesh.bbox();
+    let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+    let along = dot(c, axis);
+    [0, 1, 2].map(|k| c[k] - along * axis[k])
+}
+
+/// Fingertip closing directions in the palm plane (palm frame).
+fn closing_directions(
+    hand: &Hand,
+    profiles: &[Vec<JointProfile>],
+    axis: [f64; 3],
+) -> Vec<[f64; 3]> {
+    hand.fingers
+        .iter()
+        .zip(profiles)
+        .map(|(f, ps)| {
+            let tip = |q: Vec<f64>| origin(f.frames(&IDENTITY, &q).last().unwrap_or(&IDENTITY));
+            let a = tip(ps.iter().map(|p| p.start).collect());
+            let b = tip(ps.iter().map(|p| p.end).collect());
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let n = dot(d, axis);
+            let d = [d[0] - n * axis[0], d[1] - n * axis[1], d[2] - n * axis[2]];
+            if norm(d) > 1e-12 {
+                normalize(d)
+            } else {
+                [0.0; 3]
+            }
+        })
+        .collect()
+}
+
+/// The automatic finger search order (module docs: the finger most opposed to
+/// the others first, then by opposition to it).
+pub fn auto_order(hand: &Hand, profiles: &[Vec<JointProfile>]) -> Vec<usize> {
+    let n = hand.fingers.len();
+    if n <= 1 {
+        return (0..n).collect();
+    }
+    let axis = approach_axis(hand);
+    let d = closing_directions(hand, profiles, axis);
+    let opposition = |f: usize| {
+        let mut m = [0.0; 3];
+        for (g, dg) in d.iter().enumerate() {
+            if g != f {
+                for k in 0..3 {
+                    m[k] += dg[k];
+                }
+            }
+        }
+        if norm(m) < 1e-12 {
+            0.0
+        } else {
+            dot(d[f], normalize(m))
+        }
+    };
+    let mut first = 0;
+    let mut best = f64::INFINITY;
+    for f in 0..n {
+        let o = opposition(f);
+        if o < best - 1e-9 {
+            best = o;
+            first = f;
+        }
+    }
+    let mut rest: Vec<usize> = (0..n).filter(|&f| f != first).collect();
+    // Stable sort: ties keep hand order. Cosines rounded so that fingers
+    // symmetric up to rounding tie.
+    rest.sort_by(|&a, &b| {
+        let ca = (dot(d[a], d[first]) * 1e9).round();
+        let cb = (dot(d[b], d[first]) * 1e9).round();
+        ca.total_cmp(&cb)
+    });
+    let mut order = vec![first];
+    order.extend(rest);
+    order
+}
+
+/// The hand's extent: the diagonal of the bounding box of the palm mesh and
+/// every link frame origin at posture `profiles` starts.
+pub fn hand_extent(hand: &Hand, profiles: &[Vec<JointProfile>]) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut add = |p: [f64; 3]| {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    };
+    for v in &hand.palm.mesh.vertices {
+        add(*v);
+    }
+    for (f, ps) in hand.fingers.iter().zip(profiles) {
+        let q: Vec<f64> = ps.iter().map(|p| p.start).collect();
+        for fr in f.frames(&IDENTITY, &q) {
+            add(origin(&fr));
+        }
+        // The tip link's far end: its geometry's vertices.
+        if let (Some(last), Some(fr)) = (f.links.last(), f.frames(&IDENTITY, &q).last()) {
+            for v in &last.mesh.vertices {
+                add([0, 1, 2]
+                    .map(|r| fr[r][0] * v[0] + fr[r][1] * v[1] + fr[r][2] * v[2] + fr[r][3]));
+            }
+        }
+    }
+    if !lo[0].is_finite() {
+        return 0.0;
+    }
+    norm([hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]])
+}
+
+/// The decade tolerance scale for a hand of extent `e` (module docs).
+pub fn length_scale(e: f64) -> f64 {
+    if !(e > 0.0 && e.is_finite()) {
+        return 1.0;
+    }
+    10f64.powi((e / 30.0).log10().round() as i32)
+}
+
+/// The search options scaled by `f`.
+pub fn scaled_search(f: f64) -> SearchOptions {
+    let mut o = SearchOptions::default();
+    o.contact_distance *= f;
+    o.sweep.touch *= f;
+    o
+}
+
+/// The open posture: the hand's profiles, with each finger whose start
+/// posture overlaps the palm or another finger's start posture (rows attached
+/// to the palm excepted) restarted at its opening limits (each joint at the
+/// limit away from its profile's end). Returns the profiles and the fingers changed.
+pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
+    let mut profiles: Vec<Vec<JointProfile>> =
+        hand.fingers.iter().map(|f| f.profiles.clone()).collect();
+    let bodies: Vec<Vec<ConvexBody>> = hand
+        .fingers
+        .iter()
+        .map(crate::collision::search::finger_bodies)
+        .collect();
+    let palm = ConvexBody::from_geometry(&hand.palm);
+    let overlaps = |profiles: &[Vec<JointProfile>], f: usize| -> bool {
+        let mut palm_env = Environment::default();
+        palm_env.push(pose_of(&IDENTITY), palm.clone());
+        let mut others = Environment::default();
+        for (g, fin) in hand.fingers.iter().enumerate() {
+            if g == f {
+                continue;
+            }
+            let q: Vec<f64> = profiles[g].iter().map(|p| p.start).collect();
+            for (b, fr) in bodies[g].iter().zip(fin.frames(&IDENTITY, &q)) {
+                others.push(pose_of(&fr), b.clone());
+            }
+        }
+        let fin = &hand.fingers[f];
+        let q: Vec<f64> = profiles[f].iter().map(|p| p.start).collect();
+        fin.frames(&IDENTITY, &q)
+            .iter()
+            .zip(&bodies[f])
+            .enumerate()
+            .any(|(k, (fr, b))| {
+                let p = pose_of(fr);
+                !b.is_empty()
+                    && ((k >= fin.palm_rows && palm_env.intersects(b, &p))
+                        || others.intersects(b, &p))
+            })
+    };
+    let mut changed = Vec::new();
+    for f in 0..hand.fingers.len() {
+        if !overlaps(&profiles, f) {
+            continue;
+        }
+        for (p, l) in profiles[f].iter_mut().zip(hand.fingers[f].limits()) {
+            p.start = if p.end >= p.start { l.0 } else { l.1 };
+        }
+        changed.push(f);
+    }
+    (profiles, changed)
+}

@@ -1,0 +1,549 @@
+//! Automatic grasp planning — the thesis's own future work (§5.5: choosing the
+//! palm placement and the finger order automatically): palm poses are sampled
+//! around the object, the finger search order is chosen by a rule, the two
+//! stages of Ch. 5 run at each pose, and the force-closure grasps are ranked
+//! by ε and made pairwise distinct.
+//!
+//! **Approaches.** Attempt `k` is sample `k / (rolls · standoffs)` of an
+//! area-weighted stream of surface points (triangle by area, point uniform in
+//! it; [`SplitMix64`] seeded with the seed), roll `(k / standoffs) % rolls`
+//! (`360° · r / rolls` about the approach axis) and standoff `k % standoffs`.
+//! The palm's approach axis ([`approach_axis`]) is turned onto the inward
+//! normal of the sample's triangle, its aim point (the palm's centre in the
+//! plane across that axis) put on the normal line through the sample, backed
+//! off beyond the object and moved in along the line until the palm touches
+//! (bisection; as the experiment generator does), then backed off by the
+//! standoff. Attempt `k` depends on nothing but `k`, the seed and the inputs,
+//! so results are the same for any thread count, `attempts = K` bounds the
+//! work exactly, and a run stopped by its time budget reports the prefix of
+//! attempts it finished — rerunning with that many attempts reproduces it.
+//!
+//! **Finger order** ([`auto_order`]): each finger's closing direction is its
+//! fingertip's travel from the profile start to the profile end, in the palm
+//! frame, projected onto the palm plane. First comes the finger most opposed
+//! to the mean closing direction of the others (Rowdy's thumb, Prototype1's
+//! thumb); then the others by how much they oppose that first finger (most
+//! first), ties in hand order.
+//!
+//! **Distinct grasps**: two grasps are the same when their palm poses are
+//! closer than `min_distance` (default a tenth of the object's bounding radius)
+//! *and* turned by less than `min_angle_deg` (default 15°) from each other;
+//! grasps are taken by decreasing ε (ties: lower attempt index first) and one
+//! is kept only when it differs from every grasp kept before it.
+//!
+//! **Sizes**: tolerances (contact distance, sweep touch distance, touch
+//! bisection) scale with the hand by powers of ten: `f = 10^round(log10(E /
+//! 30))` for the hand's extent `E` at its open posture, so the thesis hands
+//! (E ≈ 20–45 units) keep the defaults and a 0.2 m robot hand uses 1/100 of them.
+//!
+//! Frames: everything in the object frame (the object at the origin);
+//!
+//! **Stages** ([`Planner::run`] reads as this list, one function each):
+//! [`Planner::prepare`] (hand analysis, tolerances, warnings, surface
+//! samples) → [`Planner::attempts`] (every approach placed and planned, in
+//! parallel, in index order) → [`admit`] (force closure, no link inside,
+//! closing path clear) → [`rank::distinct`] (by ε, pairwise distinct) →
+//! [`Planner::report`].
+
+mod approach;
+mod file;
+mod hand;
+pub mod rank;
+mod report;
+mod settings;
+
+pub use approach::{touching_offset, ApproachReport};
+pub use file::{LoadedPlan, PlanFile};
+pub use hand::{
+    approach_axis, auto_order, hand_extent, length_scale, open_profiles, scaled_search,
+};
+pub use report::PlanReport;
+pub use settings::{ApproachCone, PlanSettings};
+
+use super::{run_stages, Grasp, GraspResult, PlanError, PlanInput};
+use crate::collision::search::SearchOptions;
+use crate::collision::{ConvexBody, Environment, Obstacle, Target};
+use crate::geom::{norm, pose_of};
+use crate::mechanics::{ConeSpec, TorqueScale};
+use crate::model::hand::{Hand, JointProfile};
+use crate::model::kinematics::{Mat4, IDENTITY};
+use crate::model::shape::LinkGeometry;
+use crate::model::TriMesh;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Everything the planner needs: the hand, the object and how to plan on it.
+/// Built with [`Planner::new`] and the setters (the defaults: the hand's
+/// contact model and μ, `MaxRadius` torque scale, no obstacles, default
+/// [`PlanSettings`]).
+#[derive(Debug, Clone)]
+pub struct Planner<'a> {
+    /// The hand.
+    pub hand: &'a Hand,
+    /// The object (object frame).
+    pub object: &'a TriMesh,
+    /// Object name for the report.
+    pub object_name: String,
+    /// Cone linearisation.
+    pub spec: ConeSpec,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Torque scale.
+    pub torque_scale: TorqueScale,
+    /// Obstacles in the object frame (e.g. a floor): no link may touch them.
+    pub obstacles: Vec<(Mat4, LinkGeometry)>,
+    /// Settings.
+    pub settings: PlanSettings,
+}
+
+impl<'a> Planner<'a> {
+    /// A planner for `hand` on `object` with the defaults (see [`Planner`]).
+    pub fn new(hand: &'a Hand, object: &'a TriMesh) -> Self {
+        Planner {
+            hand,
+            object,
+            object_name: String::new(),
+            spec: ConeSpec {
+                model: hand.contact_model,
+                edges: hand.edges,
+                q: 2,
+            },
+            mu: hand.mu,
+            torque_scale: TorqueScale::MaxRadius,
+            obstacles: Vec::new(),
+            settings: PlanSettings::default(),
+        }
+    }
+
+    /// The object's name in the report and in messages.
+    pub fn object_name(mut self, name: impl Into<String>) -> Self {
+        self.object_name = name.into();
+        self
+    }
+
+    /// The contact model (cone linearisation) and friction coefficient.
+    pub fn contact(mut self, spec: ConeSpec, mu: f64) -> Self {
+        self.spec = spec;
+        self.mu = mu;
+        self
+    }
+
+    /// The torque scale.
+    pub fn torque_scale(mut self, t: TorqueScale) -> Self {
+        self.torque_scale = t;
+        self
+    }
+
+    /// Obstacles in the object frame.
+    pub fn obstacles(mut self, o: Vec<(Mat4, LinkGeometry)>) -> Self {
+        self.obstacles = o;
+        self
+    }
+
+    /// The settings.
+    pub fn settings(mut self, s: PlanSettings) -> Self {
+        self.settings = s;
+        self
+    }
+}
+
+/// What [`Planner::prepare`] derives once per run, before any attempt.
+struct Prepared {
+    /// Joint profiles searched (open posture as their starts; `steps` applied).
+    profiles: Vec<Vec<JointProfile>>,
+    /// Fingers whose start posture was replaced.
+    replaced: Vec<usize>,
+    /// Finger search order.
+    order: Vec<usize>,
+    /// The hand's extent and its decade tolerance scale.
+    extent: f64,
+    f: f64,
+    search: SearchOptions,
+    /// Palm-frame approach axis and aim point.
+    axis: [f64; 3],
+    aim: [f64; 3],
+    /// The object's bounding radius about its bounding-box centre.
+    radius: f64,
+    warnings: Vec<String>,
+    min_distance: f64,
+    rolls: usize,
+    standoffs: Vec<f64>,
+    samples: Vec<([f64; 3], [f64; 3])>,
+}
+
+impl Prepared {
+    /// Approach `k` (module docs: sample `k / (rolls · standoffs)`, roll
+    /// `(k / standoffs) % rolls`, standoff `k % standoffs`).
+    fn approach(&self, k: usize) -> ApproachReport {
+        let n = self.standoffs.len();
+        let (point, normal) = self.samples[k / (self.rolls * n)];
+        ApproachReport {
+            attempt: k,
+            point,
+            normal,
+            roll_deg: 360.0 * ((k / n) % self.rolls) as f64 / self.rolls as f64,
+            standoff: self.standoffs[k % n],
+        }
+    }
+}
+
+/// One finished attempt.
+struct Attempt {
+    /// A link (of a used or an unused finger) inside the object or an
+    /// obstacle at the final posture: `"FINGER link L"`.
+    inside: Option<String>,
+    palm: Option<Mat4>,
+    result: Option<GraspResult>,
+    time_s: f64,
+    done_at_s: f64,
+    approach: ApproachReport,
+}
+
+/// The attempts that finished (the prefix `0..len`) and whether the time
+/// budget stopped the run.
+struct Attempts {
+    done: Vec<Attempt>,
+    stopped: bool,
+}
+
+/// What [`admit`] keeps and counts.
+#[derive(Default)]
+struct Admitted {
+    /// Indices of admitted attempts, with their ε.
+    kept: Vec<(usize, f64)>,
+    unplaced: usize,
+    closing_rejected: usize,
+    inside_rejected: usize,
+    closing_hits: BTreeMap<String, usize>,
+    first_grasp_s: Option<f64>,
+}
+
+/// The admission stage: an attempt is admitted when its palm was placed, it
+/// reached force closure, no link is inside the object or an obstacle, and
+/// (with `clear_closing`) its closing path is clear; the rejections are
+/// counted by reason and where they hit.
+fn admit(attempts: &[Attempt], clear_closing: bool) -> Admitted {
+    let mut a = Admitted::default();
+    for (k, at) in attempts.iter().enumerate() {
+        let Some(r) = &at.result else {
+            a.unplaced += 1;
+            continue;
+        };
+        let Some(last) = r.stages.last() else {
+            continue;
+        };
+        if !r.force_closure() {
+            continue;
+        }
+        if let Some(l) = &at.inside {
+            a.inside_rejected += 1;
+            *a.closing_hits
+                .entry(format!("{l} inside at the grasp"))
+                .or_insert(0) += 1;
+            continue;
+        }
+        if let (true, Some(h)) = (clear_closing, &r.closing_hit) {
+            a.closing_rejected += 1;
+            *a.closing_hits
+                .entry(format!("{} link {} with {}", h.finger, h.link, h.with))
+                .or_insert(0) += 1;
+            continue;
+        }
+        if a.first_grasp_s.is_none() {
+            a.first_grasp_s = Some(at.done_at_s);
+        }
+        a.kept.push((k, last.epsilon));
+    }
+    a
+}
+
+impl Planner<'_> {
+    /// Plans: tries the approaches on `threads` threads and returns the
+    /// ranked, distinct force-closure grasps (see the module docs).
+    pub fn run(&self, threads: usize) -> Result<PlanReport, PlanError> {
+        let t0 = Instant::now();
+        let prep = self.prepare()?;
+        let attempts = self.attempts(&prep, threads, t0)?;
+        let admitted = admit(&attempts.done, self.settings.clear_closing);
+        let candidates: Vec<rank::Candidate> = admitted
+            .kept
+            .iter()
+            .map(|&(k, epsilon)| rank::Candidate {
+                epsilon,
+                attempt: k,
+                palm: attempts.done[k]
+                    .palm
+                    .expect("admitted attempts have a palm"),
+            })
+            .collect();
+        let kept = rank::distinct(
+            &candidates,
+            self.settings.grasps,
+            prep.min_distance,
+            self.settings.min_angle_deg,
+        );
+        let kept: Vec<(usize, f64)> = kept.iter().map(|&i| admitted.kept[i]).collect();
+        Ok(self.report(prep, attempts, admitted, &kept, threads, t0))
+    }
+
+    /// Stage 1: the hand analysis (open posture, order, extent, tolerance
+    /// scale, approach axis), the object's size, warnings, and the surface
+    /// samples the attempts use.
+    fn prepare(&self) -> Result<Prepared, PlanError> {
+        let set = &self.settings;
+        let hand = self.hand;
+        let (mut profiles, replaced) = open_profiles(hand);
+        if let Some(n) = set.steps {
+            for p in profiles.iter_mut().flatten() {
+                p.steps = n;
+            }
+        }
+        let order = auto_order(hand, &profiles);
+        let extent = hand_extent(hand, &profiles);
+        let f = length_scale(extent);
+        let axis = approach_axis(hand);
+        let aim = hand::aim_point(hand, axis);
+        let (lo, hi) = self.object.bbox();
+        let centre = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+        let radius = self
+            .object
+            .vertices
+            .iter()
+            .map(|v| norm([v[0] - centre[0], v[1] - centre[1], v[2] - centre[2]]))
+            .fold(0.0, f64::max);
+        let mut warnings = Vec::new();
+        if extent > 0.0 && (2.0 * radius > 10.0 * extent || 2.0 * radius < 0.05 * extent) {
+            warnings.push(format!(
+                "the object ({:.4} across) is far {} than the hand ({:.4} across): check --scale and the units",
+                2.0 * radius,
+                if 2.0 * radius > extent { "larger" } else { "smaller" },
+                extent
+            ));
+        }
+        if !self.object.is_closed() {
+            warnings.push(format!(
+                "{}: the mesh is not closed ({} open edges): planned on as is — contacts and penetration are tested on its triangles, but a link wholly inside it near a hole may go unseen",
+                self.object_name,
+                self.object.open_edge_count()
+            ));
+        }
+        let rolls = set.rolls.max(1);
+        let standoffs = if set.standoffs.is_empty() {
+            vec![0.0]
+        } else {
+            set.standoffs.clone()
+        };
+        let samples = approach::surface_samples(
+            self.object,
+            set.seed,
+            set.attempts.div_ceil(rolls * standoffs.len()),
+            set.approach_cone.as_ref(),
+        );
+        if samples.is_empty() {
+            return Err(PlanError::NoSurface(match set.approach_cone {
+                Some(c) => format!(
+                    "no triangle of {} faces within {}° of the approach cone's direction {:?}",
+                    self.object_name, c.max_deg, c.dir
+                ),
+                None => format!("{}: the mesh has no triangle with area", self.object_name),
+            }));
+        }
+        Ok(Prepared {
+            profiles,
+            replaced,
+            order,
+            extent,
+            f,
+            search: scaled_search(f),
+            axis,
+            aim,
+            radius,
+            warnings,
+            min_distance: set.min_distance.unwrap_or(0.1 * radius),
+            rolls,
+            standoffs,
+            samples,
+        })
+    }
+
+    /// Stage 2: every attempt `0..attempts` on `threads` threads (each with
+    /// its own object queries): the palm placed, both stages run, the links
+    /// checked at the grasp. The finished prefix in index order.
+    fn attempts(
+        &self,
+        prep: &Prepared,
+        threads: usize,
+        t0: Instant,
+    ) -> Result<Attempts, PlanError> {
+        let set = &self.settings;
+        let palm_body = ConvexBody::from_geometry(&self.hand.palm);
+        let stopped = AtomicBool::new(false);
+        let go_on = || match set.time_budget_s {
+            Some(b) if t0.elapsed().as_secs_f64() >= b => {
+                stopped.store(true, Ordering::Relaxed);
+                false
+            }
+            _ => true,
+        };
+        let init = || -> Result<(Target, Environment), PlanError> {
+            let target = Target::new(self.object, &IDENTITY)?;
+            let mut obstacles = Environment::default();
+            for (pose, g) in &self.obstacles {
+                obstacles.push(pose_of(pose), ConvexBody::from_geometry(g));
+            }
+            Ok((target, obstacles))
+        };
+        let work = |(target, obstacles): &mut (Target, Environment), k: usize| {
+            let approach = prep.approach(k);
+            let ta = Instant::now();
+            target.clear_hints();
+            let placement = approach::Placement {
+                target,
+                obstacles,
+                palm: &palm_body,
+                axis: prep.axis,
+                aim: prep.aim,
+                reach: prep.radius + prep.extent,
+                f: prep.f,
+            };
+            let palm = placement.palm(&approach);
+            let result = match palm {
+                None => None,
+                Some(palm) => {
+                    let input = PlanInput {
+                        hand: self.hand,
+                        object: self.object,
+                        object_pose: IDENTITY,
+                        palm,
+                        order: prep.order.clone(),
+                        profiles: prep.profiles.clone(),
+                        spec: self.spec,
+                        mu: self.mu,
+                        torque_scale: self.torque_scale,
+                        search: prep.search,
+                        volume: false,
+                        obstacles: self.obstacles.clone(),
+                    };
+                    Some(run_stages(&input, target, set.improve)?)
+                }
+            };
+            let inside = match (&result, palm) {
+                (Some(r), Some(palm)) => {
+                    self.link_inside(target, obstacles, &palm, &r.final_joints)
+                }
+                _ => None,
+            };
+            Ok(Attempt {
+                inside,
+                palm,
+                result,
+                time_s: ta.elapsed().as_secs_f64(),
+                done_at_s: t0.elapsed().as_secs_f64(),
+                approach,
+            })
+        };
+        let done = crate::util::ordered_map(set.attempts, threads, init, work, go_on)?;
+        Ok(Attempts {
+            stopped: stopped.load(Ordering::Relaxed) && done.len() < set.attempts,
+            done,
+        })
+    }
+
+    /// The first link of the hand at `joints` that is inside the object or an
+    /// obstacle (the search checks the fingers it uses; the others stand at
+    /// their open posture unchecked).
+    fn link_inside(
+        &self,
+        target: &Target,
+        obstacles: &Environment,
+        palm: &Mat4,
+        joints: &[Vec<f64>],
+    ) -> Option<String> {
+        for (f, fin) in self.hand.fingers.iter().enumerate() {
+            for (k, (fr, l)) in fin
+                .frames(palm, &joints[f])
+                .iter()
+                .zip(&fin.links)
+                .enumerate()
+            {
+                let b = ConvexBody::from_geometry(l);
+                if b.is_empty() {
+                    continue;
+                }
+                let p = pose_of(fr);
+                if target.intersects(&b, &p)
+                    || (!obstacles.is_empty() && obstacles.intersects(&b, &p))
+                {
+                    return Some(format!("{} link {k}", fin.name));
+                }
+            }
+        }
+        None
+    }
+
+    /// The last stage: the report, with the kept attempts `(index, ε)` as
+    /// ranked grasps.
+    fn report(
+        &self,
+        prep: Prepared,
+        attempts: Attempts,
+        admitted: Admitted,
+        kept: &[(usize, f64)],
+        threads: usize,
+        t0: Instant,
+    ) -> PlanReport {
+        let hand = self.hand;
+        let names = |ix: &[usize]| ix.iter().map(|&i| hand.fingers[i].name.clone()).collect();
+        let grasps = kept
+            .iter()
+            .enumerate()
+            .map(|(i, &(k, eps))| {
+                let a = &attempts.done[k];
+                let r = a.result.clone().expect("kept attempts have a result");
+                let palm = a.palm.expect("kept attempts have a palm");
+                Grasp {
+                    rank: Some(i + 1),
+                    epsilon: Some(eps),
+                    time_s: Some(a.time_s),
+                    approach: Some(a.approach.clone()),
+                    ..Grasp::from_result(hand, palm, r, self.spec, self.mu)
+                }
+            })
+            .collect();
+        let set = &self.settings;
+        PlanReport {
+            hand: hand.name.clone(),
+            object: self.object_name.clone(),
+            seed: set.seed,
+            threads: threads.max(1),
+            attempts: attempts.done.len(),
+            attempts_requested: set.attempts,
+            stopped_by_budget: attempts.stopped,
+            time_s: t0.elapsed().as_secs_f64(),
+            force_closure_attempts: admitted.kept.len()
+                + admitted.closing_rejected
+                + admitted.inside_rejected,
+            unplaced_attempts: admitted.unplaced,
+            closing_rejected: admitted.closing_rejected,
+            inside_rejected: admitted.inside_rejected,
+            closing_hits: admitted.closing_hits,
+            first_grasp_s: admitted.first_grasp_s,
+            search_order: names(&prep.order),
+            open_posture: hand
+                .fingers
+                .iter()
+                .zip(&prep.profiles)
+                .map(|(fi, ps)| (fi.name.clone(), ps.iter().map(|p| p.start).collect()))
+                .collect(),
+            open_posture_replaced: names(&prep.replaced),
+            length_scale: prep.f,
+            min_distance: prep.min_distance,
+            min_angle_deg: set.min_angle_deg,
+            warnings: prep.warnings,
+            grasps,
+            order: prep.order,
+            profiles: prep.profiles,
+        }
+    }
+}

@@ -1,0 +1,69 @@
+//! What a planning run reports ([`PlanReport`], `simrun plan --json`): the
+//! counts of every stage, the hand analysis used, and the ranked grasps.
+
+use crate::model::hand::JointProfile;
+use crate::synthesis::Grasp;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// What a planning run found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanReport {
+    /// Hand name.
+    pub hand: String,
+    /// Object name (file).
+    pub object: String,
+    /// Seed.
+    pub seed: u64,
+    /// Threads used (results do not depend on it).
+    pub threads: usize,
+    /// Attempts finished (a prefix `0..attempts`; fewer than asked when the
+    /// time budget stopped the run).
+    pub attempts: usize,
+    /// Attempts asked for.
+    pub attempts_requested: usize,
+    /// Whether the time budget stopped the run.
+    pub stopped_by_budget: bool,
+    /// Wall time, seconds.
+    pub time_s: f64,
+    /// Finished attempts that reached force closure (before distinctness).
+    pub force_closure_attempts: usize,
+    /// Attempts whose palm could not be placed (line missed the object or
+    /// the palm met an obstacle first).
+    pub unplaced_attempts: usize,
+    /// Force-closure attempts dropped because their closing path collides.
+    pub closing_rejected: usize,
+    /// Force-closure attempts dropped because a link — often of a finger the
+    /// grasp does not use, left at its open posture — is inside the object
+    /// or an obstacle at the grasp.
+    pub inside_rejected: usize,
+    /// Where those closing paths collide first (`"FINGER link L with WHAT"`)
+    /// and which links were inside (`"FINGER link L inside at the grasp"`) → count.
+    pub closing_hits: BTreeMap<String, usize>,
+    /// Seconds from the start to the end of the first attempt (in index
+    /// order) that gave a kept-quality grasp; null when none did.
+    pub first_grasp_s: Option<f64>,
+    /// Finger search order used (names).
+    pub search_order: Vec<String>,
+    /// The open posture used per finger (profile starts), and which fingers'
+    /// hand-file starts were replaced because they overlapped the hand.
+    pub open_posture: BTreeMap<String, Vec<f64>>,
+    /// Fingers whose start posture was replaced by the automatic open posture.
+    pub open_posture_replaced: Vec<String>,
+    /// Tolerance scale `f` (see the module docs).
+    pub length_scale: f64,
+    /// The distinctness thresholds used.
+    pub min_distance: f64,
+    /// See `min_distance`.
+    pub min_angle_deg: f64,
+    /// Warnings (object size against hand size, open meshes, …).
+    pub warnings: Vec<String>,
+    /// Ranked, distinct grasps.
+    pub grasps: Vec<Grasp>,
+    /// The search order as finger indices.
+    #[serde(skip)]
+    pub order: Vec<usize>,
+    /// The joint profiles searched (open posture as their starts; `steps` applied).
+    #[serde(skip)]
+    pub profiles: Vec<Vec<JointProfile>>,
+}

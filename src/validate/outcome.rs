@@ -1,0 +1,122 @@
+//! What validation gives: per direction ([`DirectionTest`]), per grasp
+//! ([`GraspOutcome`]) and over a set ([`Summary`]: success rate and the ROC
+//! AUC of ε predicting success, the one place these are computed).
+
+use serde::{Deserialize, Serialize};
+
+/// One direction's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DirectionTest {
+    /// Push direction (unit axis).
+    pub direction: [f64; 3],
+    /// Within both limits.
+    pub success: bool,
+    /// Largest translation relative to the palm, m.
+    pub translation: f64,
+    /// Largest rotation relative to the palm, degrees.
+    pub rotation_deg: f64,
+    /// Set when the simulation stopped (a watchdog: the object flew off).
+    pub stopped: Option<String>,
+    /// Snapshots for pictures ([`Validator::frames_per_test`]; not written).
+    #[serde(skip)]
+    pub frames: Vec<Snapshot>,
+}
+
+/// The hand's joint values and the object's pose (object frame at the start)
+/// at one moment of a test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Actuated joint values per finger (as driven, or as the servos reached).
+    pub joints: Vec<Vec<f64>>,
+    /// The object's pose.
+    pub object: crate::model::kinematics::Mat4,
+}
+
+/// One grasp's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspOutcome {
+    /// Index in the input (0-based).
+    pub index: usize,
+    /// Every direction succeeded (false on error).
+    pub success: bool,
+    /// The six directions.
+    pub tests: Vec<DirectionTest>,
+    /// Deepest penetration of a hand link into the object at the grasp, m.
+    pub penetration_depth: f64,
+    /// Deepest penetration between hand bodies (links of different fingers,
+    /// the palm and links not attached to it) at the grasp, m.
+    pub self_penetration: f64,
+    /// Hand bodies touching the object after closing, with their normal force.
+    pub contacts: Vec<(String, f64)>,
+    /// ε of the grasp (given, or computed from its contacts).
+    pub epsilon: Option<f64>,
+    /// Why the grasp could not be validated.
+    pub error: Option<String>,
+}
+
+/// The six push directions, in the order tested.
+pub const DIRECTIONS: [[f64; 3]; 6] = [
+    [1.0, 0.0, 0.0],
+    [-1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, -1.0],
+];
+
+/// ROC AUC of `score` predicting `label` (Mann–Whitney: the probability that
+/// a random success scores above a random failure, ties counting half);
+/// `None` without both classes.
+pub fn auc(pairs: &[(f64, bool)]) -> Option<f64> {
+    let pos: Vec<f64> = pairs.iter().filter(|p| p.1).map(|p| p.0).collect();
+    let neg: Vec<f64> = pairs.iter().filter(|p| !p.1).map(|p| p.0).collect();
+    if pos.is_empty() || neg.is_empty() {
+        return None;
+    }
+    let mut s = 0.0;
+    for a in &pos {
+        for b in &neg {
+            s += if a > b {
+                1.0
+            } else if a == b {
+                0.5
+            } else {
+                0.0
+            };
+        }
+    }
+    Some(s / (pos.len() * neg.len()) as f64)
+}
+
+/// Success rate and ε AUC over a set of outcomes (refused grasps aside).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Grasps validated (refused ones aside).
+    pub validated: usize,
+    /// Grasps that held in every direction.
+    pub succeeded: usize,
+    /// succeeded / validated (None when none was validated).
+    pub success_rate: Option<f64>,
+    /// ROC AUC of ε predicting success (None without both classes).
+    pub epsilon_auc: Option<f64>,
+}
+
+impl Summary {
+    /// The summary of `outcomes`.
+    pub fn of(outcomes: &[GraspOutcome]) -> Self {
+        let valid: Vec<&GraspOutcome> = outcomes.iter().filter(|o| o.error.is_none()).collect();
+        let ok = valid.iter().filter(|o| o.success).count();
+        let pairs: Vec<(f64, bool)> = valid
+            .iter()
+            .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
+            .collect();
+        Summary {
+            validated: valid.len(),
+            succeeded: ok,
+            success_rate: (!valid.is_empty()).then(|| ok as f64 / valid.len() as f64),
+            epsilon_auc: auc(&pairs),
+        }
+    }
+}

@@ -1,0 +1,167 @@
+//! The disturbance-test protocol ([`Protocol`], a RON file; lengths in
+//! metres, converted by `length_unit`) and its checks.
+
+use crate::error::FieldError;
+use crate::physics::hand::Actuators;
+use serde::{Deserialize, Serialize};
+
+fn d_unit() -> f64 {
+    1.0
+}
+
+/// The disturbance-test protocol (RON; lengths in metres, converted by
+/// `length_unit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Protocol {
+    /// Scene length units per metre (1: metres; 100: centimetres).
+    pub length_unit: f64,
+    /// Friction coefficient of the hand and the object.
+    pub mu: f64,
+    /// Object density, kg/m³.
+    pub density: f64,
+    /// Time to close from the pre-grasp to the squeezed grasp, s.
+    pub close_time: f64,
+    /// Hold after closing, before the push, s.
+    pub settle: f64,
+    /// Extra fingertip travel past the grasp, m.
+    pub squeeze: f64,
+    /// Push acceleration, m/s².
+    pub acceleration: f64,
+    /// Push duration per direction, s.
+    pub duration: f64,
+    /// Largest object translation relative to the palm for a success, m.
+    pub max_translation: f64,
+    /// Largest object rotation relative to the palm for a success, degrees.
+    pub max_rotation_deg: f64,
+    /// Physics step, s.
+    pub dt: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// Contacts for ε are the surface points within this distance of a link, m.
+    pub contact_distance: f64,
+    /// A grasp whose links reach deeper than this into the object is refused
+    /// (a per-grasp error), m.
+    pub max_start_penetration: f64,
+    /// Actuated drive: effort of joints the hand does not rate (N·m revolute,
+    /// N prismatic).
+    pub default_effort: f64,
+    /// Actuated drive: every joint's effort limit is multiplied by this (the
+    /// weak-hand control: 0.01).
+    pub effort_scale: f64,
+    /// Actuated drive: a revolute servo reaches its effort limit at this
+    /// position error, rad.
+    pub saturation_angle: f64,
+    /// Actuated drive: a prismatic servo reaches its effort limit at this
+    /// position error, m.
+    pub saturation_length: f64,
+    /// Actuated drive: servo damping ÷ stiffness, s.
+    pub servo_damping_time: f64,
+    /// Actuated drive: revolute joints that close are commanded this far
+    /// past the squeezed grasp, rad.
+    pub overshoot_angle: f64,
+    /// Actuated drive: the same for prismatic joints, m.
+    pub overshoot_length: f64,
+    /// Actuated drive: reflected rotor inertia of each revolute joint
+    /// (MuJoCo's `armature`), kg·m².
+    pub armature: f64,
+    /// Actuated drive: the same for prismatic joints, kg.
+    pub armature_prismatic: f64,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Protocol {
+            length_unit: d_unit(),
+            mu: 0.5,
+            density: 1000.0,
+            close_time: 0.5,
+            settle: 0.25,
+            squeeze: 0.001,
+            acceleration: 9.81,
+            duration: 1.0,
+            max_translation: 0.02,
+            max_rotation_deg: 15.0,
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+            contact_distance: 0.001,
+            max_start_penetration: 0.01,
+            default_effort: 1.0,
+            effort_scale: 1.0,
+            saturation_angle: 0.004,
+            saturation_length: 0.0002,
+            servo_damping_time: 0.02,
+            overshoot_angle: 0.1,
+            overshoot_length: 0.0005,
+            armature: 0.01,
+            armature_prismatic: 0.01,
+        }
+    }
+}
+
+impl Protocol {
+    /// The protocol's actuator settings (masses in kg: densities are kg/m³).
+    pub fn actuators(&self) -> Actuators {
+        Actuators {
+            length_unit: self.length_unit,
+            mass_unit: 1.0,
+            default_effort: self.default_effort,
+            effort_scale: self.effort_scale,
+            saturation_angle: self.saturation_angle,
+            saturation_length: self.saturation_length,
+            servo_damping_time: self.servo_damping_time,
+            armature: self.armature,
+            armature_prismatic: self.armature_prismatic,
+        }
+    }
+
+    /// Checks every value; the error names the field.
+    pub fn check(&self) -> Result<(), FieldError> {
+        for (n, v) in [
+            ("length_unit", self.length_unit),
+            ("density", self.density),
+            ("dt", self.dt),
+            ("max_translation", self.max_translation),
+            ("max_rotation_deg", self.max_rotation_deg),
+            ("contact_distance", self.contact_distance),
+            ("max_start_penetration", self.max_start_penetration),
+            ("default_effort", self.default_effort),
+            ("effort_scale", self.effort_scale),
+            ("saturation_angle", self.saturation_angle),
+            ("saturation_length", self.saturation_length),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(FieldError::new(n, "must be finite and > 0"));
+            }
+        }
+        for (n, v) in [
+            ("mu", self.mu),
+            ("close_time", self.close_time),
+            ("settle", self.settle),
+            ("squeeze", self.squeeze),
+            ("acceleration", self.acceleration),
+            ("duration", self.duration),
+            ("servo_damping_time", self.servo_damping_time),
+            ("overshoot_angle", self.overshoot_angle),
+            ("overshoot_length", self.overshoot_length),
+            ("armature", self.armature),
+            ("armature_prismatic", self.armature_prismatic),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(FieldError::new(n, "must be finite and ≥ 0"));
+            }
+        }
+        if !(1..=100).contains(&self.solver_iterations) {
+            return Err(FieldError::new("solver_iterations", "must be in 1..=100"));
+        }
+        if self.steps(self.close_time + self.settle + self.duration) > 10_000_000 {
+            return Err(FieldError::new("dt", "more than 10^7 steps per test"));
+        }
+        Ok(())
+    }
+
+    /// Steps of `dt` in `t` seconds (rounded).
+    pub(super) fn steps(&self, t: f64) -> usize {
+        (t / self.dt).round() as usize
+    }
+}
