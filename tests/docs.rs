@@ -13,7 +13,7 @@ fn command_lines(text: &str) -> Vec<String> {
     let mut in_block = false;
     let take = |s: &str, out: &mut Vec<String>| {
         for part in s.split("&&").flat_map(|p| p.split(';')) {
-            let part = part.split('|').next().unwrap_or("");
+            let part = part.split(" | ").next().unwrap_or("");
             let part = part.split(" #").next().unwrap_or("").trim();
             let part = part.trim_start_matches("$ ");
             for prefix in [
@@ -81,11 +81,11 @@ fn parse(line: &str) -> Vec<(String, Vec<String>)> {
         return vec![(String::new(), flags)];
     }
     let mut subs = Vec::new();
-    for top in first.split('|') {
+    for top in first.split(['|', '/']) {
         if top == "batch" {
             let second = words.get(1).map(|w| clean(w)).unwrap_or_default();
             for s in second
-                .split('|')
+                .split(['|', '/'])
                 .filter(|s| !s.is_empty() && !s.starts_with("--"))
             {
                 subs.push((format!("batch {s}"), flags.clone()));

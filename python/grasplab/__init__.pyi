@@ -92,6 +92,9 @@ class Grasp:
     @property
     def force_closure(self) -> bool: ...
     @property
+    def rank(self) -> Optional[int]:
+        """Rank among the planner's grasps (1 = best ε); None for a given grasp."""
+    @property
     def contact_points(self) -> _F64: ...
     @property
     def contact_normals(self) -> _F64: ...

@@ -153,6 +153,12 @@ def test_plan_equals_simrun_plan_for_a_seed(tmp_path):
         assert g.palm_in_object.shape == (4, 4)
         assert g.contact_points.shape == g.contact_normals.shape
         assert g.epsilon == t["epsilon"]
+    # The Grasp wraps the library's grasp: ranks 1..n, the palm its exact
+    # matrix (within rounding of the written roll-pitch-yaw).
+    assert [g.rank for g in gs] == list(range(1, len(gs) + 1))
+    for g, t in zip(gs, theirs):
+        x = t["palm_in_object"]["xyz"]
+        assert np.allclose(g.palm_in_object[:3, 3], x, atol=1e-12)
 
 
 def test_validate_equals_simrun_validate(tmp_path):
