@@ -27,11 +27,7 @@ pub(crate) fn render_grasp<'py>(
                 let r =
                     grasplab::render::Renderer::new(grasplab::render::Backend::from_env(None)?)?;
                 let meshes = grasplab::render::grasp::GraspMeshes::new(h, &mesh.inner);
-                let spec = grasplab::mechanics::ConeSpec {
-                    model: h.contact_model,
-                    edges: h.edges,
-                    q: 2,
-                };
+                let spec = h.cone_spec();
                 let scene = grasplab::render::grasp::grasp_scene(
                     h,
                     &meshes,

@@ -169,8 +169,14 @@ def test_validate_equals_simrun_validate(tmp_path):
     grasps.write_text("".join(json.dumps({k: g.to_dict()[k] for k in ("palm_in_object", "joints", "epsilon")}) + "\n" for g in gs))
     proto = tmp_path / "p.ron"
     proto.write_text("(length_unit: 100.0, duration: 0.5)")
+    # The grasps as the file has them (roll-pitch-yaw rounded): bit-identical
+    # to the CLI on the same file. The Grasp objects themselves carry the
+    # planner's exact palm (no JSON round trip): the same verdicts.
+    dicts = [{k: g.to_dict()[k] for k in ("palm_in_object", "joints", "epsilon")} for g in gs]
     for drive in ("kinematic", "actuated"):
-        r = grasplab.validate(h, m, gs, protocol={"length_unit": 100.0, "duration": 0.5}, drive=drive, threads=2)
+        r = grasplab.validate(h, m, dicts, protocol={"length_unit": 100.0, "duration": 0.5}, drive=drive, threads=2)
+        exact = grasplab.validate(h, m, gs, protocol={"length_unit": 100.0, "duration": 0.5}, drive=drive, threads=2)
+        assert [g["success"] for g in exact["grasps"]] == [g["success"] for g in r["grasps"]], drive
         out = tmp_path / f"{drive}.json"
         cli("validate", "--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--grasps", grasps,
             "--protocol", proto, "--drive", drive, "--json", out)

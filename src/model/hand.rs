@@ -306,6 +306,16 @@ impl Hand {
         self.fingers.iter().position(|f| f.name == name)
     }
 
+    /// The hand's own contact model as a cone linearisation (its model and
+    /// edge count; 2 latitude rings for SFCE).
+    pub fn cone_spec(&self) -> crate::mechanics::ConeSpec {
+        crate::mechanics::ConeSpec {
+            model: self.contact_model,
+            edges: self.edges,
+            q: 2,
+        }
+    }
+
     /// Every finger's open posture: the starts of its joint profiles (the
     /// search's pre-shape), hand order.
     pub fn profile_starts(&self) -> Vec<Vec<f64>> {

@@ -90,11 +90,7 @@ impl<'a> Validator<'a> {
             hand,
             object,
             protocol: Protocol::default(),
-            spec: ConeSpec {
-                model: hand.contact_model,
-                edges: hand.edges,
-                q: 2,
-            },
+            spec: hand.cone_spec(),
             convex: object.is_convex(),
             drive: Drive::Kinematic,
             frames_per_test: 0,

@@ -104,11 +104,7 @@ impl<'a> Planner<'a> {
             hand,
             object,
             object_name: String::new(),
-            spec: ConeSpec {
-                model: hand.contact_model,
-                edges: hand.edges,
-                q: 2,
-            },
+            spec: hand.cone_spec(),
             mu: hand.mu,
             torque_scale: TorqueScale::MaxRadius,
             obstacles: Vec::new(),

@@ -311,11 +311,7 @@ pub fn report(
             let (_, _, h, m) = last.as_ref().expect("loaded");
             let meshes = GraspMeshes::new(h, m);
             let joints = h.named_joints(&g.grasp.joints);
-            let spec = grasplab::mechanics::ConeSpec {
-                model: h.contact_model,
-                edges: h.edges,
-                q: 2,
-            };
+            let spec = h.cone_spec();
             let mut scene = grasp_scene(
                 h,
                 &meshes,
