@@ -10,50 +10,13 @@ use grasplab::render::Renderer;
 use grasplab::synthesis::planner::{LoadedPlan, PlanFile, PlanReport, PlanSettings};
 use std::path::{Path, PathBuf};
 
-/// Command-line values; each overrides the plan file's.
-#[derive(Debug, Default)]
-pub struct Overrides {
-    /// Hand file.
-    pub hand: Option<PathBuf>,
-    /// Object mesh.
-    pub object: Option<PathBuf>,
-    /// Object scale.
-    pub scale: Option<f64>,
-    /// Grasps wanted.
-    pub grasps: Option<usize>,
-    /// Seed.
-    pub seed: Option<u64>,
-    /// Time budget, seconds.
-    pub time_budget: Option<f64>,
-    /// Attempts.
-    pub attempts: Option<usize>,
-    /// URDF package root.
-    pub package_root: Option<PathBuf>,
-    /// Contact model name.
-    pub contact: Option<String>,
-    /// μ.
-    pub mu: Option<f64>,
-    /// Cone edges.
-    pub edges: Option<usize>,
-    /// Rolls per sample.
-    pub rolls: Option<usize>,
-    /// Standoffs.
-    pub standoffs: Option<Vec<f64>>,
-    /// Floor height.
-    pub floor: Option<f64>,
-    /// Profile steps of every joint.
-    pub steps: Option<u32>,
-    /// Stage 1 only.
-    pub no_improve: bool,
-}
-
 fn abs(dir: &Path, p: &str) -> String {
     dir.join(p).display().to_string()
 }
 
 /// The plan file (or an empty plan) with the flags applied; paths made
 /// relative to the working directory.
-fn plan_of(file: Option<&Path>, o: &Overrides) -> Result<(PlanFile, String)> {
+fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
     let (mut plan, name) = match file {
         Some(f) => {
             let mut p: PlanFile = grasplab::error::read_ron(f)?;
@@ -125,7 +88,7 @@ fn plan_of(file: Option<&Path>, o: &Overrides) -> Result<(PlanFile, String)> {
 /// Runs the planner; exit 0 with at least one force-closure grasp, 1 without.
 pub fn run(
     file: Option<&Path>,
-    o: &Overrides,
+    o: &Args,
     threads: Option<usize>,
     json: &Path,
     frames: Option<(&Path, super::grasp::View)>,
@@ -333,33 +296,11 @@ pub struct Args {
 
 /// `simrun plan`.
 pub fn exec(a: Args) -> Result<u8> {
-    let frames = a.frames.clone();
-    let (threads, json) = (a.threads, a.json.clone());
-    let plan = a.plan.clone();
-    let view: super::grasp::View = a.view.into();
-    let o = Overrides {
-        hand: a.hand,
-        object: a.object,
-        scale: a.scale,
-        grasps: a.grasps,
-        seed: a.seed,
-        time_budget: a.time_budget,
-        attempts: a.attempts,
-        package_root: a.package_root,
-        contact: a.contact,
-        mu: a.mu,
-        edges: a.edges,
-        rolls: a.rolls,
-        standoffs: a.standoffs,
-        floor: a.floor,
-        steps: a.steps,
-        no_improve: a.no_improve,
+    let view = super::grasp::View {
+        backend: a.view.backend,
+        size: a.view.size,
+        msaa: a.view.msaa,
     };
-    run(
-        plan.as_deref(),
-        &o,
-        threads,
-        &json,
-        frames.as_deref().map(|d| (d, view)),
-    )
+    let frames = a.frames.as_deref().map(|d| (d, view));
+    run(a.plan.as_deref(), &a, a.threads, &a.json, frames)
 }
