@@ -39,6 +39,9 @@ fn records(batch: &Batch, out: &Path) -> Vec<Record> {
         x.provenance.threads = 0;
         if let Some(p) = &mut x.plan {
             p.time_s = 0.0;
+            for g in &mut p.grasps {
+                g.grasp.time_s = None;
+            }
         }
         if let Some(v) = &mut x.validation {
             v.time_s = 0.0;

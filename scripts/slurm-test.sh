@@ -138,7 +138,10 @@ def load(p):
     for r in recs:
         for k in ("wall_s", "host", "threads"):
             r["provenance"].pop(k)
-        if r.get("plan"): r["plan"].pop("time_s")
+        if r.get("plan"):
+            r["plan"].pop("time_s")
+            for g in r["plan"]["grasps"]:
+                g.pop("time_s", None)
         if r.get("validation"): r["validation"].pop("time_s")
     return recs
 a, b = load(sys.argv[1]), load(sys.argv[2])

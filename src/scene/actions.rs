@@ -1,5 +1,5 @@
 //! The task actions of a scene file ([`Action`], [`Motion`]) and what the
-//! controller keeps of them: stored grasps ([`Grasp`], the squeezed closing
+//! controller keeps of them: stored grasps ([`StoredGrasp`], the squeezed closing
 //! posture) and finished carries ([`Carry`]). Units follow the scene (length
 //! units, seconds, radians unless a field says degrees).
 
@@ -264,7 +264,7 @@ pub enum Action {
 
 /// A stored grasp.
 #[derive(Debug, Clone)]
-pub struct Grasp {
+pub struct StoredGrasp {
     /// Name.
     pub name: String,
     /// The body it was planned on.

@@ -4,7 +4,7 @@
 //! obstacles.
 
 use super::load::Scene;
-use super::task::{self, Action, Grasp as StoredGrasp};
+use super::task::{self, Action, StoredGrasp};
 use crate::error::LoadError;
 use crate::geom::Mat4;
 use crate::model::shape::LinkGeometry;

@@ -13,7 +13,7 @@ use super::checks::{self, Observed};
 use super::load::Scene;
 use super::result::SceneResult;
 use super::spec::Check;
-use super::task::{Action, Controller, Grasp};
+use super::task::{Action, Controller, StoredGrasp};
 use super::Error;
 use crate::error::LoadError;
 use crate::model::TriMesh;
@@ -83,7 +83,7 @@ pub fn build_world(scene: &Scene) -> Result<(World, Vec<DrawItem>), LoadError> {
 pub fn add_hand(
     scene: &Scene,
     world: &mut World,
-    grasps: &[Grasp],
+    grasps: &[StoredGrasp],
     items: &mut Vec<DrawItem>,
 ) -> Result<Option<SimHand>, LoadError> {
     let (Some(spec), Some(model)) = (&scene.spec.hand, &scene.hand) else {
@@ -155,7 +155,7 @@ pub fn add_hand(
 pub fn start_controller(
     scene: &Scene,
     world: &World,
-    grasps: Vec<Grasp>,
+    grasps: Vec<StoredGrasp>,
     has_hand: bool,
 ) -> Result<Controller, LoadError> {
     let s = &scene.spec;
@@ -372,7 +372,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<bool, Error> {
 pub fn run_grasps(
     scene: &Scene,
     opts: &RunOptions,
-    grasps: Vec<Grasp>,
+    grasps: Vec<StoredGrasp>,
     t0: Instant,
 ) -> Result<SceneResult, Error> {
     let s = &scene.spec;

@@ -13,7 +13,7 @@ use crate::physics::World;
 use std::collections::VecDeque;
 
 pub use super::actions::{
-    Action, Carry, ContactSpec, Grasp, GripRule, Motion, SqueezeReport, TaskError,
+    Action, Carry, ContactSpec, GripRule, Motion, SqueezeReport, StoredGrasp, TaskError,
 };
 
 /// Where a palm motion goes, resolved when it starts.
@@ -113,7 +113,7 @@ pub struct Controller {
     active: Option<Active>,
     motion: Motion,
     /// Stored grasps (index = grasp id).
-    pub grasps: Vec<Grasp>,
+    pub grasps: Vec<StoredGrasp>,
     carrying: Option<CarryState>,
     /// A body the fingers are closing on, until they first touch it.
     touch: Option<usize>,
@@ -131,7 +131,7 @@ impl Controller {
     pub fn new(
         actions: &[Action],
         motion: Motion,
-        grasps: Vec<Grasp>,
+        grasps: Vec<StoredGrasp>,
         body_id: &dyn Fn(&str) -> Option<usize>,
         body_names: &[String],
         targets: &dyn Fn(usize) -> Option<Mat4>,

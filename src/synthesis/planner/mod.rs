@@ -283,7 +283,7 @@ impl Planner<'_> {
         Ok(self.report(prep, attempts, admitted, &kept, threads, t0))
     }
 
-    /// Stage 1: the hand analysis (open posture, order, extent, tolerance
+    /// prepare: the hand analysis (open posture, order, extent, tolerance
     /// scale, approach axis), the object's size, warnings, and the surface
     /// samples the attempts use.
     fn prepare(&self) -> Result<Prepared, PlanError> {
@@ -363,7 +363,7 @@ impl Planner<'_> {
         })
     }
 
-    /// Stage 2: every attempt `0..attempts` on `threads` threads (each with
+    /// attempts: every attempt `0..attempts` on `threads` threads (each with
     /// its own object queries): the palm placed, both stages run, the links
     /// checked at the grasp. The finished prefix in index order.
     fn attempts(
@@ -478,7 +478,7 @@ impl Planner<'_> {
         None
     }
 
-    /// The last stage: the report, with the kept attempts `(index, ε)` as
+    /// report: the last stage, with the kept attempts `(index, ε)` as
     /// ranked grasps.
     fn report(
         &self,
