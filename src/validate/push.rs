@@ -20,6 +20,8 @@ impl Validator<'_> {
             .fold(0.0, f64::max)
     }
 
+    /// A fresh world for one simulation: gravity off, the protocol's step
+    /// and solver iterations, bounds 20 × the object's size (the watchdog).
     pub(super) fn world(&self) -> World {
         let p = &self.protocol;
         let r = self.radius();
