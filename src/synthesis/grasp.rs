@@ -206,9 +206,4 @@ impl Grasp {
             ..Grasp::new(palm, joints)
         }
     }
-
-    /// The palm pose as `{xyz, rpy}` (how files write it).
-    pub fn palm_pose(&self) -> Pose {
-        self.palm.pose()
-    }
 }
