@@ -155,6 +155,7 @@ impl Actuators {
 }
 
 /// The hand's bodies in a world.
+#[derive(Debug, Clone)]
 pub struct SimHand {
     /// The model.
     pub hand: Hand,

@@ -15,6 +15,7 @@ use rapier3d_f64::prelude::*;
 
 mod articulation;
 pub mod hand;
+pub mod proxy;
 mod queries;
 
 pub use articulation::ArticulationJoint;
@@ -205,6 +206,38 @@ impl World {
         }
     }
 
+    /// An independent copy of the world as it is now — bodies, colliders,
+    /// joints, contacts with their warm-start impulses, islands — to run on
+    /// from here (the validation closes the hand once and pushes each
+    /// direction from a fork). rapier's pipelines hold only workspace and
+    /// start fresh; a fork steps bit-identically to the original (tested).
+    pub fn fork(&self) -> World {
+        let w = &self.world;
+        World {
+            world: PhysicsWorld {
+                gravity: w.gravity,
+                integration_parameters: w.integration_parameters,
+                physics_pipeline: PhysicsPipeline::new(),
+                collision_pipeline: CollisionPipeline::new(),
+                islands: w.islands.clone(),
+                broad_phase: w.broad_phase.clone(),
+                narrow_phase: w.narrow_phase.clone(),
+                bodies: w.bodies.clone(),
+                colliders: w.colliders.clone(),
+                impulse_joints: w.impulse_joints.clone(),
+                multibody_joints: w.multibody_joints.clone(),
+                soft_bodies: w.soft_bodies.clone(),
+                ccd_solver: w.ccd_solver.clone(),
+            },
+            settings: self.settings,
+            bodies: self.bodies.clone(),
+            time: self.time,
+            steps: self.steps,
+            sleep: self.sleep,
+            paused: self.paused,
+        }
+    }
+
     /// Adds a body made of convex pieces (poses in the body frame) at `pose`
     /// (world), e.g. a hand link's collision view. Returns the body id.
     pub fn add_pieces(
@@ -311,6 +344,61 @@ impl World {
             handle: h,
             kind,
             colliders: vec![c],
+            removed: None,
+        });
+        Ok(self.bodies.len() - 1)
+    }
+
+    /// Adds a body whose colliders are `proxy`'s convex pieces standing in
+    /// for `mesh` (see [`proxy`]), or the mesh itself when the proxy is
+    /// [`proxy::ProxyKind::Exact`] ([`World::add_trimesh`]). Its mass
+    /// properties are the mesh's convex hull's at `material.density` either
+    /// way. Returns the body id.
+    pub fn add_proxy(
+        &mut self,
+        name: &str,
+        mesh: &crate::model::TriMesh,
+        proxy: &proxy::Proxy,
+        pose: &Mat4,
+        kind: BodyKind,
+        material: Material,
+    ) -> Result<usize, PhysicsError> {
+        if proxy.kind == proxy::ProxyKind::Exact {
+            return self.add_trimesh(name, mesh, pose, kind, material);
+        }
+        let pts: Vec<Vector> = mesh
+            .vertices
+            .iter()
+            .map(|p| Vector::new(p[0], p[1], p[2]))
+            .collect();
+        let mp = ColliderBuilder::convex_hull(&pts)
+            .ok_or(PhysicsError::DegenerateHull)?
+            .density(material.density)
+            .build()
+            .mass_properties();
+        // The body's mass properties (body frame); the pieces add none.
+        let mut rb = self.rigid_body(pose, kind, material);
+        rb.set_additional_mass_properties(mp, false);
+        let h = self.world.bodies.insert(rb);
+        let mut cols = Vec::new();
+        for p in &proxy.pieces {
+            let (cb, local) = collider_of(&p.shape)?;
+            let cb = cb
+                .position(pose_of(&p.pose) * local)
+                .friction(material.friction)
+                .restitution(material.restitution)
+                .density(0.0);
+            cols.push(self.world.colliders.insert_with_parent(
+                cb.build(),
+                h,
+                &mut self.world.bodies,
+            ));
+        }
+        self.bodies.push(Body {
+            name: name.to_string(),
+            handle: h,
+            kind,
+            colliders: cols,
             removed: None,
         });
         Ok(self.bodies.len() - 1)

@@ -48,7 +48,7 @@ mod push;
 
 pub use crate::physics::hand::Drive;
 pub use input::{joint_vectors, parse_grasps, read_grasps, Refusal};
-pub use outcome::{auc, DirectionTest, GraspOutcome, Snapshot, Summary, DIRECTIONS};
+pub use outcome::{auc, DirectionTest, GraspOutcome, PhaseTimes, Snapshot, Summary, DIRECTIONS};
 pub use protocol::Protocol;
 
 use crate::collision::search::finger_contacts;
@@ -59,6 +59,7 @@ use crate::model::hand::{Hand, HandState};
 use crate::model::kinematics::{Mat4, IDENTITY};
 use crate::model::TriMesh;
 use crate::physics::hand::SimHand;
+pub use crate::physics::proxy::{Proxy, ProxyKind};
 use crate::synthesis::{quality_of, Grasp, GraspContact, Source};
 
 /// What is validated against, and how. Built with [`Validator::new`] and
@@ -81,6 +82,9 @@ pub struct Validator<'a> {
     pub drive: Drive,
     /// Snapshots kept per direction, evenly over the test (0: none).
     pub frames_per_test: usize,
+    /// What stands in for the object's surface in the simulation (from the
+    /// protocol's `exact_geometry` and `proxy_tolerance`; set with it).
+    pub proxy: Proxy,
 }
 
 impl<'a> Validator<'a> {
@@ -94,11 +98,17 @@ impl<'a> Validator<'a> {
             convex: object.is_convex(),
             drive: Drive::Kinematic,
             frames_per_test: 0,
+            proxy: proxy_for(object, &Protocol::default()),
         }
     }
 
-    /// The protocol.
+    /// The protocol (the proxy is rebuilt when its geometry settings change).
     pub fn protocol(mut self, p: Protocol) -> Self {
+        if (p.exact_geometry, p.proxy_tolerance)
+            != (self.protocol.exact_geometry, self.protocol.proxy_tolerance)
+        {
+            self.proxy = proxy_for(self.object, &p);
+        }
         self.protocol = p;
         self
     }
@@ -135,6 +145,7 @@ impl Validator<'_> {
             contacts: Vec::new(),
             epsilon: g.epsilon,
             error: None,
+            time: PhaseTimes::default(),
         };
         if let Err(e) = self.run_tests(g, &mut out) {
             out.error = Some(e.to_string());
@@ -154,18 +165,36 @@ impl Validator<'_> {
         if !palm.iter().flatten().all(|v| v.is_finite()) {
             return Err(Refusal::PalmNotFinite);
         }
+        let t0 = std::time::Instant::now();
         self.penetrations(&palm, &q, out)?;
         if out.epsilon.is_none() {
             out.epsilon = self.epsilon(&palm, &q);
         }
+        out.time.setup = t0.elapsed().as_secs_f64();
         let closed = self.closing_targets(&pre, &q);
-        let mut all = true;
-        for (di, d) in DIRECTIONS.iter().enumerate() {
-            let t = self.push(&palm, &pre, &closed, *d, di == 0, &mut out.contacts);
-            all &= t.success;
-            out.tests.push(t);
+        let t0 = std::time::Instant::now();
+        let c = self.close(&palm, &pre, &closed);
+        out.time.close = t0.elapsed().as_secs_f64();
+        match c {
+            Ok(c) => {
+                // The grip as the push begins (the same in every direction).
+                out.contacts = c.sh.as_ref().expect("closed").grip(&c.w, c.obj);
+                let t0 = std::time::Instant::now();
+                for d in DIRECTIONS {
+                    out.tests.push(self.push(&c, &palm, &pre, &closed, d));
+                }
+                out.time.push = t0.elapsed().as_secs_f64();
+            }
+            Err(t) => {
+                for d in DIRECTIONS {
+                    out.tests.push(DirectionTest {
+                        direction: d,
+                        ..t.clone()
+                    });
+                }
+            }
         }
-        out.success = all;
+        out.success = out.tests.iter().all(|t| t.success);
         Ok(())
     }
 
@@ -180,7 +209,7 @@ impl Validator<'_> {
         let p = &self.protocol;
         let unit = p.length_unit;
         let mut w = self.world();
-        let obj = self.add_object(&mut w);
+        let obj = self.add_exact_object(&mut w);
         let state = HandState {
             palm: *palm,
             joints: q.to_vec(),
@@ -235,6 +264,15 @@ impl Validator<'_> {
         let r = self.radius();
         let s = TorqueScale::MaxRadius.resolve(r);
         quality_of(&cs, self.spec, p.mu, s, false).ok().map(|x| x.1)
+    }
+}
+
+/// The object's physics proxy under protocol `p`.
+fn proxy_for(object: &TriMesh, p: &Protocol) -> Proxy {
+    if p.exact_geometry {
+        Proxy::exact(object, p.proxy_tolerance, "exact geometry asked for")
+    } else {
+        Proxy::of(object, p.proxy_tolerance)
     }
 }
 

@@ -17,6 +17,11 @@ pub struct DirectionTest {
     pub rotation_deg: f64,
     /// Set when the simulation stopped (a watchdog: the object flew off).
     pub stopped: Option<String>,
+    /// Set when the verdict became certain before the push ended (a limit
+    /// exceeded; [`Protocol::decide_early`](super::Protocol::decide_early)):
+    /// seconds into the push. `translation`/`rotation_deg` are then the
+    /// motion up to that moment (at least one of them over its limit).
+    pub decided_at: Option<f64>,
     /// Snapshots for pictures ([`Validator::frames_per_test`]; not written).
     #[serde(skip)]
     pub frames: Vec<Snapshot>,
@@ -54,6 +59,30 @@ pub struct GraspOutcome {
     pub epsilon: Option<f64>,
     /// Why the grasp could not be validated.
     pub error: Option<String>,
+    /// Wall time per phase (not part of the result: two outcomes that differ
+    /// only in it are equal).
+    pub time: PhaseTimes,
+}
+
+/// Wall time of one grasp's phases, s: `setup` (the start's penetration
+/// check and ε), `close` (closing and settling, once), `push` (the six
+/// directions, each from a fork of the closed world).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct PhaseTimes {
+    /// Penetration check and ε.
+    pub setup: f64,
+    /// Closing and settling.
+    pub close: f64,
+    /// The six pushes.
+    pub push: f64,
+}
+
+impl PartialEq for PhaseTimes {
+    /// Always equal: timings never make two outcomes differ (thread-count
+    /// and before/after comparisons compare results).
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The six push directions, in the order tested.

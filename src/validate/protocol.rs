@@ -67,6 +67,16 @@ pub struct Protocol {
     pub armature: f64,
     /// Actuated drive: the same for prismatic joints, kg.
     pub armature_prismatic: f64,
+    /// Stop a direction as soon as its verdict is certain (the object moved
+    /// past `max_translation` or turned past `max_rotation_deg`: the largest
+    /// motion only grows). Verdicts are the same either way.
+    pub decide_early: bool,
+    /// Simulate the object's triangle mesh itself instead of its physics
+    /// proxy (`simrun validate --exact`; see `physics::proxy`).
+    pub exact_geometry: bool,
+    /// The proxy may deviate from the mesh by this fraction of the object's
+    /// size (the largest side of its bounding box); over it, the mesh itself.
+    pub proxy_tolerance: f64,
 }
 
 impl Default for Protocol {
@@ -95,6 +105,9 @@ impl Default for Protocol {
             overshoot_length: 0.0005,
             armature: 0.01,
             armature_prismatic: 0.01,
+            decide_early: true,
+            exact_geometry: false,
+            proxy_tolerance: 0.01,
         }
     }
 }
@@ -129,6 +142,7 @@ impl Protocol {
             ("effort_scale", self.effort_scale),
             ("saturation_angle", self.saturation_angle),
             ("saturation_length", self.saturation_length),
+            ("proxy_tolerance", self.proxy_tolerance),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(FieldError::new(n, "must be finite and > 0"));

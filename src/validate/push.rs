@@ -100,9 +100,24 @@ impl Validator<'_> {
         }
     }
 
-    /// The object as its own triangle mesh (fingers rest in its hollows as
-    /// the planner placed them), with its convex hull's mass properties.
+    /// The object in the world: its physics proxy ([`Validator::proxy`];
+    /// the triangle mesh itself when exact), with its convex hull's mass
+    /// properties either way.
     pub(super) fn add_object(&self, w: &mut World) -> Result<usize, Refusal> {
+        w.add_proxy(
+            "object",
+            self.object,
+            &self.proxy,
+            &IDENTITY,
+            BodyKind::Dynamic,
+            self.material(),
+        )
+        .map_err(Refusal::Object)
+    }
+
+    /// The object as its own triangle mesh (the start's penetration check
+    /// measures against the true surface).
+    pub(super) fn add_exact_object(&self, w: &mut World) -> Result<usize, Refusal> {
         w.add_trimesh(
             "object",
             self.object,
@@ -113,23 +128,23 @@ impl Validator<'_> {
         .map_err(Refusal::Object)
     }
 
-    /// One direction: close, settle, push; the largest relative motion.
-    pub(super) fn push(
+    /// Closes the hand and lets it settle: the world every direction's push
+    /// starts from (a refused start or a watchdog during the closing is
+    /// every direction's outcome: `Err` holds it, direction unset).
+    pub(super) fn close(
         &self,
         palm: &crate::model::kinematics::Mat4,
         pre: &[Vec<f64>],
         closed: &[Vec<f64>],
-        dir: [f64; 3],
-        record_contacts: bool,
-        contacts: &mut Vec<(String, f64)>,
-    ) -> DirectionTest {
+    ) -> Result<Closed, DirectionTest> {
         let p = &self.protocol;
         let mut t = DirectionTest {
-            direction: dir,
+            direction: [0.0; 3],
             success: false,
             translation: 0.0,
             rotation_deg: 0.0,
             stopped: None,
+            decided_at: None,
             frames: Vec::new(),
         };
         let mut w = self.world();
@@ -137,7 +152,7 @@ impl Validator<'_> {
             Ok(o) => o,
             Err(e) => {
                 t.stopped = Some(e.to_string());
-                return t;
+                return Err(t);
             }
         };
         let start = HandState {
@@ -175,62 +190,174 @@ impl Validator<'_> {
             Ok(h) => h,
             Err(e) => {
                 t.stopped = Some(e.to_string());
-                return t;
+                return Err(t);
             }
         };
-        let n_close = p.steps(p.close_time).max(1);
-        let n_settle = p.steps(p.settle);
-        let n_push = p.steps(p.duration);
-        let lerp = |u: f64| -> Vec<Vec<f64>> {
-            pre.iter()
-                .zip(closed)
-                .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x + u * (y - x)).collect())
-                .collect()
+        let mut c = Closed {
+            w,
+            sh: None,
+            obj,
+            frames: Vec::new(),
         };
-        let mut start = None;
-        for k in 0..n_close + n_settle + n_push {
-            let u = ((k + 1) as f64 / n_close as f64).min(1.0);
-            // Smoothstep closing, as the task scenes close.
-            let s = crate::geom::smoothstep(u);
-            sh.drive(
-                &mut w,
-                HandState {
-                    palm: *palm,
-                    joints: lerp(s),
-                },
-            );
-            if k == n_close + n_settle {
-                let a = p.acceleration * p.length_unit;
-                w.set_gravity(dir.map(|v| v * a));
-                start = Some(sh.relative(&w, obj));
-                if record_contacts {
-                    *contacts = sh.grip(&w, obj);
-                }
+        let n = self.phase_steps();
+        let path = Path {
+            palm,
+            pre,
+            closed,
+            object: obj,
+        };
+        for k in 0..n.close + n.settle {
+            if let Err(e) = self.step(&mut c.w, &mut sh, &path, k, &mut c.frames) {
+                t.stopped = Some(e.to_string());
+                t.translation = f64::INFINITY;
+                t.rotation_deg = 180.0;
+                return Err(t);
             }
-            if let Err(e) = w.step() {
+        }
+        c.sh = Some(sh);
+        Ok(c)
+    }
+
+    /// Steps per phase.
+    fn phase_steps(&self) -> PhaseSteps {
+        let p = &self.protocol;
+        PhaseSteps {
+            close: p.steps(p.close_time).max(1),
+            settle: p.steps(p.settle),
+            push: p.steps(p.duration),
+        }
+    }
+
+    /// Step `k` of a test: the joints driven along the smoothstep closing
+    /// (held at the closed targets once there), one physics step, and the
+    /// snapshot due at this step.
+    fn step(
+        &self,
+        w: &mut World,
+        sh: &mut SimHand,
+        path: &Path,
+        k: usize,
+        frames: &mut Vec<Snapshot>,
+    ) -> Result<(), crate::physics::Watchdog> {
+        let Path {
+            palm,
+            pre,
+            closed,
+            object,
+        } = *path;
+        let n = self.phase_steps();
+        let u = ((k + 1) as f64 / n.close as f64).min(1.0);
+        // Smoothstep closing, as the task scenes close.
+        let s = crate::geom::smoothstep(u);
+        let joints = pre
+            .iter()
+            .zip(closed)
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect())
+            .collect();
+        sh.drive(
+            w,
+            HandState {
+                palm: *palm,
+                joints,
+            },
+        );
+        w.step()?;
+        let total = n.close + n.settle + n.push;
+        let nf = self.frames_per_test;
+        if nf > 0 && (0..nf).any(|j| (j + 1) * total / nf == k + 1) {
+            frames.push(Snapshot {
+                time: w.time,
+                joints: sh.joint_values(w),
+                object: w.pose(object),
+            });
+        }
+        Ok(())
+    }
+
+    /// One direction, from a fork of the closed world: push; the largest
+    /// motion relative to the palm (until the verdict is certain, when the
+    /// protocol decides early).
+    pub(super) fn push(
+        &self,
+        c: &Closed,
+        palm: &crate::model::kinematics::Mat4,
+        pre: &[Vec<f64>],
+        closed: &[Vec<f64>],
+        dir: [f64; 3],
+    ) -> DirectionTest {
+        let p = &self.protocol;
+        let mut t = DirectionTest {
+            direction: dir,
+            success: false,
+            translation: 0.0,
+            rotation_deg: 0.0,
+            stopped: None,
+            decided_at: None,
+            frames: c.frames.clone(),
+        };
+        let mut w = c.w.fork();
+        let mut sh = c.sh.clone().expect("closed");
+        let obj = c.obj;
+        let n = self.phase_steps();
+        let a = p.acceleration * p.length_unit;
+        w.set_gravity(dir.map(|v| v * a));
+        let s0 = sh.relative(&w, obj);
+        let begin = n.close + n.settle;
+        let path = Path {
+            palm,
+            pre,
+            closed,
+            object: obj,
+        };
+        for k in begin..begin + n.push {
+            if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut t.frames) {
                 t.stopped = Some(e.to_string());
                 t.translation = f64::INFINITY;
                 t.rotation_deg = 180.0;
                 return t;
             }
-            let total = n_close + n_settle + n_push;
-            let nf = self.frames_per_test;
-            if nf > 0 && (0..nf).any(|j| (j + 1) * total / nf == k + 1) {
-                t.frames.push(Snapshot {
-                    time: w.time,
-                    joints: sh.joint_values(&w),
-                    object: w.pose(obj),
-                });
-            }
-            if let Some(s0) = &start {
-                let rel = sh.relative(&w, obj);
-                let d = mul(&inverse(s0), &rel);
-                let dp = [0, 1, 2].map(|i| rel[i][3] - s0[i][3]);
-                t.translation = t.translation.max(crate::geom::norm(dp) / p.length_unit);
-                t.rotation_deg = t.rotation_deg.max(rotation_angle(&d).to_degrees());
+            let rel = sh.relative(&w, obj);
+            let d = mul(&inverse(&s0), &rel);
+            let dp = [0, 1, 2].map(|i| rel[i][3] - s0[i][3]);
+            t.translation = t.translation.max(crate::geom::norm(dp) / p.length_unit);
+            t.rotation_deg = t.rotation_deg.max(rotation_angle(&d).to_degrees());
+            if p.decide_early
+                && (t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg)
+            {
+                t.decided_at = Some((k + 1 - begin) as f64 * p.dt);
+                return t;
             }
         }
         t.success = t.translation < p.max_translation && t.rotation_deg < p.max_rotation_deg;
         t
     }
+}
+
+/// The joint path of a test: from `pre` to `closed` with the palm at
+/// `palm`; `object` is the object's body id.
+#[derive(Clone, Copy)]
+struct Path<'a> {
+    palm: &'a crate::model::kinematics::Mat4,
+    pre: &'a [Vec<f64>],
+    closed: &'a [Vec<f64>],
+    object: usize,
+}
+
+/// Steps per phase of a test.
+struct PhaseSteps {
+    close: usize,
+    settle: usize,
+    push: usize,
+}
+
+/// The world after closing and settling, which each direction forks.
+pub(super) struct Closed {
+    /// The world.
+    pub w: World,
+    /// The hand (`None` only while closing).
+    pub sh: Option<SimHand>,
+    /// The object's body id.
+    pub obj: usize,
+    /// Snapshots taken while closing.
+    pub frames: Vec<Snapshot>,
 }

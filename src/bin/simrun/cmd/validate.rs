@@ -11,7 +11,9 @@ use grasplab::render::grasp::{contact_sheet, grasp_scene, GraspMeshes};
 use grasplab::render::Renderer;
 use grasplab::synthesis::Grasp;
 use grasplab::validate::GraspOutcome;
-use grasplab::validate::{read_grasps, validate_all_with, Drive, Protocol, Summary, Validator};
+use grasplab::validate::{
+    read_grasps, validate_all_with, Drive, Protocol, ProxyKind, Summary, Validator,
+};
 use std::path::Path;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -111,6 +113,7 @@ pub fn run(
     threads: Option<usize>,
     package_root: Option<&Path>,
     frames: Option<(&Path, super::grasp::View)>,
+    exact: bool,
 ) -> Result<u8> {
     let drive_kind = Drive::parse(drive)
         .ok_or_else(|| anyhow!("--drive {drive:?}: expected kinematic or actuated"))?;
@@ -122,6 +125,10 @@ pub fn run(
             pr
         }
         None => Protocol::default(),
+    };
+    let protocol = Protocol {
+        exact_geometry: protocol.exact_geometry || exact,
+        ..protocol
     };
     let h = Hand::load(hand, package_root)?;
     if !(scale.is_finite() && scale > 0.0) {
@@ -141,6 +148,25 @@ pub fn run(
             Ok(r)
         })
         .transpose()?;
+    let unit = protocol.length_unit;
+    let px = &v.proxy;
+    eprintln!(
+        "simrun validate: object simulated as {}",
+        match px.kind {
+            ProxyKind::Exact => format!(
+                "its triangle mesh ({})",
+                px.reason.as_deref().unwrap_or("exact")
+            ),
+            k => format!(
+                "a {k:?} proxy ({} piece(s), {} vertices) within {:.3} mm of the mesh (bound {:.3} mm)",
+                px.piece_count,
+                px.vertices,
+                1000.0 * px.deviation / unit,
+                1000.0 * px.bound / unit
+            )
+            .to_lowercase(),
+        }
+    );
     let t0 = Instant::now();
     // A progress line on a terminal (standard error), none otherwise.
     let tty = {
@@ -175,6 +201,15 @@ pub fn run(
         json,
         &serde_json::json!({
             "protocol": protocol,
+            "object_proxy": {
+                "kind": px.kind,
+                "pieces": px.piece_count,
+                "vertices": px.vertices,
+                "deviation": px.deviation / unit,
+                "bound": px.bound / unit,
+                "size": px.size / unit,
+                "reason": px.reason,
+            },
             "drive": drive,
             "threads": threads,
             "grasps": out,
@@ -226,6 +261,10 @@ pub struct Args {
     /// a contact sheet per grasp (the last frame of each direction).
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
+    /// Simulate the object's triangle mesh itself, not its physics proxy
+    /// (a ball, a simplified hull or convex pieces within 1 % of its size).
+    #[arg(long)]
+    pub exact: bool,
     #[command(flatten)]
     pub view: super::FrameArgs,
 }
@@ -243,5 +282,6 @@ pub fn exec(a: Args) -> Result<u8> {
         a.threads,
         a.package_root.as_deref(),
         a.frames.as_deref().map(|d| (d, a.view.into())),
+        a.exact,
     )
 }

@@ -1,0 +1,342 @@
+//! The object's physics proxy: convex collision geometry that stands in for
+//! a triangle mesh within a reported deviation, because rapier's contacts
+//! between a triangle mesh and a link run one GJK per nearby triangle
+//! (measured: 65–75 % of a validation's time on the 3,600-triangle sphere)
+//! while a ball or a few convex pieces cost one query per pair.
+//!
+//! Kinds, tried in order ([`Proxy::of`]):
+//! - **ball**: a convex mesh whose surface lies in a thin shell about its
+//!   bounding-box centre (`R_max` the farthest vertex, `R_min` the nearest
+//!   surface point); the ball of radius `(R_max + R_min) / 2` is within
+//!   `(R_max − R_min) / 2` of the solid everywhere (the solid contains the
+//!   inner ball and lies in the outer one).
+//! - **hull**: a convex mesh's hull simplified by farthest-point insertion
+//!   (vertices of the mesh, added until every mesh vertex lies within the
+//!   bound of the simplified hull `H`). `H` lies inside the solid, and since
+//!   the distance to a convex set is a convex function, the largest vertex
+//!   distance is the Hausdorff distance between `H` and the solid — exact.
+//! - **pieces**: a closed non-convex mesh decomposed by parry's V-HACD into
+//!   convex pieces; the deviation is measured both ways on samples (every
+//!   mesh vertex's distance to the pieces; every piece's vertices, edge
+//!   midpoints and face centroids outside the mesh, their distance to it),
+//!   a sampled value, not a proof. Over the bound at two resolutions:
+//!   **exact**.
+//! - **exact**: the triangle mesh itself (open meshes, the `--exact` switch,
+//!   a decomposition over the bound).
+//!
+//! Lengths in the mesh's units (scene units); the bound is `tolerance` × the
+//! object's size (the largest side of its axis-aligned bounding box).
+//! Mass properties are not the proxy's: the object keeps its convex hull's
+//! (see [`World::add_trimesh`](super::World::add_trimesh)), whatever stands
+//! in for its surface.
+
+use crate::model::kinematics::{translation, IDENTITY};
+use crate::model::shape::{ConvexPiece, ConvexShape};
+use crate::model::TriMesh;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{ConvexPolyhedron, TriMeshFlags};
+use serde::Serialize;
+
+/// What stands in for the object's surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProxyKind {
+    /// The triangle mesh itself.
+    Exact,
+    /// One ball.
+    Ball,
+    /// One simplified convex hull.
+    Hull,
+    /// A convex decomposition.
+    Pieces,
+}
+
+/// A physics proxy of a mesh (see the module documentation).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Proxy {
+    /// Its kind.
+    pub kind: ProxyKind,
+    /// The convex pieces in the mesh's frame (empty for [`ProxyKind::Exact`]).
+    #[serde(skip)]
+    pub pieces: Vec<ConvexPiece>,
+    /// Number of pieces.
+    pub piece_count: usize,
+    /// Vertices over all pieces (0 for a ball and for the exact mesh).
+    pub vertices: usize,
+    /// Largest distance between the proxy's surface and the mesh's, in the
+    /// mesh's units (0 for the exact mesh): exact for a ball and a hull,
+    /// sampled for pieces.
+    pub deviation: f64,
+    /// The bound it had to meet (tolerance × size), the mesh's units.
+    pub bound: f64,
+    /// The object's size (largest bounding-box side), the mesh's units.
+    pub size: f64,
+    /// Why the exact mesh is used, when it is.
+    pub reason: Option<String>,
+}
+
+fn v(p: [f64; 3]) -> Vector {
+    Vector::new(p[0], p[1], p[2])
+}
+
+impl Proxy {
+    /// The exact mesh, for `reason`.
+    pub fn exact(mesh: &TriMesh, tolerance: f64, reason: &str) -> Proxy {
+        let size = size_of(mesh);
+        Proxy {
+            kind: ProxyKind::Exact,
+            pieces: Vec::new(),
+            piece_count: 0,
+            vertices: 0,
+            deviation: 0.0,
+            bound: tolerance * size,
+            size,
+            reason: Some(reason.to_string()),
+        }
+    }
+
+    /// The proxy of `mesh` within `tolerance` × its size (see the module
+    /// documentation for the kinds and how each deviation is known).
+    pub fn of(mesh: &TriMesh, tolerance: f64) -> Proxy {
+        let size = size_of(mesh);
+        let bound = tolerance * size;
+        if mesh.vertices.len() < 4 || !(bound > 0.0) {
+            return Proxy::exact(mesh, tolerance, "too few vertices or no size");
+        }
+        if !mesh.is_closed() {
+            return Proxy::exact(mesh, tolerance, "open mesh");
+        }
+        let Some(surface) = parry_mesh(mesh) else {
+            return Proxy::exact(mesh, tolerance, "parry refused the mesh");
+        };
+        let done = |kind, pieces: Vec<ConvexPiece>, deviation| {
+            let vertices = pieces
+                .iter()
+                .map(|p| match &p.shape {
+                    ConvexShape::Hull { points } => points.len(),
+                    _ => 0,
+                })
+                .sum();
+            Proxy {
+                kind,
+                piece_count: pieces.len(),
+                pieces,
+                vertices,
+                deviation,
+                bound,
+                size,
+                reason: None,
+            }
+        };
+        if mesh.is_convex() {
+            let (lo, hi) = mesh.bbox();
+            let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+            let r_max = mesh
+                .vertices
+                .iter()
+                .map(|p| crate::geom::norm(crate::geom::sub(*p, c)))
+                .fold(0.0, f64::max);
+            let r_min = surface
+                .project_local_point(v(c), false)
+                .point
+                .distance(v(c));
+            if r_max - r_min <= 2.0 * bound {
+                let piece = ConvexPiece {
+                    shape: ConvexShape::Ball {
+                        radius: 0.5 * (r_max + r_min),
+                    },
+                    pose: translation(c[0], c[1], c[2]),
+                };
+                return done(ProxyKind::Ball, vec![piece], 0.5 * (r_max - r_min));
+            }
+            if let Some((points, dev)) = simplified_hull(&mesh.vertices, bound) {
+                let piece = ConvexPiece {
+                    shape: ConvexShape::Hull { points },
+                    pose: IDENTITY,
+                };
+                return done(ProxyKind::Hull, vec![piece], dev);
+            }
+            return Proxy::exact(mesh, tolerance, "the hull could not be simplified");
+        }
+        let mut last = f64::INFINITY;
+        for resolution in [64, 128] {
+            let pieces = decomposition(mesh, resolution);
+            if pieces.is_empty() {
+                continue;
+            }
+            let dev = deviation(mesh, &surface, &pieces);
+            if dev <= bound {
+                return done(ProxyKind::Pieces, pieces, dev);
+            }
+            last = dev;
+        }
+        Proxy::exact(
+            mesh,
+            tolerance,
+            &format!(
+                "the convex decomposition deviates {last:.4} (> bound {bound:.4}) from the mesh"
+            ),
+        )
+    }
+}
+
+/// The largest side of the mesh's bounding box.
+pub fn size_of(mesh: &TriMesh) -> f64 {
+    let (lo, hi) = mesh.bbox();
+    (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max)
+}
+
+fn parry_mesh(mesh: &TriMesh) -> Option<parry3d_f64::shape::TriMesh> {
+    parry3d_f64::shape::TriMesh::with_flags(
+        mesh.vertices.iter().map(|p| v(*p)).collect(),
+        mesh.triangles.clone(),
+        TriMeshFlags::FIX_INTERNAL_EDGES | TriMeshFlags::ORIENTED,
+    )
+    .ok()
+}
+
+/// The convex hull of a subset of `points`, grown by farthest-point
+/// insertion until every point lies within `bound` of it; with the exact
+/// largest distance. (Written here: parry simplifies no hull to a distance
+/// bound.)
+fn simplified_hull(points: &[[f64; 3]], bound: f64) -> Option<(Vec<[f64; 3]>, f64)> {
+    // Start: the extreme points along the axes and the diagonals.
+    let dirs: [[f64; 3]; 14] = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+        [1.0, 1.0, 1.0],
+        [1.0, 1.0, -1.0],
+        [1.0, -1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, 1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+        [-1.0, -1.0, -1.0],
+    ];
+    let mut chosen: Vec<usize> = Vec::new();
+    for d in dirs {
+        let best = (0..points.len())
+            .max_by(|&a, &b| {
+                crate::geom::dot(points[a], d)
+                    .total_cmp(&crate::geom::dot(points[b], d))
+                    .then(b.cmp(&a))
+            })
+            .unwrap();
+        if !chosen.contains(&best) {
+            chosen.push(best);
+        }
+    }
+    // Each round adds the farthest point outside (by exact distance);
+    // points far inside are dropped from the candidates for good.
+    let mut candidates: Vec<usize> = (0..points.len()).collect();
+    for _ in 0..points.len() {
+        let pts: Vec<Vector> = chosen.iter().map(|&i| v(points[i])).collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&pts)?;
+        let mut worst = (0.0, usize::MAX);
+        candidates.retain(|&i| {
+            let d = hull
+                .project_local_point(v(points[i]), true)
+                .point
+                .distance(v(points[i]));
+            if d > worst.0 || (d == worst.0 && i < worst.1 && d > 0.0) {
+                worst = (d, i);
+            }
+            d > 0.0
+        });
+        if worst.0 <= bound {
+            let out = hull
+                .points()
+                .iter()
+                .map(|p| [p.x, p.y, p.z])
+                .collect::<Vec<_>>();
+            return Some((out, worst.0));
+        }
+        chosen.push(worst.1);
+    }
+    None
+}
+
+/// parry's V-HACD pieces (exact hulls of the mesh parts) at `resolution`.
+fn decomposition(mesh: &TriMesh, resolution: u32) -> Vec<ConvexPiece> {
+    use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
+    let pts: Vec<Vector> = mesh.vertices.iter().map(|p| v(*p)).collect();
+    let params = VHACDParameters {
+        resolution,
+        concavity: 0.005,
+        ..Default::default()
+    };
+    let d = VHACD::decompose(&params, &pts, &mesh.triangles, true);
+    d.compute_exact_convex_hulls(&pts, &mesh.triangles)
+        .into_iter()
+        .filter_map(|(vs, _)| {
+            let hull = ConvexPolyhedron::from_convex_hull(&vs)?;
+            Some(ConvexPiece {
+                shape: ConvexShape::Hull {
+                    points: hull.points().iter().map(|p| [p.x, p.y, p.z]).collect(),
+                },
+                pose: IDENTITY,
+            })
+        })
+        .collect()
+}
+
+/// The sampled two-way deviation between `pieces` and the mesh (see the
+/// module documentation).
+pub fn deviation(
+    mesh: &TriMesh,
+    surface: &parry3d_f64::shape::TriMesh,
+    pieces: &[ConvexPiece],
+) -> f64 {
+    let hulls: Vec<(ConvexPolyhedron, Pose)> = pieces
+        .iter()
+        .filter_map(|p| match &p.shape {
+            ConvexShape::Hull { points } => {
+                let pts: Vec<Vector> = points.iter().map(|q| v(*q)).collect();
+                Some((
+                    ConvexPolyhedron::from_convex_hull(&pts)?,
+                    crate::geom::pose_of(&p.pose),
+                ))
+            }
+            _ => None,
+        })
+        .collect();
+    // Mesh → pieces: every vertex's distance to the nearest piece.
+    let mut dev: f64 = 0.0;
+    for p in &mesh.vertices {
+        let q = v(*p);
+        let d = hulls
+            .iter()
+            .map(|(h, pose)| h.distance_to_point(pose, q, true))
+            .fold(f64::INFINITY, f64::min);
+        dev = dev.max(d);
+    }
+    // Pieces → mesh: samples on every piece outside the mesh.
+    for (h, pose) in &hulls {
+        let ps = h.points();
+        let mut samples: Vec<Vector> = ps.to_vec();
+        for f in h.faces() {
+            let ids = &h.vertices_adj_to_face()[f.first_vertex_or_edge as usize
+                ..(f.first_vertex_or_edge + f.num_vertices_or_edges) as usize];
+            let mut c = Vector::ZERO;
+            for (k, &a) in ids.iter().enumerate() {
+                let b = ids[(k + 1) % ids.len()];
+                samples.push(0.5 * (ps[a as usize] + ps[b as usize]));
+                c += ps[a as usize];
+            }
+            samples.push(c / ids.len() as f64);
+        }
+        for s in samples {
+            let w = *pose * s;
+            let pr = surface.project_local_point(w, true);
+            if !pr.is_inside {
+                dev = dev.max(pr.point.distance(w));
+            }
+        }
+    }
+    dev
+}
