@@ -313,19 +313,38 @@ impl World {
         kind: BodyKind,
         material: Material,
     ) -> Result<usize, PhysicsError> {
-        let pts: Vec<Vector> = mesh
+        self.add_trimesh_with_mass(name, mesh, mesh, pose, kind, material)
+    }
+
+    /// [`World::add_trimesh`] with the collider `surface` and the mass
+    /// properties of `solid`'s convex hull.
+    fn add_trimesh_with_mass(
+        &mut self,
+        name: &str,
+        surface: &crate::model::TriMesh,
+        solid: &crate::model::TriMesh,
+        pose: &Mat4,
+        kind: BodyKind,
+        material: Material,
+    ) -> Result<usize, PhysicsError> {
+        let hull_pts: Vec<Vector> = solid
             .vertices
             .iter()
             .map(|p| Vector::new(p[0], p[1], p[2]))
             .collect();
-        let hull = ColliderBuilder::convex_hull(&pts)
+        let pts: Vec<Vector> = surface
+            .vertices
+            .iter()
+            .map(|p| Vector::new(p[0], p[1], p[2]))
+            .collect();
+        let hull = ColliderBuilder::convex_hull(&hull_pts)
             .ok_or(PhysicsError::DegenerateHull)?
             .density(material.density)
             .build();
         let mp = hull.mass_properties();
         let col = ColliderBuilder::trimesh_with_flags(
             pts,
-            mesh.triangles.clone(),
+            surface.triangles.clone(),
             TriMeshFlags::FIX_INTERNAL_EDGES,
         )
         .map_err(|_| PhysicsError::DegenerateHull)?
@@ -363,8 +382,14 @@ impl World {
         kind: BodyKind,
         material: Material,
     ) -> Result<usize, PhysicsError> {
-        if proxy.kind == proxy::ProxyKind::Exact {
-            return self.add_trimesh(name, mesh, pose, kind, material);
+        match (&proxy.kind, &proxy.mesh) {
+            (proxy::ProxyKind::Exact, _) => {
+                return self.add_trimesh(name, mesh, pose, kind, material);
+            }
+            (proxy::ProxyKind::Mesh, Some(simple)) => {
+                return self.add_trimesh_with_mass(name, simple, mesh, pose, kind, material);
+            }
+            _ => {}
         }
         let pts: Vec<Vector> = mesh
             .vertices

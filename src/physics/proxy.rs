@@ -15,14 +15,17 @@
 //!   bound of the simplified hull `H`). `H` lies inside the solid, and since
 //!   the distance to a convex set is a convex function, the largest vertex
 //!   distance is the Hausdorff distance between `H` and the solid — exact.
-//! - **pieces**: a closed non-convex mesh decomposed by parry's V-HACD into
-//!   convex pieces; the deviation is measured both ways on samples (every
-//!   mesh vertex's distance to the pieces; every piece's vertices, edge
-//!   midpoints and face centroids outside the mesh, their distance to it),
-//!   a sampled value, not a proof. Over the bound at two resolutions:
-//!   **exact**.
-//! - **exact**: the triangle mesh itself (open meshes, the `--exact` switch,
-//!   a decomposition over the bound).
+//! - **mesh**: any other mesh (non-convex, open) simplified by
+//!   meshoptimizer's edge collapses (a subset of its vertices), the target
+//!   error halved until the deviation — measured both ways on samples:
+//!   every original vertex's distance to the simplified surface, every
+//!   simplified triangle's edge midpoints and centroid to the original — is
+//!   within the bound: a sampled value, not a proof. (parry's V-HACD convex
+//!   decomposition was tried first and dropped: on the rook and the rabbit
+//!   its pieces bridge the crenellations and the ears by 5–8 % of the
+//!   object's size at every resolution and concavity tried.)
+//! - **exact**: the triangle mesh itself (the `--exact` switch, a mesh that
+//!   cannot be simplified within the bound).
 //!
 //! Lengths in the mesh's units (scene units); the bound is `tolerance` × the
 //! object's size (the largest side of its axis-aligned bounding box).
@@ -33,7 +36,7 @@
 use crate::model::kinematics::{translation, IDENTITY};
 use crate::model::shape::{ConvexPiece, ConvexShape};
 use crate::model::TriMesh;
-use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{ConvexPolyhedron, TriMeshFlags};
 use serde::Serialize;
@@ -48,8 +51,8 @@ pub enum ProxyKind {
     Ball,
     /// One simplified convex hull.
     Hull,
-    /// A convex decomposition.
-    Pieces,
+    /// A simplified triangle mesh (non-convex objects).
+    Mesh,
 }
 
 /// A physics proxy of a mesh (see the module documentation).
@@ -62,8 +65,14 @@ pub struct Proxy {
     pub pieces: Vec<ConvexPiece>,
     /// Number of pieces.
     pub piece_count: usize,
-    /// Vertices over all pieces (0 for a ball and for the exact mesh).
+    /// Vertices over all pieces or of the simplified mesh (0 for a ball and
+    /// for the exact mesh).
     pub vertices: usize,
+    /// Triangles of the simplified mesh (0 otherwise).
+    pub triangles: usize,
+    /// The simplified mesh ([`ProxyKind::Mesh`]).
+    #[serde(skip)]
+    pub mesh: Option<TriMesh>,
     /// Largest distance between the proxy's surface and the mesh's, in the
     /// mesh's units (0 for the exact mesh): exact for a ball and a hull,
     /// sampled for pieces.
@@ -89,6 +98,8 @@ impl Proxy {
             pieces: Vec::new(),
             piece_count: 0,
             vertices: 0,
+            triangles: 0,
+            mesh: None,
             deviation: 0.0,
             bound: tolerance * size,
             size,
@@ -103,9 +114,6 @@ impl Proxy {
         let bound = tolerance * size;
         if mesh.vertices.len() < 4 || !(bound > 0.0) {
             return Proxy::exact(mesh, tolerance, "too few vertices or no size");
-        }
-        if !mesh.is_closed() {
-            return Proxy::exact(mesh, tolerance, "open mesh");
         }
         let Some(surface) = parry_mesh(mesh) else {
             return Proxy::exact(mesh, tolerance, "parry refused the mesh");
@@ -123,13 +131,15 @@ impl Proxy {
                 piece_count: pieces.len(),
                 pieces,
                 vertices,
+                triangles: 0,
+                mesh: None,
                 deviation,
                 bound,
                 size,
                 reason: None,
             }
         };
-        if mesh.is_convex() {
+        if mesh.is_closed() && mesh.is_convex() {
             let (lo, hi) = mesh.bbox();
             let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
             let r_max = mesh
@@ -159,24 +169,34 @@ impl Proxy {
             }
             return Proxy::exact(mesh, tolerance, "the hull could not be simplified");
         }
+        let mut target = 0.5 * bound;
         let mut last = f64::INFINITY;
-        for resolution in [64, 128] {
-            let pieces = decomposition(mesh, resolution);
-            if pieces.is_empty() {
-                continue;
-            }
-            let dev = deviation(mesh, &surface, &pieces);
+        for _ in 0..4 {
+            let Some(simple) = simplified_mesh(mesh, target) else {
+                break;
+            };
+            let dev = surface_deviation(mesh, &surface, &simple);
             if dev <= bound {
-                return done(ProxyKind::Pieces, pieces, dev);
+                return Proxy {
+                    kind: ProxyKind::Mesh,
+                    pieces: Vec::new(),
+                    piece_count: 1,
+                    vertices: simple.vertices.len(),
+                    triangles: simple.triangles.len(),
+                    mesh: Some(simple),
+                    deviation: dev,
+                    bound,
+                    size,
+                    reason: None,
+                };
             }
             last = dev;
+            target *= 0.5;
         }
         Proxy::exact(
             mesh,
             tolerance,
-            &format!(
-                "the convex decomposition deviates {last:.4} (> bound {bound:.4}) from the mesh"
-            ),
+            &format!("the simplified mesh deviates {last:.4} (> bound {bound:.4}) from the mesh"),
         )
     }
 }
@@ -261,81 +281,70 @@ fn simplified_hull(points: &[[f64; 3]], bound: f64) -> Option<(Vec<[f64; 3]>, f6
     None
 }
 
-/// parry's V-HACD pieces (exact hulls of the mesh parts) at `resolution`.
-fn decomposition(mesh: &TriMesh, resolution: u32) -> Vec<ConvexPiece> {
-    use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
-    let pts: Vec<Vector> = mesh.vertices.iter().map(|p| v(*p)).collect();
-    let params = VHACDParameters {
-        resolution,
-        concavity: 0.005,
-        ..Default::default()
-    };
-    let d = VHACD::decompose(&params, &pts, &mesh.triangles, true);
-    d.compute_exact_convex_hulls(&pts, &mesh.triangles)
-        .into_iter()
-        .filter_map(|(vs, _)| {
-            let hull = ConvexPolyhedron::from_convex_hull(&vs)?;
-            Some(ConvexPiece {
-                shape: ConvexShape::Hull {
-                    points: hull.points().iter().map(|p| [p.x, p.y, p.z]).collect(),
-                },
-                pose: IDENTITY,
-            })
-        })
-        .collect()
+/// The mesh simplified by meshoptimizer's edge collapses (every vertex of
+/// the result is a vertex of `mesh`) to about `error` (absolute, the mesh's
+/// units); `None` when it cannot be simplified.
+fn simplified_mesh(mesh: &TriMesh, error: f64) -> Option<TriMesh> {
+    let idx: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+    let pos: Vec<[f32; 3]> = mesh.vertices.iter().map(|p| p.map(|x| x as f32)).collect();
+    let out = meshopt::simplify_decoder(
+        &idx,
+        &pos,
+        0,
+        error as f32,
+        meshopt::SimplifyOptions::ErrorAbsolute | meshopt::SimplifyOptions::LockBorder,
+        None,
+    );
+    if out.is_empty() || out.len() >= idx.len() {
+        return None;
+    }
+    // Keep only the vertices used, in first-use order.
+    let mut map = vec![u32::MAX; mesh.vertices.len()];
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for t in out.chunks(3) {
+        let mut tri = [0u32; 3];
+        for k in 0..3 {
+            let i = t[k] as usize;
+            if map[i] == u32::MAX {
+                map[i] = vertices.len() as u32;
+                vertices.push(mesh.vertices[i]);
+            }
+            tri[k] = map[i];
+        }
+        triangles.push(tri);
+    }
+    Some(TriMesh {
+        vertices,
+        triangles,
+    })
 }
 
-/// The sampled two-way deviation between `pieces` and the mesh (see the
-/// module documentation).
-pub fn deviation(
+/// The sampled two-way deviation between two surfaces: every vertex of
+/// each to the other surface, and the edge midpoints and centroids of the
+/// simplified mesh's triangles to the original (the simplified mesh's
+/// vertices are the original's).
+fn surface_deviation(
     mesh: &TriMesh,
     surface: &parry3d_f64::shape::TriMesh,
-    pieces: &[ConvexPiece],
+    simple: &TriMesh,
 ) -> f64 {
-    let hulls: Vec<(ConvexPolyhedron, Pose)> = pieces
-        .iter()
-        .filter_map(|p| match &p.shape {
-            ConvexShape::Hull { points } => {
-                let pts: Vec<Vector> = points.iter().map(|q| v(*q)).collect();
-                Some((
-                    ConvexPolyhedron::from_convex_hull(&pts)?,
-                    crate::geom::pose_of(&p.pose),
-                ))
-            }
-            _ => None,
-        })
-        .collect();
-    // Mesh → pieces: every vertex's distance to the nearest piece.
+    let Some(s2) = parry_mesh(simple) else {
+        return f64::INFINITY;
+    };
     let mut dev: f64 = 0.0;
     for p in &mesh.vertices {
-        let q = v(*p);
-        let d = hulls
-            .iter()
-            .map(|(h, pose)| h.distance_to_point(pose, q, true))
-            .fold(f64::INFINITY, f64::min);
-        dev = dev.max(d);
+        dev = dev.max(s2.distance_to_local_point(v(*p), false));
     }
-    // Pieces → mesh: samples on every piece outside the mesh.
-    for (h, pose) in &hulls {
-        let ps = h.points();
-        let mut samples: Vec<Vector> = ps.to_vec();
-        for f in h.faces() {
-            let ids = &h.vertices_adj_to_face()[f.first_vertex_or_edge as usize
-                ..(f.first_vertex_or_edge + f.num_vertices_or_edges) as usize];
-            let mut c = Vector::ZERO;
-            for (k, &a) in ids.iter().enumerate() {
-                let b = ids[(k + 1) % ids.len()];
-                samples.push(0.5 * (ps[a as usize] + ps[b as usize]));
-                c += ps[a as usize];
-            }
-            samples.push(c / ids.len() as f64);
-        }
-        for s in samples {
-            let w = *pose * s;
-            let pr = surface.project_local_point(w, true);
-            if !pr.is_inside {
-                dev = dev.max(pr.point.distance(w));
-            }
+    for t in &simple.triangles {
+        let [a, b, c] = t.map(|i| v(simple.vertices[i as usize]));
+        for q in [
+            (a + b) * 0.5,
+            (b + c) * 0.5,
+            (c + a) * 0.5,
+            (a + b + c) / 3.0,
+        ] {
+            dev = dev.max(surface.distance_to_local_point(q, false));
         }
     }
     dev

@@ -67,10 +67,18 @@ pub struct Protocol {
     pub armature: f64,
     /// Actuated drive: the same for prismatic joints, kg.
     pub armature_prismatic: f64,
-    /// Stop a direction as soon as its verdict is certain (the object moved
-    /// past `max_translation` or turned past `max_rotation_deg`: the largest
-    /// motion only grows). Verdicts are the same either way.
+    /// Stop a direction once its verdict is known: failed as soon as the
+    /// object moved past `max_translation` or turned past
+    /// `max_rotation_deg` (certain: the largest motion only grows); held once
+    /// it is at rest — its drift over the last `rest_window`, extrapolated
+    /// linearly over the rest of the push and multiplied by `rest_margin`,
+    /// keeps it inside both limits (a prediction; docs/validate.md gives how
+    /// often it disagreed with the full push).
     pub decide_early: bool,
+    /// The window of the rest test, s (0: never decide a success early).
+    pub rest_window: f64,
+    /// The margin of the rest test's extrapolation (≥ 1).
+    pub rest_margin: f64,
     /// Simulate the object's triangle mesh itself instead of its physics
     /// proxy (`simrun validate --exact`; see `physics::proxy`).
     pub exact_geometry: bool,
@@ -106,6 +114,8 @@ impl Default for Protocol {
             armature: 0.01,
             armature_prismatic: 0.01,
             decide_early: true,
+            rest_window: 0.1,
+            rest_margin: 4.0,
             exact_geometry: false,
             proxy_tolerance: 0.01,
         }
@@ -160,10 +170,14 @@ impl Protocol {
             ("overshoot_length", self.overshoot_length),
             ("armature", self.armature),
             ("armature_prismatic", self.armature_prismatic),
+            ("rest_window", self.rest_window),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(FieldError::new(n, "must be finite and ≥ 0"));
             }
+        }
+        if !(self.rest_margin.is_finite() && self.rest_margin >= 1.0) {
+            return Err(FieldError::new("rest_margin", "must be finite and ≥ 1"));
         }
         if !(1..=100).contains(&self.solver_iterations) {
             return Err(FieldError::new("solver_iterations", "must be in 1..=100"));

@@ -6,7 +6,7 @@
 use super::outcome::{DirectionTest, Snapshot};
 use super::{Drive, Refusal, Validator};
 use crate::model::hand::HandState;
-use crate::model::kinematics::{inverse, mul, rotation_angle, JointKind, IDENTITY};
+use crate::model::kinematics::{inverse, mul, rotation_angle, JointKind, Mat4, IDENTITY};
 use crate::physics::hand::{Servo, SimHand};
 use crate::physics::{BodyKind, Material, World, WorldSettings};
 
@@ -303,6 +303,8 @@ impl Validator<'_> {
         w.set_gravity(dir.map(|v| v * a));
         let s0 = sh.relative(&w, obj);
         let begin = n.close + n.settle;
+        let window = p.steps(p.rest_window);
+        let mut history = vec![s0];
         let path = Path {
             palm,
             pre,
@@ -317,20 +319,48 @@ impl Validator<'_> {
                 return t;
             }
             let rel = sh.relative(&w, obj);
-            let d = mul(&inverse(&s0), &rel);
-            let dp = [0, 1, 2].map(|i| rel[i][3] - s0[i][3]);
-            t.translation = t.translation.max(crate::geom::norm(dp) / p.length_unit);
-            t.rotation_deg = t.rotation_deg.max(rotation_angle(&d).to_degrees());
-            if p.decide_early
-                && (t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg)
-            {
-                t.decided_at = Some((k + 1 - begin) as f64 * p.dt);
+            let (dt, dr) = motion(&s0, &rel, p.length_unit);
+            t.translation = t.translation.max(dt);
+            t.rotation_deg = t.rotation_deg.max(dr);
+            let done = k + 1 - begin;
+            if !p.decide_early {
+                continue;
+            }
+            if t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg {
+                t.decided_at = Some(done as f64 * p.dt);
                 return t;
+            }
+            // At rest: the drift over the last window, extrapolated over
+            // what is left of the push with a margin, stays inside both
+            // limits.
+            history.push(rel);
+            if done >= window && window > 0 {
+                let (wt, wr) = motion(&history[done - window], &rel, p.length_unit);
+                let left = (n.push - done) as f64 / window as f64;
+                let m = p.rest_margin * left;
+                if t.translation + m * wt < p.max_translation
+                    && t.rotation_deg + m * wr < p.max_rotation_deg
+                {
+                    t.decided_at = Some(done as f64 * p.dt);
+                    t.success = true;
+                    return t;
+                }
             }
         }
         t.success = t.translation < p.max_translation && t.rotation_deg < p.max_rotation_deg;
         t
     }
+}
+
+/// Translation (m) and rotation (degrees) of pose `b` relative to pose `a`
+/// (scene units converted with `unit`).
+fn motion(a: &Mat4, b: &Mat4, unit: f64) -> (f64, f64) {
+    let d = mul(&inverse(a), b);
+    let dp = [0, 1, 2].map(|i| b[i][3] - a[i][3]);
+    (
+        crate::geom::norm(dp) / unit,
+        rotation_angle(&d).to_degrees(),
+    )
 }
 
 /// The joint path of a test: from `pre` to `closed` with the palm at
