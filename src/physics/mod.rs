@@ -144,6 +144,84 @@ pub struct World {
     pub paused: bool,
 }
 
+/// A body's colliders and mass properties built once, added to many worlds
+/// with [`World::add_shapes`] (rapier shares the shapes: cloning is cheap).
+#[derive(Clone)]
+pub struct BodyShapes {
+    colliders: Vec<Collider>,
+    /// Mass properties given to the body (body frame) rather than the colliders.
+    mass: Option<MassProperties>,
+}
+
+impl std::fmt::Debug for BodyShapes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "BodyShapes({} colliders)", self.colliders.len())
+    }
+}
+
+impl BodyShapes {
+    /// The colliders of an object `mesh` simulated as `proxy` (the mesh
+    /// itself when exact), with the mass properties of the mesh's convex hull
+    /// at `material.density`.
+    pub fn of_mesh(
+        mesh: &crate::model::TriMesh,
+        proxy: &proxy::Proxy,
+        material: Material,
+    ) -> Result<BodyShapes, PhysicsError> {
+        let to_v = |m: &crate::model::TriMesh| -> Vec<Vector> {
+            m.vertices
+                .iter()
+                .map(|p| Vector::new(p[0], p[1], p[2]))
+                .collect()
+        };
+        let mp = ColliderBuilder::convex_hull(&to_v(mesh))
+            .ok_or(PhysicsError::DegenerateHull)?
+            .density(material.density)
+            .build()
+            .mass_properties();
+        let trimesh = |m: &crate::model::TriMesh| -> Result<Collider, PhysicsError> {
+            Ok(ColliderBuilder::trimesh_with_flags(
+                to_v(m),
+                m.triangles.clone(),
+                TriMeshFlags::FIX_INTERNAL_EDGES,
+            )
+            .map_err(|_| PhysicsError::DegenerateHull)?
+            .mass_properties(mp)
+            .friction(material.friction)
+            .restitution(material.restitution)
+            .build())
+        };
+        match (&proxy.kind, &proxy.mesh) {
+            (proxy::ProxyKind::Exact, _) => Ok(BodyShapes {
+                colliders: vec![trimesh(mesh)?],
+                mass: None,
+            }),
+            (proxy::ProxyKind::Mesh, Some(simple)) => Ok(BodyShapes {
+                colliders: vec![trimesh(simple)?],
+                mass: None,
+            }),
+            _ => {
+                // The body carries the mass properties; the pieces add none.
+                let mut colliders = Vec::new();
+                for p in &proxy.pieces {
+                    let (cb, local) = collider_of(&p.shape)?;
+                    colliders.push(
+                        cb.position(pose_of(&p.pose) * local)
+                            .friction(material.friction)
+                            .restitution(material.restitution)
+                            .density(0.0)
+                            .build(),
+                    );
+                }
+                Ok(BodyShapes {
+                    colliders,
+                    mass: Some(mp),
+                })
+            }
+        }
+    }
+}
+
 /// The rapier collider of one convex piece (cylinders turned from rapier's y
 /// axis to our z axis).
 fn collider_of(c: &ConvexShape) -> Result<(ColliderBuilder, Pose), PhysicsError> {
@@ -313,66 +391,15 @@ impl World {
         kind: BodyKind,
         material: Material,
     ) -> Result<usize, PhysicsError> {
-        self.add_trimesh_with_mass(name, mesh, mesh, pose, kind, material)
+        let s = BodyShapes::of_mesh(mesh, &proxy::Proxy::exact(mesh, 0.0, ""), material)?;
+        Ok(self.add_shapes(name, &s, pose, kind, material))
     }
 
-    /// [`World::add_trimesh`] with the collider `surface` and the mass
-    /// properties of `solid`'s convex hull.
-    fn add_trimesh_with_mass(
-        &mut self,
-        name: &str,
-        surface: &crate::model::TriMesh,
-        solid: &crate::model::TriMesh,
-        pose: &Mat4,
-        kind: BodyKind,
-        material: Material,
-    ) -> Result<usize, PhysicsError> {
-        let hull_pts: Vec<Vector> = solid
-            .vertices
-            .iter()
-            .map(|p| Vector::new(p[0], p[1], p[2]))
-            .collect();
-        let pts: Vec<Vector> = surface
-            .vertices
-            .iter()
-            .map(|p| Vector::new(p[0], p[1], p[2]))
-            .collect();
-        let hull = ColliderBuilder::convex_hull(&hull_pts)
-            .ok_or(PhysicsError::DegenerateHull)?
-            .density(material.density)
-            .build();
-        let mp = hull.mass_properties();
-        let col = ColliderBuilder::trimesh_with_flags(
-            pts,
-            surface.triangles.clone(),
-            TriMeshFlags::FIX_INTERNAL_EDGES,
-        )
-        .map_err(|_| PhysicsError::DegenerateHull)?
-        .mass_properties(mp)
-        .friction(material.friction)
-        .restitution(material.restitution)
-        .build();
-        let rb = self.rigid_body(pose, kind, material);
-        let h = self.world.bodies.insert(rb);
-        let c = self
-            .world
-            .colliders
-            .insert_with_parent(col, h, &mut self.world.bodies);
-        self.bodies.push(Body {
-            name: name.to_string(),
-            handle: h,
-            kind,
-            colliders: vec![c],
-            removed: None,
-        });
-        Ok(self.bodies.len() - 1)
-    }
-
-    /// Adds a body whose colliders are `proxy`'s convex pieces standing in
-    /// for `mesh` (see [`proxy`]), or the mesh itself when the proxy is
-    /// [`proxy::ProxyKind::Exact`] ([`World::add_trimesh`]). Its mass
-    /// properties are the mesh's convex hull's at `material.density` either
-    /// way. Returns the body id.
+    /// Adds a body whose colliders are `proxy`'s convex pieces or simplified
+    /// mesh standing in for `mesh` (see [`proxy`]), or the mesh itself when
+    /// the proxy is [`proxy::ProxyKind::Exact`]. Its mass properties are the
+    /// mesh's convex hull's at `material.density` either way. Returns the
+    /// body id.
     pub fn add_proxy(
         &mut self,
         name: &str,
@@ -382,43 +409,34 @@ impl World {
         kind: BodyKind,
         material: Material,
     ) -> Result<usize, PhysicsError> {
-        match (&proxy.kind, &proxy.mesh) {
-            (proxy::ProxyKind::Exact, _) => {
-                return self.add_trimesh(name, mesh, pose, kind, material);
-            }
-            (proxy::ProxyKind::Mesh, Some(simple)) => {
-                return self.add_trimesh_with_mass(name, simple, mesh, pose, kind, material);
-            }
-            _ => {}
-        }
-        let pts: Vec<Vector> = mesh
-            .vertices
-            .iter()
-            .map(|p| Vector::new(p[0], p[1], p[2]))
-            .collect();
-        let mp = ColliderBuilder::convex_hull(&pts)
-            .ok_or(PhysicsError::DegenerateHull)?
-            .density(material.density)
-            .build()
-            .mass_properties();
-        // The body's mass properties (body frame); the pieces add none.
+        let s = BodyShapes::of_mesh(mesh, proxy, material)?;
+        Ok(self.add_shapes(name, &s, pose, kind, material))
+    }
+
+    /// Adds a body with prebuilt colliders (shared shapes: the same object in
+    /// many worlds builds its BVH and hull once). Returns the body id.
+    pub fn add_shapes(
+        &mut self,
+        name: &str,
+        shapes: &BodyShapes,
+        pose: &Mat4,
+        kind: BodyKind,
+        material: Material,
+    ) -> usize {
         let mut rb = self.rigid_body(pose, kind, material);
-        rb.set_additional_mass_properties(mp, false);
-        let h = self.world.bodies.insert(rb);
-        let mut cols = Vec::new();
-        for p in &proxy.pieces {
-            let (cb, local) = collider_of(&p.shape)?;
-            let cb = cb
-                .position(pose_of(&p.pose) * local)
-                .friction(material.friction)
-                .restitution(material.restitution)
-                .density(0.0);
-            cols.push(self.world.colliders.insert_with_parent(
-                cb.build(),
-                h,
-                &mut self.world.bodies,
-            ));
+        if let Some(mp) = shapes.mass {
+            rb.set_additional_mass_properties(mp, false);
         }
+        let h = self.world.bodies.insert(rb);
+        let cols = shapes
+            .colliders
+            .iter()
+            .map(|c| {
+                self.world
+                    .colliders
+                    .insert_with_parent(c.clone(), h, &mut self.world.bodies)
+            })
+            .collect();
         self.bodies.push(Body {
             name: name.to_string(),
             handle: h,
@@ -426,7 +444,7 @@ impl World {
             colliders: cols,
             removed: None,
         });
-        Ok(self.bodies.len() - 1)
+        self.bodies.len() - 1
     }
 
     /// Sets where kinematic body `id` is at the end of the next step (world pose).

@@ -85,6 +85,15 @@ pub struct Validator<'a> {
     /// What stands in for the object's surface in the simulation (from the
     /// protocol's `exact_geometry` and `proxy_tolerance`; set with it).
     pub proxy: Proxy,
+    /// The object's colliders, built on first use and shared by every world.
+    shapes: ObjectShapes,
+}
+
+/// The object's colliders as simulated and as the exact mesh.
+#[derive(Debug, Clone, Default)]
+struct ObjectShapes {
+    proxy: std::sync::OnceLock<Result<crate::physics::BodyShapes, crate::physics::PhysicsError>>,
+    exact: std::sync::OnceLock<Result<crate::physics::BodyShapes, crate::physics::PhysicsError>>,
 }
 
 impl<'a> Validator<'a> {
@@ -99,6 +108,7 @@ impl<'a> Validator<'a> {
             drive: Drive::Kinematic,
             frames_per_test: 0,
             proxy: proxy_for(object, &Protocol::default()),
+            shapes: ObjectShapes::default(),
         }
     }
 
@@ -109,6 +119,7 @@ impl<'a> Validator<'a> {
         {
             self.proxy = proxy_for(self.object, &p);
         }
+        self.shapes = ObjectShapes::default();
         self.protocol = p;
         self
     }

@@ -8,7 +8,8 @@ use super::{Drive, Refusal, Validator};
 use crate::model::hand::HandState;
 use crate::model::kinematics::{inverse, mul, rotation_angle, JointKind, Mat4, IDENTITY};
 use crate::physics::hand::{Servo, SimHand};
-use crate::physics::{BodyKind, Material, World, WorldSettings};
+use crate::physics::proxy::Proxy;
+use crate::physics::{BodyKind, BodyShapes, Material, World, WorldSettings};
 
 impl Validator<'_> {
     /// The object's largest vertex distance from its origin.
@@ -102,30 +103,34 @@ impl Validator<'_> {
 
     /// The object in the world: its physics proxy ([`Validator::proxy`];
     /// the triangle mesh itself when exact), with its convex hull's mass
-    /// properties either way.
+    /// properties either way (shapes built once per validator).
     pub(super) fn add_object(&self, w: &mut World) -> Result<usize, Refusal> {
-        w.add_proxy(
-            "object",
-            self.object,
-            &self.proxy,
-            &IDENTITY,
-            BodyKind::Dynamic,
-            self.material(),
-        )
-        .map_err(Refusal::Object)
+        let s = self
+            .shapes
+            .proxy
+            .get_or_init(|| BodyShapes::of_mesh(self.object, &self.proxy, self.material()));
+        self.add_built(w, s)
     }
 
     /// The object as its own triangle mesh (the start's penetration check
     /// measures against the true surface).
     pub(super) fn add_exact_object(&self, w: &mut World) -> Result<usize, Refusal> {
-        w.add_trimesh(
-            "object",
-            self.object,
-            &IDENTITY,
-            BodyKind::Dynamic,
-            self.material(),
-        )
-        .map_err(Refusal::Object)
+        let s = self.shapes.exact.get_or_init(|| {
+            let exact = Proxy::exact(self.object, 0.0, "");
+            BodyShapes::of_mesh(self.object, &exact, self.material())
+        });
+        self.add_built(w, s)
+    }
+
+    fn add_built(
+        &self,
+        w: &mut World,
+        s: &Result<BodyShapes, crate::physics::PhysicsError>,
+    ) -> Result<usize, Refusal> {
+        match s {
+            Ok(s) => Ok(w.add_shapes("object", s, &IDENTITY, BodyKind::Dynamic, self.material())),
+            Err(e) => Err(Refusal::Object(e.clone())),
+        }
     }
 
     /// Closes the hand and lets it settle: the world every direction's push
