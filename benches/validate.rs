@@ -67,6 +67,12 @@ fn main() {
     let only: Option<Vec<String>> = std::env::var("VALIDATE_CASES")
         .ok()
         .map(|v| v.split(',').map(|x| x.trim().to_string()).collect());
+    // `VALIDATE_CASES=peer`: the MuJoCo baseline only.
+    let peer_only = only.as_ref().is_some_and(|v| v.iter().any(|x| x == "peer"));
+    if bench && peer_only {
+        peer(10, reps);
+        return;
+    }
     for (h, root, o, scale, unit, steps) in cases {
         let key = format!(
             "{}/{}",
@@ -138,6 +144,237 @@ fn main() {
             m1 / m2,
             few.len() as f64 / m1
         );
+        }
+    }
+    if bench && only.is_none() {
+        peer(10, reps);
+    }
+}
+
+/// One peer case: planned on `plan_hand`, validated by simrun on
+/// `sim_hand` and by MuJoCo on the MJCF `mjcf` (its couplings dropped when
+/// `drop_eq`: the URDF twin's distal joints are free).
+struct PeerCase<'a> {
+    name: &'a str,
+    plan_hand: &'a str,
+    mjcf: &'a str,
+    drop_eq: bool,
+    object: &'a str,
+    scale: f64,
+}
+
+/// The peer baseline (BENCHMARKS.md): the same grasps, hand, mesh and
+/// protocol through `simrun validate` (1 thread; the default fast path, and
+/// `exact_geometry` without early decisions = before issue 23) and through
+/// MuJoCo (`benches/py/mujoco_validate.py`, `GRASPLAB_BENCH_PYTHON` or
+/// target/benchvenv/bin/python with `mujoco` installed) with and without
+/// the early decisions. Prints the speed table and the verdict agreement.
+fn peer(grasps_wanted: usize, reps: usize) {
+    let python = std::env::var("GRASPLAB_BENCH_PYTHON")
+        .unwrap_or_else(|_| "target/benchvenv/bin/python".into());
+    let ok = std::process::Command::new(&python)
+        .args(["-c", "import mujoco, numpy"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !ok {
+        println!(
+            "grasplab: SKIPPED the MuJoCo baseline: {python} cannot import mujoco and numpy \
+             (python3 -m venv target/benchvenv && target/benchvenv/bin/pip install mujoco numpy)"
+        );
+        return;
+    }
+    let cases = [
+        PeerCase {
+            name: "robot16 URDF grasps, sphere 7.2 cm",
+            plan_hand: "hands/robot16/robot16.urdf",
+            mjcf: "hands/robot16/robot16.xml",
+            drop_eq: true,
+            object: "objects/sphere.stl",
+            scale: 0.009,
+        },
+        PeerCase {
+            name: "robot16 URDF grasps, rook 8.4 cm (non-convex)",
+            plan_hand: "hands/robot16/robot16.urdf",
+            mjcf: "hands/robot16/robot16.xml",
+            drop_eq: true,
+            object: "objects/rook.stl",
+            scale: 0.008,
+        },
+        PeerCase {
+            name: "robot16 MJCF grasps (coupled), sphere 7.2 cm",
+            plan_hand: "hands/robot16/robot16.xml",
+            mjcf: "hands/robot16/robot16.xml",
+            drop_eq: false,
+            object: "objects/sphere.stl",
+            scale: 0.009,
+        },
+    ];
+    println!();
+    println!("| case | engine | setting | grasps | held | wall, 1 core | s per grasp | grasps/s per core |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut agreement = Vec::new();
+    for c in &cases {
+        let hand = Hand::load(Path::new(c.plan_hand), Some(Path::new("hands/robot16"))).unwrap();
+        let object = TriMesh::load(Path::new(c.object), c.scale).unwrap();
+        let plan = Planner::new(&hand, &object)
+            .object_name(c.object)
+            .settings(PlanSettings {
+                attempts: 64,
+                grasps: grasps_wanted,
+                steps: Some(4),
+                ..Default::default()
+            })
+            .run(2)
+            .unwrap();
+        let grasps = plan.grasps;
+        let n = grasps.len();
+        let fast = Validator::new(&hand, &object);
+        let exact = Validator::new(&hand, &object).protocol(Protocol {
+            exact_geometry: true,
+            decide_early: false,
+            ..Default::default()
+        });
+        let row = |engine: &str, setting: &str, held: usize, t: f64, count: usize| {
+            println!(
+                "| {} | {engine} | {setting} | {count} | {held} | {t:.3} s | {:.4} | {:.2} |",
+                c.name,
+                t / count as f64,
+                count as f64 / t
+            );
+        };
+        // simrun, default.
+        let mut ts = Vec::new();
+        let mut out_fast = Vec::new();
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            out_fast = validate_all(&fast, &grasps, 1);
+            ts.push(t0.elapsed().as_secs_f64());
+        }
+        let held = |o: &[grasplab::validate::GraspOutcome]| o.iter().filter(|g| g.success).count();
+        row(
+            "simrun",
+            "default (proxy, early decisions)",
+            held(&out_fast),
+            median(ts),
+            n,
+        );
+        // simrun, exact and full (the verdicts of before; timed on 3).
+        let out_exact = validate_all(&exact, &grasps, 2);
+        let few = &grasps[..n.min(3)];
+        let t0 = Instant::now();
+        let _ = validate_all(&exact, few, 1);
+        row(
+            "simrun",
+            "exact mesh, full pushes",
+            held(&out_exact),
+            t0.elapsed().as_secs_f64(),
+            few.len(),
+        );
+        // MuJoCo: the job file.
+        let p = Protocol::default();
+        let mut js = Vec::new();
+        for g in &grasps {
+            let q = grasplab::validate::joint_vectors(&hand, &g.joints, "joints").unwrap();
+            let pre = match &g.pregrasp {
+                None => hand.profile_starts(),
+                Some(m) => grasplab::validate::joint_vectors(&hand, m, "pregrasp").unwrap(),
+            };
+            let closed = fast.closing_targets(&pre, &q);
+            let mut joints = serde_json::Map::new();
+            for (f, fin) in hand.fingers.iter().enumerate() {
+                for (k, &row) in fin.chain.actuated().iter().enumerate() {
+                    joints.insert(
+                        fin.joint_names[row].clone(),
+                        serde_json::json!([pre[f][k], closed[f][k]]),
+                    );
+                }
+            }
+            let inv = grasplab::model::kinematics::inverse(&g.palm);
+            js.push(serde_json::json!({"object_in_palm": inv, "joints": joints}));
+        }
+        let mj = |early: bool| -> (Vec<bool>, f64) {
+            let job = serde_json::json!({
+                "model": std::fs::canonicalize(c.mjcf).unwrap(),
+                "drop_equalities": c.drop_eq,
+                "mesh": std::fs::canonicalize(c.object).unwrap(),
+                "scale": c.scale,
+                "protocol": {
+                    "dt": p.dt,
+                    "close_steps": p.steps(p.close_time).max(1),
+                    "settle_steps": p.steps(p.settle),
+                    "push_steps": p.steps(p.duration),
+                    "acceleration": p.acceleration,
+                    "max_translation": p.max_translation,
+                    "max_rotation_deg": p.max_rotation_deg,
+                    "mu": p.mu,
+                    "density": p.density,
+                    "kp": 1000.0,
+                    "kv": 20.0,
+                    "armature": p.armature,
+                    "decide_early": early,
+                    "rest_window_steps": p.steps(p.rest_window),
+                    "rest_margin": p.rest_margin,
+                },
+                "grasps": js,
+            });
+            let file =
+                std::env::temp_dir().join(format!("grasplab-mj-{}.json", std::process::id()));
+            std::fs::write(&file, job.to_string()).unwrap();
+            let mut ts = Vec::new();
+            let mut verdicts = Vec::new();
+            for _ in 0..reps {
+                let o = std::process::Command::new(&python)
+                    .arg("benches/py/mujoco_validate.py")
+                    .arg(&file)
+                    .output()
+                    .unwrap();
+                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+                ts.push(v["time_s"].as_f64().unwrap());
+                verdicts = v["grasps"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|g| g["success"].as_bool().unwrap())
+                    .collect();
+            }
+            (verdicts, median(ts))
+        };
+        let (mj_full, t_full) = mj(false);
+        let (mj_early, t_early) = mj(true);
+        let count = |v: &[bool]| v.iter().filter(|&&x| x).count();
+        row("MuJoCo", "full pushes", count(&mj_full), t_full, n);
+        row("MuJoCo", "early decisions", count(&mj_early), t_early, n);
+        let ours: Vec<bool> = out_fast.iter().map(|g| g.success).collect();
+        let before: Vec<bool> = out_exact.iter().map(|g| g.success).collect();
+        agreement.push((c.name, ours, before, mj_full, mj_early));
+    }
+    println!();
+    println!(
+        "| case | pair | both hold | both fail | only the first holds | only the second holds |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for (name, ours, before, mj_full, mj_early) in &agreement {
+        for (pair, a, b) in [
+            ("simrun default vs MuJoCo full", ours, mj_full),
+            ("simrun exact full vs MuJoCo full", before, mj_full),
+            ("simrun default vs simrun exact full", ours, before),
+            ("MuJoCo early vs MuJoCo full", mj_early, mj_full),
+        ] {
+            let k = |x: bool, y: bool| {
+                a.iter()
+                    .zip(b.iter())
+                    .filter(|(p, q)| **p == x && **q == y)
+                    .count()
+            };
+            println!(
+                "| {name} | {pair} | {} | {} | {} | {} |",
+                k(true, true),
+                k(false, false),
+                k(true, false),
+                k(false, true)
+            );
         }
     }
 }

@@ -169,7 +169,7 @@ impl Proxy {
             }
             return Proxy::exact(mesh, tolerance, "the hull could not be simplified");
         }
-        let mut target = 0.5 * bound;
+        let mut target = bound;
         let mut last = f64::INFINITY;
         for _ in 0..4 {
             let Some(simple) = simplified_mesh(mesh, target) else {

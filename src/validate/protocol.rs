@@ -189,7 +189,7 @@ impl Protocol {
     }
 
     /// Steps of `dt` in `t` seconds (rounded).
-    pub(super) fn steps(&self, t: f64) -> usize {
+    pub fn steps(&self, t: f64) -> usize {
         (t / self.dt).round() as usize
     }
 }

@@ -41,7 +41,7 @@ impl Validator<'_> {
     /// The joint targets the fingers close to: the grasp `q` pushed the
     /// protocol's squeeze further along each finger's closing direction
     /// (`q − open`), and for the actuated drive past that.
-    pub(super) fn closing_targets(&self, open: &[Vec<f64>], q: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    pub fn closing_targets(&self, open: &[Vec<f64>], q: &[Vec<f64>]) -> Vec<Vec<f64>> {
         let p = &self.protocol;
         let unit = p.length_unit;
         let mut closed = crate::model::squeeze::squeezed(self.hand, open, q, p.squeeze * unit);

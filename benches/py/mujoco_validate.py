@@ -1,0 +1,220 @@
+"""The peer baseline of `cargo bench --bench validate`: the six-direction
+disturbance test of `simrun validate` run in MuJoCo (PyPI `mujoco`) on the
+same MJCF hand, the same object mesh, the same grasps and the same protocol.
+
+Input: a job file (JSON) written by the bench (`benches/validate.rs`):
+  model            MJCF hand file (metres)
+  drop_equalities  delete the file's <equality> couplings (grasps planned on
+                   the URDF twin, whose distal joints are free)
+  mesh, scale      the object mesh and its scale
+  protocol         dt, close_steps, settle_steps, push_steps, acceleration
+                   (m/s^2), max_translation (m), max_rotation_deg, mu,
+                   density (kg/m^3), kp, kv, armature, decide_early,
+                   rest_window_steps, rest_margin
+  grasps           [{object_in_palm: 4x4 row-major, joints: {name: [pre, closed]}}]
+
+The hand: the file's actuators are replaced by one position servo per hinge
+joint (kp, kv, no force limit: the kinematic drive's stand-in, "fingers as
+stiff position servos"), joints not named by the grasp held at 0 (the
+wrist); implicitfast integrator, joint armature, gravity off, every geom's
+sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
+frame is the hand's palm frame (the forearm is fixed at the origin). The
+object: a free body with the mesh geom at `density` (MuJoCo collides a mesh
+as its convex hull). Per grasp: reset, object at object_in_palm, joints at
+the pre-grasp; the servo targets follow the smoothstep closing from the
+pre-grasp to the closed targets over close_steps, held for settle_steps;
+then, from a copy of that state per direction, a force m·a along the
+direction on the object for push_steps. A direction holds when the object's
+pose relative to the palm body moved less than max_translation and turned
+less than max_rotation_deg; with decide_early the same early decisions as
+simrun's (over a limit: failed; drift over the last window extrapolated
+with the margin inside both limits: held).
+
+Output (stdout, JSON): {"mujoco": version, "grasps": [{success, tests:
+[{direction, success, translation, rotation_deg, decided_at}],
+start_distance}], "time_s": wall time of the grasps (model compile
+excluded), "settings": {...}}.
+"""
+
+import copy
+import json
+import math
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+DIRECTIONS = [
+    (1.0, 0.0, 0.0),
+    (-1.0, 0.0, 0.0),
+    (0.0, 1.0, 0.0),
+    (0.0, -1.0, 0.0),
+    (0.0, 0.0, 1.0),
+    (0.0, 0.0, -1.0),
+]
+
+
+def smoothstep(u):
+    return u * u * (3.0 - 2.0 * u)
+
+
+def build(job):
+    p = job["protocol"]
+    spec = mujoco.MjSpec.from_file(job["model"])
+    if job.get("drop_equalities"):
+        for e in list(spec.equalities):
+            spec.delete(e)
+    for a in list(spec.actuators):
+        spec.delete(a)
+    spec.option.timestep = p["dt"]
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    cone = job.get("cone", "pyramidal")
+    spec.option.cone = (
+        mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
+    )
+    spec.option.noslip_iterations = int(job.get("noslip_iterations", 0))
+    names = []
+    for j in spec.joints:
+        if j.type == mujoco.mjtJoint.mjJNT_HINGE:
+            j.armature = p["armature"]
+            names.append(j.name)
+    for g in spec.geoms:
+        g.friction = [p["mu"], g.friction[1], g.friction[2]]
+    for n in names:
+        a = spec.add_actuator()
+        a.name = n + "_servo"
+        a.target = n
+        a.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        a.set_to_position(kp=p["kp"], kv=p["kv"])
+        a.forcelimited = 0
+        a.ctrllimited = 0
+    spec.add_mesh(name="object_mesh", file=job["mesh"], scale=[job["scale"]] * 3)
+    body = spec.worldbody.add_body(name="object")
+    body.add_freejoint()
+    body.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname="object_mesh",
+        density=p["density"],
+        friction=[p["mu"], 0.005, 0.0001],
+    )
+    model = spec.compile()
+    return model, names
+
+
+def pose_of(m, d, body):
+    t = np.eye(4)
+    t[:3, :3] = d.xmat[body].reshape(3, 3)
+    t[:3, 3] = d.xpos[body]
+    return t
+
+
+def motion(a, b):
+    rel = np.linalg.inv(a) @ b
+    c = max(-1.0, min(1.0, (np.trace(rel[:3, :3]) - 1.0) / 2.0))
+    return float(np.linalg.norm(b[:3, 3] - a[:3, 3])), math.degrees(math.acos(c))
+
+
+def main():
+    job = json.load(open(sys.argv[1]))
+    p = job["protocol"]
+    model, names = build(job)
+    obj = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "object")
+    palm = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, job.get("palm_body", "palm"))
+    obj_jnt = model.body_jntadr[obj]
+    obj_q = model.jnt_qposadr[obj_jnt]
+    act = {n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n + "_servo") for n in names}
+    qadr = {
+        n: model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in names
+    }
+    mass = float(model.body_mass[obj])
+    close, settle, push = p["close_steps"], p["settle_steps"], p["push_steps"]
+    window = p["rest_window_steps"]
+    out = []
+    d = mujoco.MjData(model)
+    t0 = time.perf_counter()
+    for g in job["grasps"]:
+        mujoco.mj_resetData(model, d)
+        t = np.array(g["object_in_palm"], dtype=float)
+        q = np.zeros(4)
+        mujoco.mju_mat2Quat(q, t[:3, :3].reshape(9).copy())
+        d.qpos[obj_q : obj_q + 3] = t[:3, 3]
+        d.qpos[obj_q + 3 : obj_q + 7] = q
+        pre = {n: 0.0 for n in names}
+        closed = {n: 0.0 for n in names}
+        for n, (a, b) in g["joints"].items():
+            pre[n], closed[n] = a, b
+        for n in names:
+            d.qpos[qadr[n]] = pre[n]
+            d.ctrl[act[n]] = pre[n]
+        mujoco.mj_forward(model, d)
+        # The deepest hand–object penetration at the pre-grasp (m; < 0: none).
+        start = 0.0
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if obj in (model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]):
+                start = max(start, -float(c.dist))
+        for k in range(close + settle):
+            s = smoothstep(min(1.0, (k + 1) / close))
+            for n in names:
+                d.ctrl[act[n]] = pre[n] + s * (closed[n] - pre[n])
+            mujoco.mj_step(model, d)
+        tests = []
+        for di in DIRECTIONS:
+            e = copy.copy(d)
+            s0 = np.linalg.inv(pose_of(model, e, palm)) @ pose_of(model, e, obj)
+            e.xfrc_applied[obj, :3] = mass * p["acceleration"] * np.array(di)
+            hist = [s0]
+            tr, rot, decided, ok = 0.0, 0.0, None, None
+            for k in range(push):
+                mujoco.mj_step(model, e)
+                rel = np.linalg.inv(pose_of(model, e, palm)) @ pose_of(model, e, obj)
+                a, b = motion(s0, rel)
+                tr, rot = max(tr, a), max(rot, b)
+                done = k + 1
+                if not p["decide_early"]:
+                    continue
+                if tr >= p["max_translation"] or rot >= p["max_rotation_deg"]:
+                    decided, ok = done * p["dt"], False
+                    break
+                hist.append(rel)
+                if window > 0 and done >= window:
+                    wt, wr = motion(hist[done - window], rel)
+                    m = p["rest_margin"] * (push - done) / window
+                    if tr + m * wt < p["max_translation"] and rot + m * wr < p["max_rotation_deg"]:
+                        decided, ok = done * p["dt"], True
+                        break
+            if ok is None:
+                ok = tr < p["max_translation"] and rot < p["max_rotation_deg"]
+            tests.append(
+                {
+                    "direction": di,
+                    "success": bool(ok),
+                    "translation": tr,
+                    "rotation_deg": rot,
+                    "decided_at": decided,
+                }
+            )
+        out.append(
+            {"success": all(x["success"] for x in tests), "tests": tests, "start_penetration": start}
+        )
+    elapsed = time.perf_counter() - t0
+    json.dump(
+        {
+            "mujoco": mujoco.__version__,
+            "grasps": out,
+            "time_s": elapsed,
+            "settings": {
+                "integrator": "implicitfast",
+                "cone": job.get("cone", "pyramidal"),
+                "noslip_iterations": int(job.get("noslip_iterations", 0)),
+                "object_mass_kg": mass,
+            },
+        },
+        sys.stdout,
+    )
+
+
+if __name__ == "__main__":
+    main()
