@@ -27,7 +27,11 @@ type Case<'a> = (&'a str, Option<&'a str>, &'a str, f64, f64, Option<u32>);
 
 fn main() {
     let bench = std::env::args().any(|a| a == "--bench");
-    let (reps, attempts, wanted, timed) = if bench { (3, 128, 50, 5) } else { (1, 4, 2, 2) };
+    let (reps, attempts, wanted, timed) = if bench {
+        (3, 128, 50, 50)
+    } else {
+        (1, 4, 2, 2)
+    };
     let mut cases: Vec<Case> = Vec::new();
     for h in [
         "hands/three_finger.ron",
@@ -55,8 +59,8 @@ fn main() {
             Some(4),
         ));
     }
-    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core | directions early ≠ full | grasps fast ≠ exact full (first 5) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let spec = ConeSpec {
         model: ContactModel::Pf,
         edges: 8,
@@ -113,7 +117,42 @@ fn main() {
                 .spec(spec)
                 .drive(drive);
             let out = validate_all(&v, &grasps, 2);
-            let timed = if steps.is_some() { timed.min(3) } else { timed };
+            // The early decisions against full pushes (same proxy), and the
+            // fast path against the exact mesh run to the end (before issue
+            // 23), on the first 5.
+            let full = v.clone().protocol(Protocol {
+                decide_early: false,
+                ..v.protocol.clone()
+            });
+            let late = validate_all(&full, &grasps, 2);
+            let differ: usize = out
+                .iter()
+                .zip(&late)
+                .map(|(a, b)| {
+                    a.tests
+                        .iter()
+                        .zip(&b.tests)
+                        .filter(|(x, y)| x.success != y.success)
+                        .count()
+                })
+                .sum();
+            let exact = v.clone().protocol(Protocol {
+                decide_early: false,
+                exact_geometry: true,
+                ..v.protocol.clone()
+            });
+            let first = &grasps[..grasps.len().min(5)];
+            let ex = validate_all(&exact, first, 2);
+            let exact_differ = ex
+                .iter()
+                .zip(&out)
+                .filter(|(a, b)| a.success != b.success)
+                .count();
+            let timed = if steps.is_some() {
+                timed.min(20)
+            } else {
+                timed
+            };
             let few = &grasps[..timed.min(grasps.len())];
             let (mut t1, mut t2) = (Vec::new(), Vec::new());
             for _ in 0..reps {
@@ -129,7 +168,7 @@ fn main() {
             let sum = Summary::of(&out);
             let (m1, m2) = (median(t1), median(t2));
             println!(
-            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} |",
+            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} | {differ} of {} | {exact_differ} of {} |",
             hand.name,
             Path::new(o).file_stem().unwrap().to_string_lossy(),
             out.len(),
@@ -142,7 +181,9 @@ fn main() {
             m1,
             m2,
             m1 / m2,
-            few.len() as f64 / m1
+            few.len() as f64 / m1,
+            6 * out.len(),
+            ex.len()
         );
         }
     }

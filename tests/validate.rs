@@ -616,3 +616,76 @@ fn reorthonormal(mut m: Mat4) -> Mat4 {
     }
     m
 }
+
+/// The fast path (object proxy, early decisions) gives the verdicts of the
+/// exact mesh run to the end on the pinch control (a failing and a holding
+/// hand), every early decision is reported with its moment, and `--exact`
+/// reports the triangle mesh.
+#[test]
+fn early_decisions_and_the_proxy_keep_the_controls_verdicts() {
+    let d = tmp("fast");
+    let boxm = d.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&boxm)
+        .unwrap();
+    let b = boxm.to_str().unwrap();
+    let fast = write(&d, "fast.ron", CM);
+    let full = write(
+        &d,
+        "full.ron",
+        "(length_unit: 100.0, mu: 0.5, decide_early: false, exact_geometry: true)",
+    );
+    let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
+    for (tip, name) in [(SPHERE_TIP, "points"), (PAD_TIP, "pads")] {
+        let h = write(&d, &format!("{name}.ron"), &gripper(tip));
+        let run = |proto: &str, extra: &[&str], out: &str| {
+            let mut a = vec![
+                "--hand",
+                &h,
+                "--object",
+                b,
+                "--grasps",
+                &grasps,
+                "--protocol",
+                proto,
+            ];
+            a.extend_from_slice(extra);
+            validate(&a, &d.join(out))
+        };
+        let f = run(&fast, &[], &format!("{name}-fast.json"));
+        let x = run(&full, &[], &format!("{name}-full.json"));
+        let e = run(&fast, &["--exact"], &format!("{name}-exact.json"));
+        // A box is convex: its hull, 8 vertices, no deviation.
+        assert_eq!(f["object_proxy"]["kind"], "hull", "{}", f["object_proxy"]);
+        assert_eq!(f["object_proxy"]["vertices"], 8);
+        assert!(f["object_proxy"]["deviation"].as_f64().unwrap() < 1e-12);
+        assert_eq!(x["object_proxy"]["kind"], "exact");
+        assert_eq!(e["object_proxy"]["kind"], "exact");
+        let (tf, tx) = (
+            f["grasps"][0]["tests"].as_array().unwrap(),
+            x["grasps"][0]["tests"].as_array().unwrap(),
+        );
+        for (a, c) in tf.iter().zip(tx) {
+            assert_eq!(a["success"], c["success"], "{name}: {a} vs {c}");
+            // Run to the end: no decision moment; decided early: before
+            // the push's 1 s ended, and a failure over a limit.
+            assert_eq!(c["decided_at"], Value::Null);
+            if let Some(at) = a["decided_at"].as_f64() {
+                assert!(at > 0.0 && at < 1.0, "{a}");
+                if a["success"] == false {
+                    assert!(
+                        a["translation"].as_f64().unwrap() >= 0.02
+                            || a["rotation_deg"].as_f64().unwrap() >= 15.0,
+                        "{a}"
+                    );
+                }
+            }
+        }
+        assert_eq!(f["grasps"][0]["success"], x["grasps"][0]["success"]);
+        // Per-phase wall times are written.
+        let t = &f["grasps"][0]["time"];
+        for k in ["setup", "close", "push"] {
+            assert!(t[k].as_f64().unwrap() >= 0.0, "{t}");
+        }
+    }
+}

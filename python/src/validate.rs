@@ -44,13 +44,15 @@ pub(crate) fn validate<'py>(
         .unwrap_or_else(grasplab::util::default_threads)
         .max(1);
     let (h, m) = (&hand.inner, &mesh.inner);
-    let out = py.detach(|| {
+    let (out, px) = py.detach(|| {
         let v = Validator::new(h, m).protocol(protocol.clone()).drive(drive);
-        validate_all(&v, &input, threads)
+        (validate_all(&v, &input, threads), v.proxy.clone())
     });
     let sum = Summary::of(&out);
+    let unit = protocol.length_unit;
     let v = json!({
         "protocol": protocol,
+        "object_proxy": grasplab::validate::proxy_report(&px, unit),
         "drive": drive,
         "grasps": out,
         "success_rate": sum.success_rate,

@@ -183,7 +183,10 @@ def test_validate_equals_simrun_validate(tmp_path):
         theirs = json.loads(out.read_text())
         assert r["drive"] == drive
         assert r["success_rate"] == theirs["success_rate"]
-        assert r["grasps"] == theirs["grasps"], drive
+        # Equal but for the per-phase wall times.
+        untimed = lambda gs: [{k: v for k, v in g.items() if k != "time"} for g in gs]
+        assert untimed(r["grasps"]) == untimed(theirs["grasps"]), drive
+        assert r["object_proxy"] == theirs["object_proxy"], drive
     with pytest.raises(ValueError, match="drive"):
         grasplab.validate(h, m, gs, drive="telepathic")
     with pytest.raises(ValueError, match="protocol"):

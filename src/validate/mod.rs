@@ -278,6 +278,21 @@ impl Validator<'_> {
     }
 }
 
+/// The output's `object_proxy` entry: the proxy's kind, pieces, vertices,
+/// and its deviation, bound and the object's size in metres (scene units
+/// ÷ `length_unit`), with the reason the exact mesh is used when it is.
+pub fn proxy_report(px: &Proxy, length_unit: f64) -> serde_json::Value {
+    serde_json::json!({
+        "kind": px.kind,
+        "pieces": px.piece_count,
+        "vertices": px.vertices,
+        "deviation": px.deviation / length_unit,
+        "bound": px.bound / length_unit,
+        "size": px.size / length_unit,
+        "reason": px.reason,
+    })
+}
+
 /// The object's physics proxy under protocol `p`.
 fn proxy_for(object: &TriMesh, p: &Protocol) -> Proxy {
     if p.exact_geometry {

@@ -201,15 +201,7 @@ pub fn run(
         json,
         &serde_json::json!({
             "protocol": protocol,
-            "object_proxy": {
-                "kind": px.kind,
-                "pieces": px.piece_count,
-                "vertices": px.vertices,
-                "deviation": px.deviation / unit,
-                "bound": px.bound / unit,
-                "size": px.size / unit,
-                "reason": px.reason,
-            },
+            "object_proxy": grasplab::validate::proxy_report(px, unit),
             "drive": drive,
             "threads": threads,
             "grasps": out,
