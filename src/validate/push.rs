@@ -328,7 +328,8 @@ impl Validator<'_> {
             t.translation = t.translation.max(dt);
             t.rotation_deg = t.rotation_deg.max(dr);
             let done = k + 1 - begin;
-            if !p.decide_early {
+            // Pictures show every test to its end.
+            if !p.decide_early || self.frames_per_test > 0 {
                 continue;
             }
             if t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg {
