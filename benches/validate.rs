@@ -225,6 +225,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
         );
         return;
     }
+    pinched(&python);
     let cases = [
         PeerCase {
             name: "robot16 URDF grasps, sphere 7.2 cm",
@@ -356,6 +357,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
                     "decide_early": early,
                     "rest_window_steps": p.steps(p.rest_window),
                     "rest_margin": p.rest_margin,
+                    "rest_fraction": p.rest_fraction,
                 },
                 "grasps": js,
             });
@@ -417,5 +419,57 @@ fn peer(grasps_wanted: usize, reps: usize) {
                 k(false, true)
             );
         }
+    }
+}
+
+/// The known-answer case (`physics::known::PinchedBall`) in rapier and in
+/// MuJoCo under several contact settings (`benches/py/mujoco_pinched_ball.py`):
+/// the ball's creep while held (F ≤ 2μN: the answer is 0) and its
+/// acceleration while sliding (the answer is (F − 2μN)/m).
+fn pinched(python: &str) {
+    use grasplab::physics::known::PinchedBall;
+    let base = PinchedBall::default();
+    let limit = 2.0 * base.mu * base.normal_force;
+    let pushes = [(0.5, 1.0), (0.9, 1.0), (2.0, 0.4)];
+    println!();
+    println!("| engine, setting | F / 2μN | push time | displacement | acceleration | answer |");
+    println!("|---|---|---|---|---|---|");
+    for (frac, t) in pushes {
+        let r = PinchedBall {
+            push: frac * limit,
+            duration: t,
+            ..base
+        }
+        .run()
+        .unwrap();
+        println!(
+            "| rapier (simrun validate's: 120 Hz, 4 iterations) | {frac} | {t} s | {:.2e} m | {:.3} m/s² | {:.3} m/s² |",
+            r.displacement, r.acceleration, r.expected_acceleration
+        );
+    }
+    let job = serde_json::json!({
+        "case": base,
+        "pushes": pushes.iter().map(|(f, t)| [f * limit, *t]).collect::<Vec<_>>(),
+    });
+    let file = std::env::temp_dir().join(format!("grasplab-pb-{}.json", std::process::id()));
+    std::fs::write(&file, job.to_string()).unwrap();
+    let o = std::process::Command::new(python)
+        .arg("benches/py/mujoco_pinched_ball.py")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for r in v["rows"].as_array().unwrap() {
+        println!(
+            "| MuJoCo {}, {} | {} | {} s | {:.2e} m | {:.3} m/s² | {:.3} m/s² |",
+            v["mujoco"].as_str().unwrap(),
+            r["setting"].as_str().unwrap(),
+            r["push"].as_f64().unwrap() / limit,
+            r["duration"],
+            r["displacement"].as_f64().unwrap(),
+            r["acceleration"].as_f64().unwrap(),
+            r["expected_acceleration"].as_f64().unwrap()
+        );
     }
 }

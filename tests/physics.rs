@@ -206,3 +206,38 @@ fn bodies_are_added_and_removed_while_running_and_pause_stops_time() {
     assert_eq!(w.steps, steps + 60);
     assert!((w.pose(b)[2][3] - 1.0).abs() < 0.05);
 }
+
+/// The known-answer case of `physics::known` (a ball pinched between two
+/// pads pressed with N each, pushed along the pads with F): rigid Coulomb
+/// friction holds it while F ≤ 2μN and lets it slide at (F − 2μN)/m above;
+/// rapier at the validation's settings (120 Hz, 4 iterations) does both.
+#[test]
+fn a_pinched_ball_holds_below_two_mu_n_and_slides_at_the_coulomb_rate_above() {
+    use grasplab::physics::known::PinchedBall;
+    let base = PinchedBall::default();
+    for frac in [0.5, 0.9] {
+        let r = PinchedBall {
+            push: frac * 2.0 * base.mu * base.normal_force,
+            ..base
+        }
+        .run()
+        .unwrap();
+        assert_eq!(r.expected_acceleration, 0.0);
+        assert!(
+            r.displacement.abs() < 1e-3,
+            "at {frac} of 2μN it held: {r:?}"
+        );
+    }
+    let r = PinchedBall {
+        push: 2.0 * 2.0 * base.mu * base.normal_force,
+        duration: 0.4,
+        ..base
+    }
+    .run()
+    .unwrap();
+    assert!((r.mass - 1000.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.03f64.powi(3)).abs() < 1e-9);
+    assert!(
+        (r.acceleration - r.expected_acceleration).abs() < 0.1 * r.expected_acceleration,
+        "slides at (F − 2μN)/m: {r:?}"
+    );
+}

@@ -1,11 +1,13 @@
 //! Task scenes with the kinematically driven hand: the tower (Ch. 7) and
 //! pick-and-place (Fig. 6.9) pass their checks, are deterministic, match
 //! their golden frames; bad task lists are clear errors before simulating.
+//! With the actuated drive both carry, and a hand too weak for the tower's
+//! blocks fails it.
 
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{check, result, simrun};
+use common::{check, repo, result, simrun, write};
 
 fn tmp(tag: &str) -> PathBuf {
     common::fresh_dir(&format!("tasks-{tag}"))
@@ -318,4 +320,61 @@ fn bad_task_lists_are_reported_before_simulating() {
         assert!(!err.contains("panicked"), "case {i}: {err}");
     }
     let _ = std::fs::remove_dir_all(&base);
+}
+
+/// The actuated hand carries (its multibody root is welded to the moving
+/// palm): pick-and-place passes with `drive: actuated`, and so does the tower
+/// with joints rated 20 N·m, every block held with more normal force than
+/// its weight over μ; at the default 1 N·m the Rowdy hand's grip is below
+/// what a 1.5 kg block needs at μ 0.5 and the tower fails its checks.
+#[test]
+fn the_actuated_hand_carries_what_it_is_strong_enough_to_hold() {
+    let d = tmp("actuated");
+    let (code, out, err) = simrun(&[
+        "run",
+        "scenes/pick_place_actuated.ron",
+        "--out",
+        d.join("pp").to_str().unwrap(),
+        "--no-render",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = simrun(&[
+        "run",
+        "scenes/tower_actuated.ron",
+        "--out",
+        d.join("tower").to_str().unwrap(),
+        "--no-render",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let r = result(&d.join("tower"));
+    let carries = r["carries"].as_array().unwrap();
+    assert_eq!(carries.len(), 16);
+    for c in carries {
+        let grip: f64 = c["grip"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| g[1].as_f64().unwrap())
+            .sum();
+        let weight = c["weight"].as_f64().unwrap();
+        assert!(grip * 0.5 > weight, "{c}");
+    }
+    // At 1 N·m: the blocks slip out.
+    let weak = std::fs::read_to_string(repo("scenes/tower_actuated.ron"))
+        .unwrap()
+        .replace("default_effort: 20.0", "default_effort: 1.0")
+        .replace("\"../hands/", &format!("\"{}/", repo("hands")));
+    let f = write(&d, "weak.ron", &weak);
+    let (code, _, _) = simrun(&["run", &f, "--out", d.join("weak").to_str().unwrap(), "--no-render"]);
+    assert_ne!(code, 0);
+    let r = result(&d.join("weak"));
+    assert_eq!(r["passed"], false);
+    let c = &r["carries"][0];
+    let grip: f64 = c["grip"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g[1].as_f64().unwrap())
+        .sum();
+    assert!(grip * 0.5 < c["weight"].as_f64().unwrap(), "{c}");
 }

@@ -276,7 +276,15 @@ fn bad_grasps_are_per_grasp_errors_and_bad_files_exit_2() {
         ],
         &d.join("one.json"),
     );
-    assert_eq!(one["grasps"], r["grasps"]);
+    // The same results for any thread count (per-phase wall times aside).
+    let untimed = |v: &Value| {
+        let mut v = v.clone();
+        for g in v.as_array_mut().unwrap() {
+            g.as_object_mut().unwrap().remove("time");
+        }
+        v
+    };
+    assert_eq!(untimed(&one["grasps"]), untimed(&r["grasps"]));
     // Unreadable files: exit 2 naming the file and the line; nothing written.
     let out = d.join("never.json");
     for (text, needle) in [("", "empty"), ("{\"palm_in_object\": 3}\n", "line 1")] {
@@ -514,6 +522,7 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
             &v.servos(),
             1e-4,
             r,
+            None,
         )
         .unwrap();
         let dev_at = |w: &World, sh: &SimHand, palm: Mat4, q: &[Vec<f64>]| {

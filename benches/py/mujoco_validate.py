@@ -10,7 +10,7 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
   protocol         dt, close_steps, settle_steps, push_steps, acceleration
                    (m/s^2), max_translation (m), max_rotation_deg, mu,
                    density (kg/m^3), kp, kv, armature, decide_early,
-                   rest_window_steps, rest_margin
+                   rest_window_steps, rest_margin, rest_fraction
   grasps           [{object_in_palm: 4x4 row-major, joints: {name: [pre, closed]}}]
 
 The hand: the file's actuators are replaced by one position servo per hinge
@@ -27,8 +27,9 @@ then, from a copy of that state per direction, a force m·a along the
 direction on the object for push_steps. A direction holds when the object's
 pose relative to the palm body moved less than max_translation and turned
 less than max_rotation_deg; with decide_early the same early decisions as
-simrun's (over a limit: failed; drift over the last window extrapolated
-with the margin inside both limits: held).
+simrun's (over a limit: failed; within rest_fraction of both limits and the
+drift over the last window, extrapolated with the margin, staying there:
+held).
 
 Output (stdout, JSON): {"mujoco": version, "grasps": [{success, tests:
 [{direction, success, translation, rotation_deg, decided_at}],
@@ -182,7 +183,9 @@ def main():
                 if window > 0 and done >= window:
                     wt, wr = motion(hist[done - window], rel)
                     m = p["rest_margin"] * (push - done) / window
-                    if tr + m * wt < p["max_translation"] and rot + m * wr < p["max_rotation_deg"]:
+                    lt = p["rest_fraction"] * p["max_translation"]
+                    lr = p["rest_fraction"] * p["max_rotation_deg"]
+                    if tr <= lt and rot <= lr and tr + m * wt < lt and rot + m * wr < lr:
                         decided, ok = done * p["dt"], True
                         break
             if ok is None:

@@ -47,6 +47,20 @@ impl World {
         true
     }
 
+    /// Welds body `b` to body `a` where they are now (a rapier impulse joint
+    /// locking all six axes): a kinematic `a` drags a dynamic `b` along with
+    /// the velocity it moves at (the carried root of an actuated hand).
+    pub fn weld(&mut self, a: usize, b: usize) {
+        let (pa, pb) = (self.pose(a), self.pose(b));
+        let rel = crate::model::kinematics::mul(&crate::model::kinematics::inverse(&pa), &pb);
+        let j = FixedJointBuilder::new()
+            .local_frame1(pose_of(&rel))
+            .local_frame2(Pose::IDENTITY)
+            .contacts_enabled(false);
+        let (ha, hb) = (self.bodies[a].handle, self.bodies[b].handle);
+        self.world.impulse_joints.insert(ha, hb, j.build(), true);
+    }
+
     /// Places every articulated body from its joint coordinates (after
     /// [`World::articulate`]).
     pub fn place_articulations(&mut self) {

@@ -173,6 +173,9 @@ pub struct SimHand {
     pub servos: Option<Vec<Vec<(usize, ArticulationJoint)>>>,
     /// The actuated drive's articulation root (collider-less, at the palm).
     pub base: Option<usize>,
+    /// Whether the root is carried (dynamic, welded to the palm) rather than
+    /// placed at the palm each step (see [`SimHand::add_actuated`]).
+    pub carried: bool,
 }
 
 /// One joint's actuator for [`SimHand::add_actuated`] (scene units: force
@@ -275,6 +278,7 @@ impl SimHand {
             names,
             servos: None,
             base: None,
+            carried: false,
         })
     }
 
@@ -295,6 +299,7 @@ impl SimHand {
         servos: &[Vec<Servo>],
         empty_mass: f64,
         empty_radius: f64,
+        carry: Option<(f64, f64)>,
     ) -> Result<Self, super::PhysicsError> {
         let state = clamp_state(&hand, state);
         let palm = world.add_pieces(
@@ -309,13 +314,29 @@ impl SimHand {
         // (measured: with the palm itself as the multibody's kinematic root,
         // a palm merely touching the object pushed it away at ≈ 1 m/s in the
         // first step).
+        //
+        // With `carry: Some((mass, radius))` the root is a dynamic body of
+        // that mass (a solid ball of that radius) welded to the palm: a
+        // multibody's kinematic root moves its links by placing them (rapier
+        // gives a non-dynamic root no velocity), so fingers under a moving
+        // palm would not drag a held object by friction; a dynamic root
+        // pulled by the weld moves them with the palm's velocity.
         let root = world.add_pieces(
             &format!("{prefix}/base"),
             &[],
             &state.palm,
-            BodyKind::Kinematic,
+            if carry.is_some() {
+                BodyKind::Dynamic
+            } else {
+                BodyKind::Kinematic
+            },
             material,
         )?;
+        if let Some((m, r)) = carry {
+            world.add_mass(root, m, r);
+            world.set_gravity_scale(root, 0.0);
+            world.weld(palm, root);
+        }
         let frames = hand.frames(&state);
         let mut links = Vec::new();
         let mut all = Vec::new();
@@ -389,6 +410,7 @@ impl SimHand {
             names,
             servos: Some(all),
             base: Some(root),
+            carried: carry.is_some(),
         })
     }
 
@@ -423,8 +445,11 @@ impl SimHand {
         }
         if let Some(b) = self.base {
             // The fingers follow the root at the start of the step, the
-            // palm's colliders during it: the fingers lead by one step.
-            world.move_root(b, &self.state.palm);
+            // palm's colliders during it: the fingers lead by one step. A
+            // carried root follows the palm through its weld.
+            if !self.carried {
+                world.move_root(b, &self.state.palm);
+            }
         }
         if let Some(servos) = &self.servos {
             for (f, rows) in servos.iter().enumerate() {

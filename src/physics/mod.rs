@@ -15,6 +15,7 @@ use rapier3d_f64::prelude::*;
 
 mod articulation;
 pub mod hand;
+pub mod known;
 pub mod proxy;
 mod queries;
 
@@ -627,6 +628,25 @@ impl World {
     pub fn set_gravity_scale(&mut self, id: usize, scale: f64) {
         let h = self.bodies[id].handle;
         self.world.bodies[h].set_gravity_scale(scale, false);
+    }
+
+    /// Sets a constant force (mass·length/s², world frame, through the
+    /// centre of mass) on body `id` from the next step on, replacing any
+    /// earlier one.
+    pub fn set_force(&mut self, id: usize, f: [f64; 3]) {
+        let h = self.bodies[id].handle;
+        let b = &mut self.world.bodies[h];
+        b.reset_forces(true);
+        b.add_force(Vector::new(f[0], f[1], f[2]), true);
+    }
+
+    /// Restricts body `id` to translate only along the axes marked `true`
+    /// (world axes) and, with `rotations` false, not to turn.
+    pub fn restrict(&mut self, id: usize, translations: [bool; 3], rotations: bool) {
+        let h = self.bodies[id].handle;
+        let b = &mut self.world.bodies[h];
+        b.set_enabled_translations(translations[0], translations[1], translations[2], true);
+        b.lock_rotations(!rotations, true);
     }
 
     /// Gives body `id` extra mass `mass` as a solid ball of radius `radius`

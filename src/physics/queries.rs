@@ -21,7 +21,8 @@ impl World {
     }
 
     /// Pairs of bodies whose colliders overlap deeper than `tol` now (static or
-    /// kinematic pairs aside): `(a, b, depth)`. Run before simulating.
+    /// kinematic pairs and pairs whose collision groups never meet aside):
+    /// `(a, b, depth)`. Run before simulating.
     pub fn overlaps(&self, tol: f64) -> Vec<(usize, usize, f64)> {
         let mut aabbs = Vec::new();
         for (i, b) in self.bodies.iter().enumerate() {
@@ -44,9 +45,16 @@ impl World {
                 } else {
                     (j, i, cj, ci)
                 };
+                let (gi, gj) = (
+                    self.world.colliders[*ci].collision_groups(),
+                    self.world.colliders[*cj].collision_groups(),
+                );
+                // Pairs that never collide (an actuated hand's own links)
+                // cannot overlap in the simulation's sense.
                 if i == j
                     || (self.bodies[*i].kind != BodyKind::Dynamic
                         && self.bodies[*j].kind != BodyKind::Dynamic)
+                    || !gi.test(gj)
                     || !ai.intersects(aj)
                 {
                     continue;

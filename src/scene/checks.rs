@@ -37,10 +37,22 @@ fn yaw_of(m: &Mat4) -> f64 {
     m[1][0].atan2(m[0][0])
 }
 
-/// The lowest dynamic body centre (world z) now; +∞ without dynamic bodies.
-pub fn lowest(world: &World) -> f64 {
+/// The scene's dynamic bodies: dynamic and not the hand's (an actuated
+/// hand's links are dynamic bodies named `hand/…`; the checks are about the
+/// objects).
+pub fn scene_dynamic(world: &World) -> Vec<usize> {
     (0..world.bodies.len())
-        .filter(|&i| world.bodies[i].kind == BodyKind::Dynamic)
+        .filter(|&i| {
+            world.bodies[i].kind == BodyKind::Dynamic && !world.bodies[i].name.starts_with("hand/")
+        })
+        .collect()
+}
+
+/// The lowest dynamic body centre (world z) now, the hand's left out; +∞
+/// without dynamic bodies.
+pub fn lowest(world: &World) -> f64 {
+    scene_dynamic(world)
+        .into_iter()
         .map(|i| world.pose(i)[2][3])
         .fold(f64::INFINITY, f64::min)
 }
@@ -92,9 +104,7 @@ pub fn evaluate(
 ) -> Vec<CheckResult> {
     let s = &scene.spec;
     let names: Vec<&str> = world.bodies.iter().map(|b| b.name.as_str()).collect();
-    let dynamic: Vec<usize> = (0..world.bodies.len())
-        .filter(|&i| world.bodies[i].kind == BodyKind::Dynamic)
-        .collect();
+    let dynamic = scene_dynamic(world);
     let mut checks = Vec::new();
     if !s.tasks.is_empty() {
         let done = ctrl.done();

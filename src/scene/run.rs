@@ -133,6 +133,7 @@ pub fn add_hand(
                 &a.servos(model),
                 m,
                 r,
+                Some(carried_root(model, material.density)),
             )
         }
     }
@@ -148,6 +149,23 @@ pub fn add_hand(
         items.push((p, Arc::new(h.hand.palm.mesh.clone()), spec.color));
     }
     Ok(Some(h))
+}
+
+/// The carried root of an actuated hand in a scene (the palm moves): mass
+/// 1000 × the hand's links' (solid, at `density`), a ball of the palm's
+/// size — heavy enough that what the fingers hold barely moves it against
+/// its weld to the palm.
+fn carried_root(model: &crate::model::hand::Hand, density: f64) -> (f64, f64) {
+    let (lo, hi) = model.palm.mesh.bbox();
+    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max).max(1e-3);
+    let links: f64 = model
+        .fingers
+        .iter()
+        .flat_map(|f| f.links.iter())
+        .map(|l| l.mesh.signed_volume().abs())
+        .sum();
+    let m = (1000.0 * density * links).max(1e-3);
+    (m, 0.5 * size)
 }
 
 /// Stage 4: the task list expanded into a controller; the start is checked

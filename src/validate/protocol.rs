@@ -70,15 +70,18 @@ pub struct Protocol {
     /// Stop a direction once its verdict is known: failed as soon as the
     /// object moved past `max_translation` or turned past
     /// `max_rotation_deg` (certain: the largest motion only grows); held once
-    /// it is at rest — its drift over the last `rest_window`, extrapolated
-    /// linearly over the rest of the push and multiplied by `rest_margin`,
-    /// keeps it inside both limits (a prediction; docs/validate.md gives how
-    /// often it disagreed with the full push).
+    /// it is at rest — it has moved at most `rest_fraction` of each limit,
+    /// and its drift over the last `rest_window`, extrapolated linearly over
+    /// the rest of the push and multiplied by `rest_margin`, keeps it there
+    /// (a prediction; docs/validate.md gives how often it disagreed with the
+    /// full push).
     pub decide_early: bool,
     /// The window of the rest test, s (0: never decide a success early).
     pub rest_window: f64,
     /// The margin of the rest test's extrapolation (≥ 1).
     pub rest_margin: f64,
+    /// The rest test holds the motion to this fraction of each limit (0–1].
+    pub rest_fraction: f64,
     /// Simulate the object's triangle mesh itself instead of its physics
     /// proxy (`simrun validate --exact`; see `physics::proxy`).
     pub exact_geometry: bool,
@@ -116,6 +119,7 @@ impl Default for Protocol {
             decide_early: true,
             rest_window: 0.1,
             rest_margin: 4.0,
+            rest_fraction: 0.5,
             exact_geometry: false,
             proxy_tolerance: 0.01,
         }
@@ -175,6 +179,9 @@ impl Protocol {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(FieldError::new(n, "must be finite and ≥ 0"));
             }
+        }
+        if !(self.rest_fraction > 0.0 && self.rest_fraction <= 1.0) {
+            return Err(FieldError::new("rest_fraction", "must be in (0, 1]"));
         }
         if !(self.rest_margin.is_finite() && self.rest_margin >= 1.0) {
             return Err(FieldError::new("rest_margin", "must be finite and ≥ 1"));

@@ -188,6 +188,7 @@ impl Validator<'_> {
                     &self.servos(),
                     m,
                     r,
+                    None,
                 )
             }
         };
@@ -336,16 +337,23 @@ impl Validator<'_> {
                 t.decided_at = Some(done as f64 * p.dt);
                 return t;
             }
-            // At rest: the drift over the last window, extrapolated over
-            // what is left of the push with a margin, stays inside both
-            // limits.
+            // At rest: far inside both limits, and the drift over the last
+            // window, extrapolated over what is left of the push with a
+            // margin, stays that far inside (measured: a point pinch turning
+            // slowly at 11.6° of 15° was called held, then tipped over).
             history.push(rel);
             if done >= window && window > 0 {
                 let (wt, wr) = motion(&history[done - window], &rel, p.length_unit);
                 let left = (n.push - done) as f64 / window as f64;
                 let m = p.rest_margin * left;
-                if t.translation + m * wt < p.max_translation
-                    && t.rotation_deg + m * wr < p.max_rotation_deg
+                let (lt, lr) = (
+                    p.rest_fraction * p.max_translation,
+                    p.rest_fraction * p.max_rotation_deg,
+                );
+                if t.translation <= lt
+                    && t.rotation_deg <= lr
+                    && t.translation + m * wt < lt
+                    && t.rotation_deg + m * wr < lr
                 {
                     t.decided_at = Some(done as f64 * p.dt);
                     t.success = true;

@@ -1,0 +1,150 @@
+//! A case whose answer is known, to tell which engine is nearer the truth
+//! on sustained pushes (BENCHMARKS.md): a ball pinched between two pads.
+//!
+//! A ball (radius `r`, density ρ, mass `m`) floats between two flat pads
+//! (boxes 2 m tall, free to slide along x only, not to turn), each pressed against it
+//! with a constant force `N`; gravity off; friction μ. After `settle`, a
+//! constant force `F` along +z acts on the ball's centre. Coulomb friction
+//! with rigid bodies: the two contacts resist up to `2μN` together, and
+//! their torques about the centre cancel (opposite points, equal forces),
+//! so the ball neither rolls nor slides while `F ≤ 2μN` (displacement 0),
+//! and slides with acceleration `(F − 2μN) / m` otherwise.
+//! Units: metres, kilograms, seconds, newtons.
+
+use super::{BodyKind, Material, World, WorldSettings};
+use crate::model::kinematics::translation;
+use crate::model::shape::{ConvexPiece, ConvexShape};
+
+/// The case's settings (SI).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PinchedBall {
+    /// Ball radius, m.
+    pub radius: f64,
+    /// Ball density, kg/m³.
+    pub density: f64,
+    /// Force pressing each pad, N.
+    pub normal_force: f64,
+    /// Friction coefficient (ball and pads).
+    pub mu: f64,
+    /// Force on the ball along +z after the settle, N.
+    pub push: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Solver iterations.
+    pub solver_iterations: usize,
+    /// Time pressed before the push, s.
+    pub settle: f64,
+    /// Time pushed, s.
+    pub duration: f64,
+}
+
+impl Default for PinchedBall {
+    /// A 3 cm ball of water density (0.113 kg) pressed by 1 N per pad at
+    /// μ 0.5 (it resists 1 N), pushed with 0.5 N, at the validation's 120 Hz
+    /// and 4 iterations.
+    fn default() -> Self {
+        PinchedBall {
+            radius: 0.03,
+            density: 1000.0,
+            normal_force: 1.0,
+            mu: 0.5,
+            push: 0.5,
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+            settle: 0.25,
+            duration: 1.0,
+        }
+    }
+}
+
+/// What the case measured, with the rigid-Coulomb answer.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PinchedBallResult {
+    /// Ball mass, kg.
+    pub mass: f64,
+    /// The ball's displacement along z over the push, m.
+    pub displacement: f64,
+    /// Its acceleration along z over the push's second half (velocity
+    /// change ÷ time: past the onset of sliding), m/s².
+    pub acceleration: f64,
+    /// The answer: `max(0, F − 2μN) / m`, m/s².
+    pub expected_acceleration: f64,
+}
+
+impl PinchedBall {
+    /// Runs the case in rapier (our engine, the validation's settings).
+    pub fn run(&self) -> Result<PinchedBallResult, super::Watchdog> {
+        let mut w = World::new(WorldSettings {
+            gravity: [0.0; 3],
+            dt: self.dt,
+            solver_iterations: self.solver_iterations,
+            bounds: ([-10.0; 3], [10.0; 3]),
+            max_speed: 1000.0,
+            contact_recycling: false,
+            warmstart: 1.0,
+        });
+        let mat = Material {
+            density: self.density,
+            friction: self.mu,
+            restitution: 0.0,
+            angular_damping: 0.0,
+            mass: None,
+        };
+        let r = self.radius;
+        let ball = w
+            .add_pieces(
+                "ball",
+                &[ConvexPiece {
+                    shape: ConvexShape::Ball { radius: r },
+                    pose: crate::model::kinematics::IDENTITY,
+                }],
+                &crate::model::kinematics::IDENTITY,
+                BodyKind::Dynamic,
+                mat,
+            )
+            .expect("a ball");
+        // Pads: 2 cm thick, 8r wide, 2 m tall (the ball slides on them for
+        // the whole push), their faces touching the ball.
+        let half = [0.01, 4.0 * r, 1.0];
+        let mut pads = Vec::new();
+        for s in [1.0, -1.0] {
+            let id = w
+                .add_pieces(
+                    if s > 0.0 { "pad+x" } else { "pad-x" },
+                    &[ConvexPiece {
+                        shape: ConvexShape::Cuboid { half },
+                        pose: crate::model::kinematics::IDENTITY,
+                    }],
+                    &translation(s * (r + half[0]), 0.0, 0.0),
+                    BodyKind::Dynamic,
+                    mat,
+                )
+                .expect("a pad");
+            w.restrict(id, [true, false, false], false);
+            w.set_force(id, [-s * self.normal_force, 0.0, 0.0]);
+            pads.push(id);
+        }
+        let steps = |t: f64| (t / self.dt).round() as usize;
+        for _ in 0..steps(self.settle) {
+            w.step()?;
+        }
+        let z0 = w.pose(ball)[2][3];
+        w.set_force(ball, [0.0, 0.0, self.push]);
+        let n = steps(self.duration);
+        let mut v_mid = 0.0;
+        for k in 0..n {
+            w.step()?;
+            if k + 1 == n / 2 {
+                v_mid = w.velocity(ball).0[2];
+            }
+        }
+        let d = w.pose(ball)[2][3] - z0;
+        let m = w.mass(ball);
+        Ok(PinchedBallResult {
+            mass: m,
+            displacement: d,
+            acceleration: (w.velocity(ball).0[2] - v_mid) / ((n - n / 2) as f64 * self.dt),
+            expected_acceleration: (self.push - 2.0 * self.mu * self.normal_force).max(0.0) / m,
+        })
+    }
+}
