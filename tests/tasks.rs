@@ -365,7 +365,13 @@ fn the_actuated_hand_carries_what_it_is_strong_enough_to_hold() {
         .replace("default_effort: 20.0", "default_effort: 1.0")
         .replace("\"../hands/", &format!("\"{}/", repo("hands")));
     let f = write(&d, "weak.ron", &weak);
-    let (code, _, _) = simrun(&["run", &f, "--out", d.join("weak").to_str().unwrap(), "--no-render"]);
+    let (code, _, _) = simrun(&[
+        "run",
+        &f,
+        "--out",
+        d.join("weak").to_str().unwrap(),
+        "--no-render",
+    ]);
     assert_ne!(code, 0);
     let r = result(&d.join("weak"));
     assert_eq!(r["passed"], false);

@@ -626,12 +626,13 @@ fn reorthonormal(mut m: Mat4) -> Mat4 {
     m
 }
 
-/// The fast path (object proxy, early decisions) gives the verdicts of the
-/// exact mesh run to the end on the pinch control (a failing and a holding
-/// hand), every early decision is reported with its moment, and `--exact`
-/// reports the triangle mesh.
+/// Early decisions give the verdicts of pushes run to the end on the pinch
+/// control (a failing and a holding hand; the point pinch's slow turn along
+/// +y is no early "held"), every early decision is reported with its
+/// moment; a 12-triangle box is simulated as its mesh (fewer triangles than
+/// `proxy_min_triangles`), and `--exact` says so too.
 #[test]
-fn early_decisions_and_the_proxy_keep_the_controls_verdicts() {
+fn early_decisions_keep_the_controls_verdicts() {
     let d = tmp("fast");
     let boxm = d.join("box.stl");
     grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
@@ -642,7 +643,7 @@ fn early_decisions_and_the_proxy_keep_the_controls_verdicts() {
     let full = write(
         &d,
         "full.ron",
-        "(length_unit: 100.0, mu: 0.5, decide_early: false, exact_geometry: true)",
+        "(length_unit: 100.0, mu: 0.5, decide_early: false)",
     );
     let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
     for (tip, name) in [(SPHERE_TIP, "points"), (PAD_TIP, "pads")] {
@@ -664,12 +665,15 @@ fn early_decisions_and_the_proxy_keep_the_controls_verdicts() {
         let f = run(&fast, &[], &format!("{name}-fast.json"));
         let x = run(&full, &[], &format!("{name}-full.json"));
         let e = run(&fast, &["--exact"], &format!("{name}-exact.json"));
-        // A box is convex: its hull, 8 vertices, no deviation.
-        assert_eq!(f["object_proxy"]["kind"], "hull", "{}", f["object_proxy"]);
-        assert_eq!(f["object_proxy"]["vertices"], 8);
-        assert!(f["object_proxy"]["deviation"].as_f64().unwrap() < 1e-12);
-        assert_eq!(x["object_proxy"]["kind"], "exact");
+        // 12 triangles: the mesh itself, the reason given.
+        assert_eq!(f["object_proxy"]["kind"], "exact", "{}", f["object_proxy"]);
+        let why = f["object_proxy"]["reason"].as_str().unwrap();
+        assert!(why.contains("12 triangles"), "{why}");
         assert_eq!(e["object_proxy"]["kind"], "exact");
+        assert!(e["object_proxy"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("exact geometry"));
         let (tf, tx) = (
             f["grasps"][0]["tests"].as_array().unwrap(),
             x["grasps"][0]["tests"].as_array().unwrap(),

@@ -114,8 +114,12 @@ impl<'a> Validator<'a> {
 
     /// The protocol (the proxy is rebuilt when its geometry settings change).
     pub fn protocol(mut self, p: Protocol) -> Self {
-        if (p.exact_geometry, p.proxy_tolerance)
-            != (self.protocol.exact_geometry, self.protocol.proxy_tolerance)
+        if (p.exact_geometry, p.proxy_tolerance, p.proxy_min_triangles)
+            != (
+                self.protocol.exact_geometry,
+                self.protocol.proxy_tolerance,
+                self.protocol.proxy_min_triangles,
+            )
         {
             self.proxy = proxy_for(self.object, &p);
         }
@@ -297,6 +301,16 @@ pub fn proxy_report(px: &Proxy, length_unit: f64) -> serde_json::Value {
 fn proxy_for(object: &TriMesh, p: &Protocol) -> Proxy {
     if p.exact_geometry {
         Proxy::exact(object, p.proxy_tolerance, "exact geometry asked for")
+    } else if object.triangles.len() < p.proxy_min_triangles {
+        Proxy::exact(
+            object,
+            p.proxy_tolerance,
+            &format!(
+                "{} triangles, fewer than proxy_min_triangles ({}): the mesh is as cheap",
+                object.triangles.len(),
+                p.proxy_min_triangles
+            ),
+        )
     } else {
         Proxy::of(object, p.proxy_tolerance)
     }

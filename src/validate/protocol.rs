@@ -88,6 +88,11 @@ pub struct Protocol {
     /// The proxy may deviate from the mesh by this fraction of the object's
     /// size (the largest side of its bounding box); over it, the mesh itself.
     pub proxy_tolerance: f64,
+    /// Meshes with fewer triangles are simulated as they are: their contacts
+    /// cost little, and a proxy would only change them (measured: a 12-
+    /// triangle box as its 8-vertex hull let actuated pads press 18 % over
+    /// their effort limit, and a point pinch hold a push it fails as a mesh).
+    pub proxy_min_triangles: usize,
 }
 
 impl Default for Protocol {
@@ -122,6 +127,7 @@ impl Default for Protocol {
             rest_fraction: 0.5,
             exact_geometry: false,
             proxy_tolerance: 0.01,
+            proxy_min_triangles: 256,
         }
     }
 }
