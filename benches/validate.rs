@@ -59,8 +59,8 @@ fn main() {
             Some(4),
         ));
     }
-    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core | directions early ≠ full | grasps fast ≠ exact full (first 5) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core | directions default ≠ full | grasps default ≠ exact full (first 5) | with rest decisions: grasps/s per core | directions ≠ full |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let spec = ConeSpec {
         model: ContactModel::Pf,
         edges: 8,
@@ -117,14 +117,42 @@ fn main() {
                 .spec(spec)
                 .drive(drive);
             let out = validate_all(&v, &grasps, 2);
-            // The early decisions against full pushes (same proxy), and the
-            // fast path against the exact mesh run to the end (before issue
-            // 23), on the first 5.
+            // The early decisions (the default's certain failures, and the
+            // opt-in rest decisions) against full pushes (same proxy), and
+            // the default against the exact mesh run to the end (before
+            // issue 23), on the first 5.
             let full = v.clone().protocol(Protocol {
                 decide_early: false,
                 ..v.protocol.clone()
             });
             let late = validate_all(&full, &grasps, 2);
+            let rest = v.clone().protocol(Protocol {
+                rest_window: 0.1,
+                ..v.protocol.clone()
+            });
+            let rested = validate_all(&rest, &grasps, 2);
+            let count = |a: &[grasplab::validate::GraspOutcome],
+                         b: &[grasplab::validate::GraspOutcome]|
+             -> usize {
+                a.iter()
+                    .zip(b)
+                    .map(|(a, b)| {
+                        a.tests
+                            .iter()
+                            .zip(&b.tests)
+                            .filter(|(x, y)| x.success != y.success)
+                            .count()
+                    })
+                    .sum()
+            };
+            let rest_differ = count(&rested, &late);
+            let rest_n = timed.min(grasps.len());
+            let mut tr = Vec::new();
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                let _ = validate_all(&rest, &grasps[..rest_n], 1);
+                tr.push(t0.elapsed().as_secs_f64());
+            }
             let differ: usize = out
                 .iter()
                 .zip(&late)
@@ -168,7 +196,7 @@ fn main() {
             let sum = Summary::of(&out);
             let (m1, m2) = (median(t1), median(t2));
             println!(
-            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} | {differ} of {} | {exact_differ} of {} |",
+            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} | {differ} of {} | {exact_differ} of {} | {:.2} | {rest_differ} of {} |",
             hand.name,
             Path::new(o).file_stem().unwrap().to_string_lossy(),
             out.len(),
@@ -183,7 +211,9 @@ fn main() {
             m1 / m2,
             few.len() as f64 / m1,
             6 * out.len(),
-            ex.len()
+            ex.len(),
+            rest_n as f64 / median(tr).max(1e-9),
+            6 * out.len()
         );
         }
     }
@@ -335,7 +365,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
             let inv = grasplab::model::kinematics::inverse(&g.palm);
             js.push(serde_json::json!({"object_in_palm": inv, "joints": joints}));
         }
-        let mj = |early: bool| -> (Vec<bool>, f64) {
+        let mj = |early: bool, rest: bool| -> (Vec<bool>, f64) {
             let job = serde_json::json!({
                 "model": std::fs::canonicalize(c.mjcf).unwrap(),
                 "drop_equalities": c.drop_eq,
@@ -355,7 +385,8 @@ fn peer(grasps_wanted: usize, reps: usize) {
                     "kv": 20.0,
                     "armature": p.armature,
                     "decide_early": early,
-                    "rest_window_steps": p.steps(p.rest_window),
+                    "rest_window_steps": if rest { p.steps(0.1) } else { 0 },
+                    "rest_after_steps": p.steps(p.rest_after),
                     "rest_margin": p.rest_margin,
                     "rest_fraction": p.rest_fraction,
                 },
@@ -384,26 +415,37 @@ fn peer(grasps_wanted: usize, reps: usize) {
             }
             (verdicts, median(ts))
         };
-        let (mj_full, t_full) = mj(false);
-        let (mj_early, t_early) = mj(true);
+        let (mj_full, t_full) = mj(false, false);
+        let (mj_early, t_early) = mj(true, false);
+        let (mj_rest, t_rest) = mj(true, true);
         let count = |v: &[bool]| v.iter().filter(|&&x| x).count();
         row("MuJoCo", "full pushes", count(&mj_full), t_full, n);
-        row("MuJoCo", "early decisions", count(&mj_early), t_early, n);
+        row("MuJoCo", "failures stop", count(&mj_early), t_early, n);
+        row(
+            "MuJoCo",
+            "failures stop, rest decisions",
+            count(&mj_rest),
+            t_rest,
+            n,
+        );
         let ours: Vec<bool> = out_fast.iter().map(|g| g.success).collect();
         let before: Vec<bool> = out_exact.iter().map(|g| g.success).collect();
-        agreement.push((c.name, ours, before, mj_full, mj_early));
+        let rested: Vec<bool> = out_rest.iter().map(|g| g.success).collect();
+        agreement.push((c.name, ours, before, mj_full, mj_early, rested, mj_rest));
     }
     println!();
     println!(
         "| case | pair | both hold | both fail | only the first holds | only the second holds |"
     );
     println!("|---|---|---|---|---|---|");
-    for (name, ours, before, mj_full, mj_early) in &agreement {
+    for (name, ours, before, mj_full, mj_early, rested, mj_rest) in &agreement {
         for (pair, a, b) in [
             ("simrun default vs MuJoCo full", ours, mj_full),
             ("simrun exact full vs MuJoCo full", before, mj_full),
             ("simrun default vs simrun exact full", ours, before),
-            ("MuJoCo early vs MuJoCo full", mj_early, mj_full),
+            ("MuJoCo failures stop vs MuJoCo full", mj_early, mj_full),
+            ("simrun rest decisions vs simrun default", rested, ours),
+            ("MuJoCo rest decisions vs MuJoCo full", mj_rest, mj_full),
         ] {
             let k = |x: bool, y: bool| {
                 a.iter()

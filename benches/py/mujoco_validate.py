@@ -10,7 +10,7 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
   protocol         dt, close_steps, settle_steps, push_steps, acceleration
                    (m/s^2), max_translation (m), max_rotation_deg, mu,
                    density (kg/m^3), kp, kv, armature, decide_early,
-                   rest_window_steps, rest_margin, rest_fraction
+                   rest_window_steps, rest_after_steps, rest_margin, rest_fraction
   grasps           [{object_in_palm: 4x4 row-major, joints: {name: [pre, closed]}}]
 
 The hand: the file's actuators are replaced by one position servo per hinge
@@ -180,7 +180,7 @@ def main():
                     decided, ok = done * p["dt"], False
                     break
                 hist.append(rel)
-                if window > 0 and done >= window:
+                if window > 0 and done >= window and done >= p["rest_after_steps"]:
                     wt, wr = motion(hist[done - window], rel)
                     m = p["rest_margin"] * (push - done) / window
                     lt = p["rest_fraction"] * p["max_translation"]

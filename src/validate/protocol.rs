@@ -70,14 +70,20 @@ pub struct Protocol {
     /// Stop a direction once its verdict is known: failed as soon as the
     /// object moved past `max_translation` or turned past
     /// `max_rotation_deg` (certain: the largest motion only grows); held once
-    /// it is at rest — it has moved at most `rest_fraction` of each limit,
+    /// it is at rest, `rest_after` into the push or later — it has moved at
+    /// most `rest_fraction` of each limit,
     /// and its drift over the last `rest_window`, extrapolated linearly over
     /// the rest of the push and multiplied by `rest_margin`, keeps it there
     /// (a prediction; docs/validate.md gives how often it disagreed with the
     /// full push).
     pub decide_early: bool,
-    /// The window of the rest test, s (0: never decide a success early).
+    /// The window of the rest test, s (0, the default: never decide a
+    /// success early — verdicts are then those of full pushes exactly;
+    /// 0.1 s makes held grasps ≈ 4× faster at a measured cost: 1 of 270
+    /// directions called held broke free later, docs/validate.md).
     pub rest_window: f64,
+    /// No rest decision before this long into the push, s.
+    pub rest_after: f64,
     /// The margin of the rest test's extrapolation (≥ 1).
     pub rest_margin: f64,
     /// The rest test holds the motion to this fraction of each limit (0–1].
@@ -122,7 +128,8 @@ impl Default for Protocol {
             armature: 0.01,
             armature_prismatic: 0.01,
             decide_early: true,
-            rest_window: 0.1,
+            rest_window: 0.0,
+            rest_after: 0.5,
             rest_margin: 4.0,
             rest_fraction: 0.5,
             exact_geometry: false,
@@ -181,6 +188,7 @@ impl Protocol {
             ("armature", self.armature),
             ("armature_prismatic", self.armature_prismatic),
             ("rest_window", self.rest_window),
+            ("rest_after", self.rest_after),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(FieldError::new(n, "must be finite and ≥ 0"));

@@ -310,6 +310,7 @@ impl Validator<'_> {
         let s0 = sh.relative(&w, obj);
         let begin = n.close + n.settle;
         let window = p.steps(p.rest_window);
+        let after = p.steps(p.rest_after);
         let mut history = vec![s0];
         let path = Path {
             palm,
@@ -337,12 +338,15 @@ impl Validator<'_> {
                 t.decided_at = Some(done as f64 * p.dt);
                 return t;
             }
-            // At rest: far inside both limits, and the drift over the last
-            // window, extrapolated over what is left of the push with a
-            // margin, stays that far inside (measured: a point pinch turning
-            // slowly at 11.6° of 15° was called held, then tipped over).
+            // At rest, from `rest_after` into the push on: far inside both
+            // limits, and the drift over the last window, extrapolated over
+            // what is left of the push with a margin, stays that far inside
+            // (measured: a point pinch turning slowly at 11.6° of 15° was
+            // called held, then tipped over; rook grasps at rest 0.1–0.22 s
+            // into the push broke free at 0.11–0.38 s — of 112 failures on
+            // one set, the latest began 0.73 s in).
             history.push(rel);
-            if done >= window && window > 0 {
+            if done >= window && window > 0 && done >= after {
                 let (wt, wr) = motion(&history[done - window], &rel, p.length_unit);
                 let left = (n.push - done) as f64 / window as f64;
                 let m = p.rest_margin * left;
