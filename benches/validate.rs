@@ -326,8 +326,26 @@ fn peer(grasps_wanted: usize, reps: usize) {
         let held = |o: &[grasplab::validate::GraspOutcome]| o.iter().filter(|g| g.success).count();
         row(
             "simrun",
-            "default (proxy, early decisions)",
+            "default (proxy, failures stop)",
             held(&out_fast),
+            median(ts),
+            n,
+        );
+        let rest = Validator::new(&hand, &object).protocol(Protocol {
+            rest_window: 0.1,
+            ..Default::default()
+        });
+        let mut ts = Vec::new();
+        let mut out_rest = Vec::new();
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            out_rest = validate_all(&rest, &grasps, 1);
+            ts.push(t0.elapsed().as_secs_f64());
+        }
+        row(
+            "simrun",
+            "proxy, failures stop, rest decisions",
+            held(&out_rest),
             median(ts),
             n,
         );
