@@ -645,6 +645,11 @@ fn early_decisions_keep_the_controls_verdicts() {
         "full.ron",
         "(length_unit: 100.0, mu: 0.5, decide_early: false)",
     );
+    let rest = write(
+        &d,
+        "rest.ron",
+        "(length_unit: 100.0, mu: 0.5, rest_window: 0.1)",
+    );
     let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
     for (tip, name) in [(SPHERE_TIP, "points"), (PAD_TIP, "pads")] {
         let h = write(&d, &format!("{name}.ron"), &gripper(tip));
@@ -683,16 +688,34 @@ fn early_decisions_keep_the_controls_verdicts() {
             // Run to the end: no decision moment; decided early: before
             // the push's 1 s ended, and a failure over a limit.
             assert_eq!(c["decided_at"], Value::Null);
+            // By default only failures are decided early (rest decisions
+            // are opt-in).
             if let Some(at) = a["decided_at"].as_f64() {
                 assert!(at > 0.0 && at < 1.0, "{a}");
-                if a["success"] == false {
-                    assert!(
-                        a["translation"].as_f64().unwrap() >= 0.02
-                            || a["rotation_deg"].as_f64().unwrap() >= 15.0,
-                        "{a}"
-                    );
-                }
+                assert_eq!(a["success"], false, "{a}");
+                assert!(
+                    a["translation"].as_f64().unwrap() >= 0.02
+                        || a["rotation_deg"].as_f64().unwrap() >= 15.0,
+                    "{a}"
+                );
             }
+        }
+        // Opt-in rest decisions: held directions stop at rest, no sooner than
+        // `rest_after`, with the same verdicts here (the slow +y turn of the
+        // point pinch is not called held).
+        let r = run(&rest, &[], &format!("{name}-rest.json"));
+        let tr = r["grasps"][0]["tests"].as_array().unwrap();
+        for (a, c) in tr.iter().zip(tx) {
+            assert_eq!(a["success"], c["success"], "{name} (rest): {a} vs {c}");
+            if a["success"] == true {
+                let at = a["decided_at"].as_f64().unwrap_or(1.0);
+                assert!(at >= 0.5 - 1e-9, "{a}");
+            }
+        }
+        if name == "pads" {
+            assert!(tr
+                .iter()
+                .any(|t| t["decided_at"].as_f64().is_some_and(|x| x < 1.0)));
         }
         assert_eq!(f["grasps"][0]["success"], x["grasps"][0]["success"]);
         // Per-phase wall times are written.
