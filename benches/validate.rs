@@ -153,17 +153,7 @@ fn main() {
                 let _ = validate_all(&rest, &grasps[..rest_n], 1);
                 tr.push(t0.elapsed().as_secs_f64());
             }
-            let differ: usize = out
-                .iter()
-                .zip(&late)
-                .map(|(a, b)| {
-                    a.tests
-                        .iter()
-                        .zip(&b.tests)
-                        .filter(|(x, y)| x.success != y.success)
-                        .count()
-                })
-                .sum();
+            let differ = count(&out, &late);
             let exact = v.clone().protocol(Protocol {
                 decide_early: false,
                 exact_geometry: true,

@@ -349,15 +349,18 @@ fn the_actuated_hand_carries_what_it_is_strong_enough_to_hold() {
     let r = result(&d.join("tower"));
     let carries = r["carries"].as_array().unwrap();
     assert_eq!(carries.len(), 16);
-    for c in carries {
-        let grip: f64 = c["grip"]
+    // The carry's total normal force (the sum of its links' grip).
+    let grip = |c: &serde_json::Value| -> f64 {
+        c["grip"]
             .as_array()
             .unwrap()
             .iter()
             .map(|g| g[1].as_f64().unwrap())
-            .sum();
+            .sum()
+    };
+    for c in carries {
         let weight = c["weight"].as_f64().unwrap();
-        assert!(grip * 0.5 > weight, "{c}");
+        assert!(grip(c) * 0.5 > weight, "{c}");
     }
     // At 1 N·m: the blocks slip out.
     let weak = std::fs::read_to_string(repo("scenes/tower_actuated.ron"))
@@ -376,11 +379,5 @@ fn the_actuated_hand_carries_what_it_is_strong_enough_to_hold() {
     let r = result(&d.join("weak"));
     assert_eq!(r["passed"], false);
     let c = &r["carries"][0];
-    let grip: f64 = c["grip"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|g| g[1].as_f64().unwrap())
-        .sum();
-    assert!(grip * 0.5 < c["weight"].as_f64().unwrap(), "{c}");
+    assert!(grip(c) * 0.5 < c["weight"].as_f64().unwrap(), "{c}");
 }

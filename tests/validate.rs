@@ -20,6 +20,15 @@ fn tmp(name: &str) -> PathBuf {
     common::fresh_dir(&format!("val-{name}"))
 }
 
+/// The controls' 4 × 2 × 2 box (cm) as `dir/box.stl`; its path.
+fn box_stl(dir: &Path) -> String {
+    let f = dir.join("box.stl");
+    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
+        .write_stl(&f)
+        .unwrap();
+    f.display().to_string()
+}
+
 fn validate(args: &[&str], out: &Path) -> Value {
     let mut a = vec!["validate"];
     a.extend_from_slice(args);
@@ -71,11 +80,8 @@ const CM: &str = "(length_unit: 100.0, mu: 0.5)";
 #[test]
 fn a_point_pinch_fails_the_pushes_that_turn_it_about_its_contact_axis() {
     let d = tmp("pinch");
-    let boxm = d.join("box.stl");
-    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
-        .write_stl(&boxm)
-        .unwrap();
-    let b = boxm.to_str().unwrap();
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
     let proto = write(&d, "cm.ron", CM);
     let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
     let run = |tip: &str, name: &str| {
@@ -123,11 +129,8 @@ fn a_point_pinch_fails_the_pushes_that_turn_it_about_its_contact_axis() {
 #[test]
 fn pads_hold_every_direction_and_penetration_is_reported() {
     let d = tmp("pads");
-    let boxm = d.join("box.stl");
-    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
-        .write_stl(&boxm)
-        .unwrap();
-    let b = boxm.to_str().unwrap();
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
     let proto = write(&d, "cm.ron", CM);
     let h = write(&d, "pads.ron", &gripper(PAD_TIP));
     // Pads touch at q = 3.5; a second grasp is planted 1 mm (0.1 cm) inside.
@@ -211,11 +214,8 @@ fn friction_zero_fails_every_direction_of_a_planned_grasp_that_mu_half_holds() {
 #[test]
 fn bad_grasps_are_per_grasp_errors_and_bad_files_exit_2() {
     let d = tmp("bad");
-    let boxm = d.join("box.stl");
-    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
-        .write_stl(&boxm)
-        .unwrap();
-    let b = boxm.to_str().unwrap();
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
     let proto = write(&d, "cm.ron", CM);
     let h = write(&d, "pads.ron", &gripper(PAD_TIP));
     let lines = [
@@ -321,11 +321,8 @@ fn auc_is_the_mann_whitney_probability() {
 #[test]
 fn the_actuated_hand_holds_at_its_rated_effort_and_drops_at_one_percent() {
     let d = tmp("actuated");
-    let boxm = d.join("box.stl");
-    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
-        .write_stl(&boxm)
-        .unwrap();
-    let b = boxm.to_str().unwrap();
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
     // Pads rated 1 N (the hand file's `effort`); the 16 g box needs 0.16 N of
     // friction against the 1 g push, i.e. ≥ 0.16 N of squeeze per pad at μ 0.5.
     let h = write(&d, "pads.ron", &gripper_rated(PAD_TIP, "effort: 1.0,"));
@@ -428,11 +425,8 @@ const HINGED: &str = r#"(name: "hinged", palm: [(shape: Box(size: (4.0, 8.0, 1.0
 #[test]
 fn hinged_fingers_rated_1_nm_hold_and_at_1_percent_drop() {
     let d = tmp("hinged");
-    let boxm = d.join("box.stl");
-    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
-        .write_stl(&boxm)
-        .unwrap();
-    let b = boxm.to_str().unwrap();
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
     let h = write(&d, "hinged.ron", HINGED);
     let g = write(
         &d,
@@ -634,11 +628,8 @@ fn reorthonormal(mut m: Mat4) -> Mat4 {
 #[test]
 fn early_decisions_keep_the_controls_verdicts() {
     let d = tmp("fast");
-    let boxm = d.join("box.stl");
-    grasplab::model::TriMesh::cuboid(4.0, 2.0, 2.0)
-        .write_stl(&boxm)
-        .unwrap();
-    let b = boxm.to_str().unwrap();
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
     let fast = write(&d, "fast.ron", CM);
     let full = write(
         &d,

@@ -193,7 +193,7 @@ impl Validator<'_> {
         match c {
             Ok(c) => {
                 // The grip as the push begins (the same in every direction).
-                out.contacts = c.sh.as_ref().expect("closed").grip(&c.w, c.obj);
+                out.contacts = c.sh.grip(&c.w, c.obj);
                 let t0 = std::time::Instant::now();
                 for d in DIRECTIONS {
                     out.tests.push(self.push(&c, &palm, &pre, &closed, d));

@@ -199,12 +199,8 @@ impl Validator<'_> {
                 return Err(t);
             }
         };
-        let mut c = Closed {
-            w,
-            sh: None,
-            obj,
-            frames: Vec::new(),
-        };
+        let mut w = w;
+        let mut frames = Vec::new();
         let n = self.phase_steps();
         let path = Path {
             palm,
@@ -213,15 +209,14 @@ impl Validator<'_> {
             object: obj,
         };
         for k in 0..n.close + n.settle {
-            if let Err(e) = self.step(&mut c.w, &mut sh, &path, k, &mut c.frames) {
+            if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut frames) {
                 t.stopped = Some(e.to_string());
                 t.translation = f64::INFINITY;
                 t.rotation_deg = 180.0;
                 return Err(t);
             }
         }
-        c.sh = Some(sh);
-        Ok(c)
+        Ok(Closed { w, sh, obj, frames })
     }
 
     /// Steps per phase.
@@ -302,7 +297,7 @@ impl Validator<'_> {
             frames: c.frames.clone(),
         };
         let mut w = c.w.fork();
-        let mut sh = c.sh.clone().expect("closed");
+        let mut sh = c.sh.clone();
         let obj = c.obj;
         let n = self.phase_steps();
         let a = p.acceleration * p.length_unit;
@@ -402,8 +397,8 @@ struct PhaseSteps {
 pub(super) struct Closed {
     /// The world.
     pub w: World,
-    /// The hand (`None` only while closing).
-    pub sh: Option<SimHand>,
+    /// The hand.
+    pub sh: SimHand,
     /// The object's body id.
     pub obj: usize,
     /// Snapshots taken while closing.
