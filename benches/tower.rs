@@ -24,6 +24,19 @@ fn peak_rss_mb() -> Option<f64> {
 }
 
 fn measure(scene: &str, n: usize, warm: usize, no_render: bool) -> (f64, f64, u64) {
+    let (wall, sim, steps, _) = measure_with(scene, n, warm, no_render, |_| {});
+    (wall, sim, steps)
+}
+
+/// As [`measure`], with the loaded scene changed by `edit` first; also
+/// returns the result's checks (name → measured value).
+fn measure_with(
+    scene: &str,
+    n: usize,
+    warm: usize,
+    no_render: bool,
+    edit: impl Fn(&mut Scene),
+) -> (f64, f64, u64, Vec<(String, f64)>) {
     let out = std::env::temp_dir().join(format!("grasplab-bench-{}", std::process::id()));
     let opts = RunOptions {
         out: out.clone(),
@@ -36,9 +49,11 @@ fn measure(scene: &str, n: usize, warm: usize, no_render: bool) -> (f64, f64, u6
     let mut times = Vec::new();
     let mut sim = 0.0;
     let mut steps = 0;
+    let mut checks = Vec::new();
     for i in 0..warm + n {
         let t = Instant::now();
-        let loaded = Scene::load(Path::new(scene)).expect("scene loads");
+        let mut loaded = Scene::load(Path::new(scene)).expect("scene loads");
+        edit(&mut loaded);
         let passed = run(&loaded, &opts).expect("scene runs");
         let dt = t.elapsed().as_secs_f64();
         assert!(passed, "{scene} failed its checks");
@@ -47,12 +62,79 @@ fn measure(scene: &str, n: usize, warm: usize, no_render: bool) -> (f64, f64, u6
                 .unwrap();
         sim = r["sim_time_s"].as_f64().unwrap();
         steps = r["steps"].as_u64().unwrap();
+        checks = r["checks"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|c| {
+                        (
+                            c["name"].as_str().unwrap_or("?").to_string(),
+                            c["value"].as_f64().unwrap_or(f64::NAN),
+                        )
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
         if i >= warm {
             times.push(dt);
         }
     }
     let _ = std::fs::remove_dir_all(&out);
-    (median(times), sim, steps)
+    (median(times), sim, steps, checks)
+}
+
+/// Thesis Fig. 6.7 (scenes/falling_boxes.ron) with sleeping off and on,
+/// here and in MuJoCo from PyPI (benches/py/mujoco_falling_boxes.py: the same
+/// 500 boxes, sphere, floor, dt, friction and solver iterations), one process,
+/// `n` runs each, medians; MuJoCo's time is measured inside Python around
+/// `mj_step` (compile excluded). Skipped, saying so, without MuJoCo.
+fn falling_boxes_peer(n: usize) {
+    println!();
+    println!(
+        "| engine | sleeping | runs | median wall | lowest box centre | fastest body at the end |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for sleep in [false, true] {
+        let (wall, _, _, checks) = measure_with("scenes/falling_boxes.ron", n, 1, true, |s| {
+            s.spec.world.sleep = sleep
+        });
+        let get = |k: &str| checks.iter().find(|c| c.0 == k).map_or(f64::NAN, |c| c.1);
+        println!(
+            "| rapier (simrun run) | {} | {n} | {wall:.3} s | {:.3} (during the run) | {:.3} |",
+            if sleep { "on" } else { "off" },
+            get("none_below"),
+            get("all_at_rest")
+        );
+    }
+    let python = std::env::var("GRASPLAB_BENCH_PYTHON")
+        .unwrap_or_else(|_| "target/benchvenv/bin/python".into());
+    let out = std::process::Command::new(&python)
+        .args(["benches/py/mujoco_falling_boxes.py", &n.to_string()])
+        .output();
+    match out {
+        Ok(o) if o.status.success() => {
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("MuJoCo JSON");
+            for r in v["rows"].as_array().into_iter().flatten() {
+                println!(
+                    "| MuJoCo {} | {} | {n} | {:.3} s | {:.3} (at the end) | {:.3} |",
+                    v["mujoco"].as_str().unwrap_or("?"),
+                    if r["sleep"].as_bool() == Some(true) {
+                        "on"
+                    } else {
+                        "off"
+                    },
+                    r["median_s"].as_f64().unwrap_or(f64::NAN),
+                    r["lowest_z"].as_f64().unwrap_or(f64::NAN),
+                    r["max_speed"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+        }
+        _ => println!(
+            "grasplab: SKIPPED the MuJoCo falling boxes: {python} cannot run \
+             benches/py/mujoco_falling_boxes.py (python3 -m venv target/benchvenv && \
+             target/benchvenv/bin/pip install mujoco numpy)"
+        ),
+    }
 }
 
 fn main() {
@@ -72,6 +154,9 @@ fn main() {
             sim / wall,
             steps as f64 / wall
         );
+    }
+    if bench {
+        falling_boxes_peer(n);
     }
     if std::env::var("GRASPLAB_BENCH_FRAMES").is_ok_and(|v| v == "1") {
         let (wall, sim, _) = measure("scenes/tower.ron", 1, 0, false);

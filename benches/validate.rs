@@ -157,6 +157,7 @@ fn main() {
             let exact = v.clone().protocol(Protocol {
                 decide_early: false,
                 exact_geometry: true,
+                recycle_distance: 0.0,
                 ..v.protocol.clone()
             });
             let first = &grasps[..grasps.len().min(5)];
@@ -295,6 +296,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
         let exact = Validator::new(&hand, &object).protocol(Protocol {
             exact_geometry: true,
             decide_early: false,
+            recycle_distance: 0.0,
             ..Default::default()
         });
         let row = |engine: &str, setting: &str, held: usize, t: f64, count: usize| {
@@ -339,6 +341,23 @@ fn peer(grasps_wanted: usize, reps: usize) {
             median(ts),
             n,
         );
+        // simrun, the actuated drive (effort-limited servos, as MuJoCo's
+        // fingers are position servos), default protocol.
+        let act = Validator::new(&hand, &object).drive(Drive::Actuated);
+        let mut ts = Vec::new();
+        let mut out_act = Vec::new();
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            out_act = validate_all(&act, &grasps, 1);
+            ts.push(t0.elapsed().as_secs_f64());
+        }
+        row(
+            "simrun",
+            "actuated drive, default (proxy, failures stop)",
+            held(&out_act),
+            median(ts),
+            n,
+        );
         // simrun, exact and full (the verdicts of before; timed on 3).
         let out_exact = validate_all(&exact, &grasps, 2);
         let few = &grasps[..n.min(3)];
@@ -346,7 +365,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
         let _ = validate_all(&exact, few, 1);
         row(
             "simrun",
-            "exact mesh, full pushes",
+            "exact mesh, full pushes, no recycling",
             held(&out_exact),
             t0.elapsed().as_secs_f64(),
             few.len(),
@@ -439,15 +458,19 @@ fn peer(grasps_wanted: usize, reps: usize) {
         let ours: Vec<bool> = out_fast.iter().map(|g| g.success).collect();
         let before: Vec<bool> = out_exact.iter().map(|g| g.success).collect();
         let rested: Vec<bool> = out_rest.iter().map(|g| g.success).collect();
-        agreement.push((c.name, ours, before, mj_full, mj_early, rested, mj_rest));
+        let actuated: Vec<bool> = out_act.iter().map(|g| g.success).collect();
+        agreement.push((
+            c.name, ours, before, mj_full, mj_early, rested, mj_rest, actuated,
+        ));
     }
     println!();
     println!(
         "| case | pair | both hold | both fail | only the first holds | only the second holds |"
     );
     println!("|---|---|---|---|---|---|");
-    for (name, ours, before, mj_full, mj_early, rested, mj_rest) in &agreement {
+    for (name, ours, before, mj_full, mj_early, rested, mj_rest, actuated) in &agreement {
         for (pair, a, b) in [
+            ("simrun actuated vs MuJoCo full", actuated, mj_full),
             ("simrun default vs MuJoCo full", ours, mj_full),
             ("simrun exact full vs MuJoCo full", before, mj_full),
             ("simrun default vs simrun exact full", ours, before),

@@ -241,3 +241,82 @@ fn a_pinched_ball_holds_below_two_mu_n_and_slides_at_the_coulomb_rate_above() {
         "slides at (F − 2μN)/m: {r:?}"
     );
 }
+
+/// A 4 cm box landing on a floor and sliding under a tilted gravity
+/// (6 m/s² along x against μ 0.5 × 9.81 m/s²), built once in metres and once
+/// in centimetres; returns its position over time in metres.
+fn sliding_box(length_unit: f64) -> Vec<[f64; 3]> {
+    let u = length_unit;
+    let mut w = World::new(WorldSettings {
+        gravity: [6.0 * u, 0.0, -9.81 * u],
+        bounds: ([-10.0 * u; 3], [10.0 * u; 3]),
+        max_speed: 50.0 * u,
+        length_unit: u,
+        ..WorldSettings::cm()
+    });
+    let m = Material {
+        density: 1000.0 / (u * u * u),
+        ..MAT
+    };
+    let s = 0.01 * u;
+    add_box(
+        &mut w,
+        "floor",
+        [200.0 * s, 200.0 * s, 2.0 * s],
+        &translation(0.0, 0.0, -s),
+        BodyKind::Static,
+        m,
+    );
+    let b = add_box(
+        &mut w,
+        "box",
+        [4.0 * s, 4.0 * s, 4.0 * s],
+        &translation(0.0, 0.0, 2.5 * s),
+        BodyKind::Dynamic,
+        m,
+    );
+    (0..120)
+        .map(|_| {
+            w.step().unwrap();
+            let p = w.pose(b);
+            [p[0][3] / u, p[1][3] / u, p[2][3] / u]
+        })
+        .collect()
+}
+
+#[test]
+fn a_world_in_metres_moves_as_the_same_world_in_centimetres() {
+    // rapier's tolerances are set to the same physical values in any unit
+    // (`WorldSettings::length_unit`), so the two runs are the same motion up
+    // to rounding (measured: 9 µm apart after 0.63 m of sliding; with
+    // rapier's metre defaults in the metre world, as before, 4.7 cm apart).
+    let m = sliding_box(1.0);
+    let cm = sliding_box(100.0);
+    let worst = m
+        .iter()
+        .zip(&cm)
+        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-4,
+        "metre and centimetre runs differ by {worst} m"
+    );
+    // And the motion is Coulomb's: resting on the floor, sliding at
+    // (6 − 0.5 × 9.81) m/s² over the last half second.
+    let last = m.last().unwrap();
+    assert!(
+        (last[2] - 0.02).abs() < 2e-4,
+        "box centre at z = {} m",
+        last[2]
+    );
+    let (a, b) = (&m[59], &m[119]);
+    let (va, vb) = ((m[59][0] - m[58][0]) * 120.0, (b[0] - m[118][0]) * 120.0);
+    let acc = (vb - va) / 0.5;
+    let expected = 6.0 - 0.5 * 9.81;
+    assert!(
+        (acc - expected).abs() < 0.03 * expected,
+        "sliding at {acc} m/s², Coulomb gives {expected} (x from {} to {})",
+        a[0],
+        b[0]
+    );
+}

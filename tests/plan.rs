@@ -334,6 +334,53 @@ fn mjcf_and_urdf_of_one_hand_agree_and_mjcf_features_map() {
     }
 }
 
+#[test]
+fn coupled_fingers_close_along_their_coupling_and_plan_as_the_urdf_twin() {
+    // robot16.xml couples each finger's distal joint to its middle one
+    // (<equality joint polycoef="0 1 0 0 0">); robot16.urdf is the same hand
+    // with the distal joints free. Before the coupled sweep, the MJCF hand's
+    // CCD sweeps turned the distal links rigidly with the middle joint, every
+    // contact they found put the curling tip inside the object, and every
+    // grasp was the thumb against the palm (ε 0.015, 0 of 30 held).
+    let root = Path::new("hands/robot16");
+    let object = TriMesh::load(Path::new("objects/sphere.stl"), 0.009).unwrap();
+    let settings = PlanSettings {
+        attempts: 8,
+        grasps: 3,
+        steps: Some(4),
+        ..Default::default()
+    };
+    let mut best = Vec::new();
+    for file in ["robot16.urdf", "robot16.xml"] {
+        let hand = Hand::load(&root.join(file), Some(root)).unwrap();
+        let r = planner(&hand, &object, settings.clone()).run(2).unwrap();
+        assert!(r.grasps.len() >= 2, "{file}: {} grasps", r.grasps.len());
+        for g in &r.grasps {
+            // Every finger takes part, the coupled ones included.
+            assert_eq!(g.fingers_used.len(), 4, "{file}: {:?}", g.fingers_used);
+            assert_eq!(g.force_closure, Some(true), "{file}");
+        }
+        // The grasps hold in physics (the default protocol).
+        let v = grasplab::validate::Validator::new(&hand, &object);
+        let out = grasplab::validate::validate_all(&v, &r.grasps, 2);
+        let held = out.iter().filter(|o| o.success).count();
+        assert_eq!(
+            held,
+            r.grasps.len(),
+            "{file}: {held} of {} held",
+            r.grasps.len()
+        );
+        best.push(r.grasps[0].epsilon.unwrap());
+    }
+    // As good as the URDF's: ε within 15 % (measured: 0.256 vs 0.267 on 64 attempts).
+    assert!(
+        best[1] > 0.85 * best[0],
+        "ε MJCF {} vs URDF {}",
+        best[1],
+        best[0]
+    );
+}
+
 const MJCF_HEAD: &str =
     r#"<mujoco model="t"><worldbody><body name="palm"><geom type="box" size="0.01 0.05 0.05"/>"#;
 

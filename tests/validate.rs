@@ -641,6 +641,12 @@ fn early_decisions_keep_the_controls_verdicts() {
         "rest.ron",
         "(length_unit: 100.0, mu: 0.5, rest_window: 0.1)",
     );
+    // Every pair recomputed every step (no contact recycling in the pushes).
+    let fresh = write(
+        &d,
+        "fresh.ron",
+        "(length_unit: 100.0, mu: 0.5, recycle_distance: 0.0)",
+    );
     let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
     for (tip, name) in [(SPHERE_TIP, "points"), (PAD_TIP, "pads")] {
         let h = write(&d, &format!("{name}.ron"), &gripper(tip));
@@ -689,6 +695,23 @@ fn early_decisions_keep_the_controls_verdicts() {
                         || a["rotation_deg"].as_f64().unwrap() >= 15.0,
                     "{a}"
                 );
+            }
+        }
+        // Contact recycling (on by default, 0.1 mm) keeps every direction's
+        // verdict, and held objects move as much as with fresh contacts
+        // (within 0.1 mm).
+        let n = run(&fresh, &[], &format!("{name}-fresh.json"));
+        let tn = n["grasps"][0]["tests"].as_array().unwrap();
+        assert_eq!(n["protocol"]["recycle_distance"], 0.0);
+        assert_eq!(f["protocol"]["recycle_distance"], 0.0001);
+        for (a, c) in tf.iter().zip(tn) {
+            assert_eq!(a["success"], c["success"], "{name} (fresh): {a} vs {c}");
+            if a["success"] == true {
+                let (ta, tc) = (
+                    a["translation"].as_f64().unwrap(),
+                    c["translation"].as_f64().unwrap(),
+                );
+                assert!((ta - tc).abs() < 1e-4, "{name}: {ta} vs {tc} m");
             }
         }
         // Opt-in rest decisions: held directions stop at rest, no sooner than

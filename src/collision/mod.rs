@@ -33,5 +33,5 @@ pub use body::{ConvexBody, Piece};
 pub use environment::Environment;
 pub use obstacle::{Counters, Obstacle};
 pub use patches::MAX_PATCH_CORNERS;
-pub use sweep::{sweep, Hinge, SweepFlag, SweepOptions, SweepResult};
+pub use sweep::{sweep, sweep_path, Hinge, SweepFlag, SweepOptions, SweepResult};
 pub use target::{Target, TargetError};

@@ -23,7 +23,10 @@
 //! between the links of one finger is not tested, nor the palm against the
 //! rows attached to it (`Finger::palm_rows`, MuJoCo's parent–child rule).
 
-use super::{sweep, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions, Target};
+use super::{
+    sweep, sweep_path, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions,
+    SweepResult, Target,
+};
 use crate::geom::pose_of;
 use crate::model::hand::{Finger, JointProfile};
 use crate::model::kinematics::{JointKind, Mat4};
@@ -135,18 +138,7 @@ impl Search<'_> {
         let frames = self.finger.frames(self.palm, q);
         let (point, axis) = self.finger.chain.joint_axis(self.palm, q, ji);
         // The link group: up to the next actuated joint whose axis point differs.
-        let mut group_end = self.bodies.len();
-        for &jn in &self.act[j + 1..] {
-            let (pn, _) = self.finger.chain.joint_axis(self.palm, q, jn);
-            let d = ((pn[0] - point[0]).powi(2)
-                + (pn[1] - point[1]).powi(2)
-                + (pn[2] - point[2]).powi(2))
-            .sqrt();
-            if d > 1e-9 {
-                group_end = jn;
-                break;
-            }
-        }
+        let group_end = self.group_end(j, q);
         let moving: Vec<(&ConvexBody, _)> = (ji..group_end)
             .map(|k| (&self.bodies[k], pose_of(&frames[k])))
             .collect();
@@ -156,7 +148,14 @@ impl Search<'_> {
             slide: self.finger.chain.joints[ji].kind == JointKind::Prismatic,
         };
         let range = end - start;
-        let re = sweep(&moving, &hinge, range, self.env_for(ji), &self.opts.sweep);
+        let coupled = self.coupled_group(ji, group_end);
+        let run = |s: &Self, q: &[f64], span: f64, obstacle: &dyn Obstacle| -> SweepResult {
+            match &coupled {
+                Some(rows) => s.sweep_coupled(j, rows, q, start, span, obstacle),
+                None => sweep(&moving, &hinge, span, obstacle, &s.opts.sweep),
+            }
+        };
+        let re = run(self, q, range, self.env_for(ji));
         self.stats.ccd_sweeps += 1;
         self.stats.ccd_iterations += re.iterations as u64;
         self.stats.unconverged += u64::from(!re.converged);
@@ -168,13 +167,7 @@ impl Search<'_> {
         } else {
             1.0
         };
-        let ro = sweep(
-            &moving,
-            &hinge,
-            range * t_env,
-            self.target,
-            &self.opts.sweep,
-        );
+        let ro = run(self, q, range * t_env, self.target);
         self.stats.ccd_sweeps += 1;
         self.stats.ccd_iterations += ro.iterations as u64;
         self.stats.unconverged += u64::from(!ro.converged);
@@ -185,11 +178,16 @@ impl Search<'_> {
         if ro.flag == SweepFlag::TocFound {
             end_j = start + range * t_env * ro.t;
             q[j] = end_j;
-            // Rows that follow a mimic inside the swept group turn relative to it
-            // (the sweep moved them rigidly): they are tested at the real pose too.
-            let check_from = (ji + 1..group_end)
-                .find(|&k| self.finger.chain.joints[k].mimic.is_some())
-                .unwrap_or(group_end);
+            // Rows that follow a mimic inside a group swept rigidly (a
+            // prismatic coupling) turn relative to it: they are tested at the
+            // real pose too. A coupled group's sweep followed them exactly.
+            let check_from = if coupled.is_some() {
+                group_end
+            } else {
+                (ji + 1..group_end)
+                    .find(|&k| self.finger.chain.joints[k].mimic.is_some())
+                    .unwrap_or(group_end)
+            };
             if !self.out.iter().any(|c| c.q == *q) && self.distal_free(q, check_from) {
                 let contacts = finger_contacts(
                     self.finger,
@@ -218,6 +216,76 @@ impl Search<'_> {
 }
 
 impl Search<'_> {
+    /// The rows of the group `ji..group_end` when some of them follow `ji`
+    /// through a coupling (mimic) and every joint that moves with it is
+    /// revolute: `(row, rate of its joint per unit of the leader's)` for the
+    /// leader and its followers, base to tip. `None`: a rigid sweep is exact
+    /// (no follower) or the coupling is prismatic (swept rigidly, the
+    /// followers checked at the candidate pose).
+    fn coupled_group(&self, ji: usize, group_end: usize) -> Option<Vec<(usize, f64)>> {
+        let joints = &self.finger.chain.joints;
+        let mut rows = vec![(ji, 1.0)];
+        for (k, jk) in joints.iter().enumerate().take(group_end).skip(ji + 1) {
+            if let Some(m) = jk.mimic {
+                if m.joint == ji && m.multiplier != 0.0 {
+                    rows.push((k, m.multiplier));
+                }
+            }
+        }
+        let revolute = rows
+            .iter()
+            .all(|&(k, _)| joints[k].kind == JointKind::Revolute);
+        (rows.len() > 1 && revolute).then_some(rows)
+    }
+
+    /// The CCDTest of joint `j`'s group moving along its coupling: the
+    /// leader from `start` by `span`, its followers with it (forward
+    /// kinematics at every tested moment), against `obstacle`. The speed
+    /// bound of a body is `Σ |rate_i| · R_i` over the moving joints before
+    /// it, `R_i` the length of the chain from joint `i`'s axis point through
+    /// the later moving joints' axis points to the body's bounding sphere —
+    /// constant along the motion (each piece of it is rigid), so the bound
+    /// holds on the whole path.
+    fn sweep_coupled(
+        &self,
+        j: usize,
+        rows: &[(usize, f64)],
+        q: &[f64],
+        start: f64,
+        span: f64,
+        obstacle: &dyn Obstacle,
+    ) -> SweepResult {
+        let group_end = self.group_end(j, q);
+        let (ks, rates) = coupled_rates(self.finger, self.bodies, self.palm, q, rows, group_end);
+        let bodies: Vec<&ConvexBody> = ks.iter().map(|&k| &self.bodies[k]).collect();
+        let rates: Vec<f64> = rates.iter().map(|r| r * span.abs()).collect();
+        let at = |t: f64| {
+            let mut qq = q.to_vec();
+            qq[j] = start + span * t;
+            let f = self.finger.frames(self.palm, &qq);
+            ks.iter().map(|&k| pose_of(&f[k])).collect::<Vec<_>>()
+        };
+        sweep_path(&bodies, &at, &rates, obstacle, &self.opts.sweep)
+    }
+
+    /// The end of joint `j`'s link group at `q`: the next actuated joint
+    /// whose axis point differs from joint `j`'s (else the finger's end).
+    fn group_end(&self, j: usize, q: &[f64]) -> usize {
+        let ji = self.act[j];
+        let (point, _) = self.finger.chain.joint_axis(self.palm, q, ji);
+        for &jn in &self.act[j + 1..] {
+            let (pn, _) = self.finger.chain.joint_axis(self.palm, q, jn);
+            let d = ((pn[0] - point[0]).powi(2)
+                + (pn[1] - point[1]).powi(2)
+                + (pn[2] - point[2]).powi(2))
+            .sqrt();
+            if d > 1e-9 {
+                return jn;
+            }
+        }
+        self.bodies.len()
+    }
+
     /// The obstacles of row `k`: without the palm for the rows attached to it.
     fn env_for(&self, k: usize) -> &Environment {
         if k < self.finger.palm_rows {
@@ -242,12 +310,59 @@ impl Search<'_> {
     }
 }
 
+/// The rows of a coupled group that have pieces (`rows[0]` the leader, then
+/// its followers with their rates; the group ends before row `group_end`) and
+/// for each a bound on the speed of its points per unit of the leader's
+/// displacement anywhere on the coupled motion from `q`: `Σ |rate_i| · R_i`
+/// over the moving joints at or before the row, `R_i` the chain length from
+/// joint `i`'s axis point through the later moving joints' axis points to
+/// the row's bounding sphere (each piece of that chain is rigid, so the
+/// bound does not change along the motion).
+fn coupled_rates(
+    finger: &Finger,
+    bodies: &[ConvexBody],
+    palm: &Mat4,
+    q: &[f64],
+    rows: &[(usize, f64)],
+    group_end: usize,
+) -> (Vec<usize>, Vec<f64>) {
+    let frames = finger.frames(palm, q);
+    let pivots: Vec<(usize, f64, [f64; 3])> = rows
+        .iter()
+        .map(|&(k, c)| (k, c, finger.chain.joint_axis(palm, q, k).0))
+        .collect();
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let mut ks = Vec::new();
+    let mut rates = Vec::new();
+    for (k, b) in bodies.iter().enumerate().take(group_end).skip(rows[0].0) {
+        if b.is_empty() {
+            continue;
+        }
+        let c = b.world_center(&pose_of(&frames[k]));
+        let c = [c.x, c.y, c.z];
+        let before: Vec<&(usize, f64, [f64; 3])> = pivots.iter().filter(|p| p.0 <= k).collect();
+        let mut rate = 0.0;
+        for (i, p) in before.iter().enumerate() {
+            let mut r: f64 = before[i..].windows(2).map(|w| dist(w[0].2, w[1].2)).sum();
+            r += dist(before[before.len() - 1].2, c) + b.radius;
+            rate += p.1.abs() * r;
+        }
+        ks.push(k);
+        rates.push(rate);
+    }
+    (ks, rates)
+}
+
 /// `RecursiveCCDSearch(F, OBJ, J, ENV)`: the candidates of `finger` (palm at
 /// `palm`, joint profiles `profiles`, one per actuated joint) against `target`
 /// with obstacles `env`, in the deterministic order the recursion finds them.
-/// Fingers with mimic joints inside them are searched with the mimics at their
-/// leader's value only through FK (their sweeps are not exact rotations);
-/// hand files have none.
+/// A joint whose followers (mimic joints, MJCF `<equality joint>` couplings
+/// inside the finger) are in its link group sweeps along the coupling: the
+/// followers turn with it as forward kinematics places them (a
+/// prismatic coupling is swept rigidly and its followers checked at the
+/// candidate pose).
 pub fn recursive_ccd_search(
     finger: &Finger,
     bodies: &[ConvexBody],
@@ -281,4 +396,70 @@ pub fn recursive_ccd_search(
     }
     s.stats.candidates = s.out.len() as u64;
     (s.out, s.stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::hand::Hand;
+    use std::path::Path;
+
+    #[test]
+    fn the_coupled_speed_bound_holds_along_the_motion() {
+        // robot16.xml: each finger's distal joint follows its middle joint.
+        let hand = Hand::load(Path::new("hands/robot16/robot16.xml"), None).unwrap();
+        let mut checked = 0;
+        for f in &hand.fingers {
+            let bodies = finger_bodies(f);
+            let act = f.chain.actuated();
+            let palm = crate::model::kinematics::IDENTITY;
+            for (j, &ji) in act.iter().enumerate() {
+                let rows: Vec<(usize, f64)> = std::iter::once((ji, 1.0))
+                    .chain((ji + 1..f.chain.joints.len()).filter_map(|k| {
+                        f.chain.joints[k]
+                            .mimic
+                            .filter(|m| m.joint == ji)
+                            .map(|m| (k, m.multiplier))
+                    }))
+                    .collect();
+                if rows.len() < 2 {
+                    continue;
+                }
+                let q: Vec<f64> = act.iter().map(|&k| f.chain.joints[k].limits.0).collect();
+                let (ks, rates) = coupled_rates(f, &bodies, &palm, &q, &rows, bodies.len());
+                let (lo, hi) = f.chain.joints[ji].limits;
+                let n = 2000;
+                let at = |t: f64| {
+                    let mut qq = q.clone();
+                    qq[j] = lo + (hi - lo) * t;
+                    f.frames(&palm, &qq)
+                };
+                let mut prev = at(0.0);
+                for s in 1..=n {
+                    let cur = at(s as f64 / n as f64);
+                    let dt = (hi - lo) / n as f64;
+                    for (&k, &r) in ks.iter().zip(&rates) {
+                        let b = &bodies[k];
+                        // Points of the bounding sphere along its axes.
+                        for d in 0..6 {
+                            let mut p = b.center;
+                            p[d / 2] += if d % 2 == 0 { b.radius } else { -b.radius };
+                            let a = pose_of(&prev[k]) * crate::geom::v3(p);
+                            let c = pose_of(&cur[k]) * crate::geom::v3(p);
+                            let moved = (a - c).length();
+                            assert!(
+                                moved <= r * dt * (1.0 + 1e-9),
+                                "{} row {k}: moved {moved} > bound {}",
+                                f.name,
+                                r * dt
+                            );
+                        }
+                    }
+                    prev = cur;
+                }
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 3, "robot16.xml has three coupled fingers");
+    }
 }

@@ -108,6 +108,31 @@ pub fn sweep(
     opts: &SweepOptions,
 ) -> SweepResult {
     let bodies: Vec<&(&ConvexBody, Pose)> = bodies.iter().filter(|(b, _)| !b.is_empty()).collect();
+    let shapes: Vec<&ConvexBody> = bodies.iter().map(|(b, _)| *b).collect();
+    let rates: Vec<f64> = bodies
+        .iter()
+        .map(|(b, p)| hinge.reach(b, p) * angle.abs())
+        .collect();
+    let at = |t: f64| -> Vec<Pose> {
+        let m = hinge.motion(angle * t);
+        bodies.iter().map(|(_, p)| m * p).collect()
+    };
+    sweep_path(&shapes, &at, &rates, obstacle, opts)
+}
+
+/// The CCDTest for any motion: `at(t)` gives every body's world pose for
+/// `t ∈ [0, 1]`, and no point of body `i` moves faster than `rates[i]` per
+/// unit `t` anywhere on the path (the bound conservative advancement needs;
+/// a finger whose coupled joints turn together is such a path). The same
+/// advancement, stepping and bisection as [`sweep`], which is this with a
+/// rigid rotation. Bodies without pieces must be left out by the caller.
+pub fn sweep_path(
+    bodies: &[&ConvexBody],
+    at: &dyn Fn(f64) -> Vec<Pose>,
+    rates: &[f64],
+    obstacle: &dyn Obstacle,
+    opts: &SweepOptions,
+) -> SweepResult {
     if obstacle.is_empty() || bodies.is_empty() {
         return SweepResult {
             flag: SweepFlag::CollisionFree,
@@ -116,15 +141,11 @@ pub fn sweep(
             converged: true,
         };
     }
-    let at = |t: f64| -> Vec<Pose> {
-        let m = hinge.motion(angle * t);
-        bodies.iter().map(|(_, p)| m * p).collect()
-    };
     let hit = |poses: &[Pose]| {
         bodies
             .iter()
             .zip(poses)
-            .any(|((b, _), p)| obstacle.intersects(b, p))
+            .any(|(b, p)| obstacle.intersects(b, p))
     };
     if hit(&at(0.0)) {
         return SweepResult {
@@ -134,10 +155,6 @@ pub fn sweep(
             converged: true,
         };
     }
-    let rates: Vec<f64> = bodies
-        .iter()
-        .map(|(b, p)| hinge.reach(b, p) * angle.abs())
-        .collect();
     let mut t = 0.0;
     let mut it = 0;
     loop {
@@ -146,7 +163,7 @@ pub fn sweep(
         // Step each body could take safely; a far body's bound is cut off at the remaining sweep.
         let mut step = f64::INFINITY;
         let mut touching = false;
-        for (((b, _), p), r) in bodies.iter().zip(&poses).zip(&rates) {
+        for ((b, p), r) in bodies.iter().zip(&poses).zip(rates) {
             let cutoff = r * (1.0 - t);
             let d = obstacle.distance(b, p, cutoff);
             if d <= opts.touch {

@@ -82,6 +82,7 @@ impl PinchedBall {
             max_speed: 1000.0,
             contact_recycling: false,
             warmstart: 1.0,
+            length_unit: 1.0,
         });
         let mat = Material {
             density: self.density,

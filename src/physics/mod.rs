@@ -55,6 +55,15 @@ pub struct WorldSettings {
     /// Warm-start coefficient (default 1; 0 drops held objects: the grip is
     /// built up by warm-started impulses).
     pub warmstart: f64,
+    /// Length units per metre (100: centimetres; 1: metres). rapier's
+    /// tolerances are set to the same physical values in any unit — the
+    /// values its defaults give a centimetre world, where every measured
+    /// result of this project was made: speculative-contact margin 0.2 mm,
+    /// geometric slop 0.05 mm, penetration recovery at most 3 cm/s, speed
+    /// cap 4 m/s. (rapier's own metre defaults are 100× looser; a 2 cm
+    /// contact margin on a hand-sized object made metre-unit grasps slower
+    /// and less stable: BENCHMARKS.md, 2026-12-18 session 11.)
+    pub length_unit: f64,
 }
 
 impl WorldSettings {
@@ -70,6 +79,7 @@ impl WorldSettings {
             max_speed: 5000.0,
             contact_recycling: false,
             warmstart: 1.0,
+            length_unit: 100.0,
         }
     }
 }
@@ -274,6 +284,9 @@ impl World {
         world.integration_parameters.num_solver_iterations = settings.solver_iterations.max(1);
         world.integration_parameters.contact_recycling = settings.contact_recycling;
         world.integration_parameters.warmstart_coefficient = settings.warmstart;
+        // rapier's tolerances scale with its `length_unit` (1 = metres); a
+        // centimetre world's defaults are the physical values kept in any unit.
+        world.integration_parameters.length_unit = settings.length_unit / 100.0;
         World {
             world,
             settings,
@@ -598,6 +611,19 @@ impl World {
     /// The settings.
     pub fn settings(&self) -> &WorldSettings {
         &self.settings
+    }
+
+    /// Contact recycling from the next step on: a contact pair whose two
+    /// bodies moved less than `distance` (length units; translation plus
+    /// rotation arc) relative to each other since its last full update keeps
+    /// its points (their depths follow the motion) instead of running the
+    /// narrow phase again. 0 turns it off (every pair every step).
+    pub fn set_contact_recycling(&mut self, distance: f64) {
+        let ip = &mut self.world.integration_parameters;
+        ip.contact_recycling = distance > 0.0;
+        if distance > 0.0 {
+            ip.normalized_contact_recycle_distance = distance / ip.length_unit;
+        }
     }
 
     /// Sets rapier's contact softness (natural frequency, Hz; damping ratio)

@@ -146,6 +146,9 @@ fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
     if (0..3).any(|k| w.bounds.0[k] >= w.bounds.1[k]) {
         return bad("world.bounds", "each minimum must be below its maximum");
     }
+    if !(w.length_unit > 0.0) {
+        return bad("world.length_unit", "must be > 0 (length units per metre)");
+    }
     if !(w.max_speed > 0.0) {
         return bad("world.max_speed", "must be > 0");
     }

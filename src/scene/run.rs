@@ -58,6 +58,7 @@ pub fn build_world(scene: &Scene) -> Result<(World, Vec<DrawItem>), LoadError> {
         max_speed: w.max_speed,
         contact_recycling: w.contact_recycling,
         warmstart: w.warmstart,
+        length_unit: w.length_unit,
     });
     world.sleep = w.sleep;
     let mut items = Vec::with_capacity(scene.bodies.len());

@@ -81,10 +81,17 @@ pub struct WorldSpec {
     /// Warm-start coefficient (default 1).
     #[serde(default = "d_warm")]
     pub warmstart: f64,
+    /// Length units per metre (default 100: centimetres); rapier's contact
+    /// tolerances are set to the same physical values in any unit.
+    #[serde(default = "d_world_unit")]
+    pub length_unit: f64,
 }
 
 fn d_warm() -> f64 {
     1.0
+}
+fn d_world_unit() -> f64 {
+    100.0
 }
 
 /// One body.

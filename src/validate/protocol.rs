@@ -99,6 +99,12 @@ pub struct Protocol {
     /// triangle box as its 8-vertex hull let actuated pads press 18 % over
     /// their effort limit, and a point pinch hold a push it fails as a mesh).
     pub proxy_min_triangles: usize,
+    /// During the pushes (the hand holds still), a hand–object contact pair
+    /// keeps its contact points while the two bodies have moved less than
+    /// this relative to each other since the pair was last computed
+    /// (rapier's contact recycling; the points' depths follow the motion),
+    /// m. 0: every pair is recomputed every step. Closing always recomputes.
+    pub recycle_distance: f64,
 }
 
 impl Default for Protocol {
@@ -135,6 +141,7 @@ impl Default for Protocol {
             exact_geometry: false,
             proxy_tolerance: 0.01,
             proxy_min_triangles: 256,
+            recycle_distance: 0.0001,
         }
     }
 }
@@ -189,6 +196,7 @@ impl Protocol {
             ("armature_prismatic", self.armature_prismatic),
             ("rest_window", self.rest_window),
             ("rest_after", self.rest_after),
+            ("recycle_distance", self.recycle_distance),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(FieldError::new(n, "must be finite and ≥ 0"));

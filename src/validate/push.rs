@@ -35,6 +35,7 @@ impl Validator<'_> {
             max_speed: 100.0 * p.length_unit,
             contact_recycling: false,
             warmstart: 1.0,
+            length_unit: p.length_unit,
         })
     }
 
@@ -302,6 +303,7 @@ impl Validator<'_> {
         let n = self.phase_steps();
         let a = p.acceleration * p.length_unit;
         w.set_gravity(dir.map(|v| v * a));
+        w.set_contact_recycling(p.recycle_distance * p.length_unit);
         let s0 = sh.relative(&w, obj);
         let begin = n.close + n.settle;
         let window = p.steps(p.rest_window);
