@@ -171,8 +171,9 @@ pub struct SimHand {
     /// The actuated drive: per finger and row, the row's body and its joint
     /// (`None`: the kinematic drive).
     pub servos: Option<Vec<Vec<(usize, ArticulationJoint)>>>,
-    /// The actuated drive's articulation root (collider-less, at the palm).
-    pub base: Option<usize>,
+    /// The actuated drive's articulation roots, one per finger
+    /// (collider-less, at the palm; empty with the kinematic drive).
+    pub bases: Vec<usize>,
     /// Whether the root is carried (dynamic, welded to the palm) rather than
     /// placed at the palm each step (see [`SimHand::add_actuated`]).
     pub carried: bool,
@@ -277,7 +278,7 @@ impl SimHand {
             state,
             names,
             servos: None,
-            base: None,
+            bases: Vec::new(),
             carried: false,
         })
     }
@@ -321,26 +322,34 @@ impl SimHand {
         // gives a non-dynamic root no velocity), so fingers under a moving
         // palm would not drag a held object by friction; a dynamic root
         // pulled by the weld moves them with the palm's velocity.
-        let root = world.add_pieces(
-            &format!("{prefix}/base"),
-            &[],
-            &state.palm,
-            if carry.is_some() {
-                BodyKind::Dynamic
-            } else {
-                BodyKind::Kinematic
-            },
-            material,
-        )?;
-        if let Some((m, r)) = carry {
-            world.add_mass(root, m, r);
-            world.set_gravity_scale(root, 0.0);
-            world.weld(palm, root);
-        }
+        //
+        // Each finger is its own multibody on its own root: the fingers of a
+        // hand whose palm is driven do not move each other, and rapier's
+        // multibody cost grows with the square of its degrees of freedom
+        // (measured: one 16-DOF multibody spent 62 % of robot16's actuated
+        // validation building its mass matrix).
         let frames = hand.frames(&state);
         let mut links = Vec::new();
         let mut all = Vec::new();
+        let mut bases = Vec::new();
         for (f, fin) in hand.fingers.iter().enumerate() {
+            let root = world.add_pieces(
+                &format!("{prefix}/base/{}", fin.name),
+                &[],
+                &state.palm,
+                if carry.is_some() {
+                    BodyKind::Dynamic
+                } else {
+                    BodyKind::Kinematic
+                },
+                material,
+            )?;
+            if let Some((m, r)) = carry {
+                world.add_mass(root, m, r);
+                world.set_gravity_scale(root, 0.0);
+                world.weld(palm, root);
+            }
+            bases.push(root);
             let values = fin.chain.expand(&state.joints[f]);
             let mut ids = Vec::new();
             let mut rows = Vec::new();
@@ -409,7 +418,7 @@ impl SimHand {
             state,
             names,
             servos: Some(all),
-            base: Some(root),
+            bases,
             carried: carry.is_some(),
         })
     }
@@ -443,11 +452,11 @@ impl SimHand {
         if let Some(p) = self.palm {
             world.set_kinematic(p, &self.state.palm);
         }
-        if let Some(b) = self.base {
-            // The fingers follow the root at the start of the step, the
-            // palm's colliders during it: the fingers lead by one step. A
-            // carried root follows the palm through its weld.
-            if !self.carried {
+        // The fingers follow their roots at the start of the step, the
+        // palm's colliders during it: the fingers lead by one step. A carried
+        // root follows the palm through its weld.
+        if !self.carried {
+            for &b in &self.bases {
                 world.move_root(b, &self.state.palm);
             }
         }

@@ -128,7 +128,7 @@ impl Simulation {
             .map(|h| {
                 let mut ids: Vec<usize> = h.names.iter().map(|(_, id)| *id).collect();
                 ids.extend(h.palm);
-                ids.extend(h.base);
+                ids.extend(&h.bases);
                 ids.extend(h.links.iter().flatten().flatten());
                 ids.sort_unstable();
                 ids.dedup();
