@@ -20,7 +20,8 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn plan(args: &[&str], out: &Path) -> Value {
-    let mut a = vec!["plan"];
+    // Planning alone (physics in the loop has its own test).
+    let mut a = vec!["plan", "--no-validate"];
     a.extend_from_slice(args);
     let o = out.display().to_string();
     a.extend_from_slice(&["--json", &o]);
@@ -577,6 +578,7 @@ fn open_dataset_meshes_are_planned_on_with_a_warning_and_units_are_checked() {
     let out = d.join("p.json");
     let (code, _, err) = simrun(&[
         "plan",
+        "--no-validate",
         "--hand",
         "hands/three_finger.ron",
         "--object",
@@ -594,6 +596,7 @@ fn open_dataset_meshes_are_planned_on_with_a_warning_and_units_are_checked() {
     // An object 100× too small for the hand (cm hand, a mesh in metres).
     let (_, _, err) = simrun(&[
         "plan",
+        "--no-validate",
         "--hand",
         "hands/three_finger.ron",
         "--object",
@@ -667,4 +670,95 @@ fn an_approach_cone_keeps_every_palm_on_its_side_and_an_empty_cone_is_an_error()
         e.contains("no triangle") && e.contains("approach cone"),
         "{e}"
     );
+}
+
+#[test]
+fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
+    // The Three Finger hand on the rook: most of its planned force-closure
+    // grasps fail the disturbance test (27 % held, BENCHMARKS.md); with
+    // physics in the loop (the default) only those that hold come back, best
+    // robustness first.
+    let d = tmp("physics");
+    let run = |threads: &str, extra: &[&str], name: &str| {
+        let out = d.join(name);
+        let mut a = vec![
+            "plan",
+            "--hand",
+            "hands/three_finger.ron",
+            "--object",
+            "objects/rook.stl",
+            "--attempts",
+            "32",
+            "--grasps",
+            "3",
+            "--threads",
+            threads,
+            "--json",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        let (code, stdout, err) = simrun(&a);
+        assert_eq!(code, 0, "{stdout}\n{err}");
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        (v, stdout, err, out)
+    };
+    let (r, stdout, err, file) = run("2", &[], "p.json");
+    assert!(stdout.contains("physics (kinematic drive)"), "{stdout}");
+    // The centimetre hand's unit, inferred from its size and said so.
+    assert!(err.contains("length_unit 100"), "{err}");
+    let c = &r["validation"];
+    assert_eq!(c["drive"], "kinematic");
+    assert_eq!(c["protocol"]["length_unit"], 100.0);
+    let n = |k: &str| c[k].as_u64().unwrap();
+    let grasps = r["grasps"].as_array().unwrap();
+    assert_eq!(n("returned") as usize, grasps.len());
+    assert!(!grasps.is_empty() && grasps.len() <= 3);
+    assert!(n("candidates") >= n("validated") && n("validated") >= n("held"));
+    assert!(n("held") >= n("returned"));
+    let dropped: u64 = c["dropped"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(dropped, n("validated") - n("held"), "{c}");
+    assert!(dropped > 0, "some rook candidates fail: {c}");
+    // Ranked by robustness (in (0, 1]), ranks renumbered; ε kept.
+    let scores: Vec<f64> = grasps
+        .iter()
+        .map(|g| g["robustness"].as_f64().unwrap())
+        .collect();
+    assert!(scores.iter().all(|s| *s > 0.0 && *s <= 1.0), "{scores:?}");
+    assert!(scores.windows(2).all(|w| w[0] >= w[1]), "{scores:?}");
+    for (i, g) in grasps.iter().enumerate() {
+        assert_eq!(g["rank"], i as u64 + 1);
+        assert!(g["epsilon"].as_f64().unwrap() > 0.0);
+    }
+    // `simrun validate` with the same protocol agrees: every one holds.
+    let proto = write(&d, "cm.ron", "(length_unit: 100.0)");
+    let vout = d.join("v.json");
+    let (code, _, verr) = simrun(&[
+        "validate",
+        "--hand",
+        "hands/three_finger.ron",
+        "--object",
+        "objects/rook.stl",
+        "--grasps",
+        file.to_str().unwrap(),
+        "--protocol",
+        &proto,
+        "--json",
+        vout.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{verr}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&vout).unwrap()).unwrap();
+    assert_eq!(v["success_rate"], 1.0, "{}", v["grasps"]);
+    // The same result on one thread.
+    let (one, _, _, _) = run("1", &[], "p1.json");
+    assert_eq!(timeless(&one), timeless(&r));
+    // Planning alone: no validation, ε order, no scores.
+    let (alone, stdout, _, _) = run("2", &["--no-validate"], "alone.json");
+    assert!(!stdout.contains("physics"), "{stdout}");
+    assert_eq!(alone["validation"], Value::Null);
+    assert!(alone["grasps"][0].get("robustness").is_none());
 }

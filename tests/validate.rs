@@ -169,6 +169,7 @@ fn friction_zero_fails_every_direction_of_a_planned_grasp_that_mu_half_holds() {
     let plan = d.join("plan.json");
     let (code, _, err) = simrun(&[
         "plan",
+        "--no-validate",
         "--hand",
         "hands/rowdy.ron",
         "--object",

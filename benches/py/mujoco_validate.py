@@ -15,8 +15,9 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
 
 The hand: the file's actuators are replaced by one position servo per hinge
 joint (kp, kv, no force limit: the kinematic drive's stand-in, "fingers as
-stiff position servos"), joints not named by the grasp held at 0 (the
-wrist); implicitfast integrator, joint armature, gravity off, every geom's
+stiff position servos") except the joints a kept <equality joint> couples to
+another (the coupling drives them), joints not named by the grasp held at 0
+(the wrist); implicitfast integrator, joint armature, gravity off, every geom's
 sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
 frame is the hand's palm frame (the forearm is fixed at the origin). The
 object: a free body with the mesh geom at `density` (MuJoCo collides a mesh
@@ -76,11 +77,18 @@ def build(job):
         mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
     )
     spec.option.noslip_iterations = int(job.get("noslip_iterations", 0))
+    # Joints that follow another through a kept <equality joint> coupling are
+    # driven by it, not by a servo of their own (a servo holding them at 0
+    # would fight the coupling).
+    followers = {
+        e.name1 for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_JOINT
+    }
     names = []
     for j in spec.joints:
         if j.type == mujoco.mjtJoint.mjJNT_HINGE:
             j.armature = p["armature"]
-            names.append(j.name)
+            if j.name not in followers:
+                names.append(j.name)
     for g in spec.geoms:
         g.friction = [p["mu"], g.friction[1], g.friction[2]]
     for n in names:
@@ -149,6 +157,14 @@ def main():
         for n in names:
             d.qpos[qadr[n]] = pre[n]
             d.ctrl[act[n]] = pre[n]
+        # Coupled followers start where their coupling puts them.
+        for i in range(model.neq):
+            if model.eq_type[i] == mujoco.mjtEq.mjEQ_JOINT and model.eq_obj2id[i] >= 0:
+                j1 = model.jnt_qposadr[model.eq_obj1id[i]]
+                j2 = model.jnt_qposadr[model.eq_obj2id[i]]
+                c = model.eq_data[i][:5]
+                x = d.qpos[j2]
+                d.qpos[j1] = c[0] + c[1] * x + c[2] * x**2 + c[3] * x**3 + c[4] * x**4
         mujoco.mj_forward(model, d)
         # The deepest hand–object penetration at the pre-grasp (m; < 0: none).
         start = 0.0

@@ -142,7 +142,7 @@ def test_plan_equals_simrun_plan_for_a_seed(tmp_path):
     m = grasplab.Mesh.load(ROOT / "objects" / "sphere.stl")
     gs = grasplab.plan(h, m, grasps=3, seed=5, attempts=8, threads=2)
     out = tmp_path / "plan.json"
-    cli("plan", "--hand", "hands/rowdy.ron", "--object", "objects/sphere.stl", "--grasps", 3,
+    cli("plan", "--no-validate", "--hand", "hands/rowdy.ron", "--object", "objects/sphere.stl", "--grasps", 3,
         "--seed", 5, "--attempts", 8, "--json", out)
     theirs = json.loads(out.read_text())["grasps"]
     assert len(gs) == len(theirs) >= 1

@@ -7,7 +7,8 @@
 //!   — obstacles (palm, placed fingers) as convex bodies in the world.
 //! * [`sweep`] — the CCDTest: bodies rotated about one joint axis, a conservative
 //!   advancement specialised to rotation, finished by bisection on intersection
-//!   tests (see the function doc). parry's `cast_shapes_nonlinear` is not used:
+//!   tests (see the function doc); [`sweep_path`] the same for any motion with
+//!   a speed bound (a leader joint turning its coupled followers). parry's `cast_shapes_nonlinear` is not used:
 //!   it missed or reported late contacts on ≈0.5 % of wide sweeps and is
 //!   10–100× slower (`shared/guide/dependency-facts.md`).
 //! * [`search`] — `findContactPoints` over every joint of a finger.

@@ -152,6 +152,11 @@ pub struct Grasp {
     /// The approach that produced it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub approach: Option<ApproachReport>,
+    /// Robustness score from physics in the loop: 1 − the worst push's
+    /// motion as a fraction of its limit (`validate::select`); absent when
+    /// the grasp was not validated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<f64>,
     /// The two-stage result it came from (contacts, stages, joints in hand
     /// order); not written.
     #[serde(skip)]
@@ -174,6 +179,7 @@ impl Grasp {
             closing_clear: None,
             time_s: None,
             approach: None,
+            robustness: None,
             result: None,
         }
     }

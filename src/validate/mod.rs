@@ -45,6 +45,7 @@ pub mod input;
 pub mod outcome;
 pub mod protocol;
 mod push;
+pub mod select;
 
 pub use crate::physics::hand::Drive;
 pub use input::{joint_vectors, parse_grasps, read_grasps, Refusal};

@@ -57,7 +57,7 @@ pub use file::{LoadedPlan, PlanFile};
 pub use hand::{
     approach_axis, auto_order, hand_extent, length_scale, open_profiles, scaled_search,
 };
-pub use report::PlanReport;
+pub use report::{PhysicsCheck, PlanReport};
 pub use settings::{ApproachCone, PlanSettings};
 
 use super::{run_stages, Grasp, GraspResult, PlanError, PlanInput};
@@ -537,6 +537,7 @@ impl Planner<'_> {
             min_distance: prep.min_distance,
             min_angle_deg: set.min_angle_deg,
             warnings: prep.warnings,
+            validation: None,
             grasps,
             order: prep.order,
             profiles: prep.profiles,

@@ -58,7 +58,11 @@ pub struct PlanReport {
     pub min_angle_deg: f64,
     /// Warnings (object size against hand size, open meshes, …).
     pub warnings: Vec<String>,
-    /// Ranked, distinct grasps.
+    /// Physics in the loop (`simrun plan` without `--no-validate`): how the
+    /// candidates were validated and why those not returned were dropped;
+    /// null when the grasps were not validated.
+    pub validation: Option<PhysicsCheck>,
+    /// Ranked, distinct grasps (by robustness when validated, else by ε).
     pub grasps: Vec<Grasp>,
     /// The search order as finger indices.
     #[serde(skip)]
@@ -66,4 +70,28 @@ pub struct PlanReport {
     /// The joint profiles searched (open posture as their starts; `steps` applied).
     #[serde(skip)]
     pub profiles: Vec<Vec<JointProfile>>,
+}
+
+/// How a plan's candidates were validated in physics (filled by
+/// `validate::select::keep_holding`; plain data here so that planning does not
+/// depend on the simulator).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhysicsCheck {
+    /// The drive (`kinematic` or `actuated`).
+    pub drive: String,
+    /// Every protocol parameter.
+    pub protocol: serde_json::Value,
+    /// Distinct force-closure candidates the planner offered.
+    pub candidates: usize,
+    /// Candidates validated (in ε order, in chunks of the number wanted).
+    pub validated: usize,
+    /// Validated candidates that held.
+    pub held: usize,
+    /// Grasps returned (at most the number wanted).
+    pub returned: usize,
+    /// Validated candidates dropped, by reason (`"failed +x"`: the first
+    /// push that moved the object past a limit; `"error: …"`).
+    pub dropped: BTreeMap<String, usize>,
+    /// Wall time of the validation, seconds.
+    pub time_s: f64,
 }

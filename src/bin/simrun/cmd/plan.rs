@@ -123,12 +123,76 @@ pub fn run(
             Ok(r)
         })
         .transpose()?;
-    let report = lp.planner().run(threads)?;
+    // Physics in the loop: the planner offers `POOL` × the grasps wanted,
+    // the validator keeps those that hold (docs/plan.md).
+    let wanted = lp.settings.grasps;
+    let validate = !o.no_validate;
+    if validate {
+        lp.settings.grasps = wanted.saturating_mul(POOL);
+    }
+    let mut report = lp.planner().run(threads)?;
     for w in &report.warnings {
         eprintln!("simrun: warning: {w}");
     }
+    let offered = report.grasps.len();
+    if validate {
+        let protocol = match &o.validate {
+            Some(f) => {
+                let p: grasplab::validate::Protocol = grasplab::error::read_ron(f)?;
+                p.check().map_err(|e| anyhow!("{}: {e}", f.display()))?;
+                p
+            }
+            None => {
+                // Units from the hand's size (a hand spans 15–40 cm: the
+                // planner's length scale is 1 cm in the hand's units).
+                let unit = 100.0 * report.length_scale;
+                eprintln!(
+                    "simrun: validating with the default protocol at length_unit {unit} (from the hand's size; --validate PROTOCOL.ron sets it, --no-validate skips physics)"
+                );
+                grasplab::validate::Protocol {
+                    length_unit: unit,
+                    ..Default::default()
+                }
+            }
+        };
+        let drive = match &o.drive {
+            None => grasplab::validate::Drive::Kinematic,
+            Some(d) => grasplab::validate::Drive::parse(d)
+                .ok_or_else(|| anyhow!("--drive {d:?}: expected kinematic or actuated"))?,
+        };
+        let v = grasplab::validate::Validator::new(&lp.hand, &lp.object)
+            .protocol(protocol)
+            .spec(lp.spec)
+            .drive(drive);
+        let held = grasplab::validate::select::keep_holding(&v, &report.grasps, wanted, threads);
+        let c = &held.check;
+        println!(
+            "physics ({} drive): {} of {} candidates validated in {:.2} s, {} held, {} returned{}",
+            c.drive,
+            c.validated,
+            c.candidates,
+            c.time_s,
+            c.held,
+            c.returned,
+            if c.dropped.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; dropped: {}",
+                    c.dropped
+                        .iter()
+                        .map(|(k, n)| format!("{n} {k}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        );
+        report.validation = Some(held.check);
+        report.grasps = held.grasps;
+        report.time_s += report.validation.as_ref().map_or(0.0, |c| c.time_s);
+    }
     println!(
-        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps kept (best ε {}), {} palms not placed, {} closing paths blocked, {} with a link inside",
+        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps {} (best ε {}), {} palms not placed, {} closing paths blocked, {} with a link inside",
         report.attempts,
         if report.stopped_by_budget {
             format!(" of {} (time budget)", report.attempts_requested)
@@ -138,7 +202,8 @@ pub fn run(
         report.time_s,
         report.threads,
         report.force_closure_attempts,
-        report.grasps.len(),
+        if validate { offered } else { report.grasps.len() },
+        if validate { "validated as candidates" } else { "kept" },
         report
             .grasps
             .first()
@@ -156,6 +221,9 @@ pub fn run(
     }
     Ok(if report.grasps.is_empty() { 1 } else { 0 })
 }
+
+/// Candidates the planner offers physics per grasp wanted.
+const POOL: usize = 4;
 
 /// `DIR/grasp_RRR_view_V.png` (two views of each kept grasp) and
 /// `DIR/contact_sheet.png` (view 0 of every kept grasp, 4 per row, half size).
@@ -284,6 +352,17 @@ pub struct Args {
     /// Stop at stage 1 (force closure with the fewest fingers; no ε improvement).
     #[arg(long)]
     pub no_improve: bool,
+    /// Validate the candidates with this protocol (RON, docs/validate.md);
+    /// default: the default protocol at the hand's length unit.
+    #[arg(long, value_name = "PROTOCOL", conflicts_with = "no_validate")]
+    pub validate: Option<PathBuf>,
+    /// Planning alone: return the ε-ranked force-closure grasps without
+    /// validating them in physics.
+    #[arg(long)]
+    pub no_validate: bool,
+    /// Hand drive of the validation: kinematic (default) or actuated.
+    #[arg(long)]
+    pub drive: Option<String>,
     /// Write the result here (atomically).
     #[arg(long)]
     pub json: PathBuf,

@@ -1,0 +1,128 @@
+//! Physics in the loop (`simrun plan`, unless `--no-validate`): planned
+//! candidates are validated in the planner's order (ε, best first) and only
+//! grasps that hold are kept, ranked by their robustness score.
+//!
+//! The **robustness score** of a validated grasp is the margin of its worst
+//! direction: `1 − max over the six pushes of max(translation /
+//! max_translation, rotation / max_rotation_deg)` — 1 when the object did not
+//! move relative to the palm in any push, 0 at a limit, and a failed grasp
+//! scores 0. It is measured under the protocol that validated the grasp, so it
+//! is comparable between grasps of one run. Ties (equal scores) keep the
+//! planner's order (ε).
+//!
+//! The candidates are validated in fixed chunks (`wanted` grasps at a time,
+//! whatever the thread count), and validation stops after the chunk in which
+//! `wanted` grasps held: which candidates were validated, and so the result,
+//! does not depend on the number of threads.
+
+use super::{validate_all, GraspOutcome, Protocol, Validator};
+use crate::synthesis::planner::PhysicsCheck;
+use crate::synthesis::Grasp;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// The robustness score of `o` under `p` (see the module docs): in [0, 1],
+/// 0 for a grasp that failed or could not be validated.
+pub fn robustness(o: &GraspOutcome, p: &Protocol) -> f64 {
+    if !o.success || o.tests.is_empty() {
+        return 0.0;
+    }
+    let worst = o
+        .tests
+        .iter()
+        .map(|t| (t.translation / p.max_translation).max(t.rotation_deg / p.max_rotation_deg))
+        .fold(0.0, f64::max);
+    (1.0 - worst).clamp(0.0, 1.0)
+}
+
+/// Why a candidate was dropped, as counted in [`PhysicsCheck::dropped`]:
+/// `"failed +x"` (the first failing push, object frame), `"error: …"`.
+fn drop_reason(o: &GraspOutcome) -> String {
+    if let Some(e) = &o.error {
+        // The message up to its first colon: a stable key to count by.
+        let head = e.split(':').next().unwrap_or(e).trim();
+        return format!("error: {head}");
+    }
+    match o.tests.iter().find(|t| !t.success) {
+        Some(t) => {
+            let d = t.direction;
+            let (k, s) = (0..3)
+                .map(|k| (k, d[k]))
+                .find(|(_, v)| *v != 0.0)
+                .unwrap_or((0, 1.0));
+            format!(
+                "failed {}{}",
+                if s > 0.0 { "+" } else { "−" },
+                ["x", "y", "z"][k]
+            )
+        }
+        None => "failed".into(),
+    }
+}
+
+/// What [`keep_holding`] returns.
+#[derive(Debug, Clone)]
+pub struct Held {
+    /// The grasps that held, best score first (`rank` renumbered from 1;
+    /// `robustness` set), at most `wanted`.
+    pub grasps: Vec<Grasp>,
+    /// Their validation outcomes, in the same order.
+    pub outcomes: Vec<GraspOutcome>,
+    /// The counts for the plan report.
+    pub check: PhysicsCheck,
+}
+
+/// Validates `candidates` (in their order) with `v` until `wanted` held and
+/// returns those, ranked by [`robustness`] (ties: candidate order). `drive`
+/// names `v`'s drive in the report.
+pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads: usize) -> Held {
+    let t0 = Instant::now();
+    let chunk = wanted.max(1);
+    let mut held: Vec<(usize, f64, GraspOutcome)> = Vec::new();
+    let mut dropped: BTreeMap<String, usize> = BTreeMap::new();
+    let mut validated = 0;
+    for (c, part) in candidates.chunks(chunk).enumerate() {
+        if held.len() >= wanted {
+            break;
+        }
+        for (i, o) in validate_all(v, part, threads).into_iter().enumerate() {
+            validated += 1;
+            if o.success {
+                let s = robustness(&o, &v.protocol);
+                held.push((c * chunk + i, s, o));
+            } else {
+                *dropped.entry(drop_reason(&o)).or_default() += 1;
+            }
+        }
+    }
+    held.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let surplus = held.len().saturating_sub(wanted);
+    held.truncate(wanted);
+    let mut grasps = Vec::new();
+    let mut outcomes = Vec::new();
+    for (r, (i, s, o)) in held.into_iter().enumerate() {
+        let mut g = candidates[i].clone();
+        g.rank = Some(r + 1);
+        g.robustness = Some(s);
+        grasps.push(g);
+        outcomes.push(o);
+    }
+    let check = PhysicsCheck {
+        drive: serde_json::to_value(v.drive)
+            .ok()
+            .and_then(|d| d.as_str().map(str::to_string))
+            .unwrap_or_default(),
+        protocol: serde_json::to_value(&v.protocol).unwrap_or_default(),
+        candidates: candidates.len(),
+        validated,
+        held: grasps.len() + surplus,
+        returned: grasps.len(),
+        dropped,
+        time_s: t0.elapsed().as_secs_f64(),
+    };
+    Held {
+        grasps,
+        outcomes,
+        check,
+    }
+}
