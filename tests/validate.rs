@@ -740,3 +740,51 @@ fn early_decisions_keep_the_controls_verdicts() {
         }
     }
 }
+
+#[test]
+fn noisy_poses_repeat_a_grasp_and_count_the_repetitions_that_hold() {
+    let d = tmp("noise");
+    let boxm = box_stl(&d);
+    let b = boxm.as_str();
+    let h = write(&d, "pads.ron", &gripper(PAD_TIP));
+    let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
+    let run = |proto: &str, threads: &str, out: &str| {
+        let p = write(&d, &format!("{out}.ron"), proto);
+        validate(
+            &[
+                "--hand",
+                &h,
+                "--object",
+                b,
+                "--grasps",
+                &grasps,
+                "--protocol",
+                &p,
+                "--threads",
+                threads,
+            ],
+            &d.join(format!("{out}.json")),
+        )
+    };
+    // Off by default: no `noise` entry.
+    let plain = run(CM, "2", "plain");
+    assert!(plain["grasps"][0].get("noise").is_none());
+    // Pads pinching a 4 cm box hold it when it starts 0.5 mm and 2° off.
+    let small = "(length_unit: 100.0, mu: 0.5, noise_trials: 4, noise_translation: 0.0005, noise_rotation_deg: 2.0)";
+    let a = run(small, "2", "small");
+    let n = &a["grasps"][0]["noise"];
+    assert_eq!(n["trials"], 4, "{n}");
+    assert_eq!(n["held"], 4, "{n}");
+    assert_eq!(n["fraction"], 1.0);
+    assert_eq!(a["grasps"][0]["success"], plain["grasps"][0]["success"]);
+    // Moved 6 cm (past its 2 cm half-length) the box has left the pads: no
+    // repetition holds, while the nominal run still does.
+    let far = "(length_unit: 100.0, mu: 0.5, noise_trials: 3, noise_translation: 0.06, noise_rotation_deg: 0.0)";
+    let f = run(far, "2", "far");
+    assert_eq!(f["grasps"][0]["noise"]["held"], 0, "{}", f["grasps"][0]);
+    assert_eq!(f["grasps"][0]["success"], true);
+    // Deterministic from the seed, for any thread count.
+    let one = run(small, "1", "one");
+    assert_eq!(one["grasps"][0]["noise"], a["grasps"][0]["noise"]);
+    assert_eq!(one["grasps"][0]["tests"], a["grasps"][0]["tests"]);
+}

@@ -49,7 +49,9 @@ pub mod select;
 
 pub use crate::physics::hand::Drive;
 pub use input::{joint_vectors, parse_grasps, read_grasps, Refusal};
-pub use outcome::{auc, DirectionTest, GraspOutcome, PhaseTimes, Snapshot, Summary, DIRECTIONS};
+pub use outcome::{
+    auc, DirectionTest, GraspOutcome, NoiseTrials, PhaseTimes, Snapshot, Summary, DIRECTIONS,
+};
 pub use protocol::Protocol;
 
 use crate::collision::search::finger_contacts;
@@ -162,11 +164,69 @@ impl Validator<'_> {
             epsilon: g.epsilon,
             error: None,
             time: PhaseTimes::default(),
+            noise: None,
         };
         if let Err(e) = self.run_tests(g, &mut out) {
             out.error = Some(e.to_string());
+            return out;
+        }
+        let n = self.protocol.noise_trials;
+        if n > 0 {
+            let held = (0..n)
+                .filter(|&t| {
+                    let mut moved = g.clone();
+                    moved.palm = crate::synthesis::PalmPose::new(self.perturbed(index, t, &g.palm));
+                    let mut o = GraspOutcome {
+                        noise: None,
+                        epsilon: out.epsilon,
+                        ..out.clone()
+                    };
+                    o.tests.clear();
+                    self.run_tests(&moved, &mut o).is_ok() && o.success
+                })
+                .count();
+            out.noise = Some(NoiseTrials {
+                trials: n,
+                held,
+                fraction: held as f64 / n as f64,
+            });
         }
         out
+    }
+
+    /// The palm pose (object frame) of noisy repetition `trial` of grasp
+    /// `index`: the object turned by `noise_rotation_deg` about a random unit
+    /// axis through its bounding-box centre and moved by `noise_translation`
+    /// along a random unit direction, seen from the object (the palm moves by
+    /// the inverse). Directions are uniform on the sphere (normalised normal
+    /// samples) from a SplitMix64 seeded by the seed, the index and the trial.
+    fn perturbed(&self, index: usize, trial: usize, palm: &Mat4) -> Mat4 {
+        use crate::model::kinematics::{inverse, mul, rot_axis, translation};
+        let p = &self.protocol;
+        let seed = p.noise_seed
+            ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (trial as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+        let mut rng = crate::util::SplitMix64::new(seed);
+        let mut unit = || loop {
+            let v = [rng.normal(), rng.normal(), rng.normal()];
+            let n = crate::geom::norm(v);
+            if n > 1e-9 {
+                return v.map(|x| x / n);
+            }
+        };
+        let (axis, dir) = (unit(), unit());
+        let (lo, hi) = self.object.bbox();
+        let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        let d = p.noise_translation * p.length_unit;
+        let turn = mul(
+            &translation(c[0], c[1], c[2]),
+            &mul(
+                &rot_axis(axis, p.noise_rotation_deg.to_radians()),
+                &translation(-c[0], -c[1], -c[2]),
+            ),
+        );
+        let object = mul(&translation(dir[0] * d, dir[1] * d, dir[2] * d), &turn);
+        mul(&inverse(&object), palm)
     }
 
     /// The per-grasp sequence: joints → penetration at the grasp → ε →

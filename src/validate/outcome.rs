@@ -62,6 +62,23 @@ pub struct GraspOutcome {
     /// Wall time per phase (not part of the result: two outcomes that differ
     /// only in it are equal).
     pub time: PhaseTimes,
+    /// The noisy-pose repetitions (`noise_trials` > 0 in the protocol).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseTrials>,
+}
+
+/// A grasp repeated under perturbed object poses (the protocol's
+/// `noise_trials`, `noise_translation`, `noise_rotation_deg`, `noise_seed`):
+/// how many of the repetitions held all six pushes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NoiseTrials {
+    /// Repetitions run.
+    pub trials: usize,
+    /// Repetitions in which the grasp held every push (a perturbed start
+    /// deeper in the object than `max_start_penetration` counts as failed).
+    pub held: usize,
+    /// `held / trials`.
+    pub fraction: f64,
 }
 
 /// Wall time of one grasp's phases, s: `setup` (the start's penetration

@@ -105,6 +105,19 @@ pub struct Protocol {
     /// (rapier's contact recycling; the points' depths follow the motion),
     /// m. 0: every pair is recomputed every step. Closing always recomputes.
     pub recycle_distance: f64,
+    /// Robustness under noise: each grasp is also run this many times with
+    /// the object's pose perturbed (0: off) — turned by `noise_rotation_deg`
+    /// about a random axis through its bounding-box centre and moved by
+    /// `noise_translation` along a random direction (fixed amounts, random
+    /// directions, deterministic from `noise_seed` and the grasp's index) —
+    /// and the fraction that held is reported (`noise` per grasp).
+    pub noise_trials: usize,
+    /// The perturbation's translation, m.
+    pub noise_translation: f64,
+    /// The perturbation's rotation, degrees.
+    pub noise_rotation_deg: f64,
+    /// Seed of the perturbations.
+    pub noise_seed: u64,
 }
 
 impl Default for Protocol {
@@ -142,6 +155,10 @@ impl Default for Protocol {
             proxy_tolerance: 0.01,
             proxy_min_triangles: 256,
             recycle_distance: 0.0001,
+            noise_trials: 0,
+            noise_translation: 0.005,
+            noise_rotation_deg: 5.0,
+            noise_seed: 0,
         }
     }
 }
@@ -197,6 +214,8 @@ impl Protocol {
             ("rest_window", self.rest_window),
             ("rest_after", self.rest_after),
             ("recycle_distance", self.recycle_distance),
+            ("noise_translation", self.noise_translation),
+            ("noise_rotation_deg", self.noise_rotation_deg),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(FieldError::new(n, "must be finite and ≥ 0"));

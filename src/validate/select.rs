@@ -6,9 +6,11 @@
 //! direction: `1 − max over the six pushes of max(translation /
 //! max_translation, rotation / max_rotation_deg)` — 1 when the object did not
 //! move relative to the palm in any push, 0 at a limit, and a failed grasp
-//! scores 0. It is measured under the protocol that validated the grasp, so it
-//! is comparable between grasps of one run. Ties (equal scores) keep the
-//! planner's order (ε).
+//! scores 0. With the protocol's noisy-pose repetitions (`noise_trials`), the
+//! score is `(repetitions held + margin) / (trials + 1)`: the fraction held
+//! under noise, the nominal run counted as a trial worth its margin. It is
+//! measured under the protocol that validated the grasp, so it is comparable
+//! between grasps of one run. Ties (equal scores) keep the planner's order (ε).
 //!
 //! The candidates are validated in fixed chunks (`wanted` grasps at a time,
 //! whatever the thread count), and validation stops after the chunk in which
@@ -22,7 +24,9 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// The robustness score of `o` under `p` (see the module docs): in [0, 1],
-/// 0 for a grasp that failed or could not be validated.
+/// 0 for a grasp that failed or could not be validated. With noisy-pose
+/// repetitions (`noise_trials` > 0) the nominal run counts as one more trial
+/// worth its margin: `(held repetitions + margin) / (trials + 1)`.
 pub fn robustness(o: &GraspOutcome, p: &Protocol) -> f64 {
     if !o.success || o.tests.is_empty() {
         return 0.0;
@@ -32,7 +36,11 @@ pub fn robustness(o: &GraspOutcome, p: &Protocol) -> f64 {
         .iter()
         .map(|t| (t.translation / p.max_translation).max(t.rotation_deg / p.max_rotation_deg))
         .fold(0.0, f64::max);
-    (1.0 - worst).clamp(0.0, 1.0)
+    let margin = (1.0 - worst).clamp(0.0, 1.0);
+    match &o.noise {
+        Some(n) => (n.held as f64 + margin) / (n.trials as f64 + 1.0),
+        None => margin,
+    }
 }
 
 /// Why a candidate was dropped, as counted in [`PhysicsCheck::dropped`]:
