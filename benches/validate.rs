@@ -77,6 +77,15 @@ fn main() {
         peer(10, reps);
         return;
     }
+    // `VALIDATE_CASES=criteria`: which pre-physics criteria predict holding.
+    if bench
+        && only
+            .as_ref()
+            .is_some_and(|v| v.iter().any(|x| x == "criteria"))
+    {
+        criteria();
+        return;
+    }
     for (h, root, o, scale, unit, steps) in cases {
         let key = format!(
             "{}/{}",
@@ -545,4 +554,219 @@ fn pinched(python: &str) {
             r["expected_acceleration"].as_f64().unwrap()
         );
     }
+}
+
+/// The criteria a planner can compute before (or, the last two, during the
+/// closing of) physics, per grasp: name and value (higher = predicted to hold).
+fn criteria_of(
+    g: &grasplab::synthesis::Grasp,
+    o: &grasplab::validate::GraspOutcome,
+    size: f64,
+) -> Vec<(&'static str, f64)> {
+    let cs = g.contacts["contacts"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    let v = |c: &serde_json::Value, k: &str| -> [f64; 3] {
+        let a = c[k].as_array().unwrap();
+        [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+    };
+    let ps: Vec<[f64; 3]> = cs.iter().map(|c| v(c, "p")).collect();
+    let ns: Vec<[f64; 3]> = cs.iter().map(|c| v(c, "n")).collect();
+    let mut spread: f64 = 0.0;
+    for a in &ps {
+        for b in &ps {
+            spread = spread.max(grasplab::geom::norm([0, 1, 2].map(|k| a[k] - b[k])));
+        }
+    }
+    let sum = ns
+        .iter()
+        .fold([0.0; 3], |s, n| [s[0] + n[0], s[1] + n[1], s[2] + n[2]]);
+    let k = ns.len().max(1) as f64;
+    let fingers_touching = o
+        .contacts
+        .iter()
+        .filter(|(n, _)| n != "palm")
+        .map(|(n, _)| n.split('/').next().unwrap_or("").to_string())
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    vec![
+        ("ε (planned contacts)", g.epsilon.unwrap_or(0.0)),
+        ("planned contacts", cs.len() as f64),
+        ("fingers used", g.fingers_used.len() as f64),
+        (
+            "palm among the contacts",
+            f64::from(u8::from(g.contact_sources.iter().any(|s| s.body == "palm"))),
+        ),
+        ("contact spread ÷ object size", spread / size),
+        (
+            "normal opposition 1 − |Σn|/k",
+            1.0 - grasplab::geom::norm(sum) / k,
+        ),
+        (
+            "hand bodies touching after the closing",
+            o.contacts.len() as f64,
+        ),
+        (
+            "fingers touching after the closing",
+            fingers_touching as f64,
+        ),
+    ]
+}
+
+/// ROC AUC of each criterion against the default protocol's verdicts
+/// (kinematic drive) over the best 50 planned grasps per case.
+fn criteria() {
+    let cases: Vec<Case> = vec![
+        (
+            "hands/three_finger.ron",
+            None,
+            "objects/sphere.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/three_finger.ron",
+            None,
+            "objects/rook.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/rowdy.ron",
+            None,
+            "objects/sphere.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/rowdy.ron",
+            None,
+            "objects/rook.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/rowdy.ron",
+            None,
+            "objects/rabbit.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/prototype1.ron",
+            None,
+            "objects/sphere.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/prototype1.ron",
+            None,
+            "objects/rook.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/prototype1.ron",
+            None,
+            "objects/rabbit.stl",
+            1.0,
+            100.0,
+            None,
+        ),
+        (
+            "hands/robot16/robot16.urdf",
+            Some("hands/robot16"),
+            "objects/rook.stl",
+            0.008,
+            1.0,
+            Some(4),
+        ),
+        (
+            "hands/robot16/robot16.xml",
+            None,
+            "objects/rook.stl",
+            0.008,
+            1.0,
+            Some(4),
+        ),
+    ];
+    let mut names: Vec<&str> = Vec::new();
+    let mut pooled: Vec<Vec<(f64, bool)>> = Vec::new();
+    let mut rows = Vec::new();
+    let mut total = (0, 0);
+    for (h, root, o, scale, unit, steps) in cases {
+        let hand = Hand::load(Path::new(h), root.map(Path::new)).unwrap();
+        let object = TriMesh::load(Path::new(o), scale).unwrap();
+        let plan = Planner::new(&hand, &object)
+            .object_name(o)
+            .settings(PlanSettings {
+                attempts: 128,
+                grasps: 50,
+                steps,
+                ..Default::default()
+            })
+            .run(2)
+            .unwrap();
+        let v = Validator::new(&hand, &object).protocol(Protocol {
+            length_unit: unit,
+            ..Default::default()
+        });
+        let out = validate_all(&v, &plan.grasps, 2);
+        let (lo, hi) = object.bbox();
+        let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+        let mut per: Vec<Vec<(f64, bool)>> = Vec::new();
+        for (g, oc) in plan.grasps.iter().zip(&out) {
+            if oc.error.is_some() {
+                continue;
+            }
+            for (i, (n, x)) in criteria_of(g, oc, size).into_iter().enumerate() {
+                if names.len() <= i {
+                    names.push(n);
+                    pooled.push(Vec::new());
+                }
+                if per.len() <= i {
+                    per.push(Vec::new());
+                }
+                per[i].push((x, oc.success));
+                pooled[i].push((x, oc.success));
+            }
+        }
+        let held = out.iter().filter(|x| x.success).count();
+        total.0 += out.len();
+        total.1 += held;
+        let key = format!(
+            "{} × {}",
+            Path::new(h).file_name().unwrap().to_string_lossy(),
+            Path::new(o).file_stem().unwrap().to_string_lossy()
+        );
+        rows.push((key, out.len(), held, per));
+    }
+    let f = |a: Option<f64>| a.map_or("–".to_string(), |x| format!("{x:.2}"));
+    print!("| case | grasps | held |");
+    for n in &names {
+        print!(" {n} |");
+    }
+    println!();
+    println!("|---|---|---|{}", "---|".repeat(names.len()));
+    for (key, n, held, per) in &rows {
+        print!("| {key} | {n} | {held} |");
+        for p in per {
+            print!(" {} |", f(grasplab::validate::auc(p)));
+        }
+        println!();
+    }
+    print!("| all | {} | {} |", total.0, total.1);
+    for p in &pooled {
+        print!(" **{}** |", f(grasplab::validate::auc(p)));
+    }
+    println!();
 }
