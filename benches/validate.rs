@@ -556,17 +556,78 @@ fn pinched(python: &str) {
     }
 }
 
+/// The grasp-force LP: for a unit force on the object at `c` along each of
+/// ±x, ±y, ±z (the validation's pushes), the smallest bound `t` on every
+/// contact's normal force such that contact forces in the linearised friction
+/// cones (8 edges, μ) balance it, force and torque about `c`. Returns
+/// `1 / max t` over the six directions (0 when some direction cannot be
+/// resisted): the load resisted per unit of the largest normal force needed.
+/// minilp (a dev-dependency, as in the tests' independent LP check).
+fn bounded_force(ps: &[[f64; 3]], ns: &[[f64; 3]], mu: f64, c: [f64; 3]) -> f64 {
+    use minilp::{ComparisonOp, OptimizationDirection, Problem};
+    let g = grasplab::geom::cross;
+    let mut worst: f64 = 0.0;
+    for d in grasplab::validate::DIRECTIONS {
+        let mut pb = Problem::new(OptimizationDirection::Minimize);
+        let t = pb.add_var(1.0, (0.0, f64::INFINITY));
+        let mut rows: Vec<Vec<(minilp::Variable, f64)>> = vec![Vec::new(); 6];
+        for (p, n) in ps.iter().zip(ns) {
+            // A tangent basis of the contact.
+            let a = if n[0].abs() < 0.9 {
+                [1.0, 0.0, 0.0]
+            } else {
+                [0.0, 1.0, 0.0]
+            };
+            let t1 = grasplab::geom::normalize(g(*n, a));
+            let t2 = g(*n, t1);
+            let r = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+            let mut lams = Vec::new();
+            for k in 0..8 {
+                let th = k as f64 * std::f64::consts::TAU / 8.0;
+                let (s, co) = th.sin_cos();
+                let e = [0, 1, 2].map(|i| n[i] + mu * (co * t1[i] + s * t2[i]));
+                let tau = g(r, e);
+                let l = pb.add_var(0.0, (0.0, f64::INFINITY));
+                for i in 0..3 {
+                    rows[i].push((l, e[i]));
+                    rows[3 + i].push((l, tau[i]));
+                }
+                lams.push((l, 1.0));
+            }
+            // The contact's normal force (each edge carries a unit normal part) ≤ t.
+            lams.push((t, -1.0));
+            pb.add_constraint(&lams[..], ComparisonOp::Le, 0.0);
+        }
+        for (i, row) in rows.iter().enumerate() {
+            let rhs = if i < 3 { -d[i] } else { 0.0 };
+            pb.add_constraint(&row[..], ComparisonOp::Eq, rhs);
+        }
+        match pb.solve() {
+            Ok(s) => worst = worst.max(s.objective()),
+            Err(_) => return 0.0,
+        }
+    }
+    if worst > 0.0 {
+        1.0 / worst
+    } else {
+        0.0
+    }
+}
+
 /// The criteria a planner can compute before (or, the last two, during the
 /// closing of) physics, per grasp: name and value (higher = predicted to hold).
 fn criteria_of(
     g: &grasplab::synthesis::Grasp,
     o: &grasplab::validate::GraspOutcome,
     size: f64,
+    centroid: [f64; 3],
+    mu: f64,
 ) -> Vec<(&'static str, f64)> {
     let cs = g.contacts["contacts"]
         .as_array()
         .cloned()
         .unwrap_or_default();
+    let mu = cs.first().and_then(|c| c["mu"].as_f64()).unwrap_or(mu);
     let v = |c: &serde_json::Value, k: &str| -> [f64; 3] {
         let a = c[k].as_array().unwrap();
         [0, 1, 2].map(|i| a[i].as_f64().unwrap())
@@ -592,6 +653,10 @@ fn criteria_of(
         .len();
     vec![
         ("ε (planned contacts)", g.epsilon.unwrap_or(0.0)),
+        (
+            "grasp-force LP: load ÷ largest normal force",
+            bounded_force(&ps, &ns, mu, centroid),
+        ),
         ("planned contacts", cs.len() as f64),
         ("fingers used", g.fingers_used.len() as f64),
         (
@@ -617,6 +682,21 @@ fn criteria_of(
 /// ROC AUC of each criterion against the default protocol's verdicts
 /// (kinematic drive) over the best 50 planned grasps per case.
 fn criteria() {
+    // The LP on a known case: a unit ball pinched at ±x with μ 0.5. Along x
+    // one contact pushes 1; along y or z the two frictions share it, 2μN = 1,
+    // N = 1 (the 8-edge pyramid turned by up to 22.5° reaches 0.92–1).
+    let r = bounded_force(
+        &[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+        &[[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+        0.5,
+        [0.0; 3],
+    );
+    assert!((0.9..=1.0 + 1e-9).contains(&r), "pinched ball: {r}");
+    // One contact resists nothing in the other directions.
+    assert_eq!(
+        bounded_force(&[[1.0, 0.0, 0.0]], &[[-1.0, 0.0, 0.0]], 0.5, [0.0; 3]),
+        0.0
+    );
     let cases: Vec<Case> = vec![
         (
             "hands/three_finger.ron",
@@ -728,7 +808,10 @@ fn criteria() {
             if oc.error.is_some() {
                 continue;
             }
-            for (i, (n, x)) in criteria_of(g, oc, size).into_iter().enumerate() {
+            for (i, (n, x)) in criteria_of(g, oc, size, object.centroid(), 0.5)
+                .into_iter()
+                .enumerate()
+            {
                 if names.len() <= i {
                     names.push(n);
                     pooled.push(Vec::new());
