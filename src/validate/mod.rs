@@ -12,9 +12,9 @@
 //! object along one axis direction for `duration`. A direction succeeds when
 //! the object's pose relative to the palm moved less than `max_translation`
 //! and turned less than `max_rotation_deg` from where it was when the push
-//! began; a grasp succeeds when every direction does. Each direction is its
-//! own simulation from the start (same closing), so directions do not
-//! influence each other. Lengths and accelerations are given in metres and
+//! began; a grasp succeeds when every direction does. The hand closes once
+//! and each direction pushes from its own copy of the closed world, so
+//! directions do not influence each other. Lengths and accelerations are given in metres and
 //! m/s² and converted with `length_unit` (scene length units per metre: 1 for
 //! metre-scale robot hands, 100 for the centimetre-scale thesis hands); the
 //! thresholds are this project's (DexGraspNet's published threshold is not
@@ -22,7 +22,7 @@
 //!
 //! Drives ([`Drive`]): `kinematic` (the thesis's: joints follow their
 //! targets exactly, an infinitely strong hand) and `actuated` (thesis §8.2's
-//! dynamic hand: the palm fixed, the fingers one rapier multibody whose
+//! dynamic hand: the palm fixed, each finger a rapier multibody whose
 //! joints are position servos — stiffness `effort / saturation_angle`
 //! (revolute) or `effort / saturation_length` (prismatic), damping
 //! `servo_damping_time` × stiffness — limited to each joint's rated effort
@@ -37,9 +37,10 @@
 //! `palm_in_object`.
 //!
 //! Files by concern: [`protocol`] (the settings), [`input`] (grasps in,
-//! joint vectors, refusals), `push` (one direction's simulation),
-//! [`outcome`] (results and their summary); this file holds the
-//! [`Validator`] and the per-grasp sequence.
+//! joint vectors, refusals), `push` (closing once, one direction's push),
+//! [`outcome`] (results and their summary), [`select`] (physics in the loop
+//! for the planner); this file holds the [`Validator`], the per-grasp
+//! sequence and the noisy-pose repetitions.
 
 pub mod input;
 pub mod outcome;
