@@ -316,55 +316,48 @@ fn peer(grasps_wanted: usize, reps: usize) {
                 count as f64 / t
             );
         };
+        // `reps` timed runs on one thread: the outcomes and the median wall time.
+        let timed = |v: &Validator| {
+            let mut ts = Vec::new();
+            let mut out = Vec::new();
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                out = validate_all(v, &grasps, 1);
+                ts.push(t0.elapsed().as_secs_f64());
+            }
+            (out, median(ts))
+        };
         // simrun, default.
-        let mut ts = Vec::new();
-        let mut out_fast = Vec::new();
-        for _ in 0..reps {
-            let t0 = Instant::now();
-            out_fast = validate_all(&fast, &grasps, 1);
-            ts.push(t0.elapsed().as_secs_f64());
-        }
+        let (out_fast, t) = timed(&fast);
         let held = |o: &[grasplab::validate::GraspOutcome]| o.iter().filter(|g| g.success).count();
         row(
             "simrun",
             "default (proxy, failures stop)",
             held(&out_fast),
-            median(ts),
+            t,
             n,
         );
         let rest = Validator::new(&hand, &object).protocol(Protocol {
             rest_window: 0.1,
             ..Default::default()
         });
-        let mut ts = Vec::new();
-        let mut out_rest = Vec::new();
-        for _ in 0..reps {
-            let t0 = Instant::now();
-            out_rest = validate_all(&rest, &grasps, 1);
-            ts.push(t0.elapsed().as_secs_f64());
-        }
+        let (out_rest, t) = timed(&rest);
         row(
             "simrun",
             "proxy, failures stop, rest decisions",
             held(&out_rest),
-            median(ts),
+            t,
             n,
         );
         // simrun, the actuated drive (effort-limited servos, as MuJoCo's
         // fingers are position servos), default protocol.
         let act = Validator::new(&hand, &object).drive(Drive::Actuated);
-        let mut ts = Vec::new();
-        let mut out_act = Vec::new();
-        for _ in 0..reps {
-            let t0 = Instant::now();
-            out_act = validate_all(&act, &grasps, 1);
-            ts.push(t0.elapsed().as_secs_f64());
-        }
+        let (out_act, t) = timed(&act);
         row(
             "simrun",
             "actuated drive, default (proxy, failures stop)",
             held(&out_act),
-            median(ts),
+            t,
             n,
         );
         // simrun, exact and full (the verdicts of before; timed on 3).

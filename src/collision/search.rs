@@ -27,7 +27,7 @@ use super::{
     sweep, sweep_path, ConvexBody, Environment, Hinge, Obstacle, SweepFlag, SweepOptions,
     SweepResult, Target,
 };
-use crate::geom::pose_of;
+use crate::geom::{norm, pose_of, sub};
 use crate::model::hand::{Finger, JointProfile};
 use crate::model::kinematics::{JointKind, Mat4};
 
@@ -151,7 +151,7 @@ impl Search<'_> {
         let coupled = self.coupled_group(ji, group_end);
         let run = |s: &Self, q: &[f64], span: f64, obstacle: &dyn Obstacle| -> SweepResult {
             match &coupled {
-                Some(rows) => s.sweep_coupled(j, rows, q, start, span, obstacle),
+                Some(rows) => s.sweep_coupled(j, (rows, group_end), q, start, span, obstacle),
                 None => sweep(&moving, &hinge, span, obstacle, &s.opts.sweep),
             }
         };
@@ -238,7 +238,7 @@ impl Search<'_> {
         (rows.len() > 1 && revolute).then_some(rows)
     }
 
-    /// The CCDTest of joint `j`'s group moving along its coupling: the
+    /// The CCDTest of joint `j`'s group (rows before `group_end`) moving along its coupling: the
     /// leader from `start` by `span`, its followers with it (forward
     /// kinematics at every tested moment), against `obstacle`. The speed
     /// bound of a body is `Σ |rate_i| · R_i` over the moving joints before
@@ -249,13 +249,12 @@ impl Search<'_> {
     fn sweep_coupled(
         &self,
         j: usize,
-        rows: &[(usize, f64)],
+        (rows, group_end): (&[(usize, f64)], usize),
         q: &[f64],
         start: f64,
         span: f64,
         obstacle: &dyn Obstacle,
     ) -> SweepResult {
-        let group_end = self.group_end(j, q);
         let (ks, rates) = coupled_rates(self.finger, self.bodies, self.palm, q, rows, group_end);
         let bodies: Vec<&ConvexBody> = ks.iter().map(|&k| &self.bodies[k]).collect();
         let rates: Vec<f64> = rates.iter().map(|r| r * span.abs()).collect();
@@ -275,11 +274,7 @@ impl Search<'_> {
         let (point, _) = self.finger.chain.joint_axis(self.palm, q, ji);
         for &jn in &self.act[j + 1..] {
             let (pn, _) = self.finger.chain.joint_axis(self.palm, q, jn);
-            let d = ((pn[0] - point[0]).powi(2)
-                + (pn[1] - point[1]).powi(2)
-                + (pn[2] - point[2]).powi(2))
-            .sqrt();
-            if d > 1e-9 {
+            if norm(sub(pn, point)) > 1e-9 {
                 return jn;
             }
         }
@@ -331,9 +326,7 @@ fn coupled_rates(
         .iter()
         .map(|&(k, c)| (k, c, finger.chain.joint_axis(palm, q, k).0))
         .collect();
-    let dist = |a: [f64; 3], b: [f64; 3]| {
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-    };
+    let dist = |a: [f64; 3], b: [f64; 3]| norm(sub(a, b));
     let mut ks = Vec::new();
     let mut rates = Vec::new();
     for (k, b) in bodies.iter().enumerate().take(group_end).skip(rows[0].0) {

@@ -177,11 +177,8 @@ impl Validator<'_> {
                 .filter(|&t| {
                     let mut moved = g.clone();
                     moved.palm = crate::synthesis::PalmPose::new(self.perturbed(index, t, &g.palm));
-                    let mut o = GraspOutcome {
-                        noise: None,
-                        epsilon: out.epsilon,
-                        ..out.clone()
-                    };
+                    // The nominal outcome's ε is kept (not recomputed).
+                    let mut o = out.clone();
                     o.tests.clear();
                     self.run_tests(&moved, &mut o).is_ok() && o.success
                 })

@@ -33,6 +33,21 @@ pub fn threads(t: Option<usize>) -> Result<usize> {
     }
 }
 
+/// A validation protocol file (RON), every value checked; the error names
+/// the file and the field (`validate --protocol`, `plan --validate`).
+pub fn read_protocol(p: &std::path::Path) -> Result<grasplab::validate::Protocol> {
+    let pr: grasplab::validate::Protocol = grasplab::error::read_ron(p)?;
+    pr.check()
+        .map_err(|e| e.in_file(&p.display().to_string()))?;
+    Ok(pr)
+}
+
+/// `--drive kinematic|actuated`.
+pub fn parse_drive(d: &str) -> Result<grasplab::validate::Drive> {
+    grasplab::validate::Drive::parse(d)
+        .ok_or_else(|| anyhow::anyhow!("--drive {d:?}: expected kinematic or actuated"))
+}
+
 /// How frames are rendered (`grasp`, `experiments`, `plan`, `validate`, `batch report`).
 #[derive(clap::Args)]
 pub struct FrameArgs {

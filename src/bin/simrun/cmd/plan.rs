@@ -137,11 +137,7 @@ pub fn run(
     let offered = report.grasps.len();
     if validate {
         let protocol = match &o.validate {
-            Some(f) => {
-                let p: grasplab::validate::Protocol = grasplab::error::read_ron(f)?;
-                p.check().map_err(|e| anyhow!("{}: {e}", f.display()))?;
-                p
-            }
+            Some(f) => super::read_protocol(f)?,
             None => {
                 // Units from the hand's size (a hand spans 15–40 cm: the
                 // planner's length scale is 1 cm in the hand's units).
@@ -157,8 +153,7 @@ pub fn run(
         };
         let drive = match &o.drive {
             None => grasplab::validate::Drive::Kinematic,
-            Some(d) => grasplab::validate::Drive::parse(d)
-                .ok_or_else(|| anyhow!("--drive {d:?}: expected kinematic or actuated"))?,
+            Some(d) => super::parse_drive(d)?,
         };
         let v = grasplab::validate::Validator::new(&lp.hand, &lp.object)
             .protocol(protocol)

@@ -11,9 +11,7 @@ use grasplab::render::grasp::{contact_sheet, grasp_scene, GraspMeshes};
 use grasplab::render::Renderer;
 use grasplab::synthesis::Grasp;
 use grasplab::validate::GraspOutcome;
-use grasplab::validate::{
-    read_grasps, validate_all_with, Drive, Protocol, ProxyKind, Summary, Validator,
-};
+use grasplab::validate::{read_grasps, validate_all_with, Protocol, ProxyKind, Summary, Validator};
 use std::path::Path;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -115,15 +113,9 @@ pub fn run(
     frames: Option<(&Path, super::grasp::View)>,
     exact: bool,
 ) -> Result<u8> {
-    let drive_kind = Drive::parse(drive)
-        .ok_or_else(|| anyhow!("--drive {drive:?}: expected kinematic or actuated"))?;
+    let drive_kind = super::parse_drive(drive)?;
     let protocol: Protocol = match protocol {
-        Some(p) => {
-            let pr: Protocol = grasplab::error::read_ron(p)?;
-            pr.check()
-                .map_err(|e| e.in_file(&p.display().to_string()))?;
-            pr
-        }
+        Some(p) => super::read_protocol(p)?,
         None => Protocol::default(),
     };
     let protocol = Protocol {
