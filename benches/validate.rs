@@ -120,7 +120,7 @@ fn main() {
         for drive in [Drive::Kinematic, Drive::Actuated] {
             let v = Validator::new(&hand, &object)
                 .protocol(Protocol {
-                    length_unit: unit,
+                    length_unit: Some(unit),
                     ..Default::default()
                 })
                 .spec(spec)
@@ -790,7 +790,7 @@ fn criteria() {
             .run(2)
             .unwrap();
         let v = Validator::new(&hand, &object).protocol(Protocol {
-            length_unit: unit,
+            length_unit: Some(unit),
             ..Default::default()
         });
         let out = validate_all(&v, &plan.grasps, 2);

@@ -392,7 +392,7 @@ fn unsupported_mjcf_is_a_clear_error_naming_the_element() {
         (
             "plane.xml",
             r#"<body name="f1"><joint name="j1" axis="0 1 0" range="0 1"/><geom name="floor" type="plane" size="1 1 1"/></body><body name="f2"><joint name="j2" axis="0 1 0" range="0 1"/><geom type="sphere" size="0.01"/></body>"#,
-            "geom floor",
+            "geom \"floor\" (line 1)",
         ),
         (
             "ball.xml",
@@ -608,7 +608,12 @@ fn open_dataset_meshes_are_planned_on_with_a_warning_and_units_are_checked() {
         "--json",
         out.to_str().unwrap(),
     ]);
-    assert!(err.contains("far smaller than the hand"), "{err}");
+    assert!(
+        err.contains("objects/sphere.stl")
+            && err.contains("1/306 of the hand's span")
+            && err.contains("implausible for the hand"),
+        "{err}"
+    );
 }
 
 #[test]

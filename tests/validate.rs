@@ -481,7 +481,7 @@ fn the_articulation_places_links_where_forward_kinematics_does() {
         let m = grasplab::model::TriMesh::cuboid(1.0, 1.0, 1.0);
         let v = Validator::new(&h, &m)
             .protocol(Protocol {
-                length_unit: unit,
+                length_unit: Some(unit),
                 ..Default::default()
             })
             .drive(Drive::Actuated);
@@ -787,4 +787,102 @@ fn noisy_poses_repeat_a_grasp_and_count_the_repetitions_that_hold() {
     let one = run(small, "1", "one");
     assert_eq!(one["grasps"][0]["noise"], a["grasps"][0]["noise"]);
     assert_eq!(one["grasps"][0]["tests"], a["grasps"][0]["tests"]);
+}
+
+#[test]
+fn the_hand_files_length_unit_sets_the_protocols_and_a_misscaled_object_is_named() {
+    // The gripper's file declares no unit: hand files are centimetres unless
+    // they say otherwise, so no protocol runs the same test as `CM`.
+    let d = tmp("units");
+    let boxm = box_stl(&d);
+    let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
+    let cm = write(&d, "cm.ron", CM);
+    let run = |hand: &str, extra: &[&str], name: &str| {
+        let h = write(&d, &format!("{name}.ron"), hand);
+        let mut a = vec!["--hand", &h, "--object", &boxm, "--grasps", &grasps];
+        a.extend_from_slice(extra);
+        validate(&a, &d.join(format!("{name}.json")))
+    };
+    let pads = gripper(PAD_TIP);
+    let given = run(&pads, &["--protocol", &cm], "given");
+    let from_hand = run(&pads, &[], "from_hand");
+    assert_eq!(from_hand["protocol"]["length_unit"], 100.0);
+    let untimed = |v: &Value| {
+        let mut g = v["grasps"].clone();
+        for x in g.as_array_mut().unwrap() {
+            x.as_object_mut().unwrap().remove("time");
+        }
+        g
+    };
+    assert_eq!(untimed(&given), untimed(&from_hand), "the same test");
+    assert_eq!(from_hand["grasps"][0]["success"], true);
+    // Declared as millimetres the same numbers are a 4 mm box in a 12 mm
+    // palm: the unit travels (the protocol says 1000) and the test differs.
+    let mm = pads.replacen(
+        "(name: \"gripper\",",
+        "(name: \"gripper\", length_unit: 1000.0,",
+        1,
+    );
+    let small = run(&mm, &[], "mm");
+    assert_eq!(small["protocol"]["length_unit"], 1000.0);
+    assert_ne!(untimed(&small), untimed(&from_hand));
+    // A hand file's unit must be positive; the error names the field.
+    let bad = write(
+        &d,
+        "bad.ron",
+        &pads.replacen(
+            "(name: \"gripper\",",
+            "(name: \"gripper\", length_unit: 0.0,",
+            1,
+        ),
+    );
+    let (code, _, err) = simrun(&[
+        "validate",
+        "--hand",
+        &bad,
+        "--object",
+        &boxm,
+        "--grasps",
+        &grasps,
+        "--json",
+        d.join("bad.json").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.ron") && err.contains("length_unit"),
+        "{err}"
+    );
+    // An object 1/100 of its size for the hand is named in a warning.
+    let h = write(&d, "warn.ron", &pads);
+    let (code, _, err) = simrun(&[
+        "validate",
+        "--hand",
+        &h,
+        "--object",
+        &boxm,
+        "--scale",
+        "0.01",
+        "--grasps",
+        &grasps,
+        "--json",
+        d.join("warn.json").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("box.stl") && err.contains("implausible for the hand"),
+        "{err}"
+    );
+    // MJCF and URDF hands are metres.
+    for f in ["hands/robot16/robot16.xml", "hands/robot16/robot16.urdf"] {
+        let h = grasplab::model::Hand::load(Path::new(f), None).unwrap();
+        assert_eq!(h.length_unit, 1.0, "{f}");
+    }
+    for f in [
+        "hands/rowdy.ron",
+        "hands/three_finger.ron",
+        "hands/prototype1.ron",
+    ] {
+        let h = grasplab::model::Hand::load(Path::new(f), None).unwrap();
+        assert_eq!(h.length_unit, 100.0, "{f}");
+    }
 }

@@ -44,12 +44,16 @@ pub(crate) fn validate<'py>(
         .unwrap_or_else(grasplab::util::default_threads)
         .max(1);
     let (h, m) = (&hand.inner, &mesh.inner);
-    let (out, px) = py.detach(|| {
+    let (out, px, protocol) = py.detach(|| {
         let v = Validator::new(h, m).protocol(protocol.clone()).drive(drive);
-        (validate_all(&v, &input, threads), v.proxy.clone())
+        (
+            validate_all(&v, &input, threads),
+            v.proxy.clone(),
+            v.protocol.clone(),
+        )
     });
     let sum = Summary::of(&out);
-    let unit = protocol.length_unit;
+    let unit = protocol.unit();
     let v = json!({
         "protocol": protocol,
         "object_proxy": grasplab::validate::proxy_report(&px, unit),

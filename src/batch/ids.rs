@@ -119,7 +119,7 @@ impl Batch {
         let mut hands = Vec::new();
         for (i, h) in manifest.hands.iter().enumerate() {
             for (n, v) in [
-                ("length_unit", h.length_unit),
+                ("length_unit", h.length_unit.unwrap_or(1.0)),
                 ("object_scale", h.object_scale),
             ] {
                 if !(v > 0.0) {
@@ -133,9 +133,14 @@ impl Batch {
             // that does not load is hashed by its file alone (its items fail
             // with the load error and the rest go on).
             let root = h.package_root.as_ref().map(|r| dir.join(r));
-            let sources = crate::model::hand::Hand::load(&p, root.as_deref())
-                .map(|hand| hand.sources)
-                .unwrap_or_default();
+            let opts = crate::model::LoadOptions {
+                package_root: root.as_deref(),
+                root: h.root.as_deref(),
+                palm: h.palm.as_deref(),
+            };
+            let (sources, hand_unit) = crate::model::hand::Hand::load_with(&p, &opts)
+                .map(|hand| (hand.sources, hand.length_unit))
+                .unwrap_or((Vec::new(), 1.0));
             if !sources.is_empty() {
                 let meshes: Vec<String> = sources
                     .iter()
@@ -147,7 +152,7 @@ impl Batch {
                         .as_bytes(),
                 );
             }
-            hands.push((p, sha));
+            hands.push((p, sha, h.length_unit.unwrap_or(hand_unit)));
         }
         // The scene template: parsed and checked once, its bytes hashed.
         let mut template = None;
@@ -171,17 +176,23 @@ impl Batch {
         let mut items = Vec::new();
         let mut seen = BTreeSet::new();
         for (label, path, scale, osha) in &objects {
-            for (hi, (hpath, hsha)) in hands.iter().enumerate() {
+            for (hi, (hpath, hsha, unit)) in hands.iter().enumerate() {
                 let h = &manifest.hands[hi];
                 for &seed in &manifest.seeds {
                     let mut settings = serde_json::json!({
                         "plan": PlanSettings { seed, ..manifest.plan.clone() },
                         "validate": manifest.validate,
-                        "length_unit": h.length_unit,
+                        "length_unit": unit,
                         "object_scale": h.object_scale,
                         "contact": h.contact,
                         "package_root": h.package_root,
                     });
+                    // Only when given: ids of manifests without them stay as they were.
+                    for (k, v) in [("root", &h.root), ("palm", &h.palm)] {
+                        if let Some(v) = v {
+                            settings[k] = serde_json::json!(v);
+                        }
+                    }
                     if let Some(t) = &template_hash {
                         // Only with a template: ids of plain manifests stay as they were.
                         settings["scene"] = t.clone();

@@ -67,6 +67,8 @@ impl Batch {
             object: item.object.display().to_string(),
             scale: item.scale,
             package_root: item.package_root.as_ref().map(|p| p.display().to_string()),
+            root: h.root.clone(),
+            palm: h.palm.clone(),
             contact: h.contact.clone(),
             torque_scale: Default::default(),
             floor: None,
@@ -220,7 +222,7 @@ fn validate_grasps(
     let t0 = Instant::now();
     let v = Validator::new(hand, object)
         .protocol(crate::validate::Protocol {
-            length_unit: h.length_unit,
+            length_unit: Some(h.length_unit.unwrap_or(hand.length_unit)),
             ..vs.protocol.clone()
         })
         .spec(spec)

@@ -79,9 +79,20 @@ pub struct HandEntry {
     /// Folder URDF `package://` paths resolve against.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub package_root: Option<String>,
-    /// The hand's length units per metre (100: the thesis hands' cm; 1: m).
-    #[serde(default = "one")]
-    pub length_unit: f64,
+    /// The hand's length units per metre (100: the thesis hands' cm; 1: m);
+    /// left out: the hand file's own ([`crate::model::Hand::length_unit`]).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "crate::util::plain_some"
+    )]
+    pub length_unit: Option<f64>,
+    /// URDF/MJCF: the hand's root body or link ([`crate::model::LoadOptions`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub root: Option<String>,
+    /// URDF/MJCF: the palm body or link ([`crate::model::LoadOptions`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub palm: Option<String>,
     /// Extra object scale for this hand (0.01: the cm objects for a metre hand).
     #[serde(default = "one")]
     pub object_scale: f64,

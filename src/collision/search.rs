@@ -218,7 +218,7 @@ impl Search<'_> {
 impl Search<'_> {
     /// The rows of the group `ji..group_end` when some of them follow `ji`
     /// through a coupling (mimic) and every joint that moves with it is
-    /// revolute: `(row, rate of its joint per unit of the leader's)` for the
+    /// revolute: `(row, bound on the rate of its joint per unit of the leader's over the leader's limits)` for the
     /// leader and its followers, base to tip. `None`: a rigid sweep is exact
     /// (no follower) or the coupling is prismatic (swept rigidly, the
     /// followers checked at the candidate pose).
@@ -227,8 +227,9 @@ impl Search<'_> {
         let mut rows = vec![(ji, 1.0)];
         for (k, jk) in joints.iter().enumerate().take(group_end).skip(ji + 1) {
             if let Some(m) = jk.mimic {
-                if m.joint == ji && m.multiplier != 0.0 {
-                    rows.push((k, m.multiplier));
+                let rate = m.rate_bound(joints[ji].limits);
+                if m.joint == ji && rate != 0.0 {
+                    rows.push((k, rate));
                 }
             }
         }

@@ -415,6 +415,7 @@ pub fn three_finger() -> HandFile {
         fingers,
         search_order: vec!["finger2".into(), "finger1".into(), "finger3".into()],
         contact: ContactDefaults::default(),
+        length_unit: 100.0,
     }
 }
 
@@ -466,6 +467,7 @@ pub fn rowdy() -> HandFile {
         fingers,
         search_order: vec!["thumb".into(), "middle".into(), "ring".into(), "index".into()],
         contact: ContactDefaults::default(),
+        length_unit: 100.0,
     }
 }
 
@@ -541,6 +543,7 @@ pub fn prototype1() -> HandFile {
         fingers,
         search_order: vec!["thumb".into(), "middle".into(), "index".into(), "ring".into(), "pinky".into()],
         contact: ContactDefaults::default(),
+        length_unit: 100.0,
     }
 }
 

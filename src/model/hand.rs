@@ -132,6 +132,15 @@ pub struct HandFile {
     /// Contact-model defaults.
     #[serde(default)]
     pub contact: ContactDefaults,
+    /// The file's length units per metre (default 100: centimetres, the
+    /// thesis hands' unit; 1000 for millimetres, 1 for metres). Validation
+    /// and `simrun plan` take their protocol's `length_unit` from it.
+    #[serde(default = "d_hand_unit")]
+    pub length_unit: f64,
+}
+
+fn d_hand_unit() -> f64 {
+    100.0
 }
 
 /// A compiled finger: a chain and one link geometry per joint.
@@ -208,15 +217,45 @@ pub struct Hand {
     /// Load warnings, each naming file and element (dropped degenerate triangles,
     /// open meshes).
     pub warnings: Vec<String>,
+    /// Length units of the hand's geometry per metre: a hand file's
+    /// `length_unit` (default 100, centimetres), 1 for URDF and MJCF
+    /// (metres by their specifications).
+    pub length_unit: f64,
     /// The mesh files the hand file names (sorted, each once; URDF: every
     /// link's visual and collision meshes, MJCF: every mesh asset) — what
     /// besides the hand file itself its geometry depends on.
     pub sources: Vec<std::path::PathBuf>,
 }
 
+/// How a URDF or MJCF file becomes a hand ([`Hand::load_with`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LoadOptions<'a> {
+    /// Folder URDF `package://` paths resolve against (default: the URDF's
+    /// folder), then `ROS_PACKAGE_PATH`.
+    pub package_root: Option<&'a Path>,
+    /// The hand's root body (MJCF) or link (URDF): the hand is its subtree.
+    /// Default: the one top-level body whose subtree has hinge or slide
+    /// joints (MJCF), the URDF's root link.
+    pub root: Option<&'a str>,
+    /// The palm body/link (the hand's frame; the fingers are the jointed
+    /// subtrees below it). Default: going down from the root, the first body
+    /// with two or more jointed child subtrees.
+    pub palm: Option<&'a str>,
+}
+
+impl LoadOptions<'_> {
+    /// The first body choice given, as `(flag, name)`.
+    pub fn choice(&self) -> Option<(&'static str, &str)> {
+        self.root
+            .map(|r| ("--root", r))
+            .or(self.palm.map(|p| ("--palm", p)))
+    }
+}
+
 /// A joint that follows a joint of another finger: `q[finger][joint] =
-/// multiplier · q[leader_finger][leader_joint] + offset` (indices count the
-/// fingers' actuated joints).
+/// offset + multiplier · x + higher · (x², x³, x⁴)` with `x =
+/// q[leader_finger][leader_joint]` (indices count the fingers' actuated
+/// joints; linear unless an MJCF `polycoef` says otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coupling {
     /// Follower finger.
@@ -231,6 +270,15 @@ pub struct Coupling {
     pub multiplier: f64,
     /// Offset.
     pub offset: f64,
+    /// Coefficients of x², x³ and x⁴ (0 for a linear coupling).
+    pub higher: [f64; 3],
+}
+
+impl Coupling {
+    /// The follower's value when the leader is at `x`.
+    pub fn value(&self, x: f64) -> f64 {
+        crate::model::kinematics::poly_value(self.offset, self.multiplier, self.higher, x)
+    }
 }
 
 /// The state of a hand: palm pose (world) and actuated joint values per finger.
@@ -247,6 +295,19 @@ impl Hand {
     /// element `<mujoco>`); URDF `package://` paths resolve against
     /// `package_root` (default: the URDF's folder), then `ROS_PACKAGE_PATH`.
     pub fn load(path: &Path, package_root: Option<&Path>) -> Result<Hand, LoadError> {
+        Hand::load_with(
+            path,
+            &LoadOptions {
+                package_root,
+                ..LoadOptions::default()
+            },
+        )
+    }
+
+    /// [`Hand::load`] with the choices a URDF/MJCF file may need: which body
+    /// is the hand's root and which its palm ([`LoadOptions`]; hand files
+    /// refuse them).
+    pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| LoadError::new(&file, "", format!("cannot read: {e}")))?;
@@ -255,13 +316,27 @@ impl Hand {
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
             .unwrap_or_default();
+        let package_root = opts.package_root;
         match ext.as_str() {
-            "ron" => Hand::from_ron(&text, &file, dir),
-            // An .xml file is MJCF when its root element is <mujoco>.
-            "xml" if text.contains("<mujoco") => crate::model::mjcf::hand_from_mjcf(path),
-            "urdf" | "xml" => {
-                crate::model::urdf::hand_from_urdf(&text, &file, dir, package_root.unwrap_or(dir))
+            "ron" => {
+                if let Some((flag, _)) = opts.choice() {
+                    return Err(LoadError::new(
+                        &file,
+                        "",
+                        format!("{flag} is for URDF and MJCF hands (a hand file names its palm and fingers)"),
+                    ));
+                }
+                Hand::from_ron(&text, &file, dir)
             }
+            // An .xml file is MJCF when its root element is <mujoco>.
+            "xml" if text.contains("<mujoco") => crate::model::mjcf::hand_from_mjcf(path, opts),
+            "urdf" | "xml" => crate::model::urdf::hand_from_urdf(
+                &text,
+                &file,
+                dir,
+                package_root.unwrap_or(dir),
+                opts,
+            ),
             _ => Err(LoadError::new(
                 &file,
                 "",
@@ -286,7 +361,7 @@ impl Hand {
     pub fn apply_couplings(&self, state: &mut HandState) {
         for c in &self.couplings {
             state.joints[c.finger][c.joint] =
-                c.multiplier * state.joints[c.leader_finger][c.leader_joint] + c.offset;
+                c.value(state.joints[c.leader_finger][c.leader_joint]);
         }
     }
 
@@ -382,6 +457,13 @@ impl HandFile {
                 file,
                 place,
                 "value is not finite (NaN or infinite)",
+            ));
+        }
+        if !(self.length_unit > 0.0) {
+            return Err(LoadError::new(
+                file,
+                "length_unit",
+                "must be > 0 (length units per metre: 100 for centimetres)",
             ));
         }
         let contact_model = ContactModel::parse(&self.contact.model).ok_or_else(|| {
@@ -569,6 +651,7 @@ impl HandFile {
             edges: self.contact.edges,
             couplings: Vec::new(),
             warnings,
+            length_unit: self.length_unit,
             sources,
         })
     }

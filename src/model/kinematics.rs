@@ -128,8 +128,10 @@ impl DhRow {
     }
 }
 
-/// A joint variable that copies another one of the same chain (URDF `<mimic>`):
-/// `q = multiplier · q[joint] + offset`.
+/// A joint variable that follows another one of the same chain (URDF
+/// `<mimic>`, MJCF `<equality joint>`): `q = offset + multiplier · x +
+/// higher[0] · x² + higher[1] · x³ + higher[2] · x⁴` with `x = q[joint]`
+/// (linear unless an MJCF `polycoef` says otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mimic {
     /// Index (into the chain's joints) of the joint that is copied; it must come
@@ -139,6 +141,32 @@ pub struct Mimic {
     pub multiplier: f64,
     /// Offset (radians or length units).
     pub offset: f64,
+    /// Coefficients of x², x³ and x⁴ (0 for a linear coupling).
+    pub higher: [f64; 3],
+}
+
+impl Mimic {
+    /// The follower's value when the leader is at `x`.
+    pub fn value(&self, x: f64) -> f64 {
+        poly_value(self.offset, self.multiplier, self.higher, x)
+    }
+
+    /// A bound on |dq/dx| for the leader anywhere in `limits`.
+    pub fn rate_bound(&self, limits: (f64, f64)) -> f64 {
+        poly_rate_bound(self.multiplier, self.higher, limits)
+    }
+}
+
+/// `c0 + c1·x + h0·x² + h1·x³ + h2·x⁴` (Horner).
+pub fn poly_value(c0: f64, c1: f64, h: [f64; 3], x: f64) -> f64 {
+    c0 + x * (c1 + x * (h[0] + x * (h[1] + x * h[2])))
+}
+
+/// `|c1| + 2|h0|m + 3|h1|m² + 4|h2|m³` with `m` the largest |x| in `limits`:
+/// a bound on the slope of [`poly_value`] there.
+pub fn poly_rate_bound(c1: f64, h: [f64; 3], limits: (f64, f64)) -> f64 {
+    let m = limits.0.abs().max(limits.1.abs());
+    c1.abs() + m * (2.0 * h[0].abs() + m * (3.0 * h[1].abs() + m * 4.0 * h[2].abs()))
 }
 
 /// A general joint: `T(q) = origin · M(axis, offset + q) · post`, where `M` is a
@@ -270,7 +298,7 @@ impl Chain {
         for (i, j) in self.joints.iter().enumerate() {
             all[i] = match (j.kind, j.mimic) {
                 (JointKind::Fixed, _) => 0.0,
-                (_, Some(m)) => m.multiplier * all[m.joint] + m.offset,
+                (_, Some(m)) => m.value(all[m.joint]),
                 _ => *qi.next().unwrap(),
             };
         }

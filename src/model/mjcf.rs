@@ -38,7 +38,7 @@
 //!   8 steps, as for URDF.
 
 use crate::error::LoadError;
-use crate::model::hand::{default_palm_rows, Finger, Hand};
+use crate::model::hand::{default_palm_rows, Finger, Hand, LoadOptions};
 use crate::model::kinematics::{mul, translation, Chain, Joint, JointKind, Mat4, IDENTITY};
 use crate::model::shape::{ConvexPiece, ConvexShape, LinkGeometry, Shape};
 use crate::model::urdf::{compile_scaled, default_profiles, resolve_mimics, PendingMimic};
@@ -109,6 +109,118 @@ struct Ctx<'a> {
     file: String,
     mesh_dir: PathBuf,
     warnings: Vec<String>,
+    lines: Lines,
+}
+
+/// The text of the model file and of the files it includes, to give
+/// elements their line numbers (mjcf-rs keeps none).
+struct Lines {
+    /// `(name for messages, text)`, the model file first.
+    files: Vec<(String, String)>,
+}
+
+impl Lines {
+    /// The model file at `path` and its `<include>` files (paths relative to
+    /// the model file's folder, then to the including file's), each once.
+    fn of(path: &Path) -> Lines {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut files: Vec<(String, String)> = Vec::new();
+        let mut seen: Vec<PathBuf> = Vec::new();
+        let mut todo = vec![(path.to_path_buf(), path.display().to_string())];
+        while let Some((p, label)) = todo.pop() {
+            if seen.contains(&p) || files.len() >= 64 {
+                continue;
+            }
+            seen.push(p.clone());
+            let Ok(text) = std::fs::read_to_string(&p) else {
+                continue;
+            };
+            let here = p.parent().unwrap_or(Path::new(".")).to_path_buf();
+            for inc in attribute_values(&text, "include", "file") {
+                let a = dir.join(&inc);
+                let q = if a.exists() { a } else { here.join(&inc) };
+                todo.push((q, inc));
+            }
+            files.push((label, text));
+        }
+        Lines { files }
+    }
+
+    /// `(file index, line)` of the first `<tag … attr="value"` element.
+    fn find(&self, tag: &str, attr: &str, value: &str) -> Option<(usize, usize)> {
+        for (fi, (_, text)) in self.files.iter().enumerate() {
+            for q in ['"', '\''] {
+                let needle = format!("{attr}={q}{value}{q}");
+                for (pos, _) in text.match_indices(&needle) {
+                    let before = &text[..pos];
+                    let Some(lt) = before.rfind('<') else {
+                        continue;
+                    };
+                    if before[lt..].contains('>') {
+                        continue;
+                    }
+                    let after = &text[lt + 1..];
+                    let is_tag = after.starts_with(tag)
+                        && after[tag.len()..].starts_with(|c: char| c.is_whitespace());
+                    // The attribute itself, not the tail of a longer one.
+                    let own = before.chars().last().is_some_and(|c| c.is_whitespace());
+                    if is_tag && own {
+                        return Some((fi, text[..lt].matches('\n').count() + 1));
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// `" (line N)"`, `" (FILE line N)"` for an included file, or nothing.
+    fn at(&self, tag: &str, attr: &str, value: &str) -> String {
+        match self.find(tag, attr, value) {
+            Some((0, l)) => format!(" (line {l})"),
+            Some((f, l)) => format!(" ({} line {l})", self.files[f].0),
+            None => String::new(),
+        }
+    }
+
+    /// Whether the model file has `<body>` elements but no `<worldbody>`
+    /// (an `<include>` fragment).
+    fn has_bare_body(&self) -> bool {
+        self.files
+            .first()
+            .is_some_and(|(_, t)| t.contains("<body") && !t.contains("<worldbody"))
+    }
+}
+
+/// The values of `attr` on every `<tag …>` element of `text` (a plain scan:
+/// enough for `<include file="…">`).
+fn attribute_values(text: &str, tag: &str, attr: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (pos, _) in text.match_indices(&format!("<{tag}")) {
+        let rest = &text[pos..];
+        let end = rest.find('>').unwrap_or(rest.len());
+        let el = &rest[..end];
+        for q in ['"', '\''] {
+            let key = format!("{attr}={q}");
+            if let Some(i) = el.find(&key) {
+                let v = &el[i + key.len()..];
+                if let Some(j) = v.find(q) {
+                    out.push(v[..j].to_string());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Whether body `a` is an ancestor of body `b`.
+fn is_ancestor(m: &Model, a: usize, mut b: usize) -> bool {
+    while let Some(p) = m.bodies[b].parent {
+        if p == a {
+            return true;
+        }
+        b = p;
+    }
+    false
 }
 
 fn body_name(m: &Model, b: usize) -> String {
@@ -124,6 +236,28 @@ impl Ctx<'_> {
         LoadError::new(&self.file, place, msg)
     }
 
+    /// `body "NAME" (line N)`.
+    fn body_place(&self, b: usize) -> String {
+        let name = body_name(self.model, b);
+        let at = self.lines.at("body", "name", &name);
+        format!("body {name:?}{at}")
+    }
+
+    /// `"NAME" (line N)`.
+    fn body_place_short(&self, b: usize) -> String {
+        let name = body_name(self.model, b);
+        let at = self.lines.at("body", "name", &name);
+        format!("{name:?}{at}")
+    }
+
+    /// The bodies `bs` as `"A" (line N), "B" (line M)`.
+    fn body_list(&self, bs: &[usize]) -> String {
+        bs.iter()
+            .map(|&b| self.body_place_short(b))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// One geom as `(pose in the body frame, convex shape, render mesh)`.
     fn geom(
         &mut self,
@@ -131,11 +265,14 @@ impl Ctx<'_> {
         gi: usize,
         g: &Geom,
     ) -> Result<(Mat4, ConvexShape, TriMesh), LoadError> {
-        let place = format!(
-            "body {:?} geom {}",
-            body_name(self.model, b),
-            g.name.clone().unwrap_or_else(|| format!("#{gi}"))
-        );
+        let place = match &g.name {
+            Some(n) => format!(
+                "{} geom {n:?}{}",
+                self.body_place(b),
+                self.lines.at("geom", "name", n)
+            ),
+            None => format!("{} geom #{gi}", self.body_place(b)),
+        };
         let along = |half: f64| -> (Mat4, f64) {
             match g.fromto {
                 Some(f) => segment_frame([f[0], f[1], f[2]], [f[3], f[4], f[5]]),
@@ -275,12 +412,22 @@ impl Ctx<'_> {
 }
 
 /// Compiles an MJCF file into a [`Hand`] (see the module docs); errors name
-/// the file and the element.
-pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
+/// the file, the element and its line; `opts` may name the root and the palm.
+pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError> {
     let file = path.display().to_string();
-    let model = Model::from_file(path)
-        .map_err(|e| LoadError::new(&file, "", format!("invalid MJCF: {e}")))?;
     let dir = path.parent().unwrap_or(Path::new("."));
+    // mjcf-rs merges an included file's top-level children into the model
+    // (defaults, assets) but drops the bodies of an <include> inside
+    // <worldbody> or a <body>: the includes are inlined here first.
+    let mut stack = Vec::new();
+    let expanded = expand_includes(path, dir, &mut stack)?;
+    let model = Model::from_str(&expanded, dir).map_err(|e| {
+        // Positions in the file as written where the parser gives them.
+        let e = Model::from_file(path)
+            .err()
+            .map_or(e.to_string(), |o| o.to_string());
+        LoadError::new(&file, "", format!("invalid MJCF: {e}"))
+    })?;
     let mesh_dir = match (&model.compiler.mesh_dir, &model.compiler.asset_dir) {
         (Some(m), _) => dir.join(m),
         (None, Some(a)) => dir.join(a),
@@ -299,11 +446,22 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
         jointed[b] =
             !model.bodies[b].body.joints.is_empty() || children[b].iter().any(|&c| jointed[c]);
     }
+    // moving[b]: b's subtree (b included) has a hinge or slide joint.
+    let mut moving = vec![false; n];
+    for b in (0..n).rev() {
+        moving[b] = model.bodies[b]
+            .body
+            .joints
+            .iter()
+            .any(|j| matches!(j.type_, JointType::Hinge | JointType::Slide))
+            || children[b].iter().any(|&c| moving[c]);
+    }
     let mut cx = Ctx {
         model: &model,
         file: file.clone(),
         mesh_dir,
         warnings: Vec::new(),
+        lines: Lines::of(path),
     };
     if !model.bodies[0].body.geoms.is_empty() {
         cx.warnings.push(format!(
@@ -311,44 +469,152 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
             model.bodies[0].body.geoms.len()
         ));
     }
-    let [top] = children[0][..] else {
+    if n == 1 {
         return Err(cx.err(
             "worldbody",
-            format!(
-                "{} top-level bodies; a hand model needs exactly one (its root)",
-                children[0].len()
-            ),
+            if cx.lines.has_bare_body() {
+                "no <worldbody> with bodies: the file looks like an <include> fragment (bodies at the top level); load the model file that includes it"
+            } else {
+                "no bodies: a hand model needs a body with joints"
+            },
         ));
-    };
-    // Down to the palm; joints on the way are a wrist, held at 0.
-    let mut palm = top;
-    loop {
-        for (ji, j) in model.bodies[palm].body.joints.iter().enumerate() {
-            cx.warnings.push(format!(
-                "{file}: body {:?} joint {}: between the root and the palm (a wrist): held at 0, not a finger",
-                body_name(&model, palm),
-                j.name.clone().unwrap_or_else(|| format!("#{ji}"))
-            ));
-        }
-        let jc: Vec<usize> = children[palm]
-            .iter()
-            .copied()
-            .filter(|&c| jointed[c])
-            .collect();
-        // One jointed subtree that branches further down: the palm is below.
-        // (A single serial chain below: this body is the palm.)
-        if jc.len() == 1 && !is_serial(&children, &jointed, jc[0]) {
-            palm = jc[0];
-            continue;
-        }
-        break;
     }
+    let named = |flag: &str, name: &str| -> Result<usize, LoadError> {
+        model.body_id_by_name(name).ok_or_else(|| {
+            let names: Vec<String> = (1..n).map(|b| body_name(&model, b)).collect();
+            LoadError::new(
+                &file,
+                format!("{flag} {name:?}"),
+                format!("no body of that name (bodies: {})", names.join(", ")),
+            )
+        })
+    };
+    // The hand's root: named, or the one top-level body that carries hinge
+    // or slide joints; the other top-level bodies are scenery.
+    let top = match opts.root {
+        Some(r) => named("--root", r)?,
+        None => {
+            let cands: Vec<usize> = children[0].iter().copied().filter(|&b| moving[b]).collect();
+            match cands[..] {
+                [b] => b,
+                [] => {
+                    return Err(cx.err(
+                        "worldbody",
+                        format!(
+                            "no body with hinge or slide joints: no hand (top-level bodies: {})",
+                            cx.body_list(&children[0])
+                        ),
+                    ))
+                }
+                _ => {
+                    return Err(cx.err(
+                        "worldbody",
+                        format!(
+                            "{} top-level bodies carry joints: {}; name the hand's root with --root BODY",
+                            cands.len(),
+                            cx.body_list(&cands)
+                        ),
+                    ))
+                }
+            }
+        }
+    };
+    // Everything outside the root's subtree is reported, not loaded.
+    let mut inside = vec![false; n];
+    inside[top] = true;
+    for b in 1..n {
+        if let Some(p) = model.bodies[b].parent {
+            if inside[p] {
+                inside[b] = true;
+            }
+        }
+    }
+    let beside: Vec<String> = children[0]
+        .iter()
+        .copied()
+        .filter(|&b| !inside[b] && b != top && !is_ancestor(&model, b, top))
+        .map(|b| {
+            let body = &model.bodies[b].body;
+            let what = if body.mocap {
+                "mocap"
+            } else if body.joints.iter().any(|j| j.type_ == JointType::Free) {
+                "free body"
+            } else if moving[b] {
+                "jointed"
+            } else {
+                "jointless"
+            };
+            format!("{} ({what})", cx.body_place_short(b))
+        })
+        .collect();
+    if !beside.is_empty() {
+        cx.warnings.push(format!(
+            "{file}: worldbody: {} bodies beside the hand ignored: {}",
+            beside.len(),
+            beside.join(", ")
+        ));
+    }
+    // Down to the palm; joints on the way are a wrist, held at 0.
+    let wrist = |cx: &mut Ctx, b: usize| {
+        for (ji, j) in model.bodies[b].body.joints.iter().enumerate() {
+            let w = format!(
+                "{file}: {} joint {}: between the root and the palm (a wrist): held at 0, not a finger",
+                cx.body_place(b),
+                j.name.clone().unwrap_or_else(|| format!("#{ji}"))
+            );
+            cx.warnings.push(w);
+        }
+    };
+    let palm = match opts.palm {
+        Some(p) => {
+            let b = named("--palm", p)?;
+            wrist(&mut cx, b);
+            if !inside[b] {
+                return Err(cx.err(
+                    format!("--palm {p:?}"),
+                    format!(
+                        "not in the hand's subtree (root {:?})",
+                        body_name(&model, top)
+                    ),
+                ));
+            }
+            let mut a = b;
+            while a != top {
+                a = model.bodies[a].parent.expect("inside the root's subtree");
+                wrist(&mut cx, a);
+            }
+            b
+        }
+        None => {
+            let mut palm = top;
+            loop {
+                wrist(&mut cx, palm);
+                let jc: Vec<usize> = children[palm]
+                    .iter()
+                    .copied()
+                    .filter(|&c| jointed[c])
+                    .collect();
+                // One jointed subtree that branches further down: the palm is
+                // below. (A single serial chain below: this body is the palm.)
+                if jc.len() == 1 && !is_serial(&children, &jointed, jc[0]) {
+                    palm = jc[0];
+                    continue;
+                }
+                break;
+            }
+            palm
+        }
+    };
+    let (efforts, w) = actuator_efforts(&model, &file, &cx.lines);
+    cx.warnings.extend(w);
     // The palm is the hand's frame: the bodies above it do not matter.
     let mut palm_geo = LinkGeometry::default();
     cx.body_geometry(palm, &IDENTITY, &children, &jointed, &mut palm_geo)?;
     let mut fingers = Vec::new();
     let mut pending: Vec<PendingMimic> = Vec::new();
     let mut joint_place: Vec<(String, usize, usize)> = Vec::new(); // name → (finger, row)
+                                                                   // Which part of the hand each body is: (finger, row) of a finger body.
+    let mut body_row: Vec<Option<(usize, usize)>> = vec![None; n];
     for &first in children[palm].iter().filter(|&&c| jointed[c]) {
         let mut joints: Vec<Joint> = Vec::new();
         let mut names: Vec<String> = Vec::new();
@@ -376,7 +642,11 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
             }
             for (ji, j) in body.joints.iter().enumerate() {
                 let jname = j.name.clone().unwrap_or_else(|| format!("{bname}#{ji}"));
-                let place = format!("body {bname:?} joint {jname:?}");
+                let place = format!(
+                    "{} joint {jname:?}{}",
+                    cx.body_place(b),
+                    cx.lines.at("joint", "name", &jname)
+                );
                 let kind = match j.type_ {
                     JointType::Hinge => JointKind::Revolute,
                     JointType::Slide => JointKind::Prismatic,
@@ -421,16 +691,18 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
                     kind,
                     origin,
                     axis: a.map(|v| v / an),
-                    offset: 0.0,
+                    // The body is as written at q = ref (MuJoCo's qpos0).
+                    offset: -j.ref_,
                     post: translation(-p[0], -p[1], -p[2]),
                     limits,
                     mimic: None,
-                    effort: actuator_effort(&model.actuators, &jname),
+                    effort: efforts.get(&jname).copied(),
                 });
                 joint_place.push((jname.clone(), fingers.len(), joints.len() - 1));
                 names.push(jname);
                 links.push(LinkGeometry::default());
             }
+            body_row[b] = Some((fingers.len(), joints.len() - 1));
             // The body's geometry (and its jointless children's) on its last row.
             let mut g = LinkGeometry::default();
             cx.body_geometry(b, &IDENTITY, &children, &jointed, &mut g)?;
@@ -445,8 +717,8 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
                 [c] => b = c,
                 _ => {
                     return Err(cx.err(
-                        format!("body {bname:?}"),
-                        "branches inside a finger; fingers must be serial chains from the palm",
+                        cx.body_place(b),
+                        "branches inside a finger; fingers must be serial chains from the palm (or name the palm with --palm BODY)",
                     ))
                 }
             }
@@ -466,7 +738,8 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
     if fingers.is_empty() {
         return Err(cx.err("worldbody", "no joint below the palm: no fingers"));
     }
-    // Couplings.
+    // Couplings (module docs). MuJoCo measures a coupled joint from its
+    // reference (`ref`): `q1 − ref1 = p(q2 − ref2)`; rows keep MuJoCo's q.
     let tendon_of = |name: &str| {
         model
             .tendons
@@ -481,57 +754,149 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
             .find(|(n, _, _)| n == name)
             .map(|(_, f, r)| (*f, *r))
     };
+    let ref_of = |name: &str| {
+        model
+            .joint_by_name(name)
+            .map(|(b, j)| model.bodies[b].body.joints[j].ref_)
+            .unwrap_or(0.0)
+    };
+    let mut followers: Vec<String> = Vec::new();
+    let mut couple = |cx: &Ctx,
+                      follower: &str,
+                      leader: &str,
+                      poly: [f64; 5],
+                      place: String,
+                      pending: &mut Vec<PendingMimic>|
+     -> Result<(), LoadError> {
+        let (f, row) = locate(follower)
+            .ok_or_else(|| cx.err(&place, format!("{follower:?} is not a joint of any finger")))?;
+        if followers.iter().any(|n| n == follower) {
+            return Err(cx.err(
+                place,
+                format!(
+                    "{follower:?} already follows another coupling (a joint follows one leader)"
+                ),
+            ));
+        }
+        followers.push(follower.to_string());
+        pending.push((
+            f,
+            row,
+            place,
+            leader.to_string(),
+            poly[1],
+            poly[0],
+            [poly[2], poly[3], poly[4]],
+        ));
+        Ok(())
+    };
+    let mut locked: Vec<(usize, usize, f64)> = Vec::new();
     let mut tendons_constrained = vec![false; model.tendons.len()];
     for (ei, eq) in model.equality.iter().enumerate() {
         use mjcf_rs::equality::Equality;
+        let common = match eq {
+            Equality::Joint(e) => &e.common,
+            Equality::Tendon(e) => &e.common,
+            Equality::Connect(e) => &e.common,
+            Equality::Weld(e) => &e.common,
+        };
+        if !common.active {
+            cx.warnings.push(format!(
+                "{file}: equality[{ei}]: inactive (active=\"false\"): ignored"
+            ));
+            continue;
+        }
         match eq {
             Equality::Joint(e) => {
-                let place = format!("equality[{ei}] joint {:?}", e.joint1);
-                let c = e.polycoef;
-                if c[2] != 0.0 || c[3] != 0.0 || c[4] != 0.0 {
-                    return Err(
-                        cx.err(place, "only linear polycoef (c0, c1, 0, 0, 0) is supported")
-                    );
-                }
+                let place = format!(
+                    "equality[{ei}] joint {:?}{}",
+                    e.joint1,
+                    cx.lines.at("joint", "joint1", &e.joint1)
+                );
+                let r1 = ref_of(&e.joint1);
                 let Some(j2) = &e.joint2 else {
-                    return Err(cx.err(place, "an equality fixing one joint is not supported"));
+                    // joint1 held at ref1 + c0: a fixed row at that value.
+                    let (f, row) = locate(&e.joint1)
+                        .ok_or_else(|| cx.err(&place, "not a joint of any finger"))?;
+                    locked.push((f, row, r1 + e.polycoef[0]));
+                    continue;
                 };
-                let (f, row) =
-                    locate(&e.joint1).ok_or_else(|| cx.err(&place, "not a joint of any finger"))?;
-                pending.push((f, row, place, j2.clone(), c[1], c[0]));
+                let mut poly = shift_poly(e.polycoef, ref_of(j2));
+                poly[0] += r1;
+                couple(&cx, &e.joint1, j2, poly, place, &mut pending)?;
             }
             Equality::Tendon(e) => {
-                let place = format!("equality[{ei}] tendon {:?}", e.tendon1);
-                if e.tendon2.is_some() || e.polycoef[1..].iter().any(|v| *v != 0.0) {
-                    return Err(cx.err(
-                        place,
-                        "only a single tendon held at a length (polycoef c0) is supported",
-                    ));
-                }
-                let (ti, t) = tendon_of(&e.tendon1)
+                let place = format!(
+                    "equality[{ei}] tendon {:?}{}",
+                    e.tendon1,
+                    cx.lines.at("tendon", "tendon1", &e.tendon1)
+                );
+                let (t1i, t1) = tendon_of(&e.tendon1)
                     .ok_or_else(|| cx.err(&place, "no fixed tendon of that name"))?;
-                tendons_constrained[ti] = true;
-                let [a, b] = &t.joints[..] else {
-                    return Err(cx.err(place, "only two-joint fixed tendons are supported"));
+                tendons_constrained[t1i] = true;
+                let terms = |t: &mjcf_rs::tendon::FixedTendon| -> Vec<(String, f64)> {
+                    t.joints
+                        .iter()
+                        .filter(|j| j.coef != 0.0)
+                        .map(|j| (j.joint.clone(), j.coef))
+                        .collect()
                 };
-                // c0 = a·qa + b·qb  →  qb = −(a/b)·qa + c0/b.
-                let (f, row) = locate(&b.joint).ok_or_else(|| {
-                    cx.err(
-                        &place,
-                        format!("{:?} is not a joint of any finger", b.joint),
-                    )
-                })?;
-                if b.coef == 0.0 {
-                    return Err(cx.err(place, "zero tendon coefficient"));
+                let a = terms(t1);
+                match &e.tendon2 {
+                    // Σ aᵢ (qᵢ − refᵢ) held at c0 (MuJoCo ignores c1…c4 here).
+                    None => match &a[..] {
+                        [(j, c)] => {
+                            let (f, row) = locate(j).ok_or_else(|| {
+                                cx.err(&place, format!("{j:?} is not a joint of any finger"))
+                            })?;
+                            locked.push((f, row, ref_of(j) + e.polycoef[0] / c));
+                        }
+                        [(ja, ca), (jb, cb)] => {
+                            // qb = refb + (c0 − ca (qa − refa)) / cb.
+                            let (ra, rb) = (ref_of(ja), ref_of(jb));
+                            let poly = [
+                                rb + (e.polycoef[0] + ca * ra) / cb,
+                                -ca / cb,
+                                0.0,
+                                0.0,
+                                0.0,
+                            ];
+                            couple(&cx, jb, ja, poly, place, &mut pending)?;
+                        }
+                        _ => {
+                            return Err(cx.err(
+                                place,
+                                format!(
+                                    "a tendon of {} joints held at a length ties one joint to several leaders; grasplab couples a joint to one leader",
+                                    a.len()
+                                ),
+                            ))
+                        }
+                    },
+                    // L1 − L1ref = p(L2 − L2ref) (tendon1 follows, as
+                    // joint1 does), one joint in each tendon.
+                    Some(t2name) => {
+                        let (t2i, t2) = tendon_of(t2name).ok_or_else(|| {
+                            cx.err(&place, format!("no fixed tendon named {t2name:?}"))
+                        })?;
+                        tendons_constrained[t2i] = true;
+                        let b = terms(t2);
+                        let ([(j1, c1)], [(j2, c2)]) = (&a[..], &b[..]) else {
+                            return Err(cx.err(
+                                place,
+                                "a tendon coupled to a tendon is supported with one joint in each (a joint follows one leader)",
+                            ));
+                        };
+                        // c1 (q1 − r1) = p(c2 (q2 − r2)).
+                        let mut p = e.polycoef;
+                        for (k, v) in p.iter_mut().enumerate() {
+                            *v *= c2.powi(k as i32) / c1;
+                        }
+                        let mut poly = shift_poly(p, ref_of(j2));
+                        poly[0] += ref_of(j1);
+                        couple(&cx, j1, j2, poly, place, &mut pending)?;
+                    }
                 }
-                pending.push((
-                    f,
-                    row,
-                    place,
-                    a.joint.clone(),
-                    -a.coef / b.coef,
-                    e.polycoef[0] / b.coef,
-                ));
             }
             Equality::Connect(_) | Equality::Weld(_) => {
                 return Err(cx.err(
@@ -541,29 +906,55 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
             }
         }
     }
+    // Fixed tendons an actuator pulls (and no equality holds) share their
+    // length; the others (limits, springs, sensors: mjcf-rs keeps no tendon
+    // range) couple nothing and are counted.
+    let pulled = |name: &Option<String>| {
+        name.is_some()
+            && model
+                .actuators
+                .iter()
+                .any(|a| a.tendon.is_some() && a.tendon == *name)
+    };
+    let mut unused = Vec::new();
     for (ti, t) in model.tendons.iter().enumerate() {
         if tendons_constrained[ti] {
             continue;
         }
-        let place = format!(
-            "tendon {}",
-            t.name.clone().unwrap_or_else(|| format!("#{ti}"))
-        );
-        match &t.joints[..] {
-            [a, b] if a.coef != 0.0 && b.coef != 0.0 => {
-                let (f, row) = locate(&b.joint).ok_or_else(|| {
-                    cx.err(
-                        &place,
-                        format!("{:?} is not a joint of any finger", b.joint),
-                    )
-                })?;
-                // Length shared equally: b·qb = a·qa.
-                pending.push((f, row, place, a.joint.clone(), a.coef / b.coef, 0.0));
-            }
-            _ => cx.warnings.push(format!(
-                "{file}: {place}: only two-joint fixed tendons become couplings; ignored"
-            )),
+        let name = t.name.clone().unwrap_or_else(|| format!("#{ti}"));
+        let place = format!("tendon {name:?}{}", cx.lines.at("fixed", "name", &name));
+        let terms: Vec<&mjcf_rs::tendon::TendonJoint> =
+            t.joints.iter().filter(|j| j.coef != 0.0).collect();
+        if terms.len() < 2 || !pulled(&t.name) {
+            unused.push(format!("{name:?}"));
+            continue;
         }
+        // A tendon an actuator pulls: its length shared equally,
+        // cₖ (qₖ − refₖ) = c₁ (q₁ − ref₁) for every later joint k.
+        let (j1, c1, r1) = (&terms[0].joint, terms[0].coef, ref_of(&terms[0].joint));
+        for tk in &terms[1..] {
+            let m = c1 / tk.coef;
+            let poly = [ref_of(&tk.joint) - m * r1, m, 0.0, 0.0, 0.0];
+            couple(&cx, &tk.joint, j1, poly, place.clone(), &mut pending)?;
+        }
+    }
+    if !unused.is_empty() {
+        cx.warnings.push(format!(
+            "{file}: tendon: {} fixed tendon(s) neither pulled by an actuator nor held by an equality couple no joints (tendon range limits are not read): {}",
+            unused.len(),
+            unused.join(", ")
+        ));
+    }
+    excludes(&mut cx, &mut fingers, &body_row, palm, &jointed);
+    // Joints an equality holds at a value become fixed rows there.
+    for (f, row, v) in locked {
+        let j = &mut fingers[f].chain.joints[row];
+        let m = j.transform(v);
+        // transform = origin · M · post: keep post, fold the rest into origin.
+        j.origin = mul(&m, &crate::model::kinematics::inverse(&j.post));
+        j.kind = JointKind::Fixed;
+        j.limits = (0.0, 0.0);
+        j.offset = 0.0;
     }
     let couplings = resolve_mimics(&mut fingers, pending, &file)?;
     default_profiles(&mut fingers);
@@ -584,6 +975,7 @@ pub fn hand_from_mjcf(path: &Path) -> Result<Hand, LoadError> {
         mu: 0.5,
         edges: 8,
         couplings,
+        length_unit: 1.0,
         warnings: cx.warnings,
         sources,
     })
@@ -605,27 +997,309 @@ fn is_serial(children: &[Vec<usize>], jointed: &[bool], mut b: usize) -> bool {
     }
 }
 
-/// The rated effort of joint `joint` from the actuators that drive it (SI):
-/// the largest |`forcerange`| × |gear|, or for a `<motor>` without a force
-/// range its largest |`ctrlrange`| × |gear| (the control is the force);
-/// `None` when no actuator rates it.
-fn actuator_effort(actuators: &[mjcf_rs::extras::Actuator], joint: &str) -> Option<f64> {
-    let mut best: Option<f64> = None;
-    for a in actuators
-        .iter()
-        .filter(|a| a.joint.as_deref() == Some(joint))
-    {
+/// The rated efforts (SI: N·m revolute, N prismatic) the actuators give
+/// their joints, and warnings for the actuators that cannot be mapped.
+///
+/// An actuator's largest force is |`forcerange`| when it has one; else,
+/// where the control is the force (`<motor>`, `<general>` without bias:
+/// force = gain · ctrl), the largest |gain · ctrl| over `ctrlrange`. A
+/// position-type servo (`<position>`, `<intvelocity>`, `<general>` with an
+/// affine bias) without a force range is unlimited in MuJoCo: not rated
+/// (the protocol's `default_effort` applies). The joint's effort is that
+/// force × |gear| (× |coef| of each joint of a tendon transmission); several
+/// actuators on one joint: the largest. Velocity servos, dampers, muscles,
+/// cylinders, adhesion and site transmissions are reported, not mapped. The
+/// servos' gains (`kp`, `kv`, `gainprm`) are not used: the actuated drive
+/// sets its stiffness from the effort and the protocol's `saturation_angle`.
+fn actuator_efforts(
+    model: &Model,
+    file: &str,
+    lines: &Lines,
+) -> (std::collections::HashMap<String, f64>, Vec<String>) {
+    use mjcf_rs::extras::ActuatorKind as K;
+    let mut efforts: std::collections::HashMap<String, f64> = Default::default();
+    let mut unmapped: Vec<String> = Vec::new();
+    let mut unrated: Vec<String> = Vec::new();
+    let mut gains = 0;
+    for (i, a) in model.actuators.iter().enumerate() {
+        let label = match &a.name {
+            Some(n) => format!("{n:?}{}", lines.at(kind_tag(a.kind), "name", n)),
+            None => format!("#{i}"),
+        };
+        let bias_affine = a.bias_type.as_deref() == Some("affine");
+        let servo =
+            matches!(a.kind, K::Position | K::IntVelocity) || (a.kind == K::General && bias_affine);
+        let direct = matches!(a.kind, K::Motor) || (a.kind == K::General && !bias_affine);
+        if !(servo || direct) || a.gain_type.as_deref().is_some_and(|g| g != "fixed") {
+            unmapped.push(format!("{label} ({:?})", a.kind));
+            continue;
+        }
+        // The joints it moves and the factor on each: gear, × tendon coefs.
         let g = a.gear[0].abs();
-        let r = match (a.force_range, a.kind, a.ctrl_range) {
-            (Some(f), _, _) => Some(f[0].abs().max(f[1].abs())),
-            (None, mjcf_rs::extras::ActuatorKind::Motor, Some(c)) => {
-                Some(c[0].abs().max(c[1].abs()))
+        let targets: Vec<(String, f64)> = match (&a.joint, &a.tendon) {
+            (Some(j), _) => vec![(j.clone(), g)],
+            (None, Some(t)) => match model.tendons.iter().find(|x| x.name.as_deref() == Some(t)) {
+                Some(t) => t
+                    .joints
+                    .iter()
+                    .map(|tj| (tj.joint.clone(), g * tj.coef.abs()))
+                    .collect(),
+                None => {
+                    unmapped.push(format!("{label} (tendon {t:?} is not a fixed tendon)"));
+                    continue;
+                }
+            },
+            _ => {
+                unmapped.push(format!("{label} (not a joint or tendon transmission)"));
+                continue;
             }
+        };
+        let gain = if a.kind == K::General {
+            a.gainprm.first().copied().unwrap_or(1.0)
+        } else {
+            1.0
+        };
+        let force = match (a.force_range, a.ctrl_range) {
+            (Some(f), _) => Some(f[0].abs().max(f[1].abs())),
+            (None, Some(c)) if direct => Some(gain.abs() * c[0].abs().max(c[1].abs())),
             _ => None,
         };
-        if let Some(e) = r.map(|r| r * g).filter(|e| e.is_finite() && *e > 0.0) {
-            best = Some(best.map_or(e, |b: f64| b.max(e)));
+        gains += usize::from(servo);
+        let Some(force) = force.filter(|f| f.is_finite() && *f > 0.0) else {
+            unrated.push(label);
+            continue;
+        };
+        for (j, k) in targets {
+            let e = force * k;
+            if e.is_finite() && e > 0.0 {
+                let v = efforts.entry(j).or_insert(e);
+                *v = v.max(e);
+            }
         }
     }
-    best
+    let mut warnings = Vec::new();
+    if !unmapped.is_empty() {
+        warnings.push(format!(
+            "{file}: actuator: {} actuator(s) not mapped to the actuated drive: {}",
+            unmapped.len(),
+            unmapped.join(", ")
+        ));
+    }
+    if !unrated.is_empty() {
+        warnings.push(format!(
+            "{file}: actuator: {} actuator(s) without a force limit (forcerange, or ctrlrange of a direct actuator): their joints are not rated (the protocol's default_effort applies): {}",
+            unrated.len(),
+            unrated.join(", ")
+        ));
+    }
+    if gains > 0 {
+        warnings.push(format!(
+            "{file}: actuator: {gains} servo(s): their gains (kp, kv, gainprm/biasprm) are not used; the actuated drive's servos reach their effort at the protocol's saturation_angle"
+        ));
+    }
+    (efforts, warnings)
+}
+
+/// The MJCF element name of an actuator kind (for line numbers).
+fn kind_tag(k: mjcf_rs::extras::ActuatorKind) -> &'static str {
+    use mjcf_rs::extras::ActuatorKind as K;
+    match k {
+        K::Motor => "motor",
+        K::Position => "position",
+        K::Velocity => "velocity",
+        K::IntVelocity => "intvelocity",
+        K::Damper => "damper",
+        K::General => "general",
+        K::Other => "actuator",
+    }
+}
+
+/// The coefficients in `x` of `Σ cᵢ (x − r)ⁱ` (a polynomial about `r`
+/// re-expanded about 0; binomial expansion).
+fn shift_poly(c: [f64; 5], r: f64) -> [f64; 5] {
+    const BINOM: [[f64; 5]; 5] = [
+        [1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0, 0.0, 0.0],
+        [1.0, 2.0, 1.0, 0.0, 0.0],
+        [1.0, 3.0, 3.0, 1.0, 0.0],
+        [1.0, 4.0, 6.0, 4.0, 1.0],
+    ];
+    let mut out = [0.0; 5];
+    for (i, ci) in c.iter().enumerate() {
+        for (k, o) in out.iter_mut().enumerate().take(i + 1) {
+            *o += ci * BINOM[i][k] * (-r).powi((i - k) as i32);
+        }
+    }
+    out
+}
+
+/// MJCF `<contact><exclude>` pairs. Hand links never collide with each other
+/// in physics (the hand's mutual contacts are off), and the planner never
+/// tests a finger against itself; a pair of the palm and finger row r
+/// extends the finger's [`Finger::palm_rows`] to r + 1 (the rows before it
+/// then skip the palm too: reported). A pair of two fingers is reported (the
+/// planner still keeps fingers apart), a pair outside the hand ignored and
+/// counted.
+fn excludes(
+    cx: &mut Ctx,
+    fingers: &mut [Finger],
+    body_row: &[Option<(usize, usize)>],
+    palm: usize,
+    jointed: &[bool],
+) {
+    let m = cx.model;
+    // A jointless body below a finger body is part of its link; below the
+    // palm, part of the palm.
+    let part = |b: usize| -> Option<Result<(usize, usize), ()>> {
+        let mut a = b;
+        loop {
+            if let Some(fr) = body_row[a] {
+                return Some(Ok(fr));
+            }
+            if a == palm {
+                return Some(Err(()));
+            }
+            if jointed[a] && a != b {
+                return None;
+            }
+            a = m.bodies[a].parent?;
+        }
+    };
+    let mut outside = Vec::new();
+    for (i, e) in m.contact.excludes.iter().enumerate() {
+        let (Some(b1), Some(b2)) = (m.body_id_by_name(&e.body1), m.body_id_by_name(&e.body2))
+        else {
+            outside.push(format!("#{i}"));
+            continue;
+        };
+        let place = format!(
+            "contact exclude {:?}–{:?}{}",
+            e.body1,
+            e.body2,
+            cx.lines.at("exclude", "body1", &e.body1)
+        );
+        match (part(b1), part(b2)) {
+            (Some(Err(())), Some(Ok((f, r)))) | (Some(Ok((f, r))), Some(Err(()))) => {
+                let fin = &mut fingers[f];
+                if r + 1 > fin.palm_rows {
+                    if r > fin.palm_rows {
+                        cx.warnings.push(format!(
+                            "{}: {place}: finger {:?} rows {}..{} now skip the palm too (a finger's links attached to the palm are its first rows)",
+                            cx.file,
+                            fin.name,
+                            fin.palm_rows,
+                            r
+                        ));
+                    }
+                    fin.palm_rows = r + 1;
+                }
+            }
+            (Some(Ok((f1, _))), Some(Ok((f2, _)))) if f1 != f2 => cx.warnings.push(format!(
+                "{}: {place}: links of fingers {:?} and {:?}: physics never collides hand links; the planner still keeps the two fingers apart",
+                cx.file, fingers[f1].name, fingers[f2].name
+            )),
+            (Some(_), Some(_)) => {}
+            _ => outside.push(format!("{:?}–{:?}", e.body1, e.body2)),
+        }
+    }
+    if !outside.is_empty() {
+        cx.warnings.push(format!(
+            "{}: contact: {} exclude pair(s) not between parts of the hand ignored: {}",
+            cx.file,
+            outside.len(),
+            outside.join(", ")
+        ));
+    }
+}
+
+/// The text of the MJCF file at `path` with every `<include file="…"/>`
+/// replaced by the children of the included file's `<mujoco>` element,
+/// recursively (MuJoCo's semantics: paths relative to the main file's
+/// folder `dir`, else to the including file's). Cycles and missing files are
+/// errors naming the include.
+fn expand_includes(path: &Path, dir: &Path, stack: &mut Vec<PathBuf>) -> Result<String, LoadError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| LoadError::new(&file, "", format!("cannot read: {e}")))?;
+    let canonical = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    if stack.contains(&canonical) || stack.len() > 32 {
+        return Err(LoadError::new(
+            &file,
+            "include",
+            "include cycle (a file includes itself, directly or not)",
+        ));
+    }
+    stack.push(canonical);
+    let comments: Vec<(usize, usize)> = text
+        .match_indices("<!--")
+        .map(|(a, _)| (a, text[a..].find("-->").map_or(text.len(), |e| a + e + 3)))
+        .collect();
+    let mut out = String::with_capacity(text.len());
+    let mut at = 0;
+    let mut search = 0;
+    while let Some(i) = text[search..].find("<include").map(|i| search + i) {
+        search = i + 8;
+        if comments.iter().any(|&(a, b)| i > a && i < b)
+            || !text[i + 8..].starts_with(|c: char| c.is_whitespace() || c == '/')
+        {
+            continue;
+        }
+        let Some(close) = text[i..].find('>').map(|e| i + e + 1) else {
+            break;
+        };
+        let tag = &text[i..close];
+        // `<include …/>` or `<include …></include>`.
+        let end = if tag.ends_with("/>") {
+            close
+        } else {
+            text[close..]
+                .find("</include>")
+                .map_or(close, |e| close + e + "</include>".len())
+        };
+        let line = text[..i].matches('\n').count() + 1;
+        let place = format!("include (line {line})");
+        let name = attribute_values(tag, "include", "file")
+            .into_iter()
+            .next()
+            .ok_or_else(|| LoadError::new(&file, &place, "no file attribute"))?;
+        let here = path.parent().unwrap_or(Path::new("."));
+        let target = [dir.join(&name), here.join(&name)]
+            .into_iter()
+            .find(|p| p.exists())
+            .ok_or_else(|| LoadError::new(&file, &place, format!("{name:?}: no such file")))?;
+        let inner = expand_includes(&target, dir, stack)?;
+        let body = mujoco_children(&inner).ok_or_else(|| {
+            LoadError::new(
+                &file,
+                &place,
+                format!("{name:?}: an included file must have a <mujoco> root element"),
+            )
+        })?;
+        out.push_str(&text[at..i]);
+        out.push_str(body);
+        at = end;
+        search = end;
+    }
+    out.push_str(&text[at..]);
+    stack.pop();
+    Ok(out)
+}
+
+/// The text between `<mujoco …>` and its `</mujoco>` (empty for `<mujoco/>`).
+fn mujoco_children(text: &str) -> Option<&str> {
+    let mut from = 0;
+    let start = loop {
+        let i = from + text[from..].find("<mujoco")?;
+        let next = text[i + 7..].chars().next()?;
+        if next.is_whitespace() || next == '>' || next == '/' {
+            break i;
+        }
+        from = i + 7;
+    };
+    let open_end = start + text[start..].find('>')? + 1;
+    if text[..open_end].ends_with("/>") {
+        return Some("");
+    }
+    let close = text.rfind("</mujoco>")?;
+    (close >= open_end).then(|| &text[open_end..close])
 }

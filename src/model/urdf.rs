@@ -183,6 +183,7 @@ pub fn hand_from_urdf(
     file: &str,
     urdf_dir: &Path,
     package_root: &Path,
+    opts: &crate::model::hand::LoadOptions,
 ) -> Result<Hand, LoadError> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| LoadError::new(file, "", format!("invalid URDF: {e}")))?;
@@ -265,7 +266,24 @@ pub fn hand_from_urdf(
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&l| parent_joint[l].is_none())
         .collect();
-    if roots.len() != 1 {
+    let link_named = |flag: &str, name: &str| {
+        links.get(name).copied().ok_or_else(|| {
+            LoadError::new(
+                file,
+                format!("{flag} {name:?}"),
+                format!(
+                    "no link of that name (links: {})",
+                    robot
+                        .links
+                        .iter()
+                        .map(|l| l.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })
+    };
+    if roots.len() != 1 && opts.root.is_none() {
         let names: Vec<&str> = roots
             .iter()
             .map(|&l| robot.links[l].name.as_str())
@@ -277,15 +295,19 @@ pub fn hand_from_urdf(
                 "no root link (every link has a parent: the joints form a cycle)".to_string()
             } else {
                 format!(
-                    "{} root links {names:?}; a hand needs exactly one (the palm)",
+                    "{} root links {names:?}; a hand needs exactly one (the palm), or name it with --root",
                     roots.len()
                 )
             },
         ));
     }
+    let root = match opts.root {
+        Some(r) => link_named("--root", r)?,
+        None => roots[0],
+    };
     // Reachability from the root (a cycle leaves links unreachable).
     let mut reached = vec![false; robot.links.len()];
-    let mut stack = vec![roots[0]];
+    let mut stack = vec![root];
     while let Some(l) = stack.pop() {
         reached[l] = true;
         stack.extend(
@@ -294,16 +316,85 @@ pub fn hand_from_urdf(
                 .map(|&j| links[robot.joints[j].child.link.as_str()]),
         );
     }
-    if let Some(l) = reached.iter().position(|r| !r) {
-        return Err(LoadError::new(
-            file,
-            format!("link {:?}", robot.links[l].name),
-            "not reachable from the root link (the joints form a cycle)",
-        ));
+    if opts.root.is_none() {
+        if let Some(l) = reached.iter().position(|r| !r) {
+            return Err(LoadError::new(
+                file,
+                format!("link {:?}", robot.links[l].name),
+                "not reachable from the root link (the joints form a cycle)",
+            ));
+        }
+    } else {
+        let outside = reached.iter().filter(|r| !**r).count();
+        if outside > 0 {
+            warnings.push(format!(
+                "{file}: --root {:?}: {outside} links outside its subtree ignored",
+                robot.links[root].name
+            ));
+        }
     }
+    // The links attached to `l` through fixed joints (`l` included) and the
+    // movable joints leaving that group.
+    let group = |l: usize| {
+        let (mut members, mut leaving, mut stack) = (Vec::new(), Vec::new(), vec![l]);
+        while let Some(l) = stack.pop() {
+            members.push(l);
+            for &ji in &children[l] {
+                let c = links[robot.joints[ji].child.link.as_str()];
+                if robot.joints[ji].joint_type == urdf_rs::JointType::Fixed {
+                    stack.push(c);
+                } else {
+                    leaving.push(ji);
+                }
+            }
+        }
+        (members, leaving)
+    };
+    // Whether the subtree from link `l` is one chain (no link with two children).
+    let serial = |mut l: usize| loop {
+        match children[l][..] {
+            [] => return true,
+            [j] => l = links[robot.joints[j].child.link.as_str()],
+            _ => return false,
+        }
+    };
+    let palm_link = match opts.palm {
+        Some(p) => {
+            let l = link_named("--palm", p)?;
+            if !reached[l] {
+                return Err(LoadError::new(
+                    file,
+                    format!("--palm {p:?}"),
+                    format!("not below the root link {:?}", robot.links[root].name),
+                ));
+            }
+            l
+        }
+        None => {
+            // Down from the root while one movable joint leaves the group
+            // and the hand branches below it (a wrist, held at 0).
+            let mut l = root;
+            loop {
+                let (_, leaving) = group(l);
+                let c = match leaving[..] {
+                    [j] => links[robot.joints[j].child.link.as_str()],
+                    _ => break,
+                };
+                if serial(c) {
+                    break;
+                }
+                warnings.push(format!(
+                    "{file}: joint {:?}: between the root and the palm (a wrist): held at 0, not a finger",
+                    robot.joints[leaving[0]].name
+                ));
+                l = c;
+            }
+            l
+        }
+    };
     // Palm group: the root and links attached through fixed joints.
     let mut palm_t: HashMap<usize, Mat4> = HashMap::new();
-    let mut stack = vec![(roots[0], IDENTITY)];
+    let mut stack = vec![(palm_link, IDENTITY)];
     let mut palm = LinkGeometry::default();
     let mut starts = Vec::new();
     while let Some((l, t)) = stack.pop() {
@@ -369,6 +460,7 @@ pub fn hand_from_urdf(
                     m.joint.clone(),
                     m.multiplier.unwrap_or(1.0),
                     m.offset.unwrap_or(0.0),
+                    [0.0; 3],
                 ));
             }
             joints.push(Joint {
@@ -455,14 +547,16 @@ pub fn hand_from_urdf(
         mu: 0.5,
         edges: 8,
         couplings,
+        length_unit: 1.0,
         warnings,
         sources,
     })
 }
 
 /// A mimic relation waiting for every finger to exist: `(finger, joint index
-/// in its chain, place for errors, leader joint name, multiplier, offset)`.
-pub(crate) type PendingMimic = (usize, usize, String, String, f64, f64);
+/// in its chain, place for errors, leader joint name, multiplier, offset,
+/// coefficients of x², x³, x⁴)`.
+pub(crate) type PendingMimic = (usize, usize, String, String, f64, f64, [f64; 3]);
 
 /// Mimic joints: inside one finger they become chain mimics (no variable of
 /// their own, the leader earlier in the chain); across fingers, hand-level
@@ -482,7 +576,7 @@ pub(crate) fn resolve_mimics(
         })
     };
     let mut cross = Vec::new();
-    for (fi, ji, place, leader, multiplier, offset) in pending {
+    for (fi, ji, place, leader, multiplier, offset, higher) in pending {
         let (lf, lj) = find(fingers, &leader).ok_or_else(|| {
             LoadError::new(
                 file,
@@ -504,15 +598,16 @@ pub(crate) fn resolve_mimics(
                 joint: lj,
                 multiplier,
                 offset,
+                higher,
             });
         } else {
-            cross.push((fi, ji, lf, lj, multiplier, offset, place));
+            cross.push((fi, ji, lf, lj, (multiplier, offset, higher), place));
         }
     }
     // Actuated indices are known once the chain mimics are set.
     let act = |f: &Finger, j: usize| f.chain.actuated().iter().position(|&k| k == j);
     let mut couplings = Vec::new();
-    for (fi, ji, lf, lj, multiplier, offset, place) in cross {
+    for (fi, ji, lf, lj, (multiplier, offset, higher), place) in cross {
         match (act(&fingers[fi], ji), act(&fingers[lf], lj)) {
             (Some(joint), Some(leader_joint)) => couplings.push(Coupling {
                 finger: fi,
@@ -521,6 +616,7 @@ pub(crate) fn resolve_mimics(
                 leader_joint,
                 multiplier,
                 offset,
+                higher,
             }),
             _ => {
                 return Err(LoadError::new(

@@ -106,7 +106,7 @@ impl<'a> Validator<'a> {
         Validator {
             hand,
             object,
-            protocol: Protocol::default(),
+            protocol: Protocol::default().for_hand_unit(hand.length_unit),
             spec: hand.cone_spec(),
             convex: object.is_convex(),
             drive: Drive::Kinematic,
@@ -116,8 +116,10 @@ impl<'a> Validator<'a> {
         }
     }
 
-    /// The protocol (the proxy is rebuilt when its geometry settings change).
+    /// The protocol (the proxy is rebuilt when its geometry settings change);
+    /// a `length_unit` left out is the hand's ([`Hand::length_unit`]).
     pub fn protocol(mut self, p: Protocol) -> Self {
+        let p = p.for_hand_unit(self.hand.length_unit);
         if (p.exact_geometry, p.proxy_tolerance, p.proxy_min_triangles)
             != (
                 self.protocol.exact_geometry,
@@ -215,7 +217,7 @@ impl Validator<'_> {
         let (axis, dir) = (unit(), unit());
         let (lo, hi) = self.object.bbox();
         let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-        let d = p.noise_translation * p.length_unit;
+        let d = p.noise_translation * p.unit();
         let turn = mul(
             &translation(c[0], c[1], c[2]),
             &mul(
@@ -281,7 +283,7 @@ impl Validator<'_> {
         out: &mut GraspOutcome,
     ) -> Result<(), Refusal> {
         let p = &self.protocol;
-        let unit = p.length_unit;
+        let unit = p.unit();
         let mut w = self.world();
         let obj = self.add_exact_object(&mut w);
         let state = HandState {
@@ -311,7 +313,7 @@ impl Validator<'_> {
     /// `contact_distance` at the grasp.
     fn epsilon(&self, palm: &Mat4, q: &[Vec<f64>]) -> Option<f64> {
         let p = &self.protocol;
-        let d = p.contact_distance * p.length_unit;
+        let d = p.contact_distance * p.unit();
         let target = Target::new(self.object, &IDENTITY).ok()?;
         let mut cs = Vec::new();
         let pb = ConvexBody::from_geometry(&self.hand.palm);

@@ -5,17 +5,19 @@ use crate::error::FieldError;
 use crate::physics::hand::Actuators;
 use serde::{Deserialize, Serialize};
 
-fn d_unit() -> f64 {
-    1.0
-}
-
 /// The disturbance-test protocol (RON; lengths in metres, converted by
 /// `length_unit`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Protocol {
-    /// Scene length units per metre (1: metres; 100: centimetres).
-    pub length_unit: f64,
+    /// Length units of the hand and object per metre (1: metres; 100:
+    /// centimetres). Left out: the hand's own unit ([`Hand::length_unit`]:
+    /// a hand file's `length_unit`, 1 for URDF and MJCF), filled in by
+    /// [`crate::validate::Validator::protocol`].
+    ///
+    /// [`Hand::length_unit`]: crate::model::Hand::length_unit
+    #[serde(with = "crate::util::plain_some")]
+    pub length_unit: Option<f64>,
     /// Friction coefficient of the hand and the object.
     pub mu: f64,
     /// Object density, kg/m³.
@@ -123,7 +125,7 @@ pub struct Protocol {
 impl Default for Protocol {
     fn default() -> Self {
         Protocol {
-            length_unit: d_unit(),
+            length_unit: None,
             mu: 0.5,
             density: 1000.0,
             close_time: 0.5,
@@ -164,10 +166,22 @@ impl Default for Protocol {
 }
 
 impl Protocol {
+    /// Length units per metre: the given `length_unit`, else 1 (metres).
+    pub fn unit(&self) -> f64 {
+        self.length_unit.unwrap_or(1.0)
+    }
+
+    /// The protocol with `length_unit` taken from the hand where it is left
+    /// out (units per metre of the hand's geometry).
+    pub fn for_hand_unit(mut self, hand_unit: f64) -> Self {
+        self.length_unit.get_or_insert(hand_unit);
+        self
+    }
+
     /// The protocol's actuator settings (masses in kg: densities are kg/m³).
     pub fn actuators(&self) -> Actuators {
         Actuators {
-            length_unit: self.length_unit,
+            length_unit: self.unit(),
             mass_unit: 1.0,
             default_effort: self.default_effort,
             effort_scale: self.effort_scale,
@@ -182,7 +196,7 @@ impl Protocol {
     /// Checks every value; the error names the field.
     pub fn check(&self) -> Result<(), FieldError> {
         for (n, v) in [
-            ("length_unit", self.length_unit),
+            ("length_unit", self.unit()),
             ("density", self.density),
             ("dt", self.dt),
             ("max_translation", self.max_translation),

@@ -26,16 +26,16 @@ impl Validator<'_> {
     pub(super) fn world(&self) -> World {
         let p = &self.protocol;
         let r = self.radius();
-        let reach = 20.0 * (r + 0.5 * p.length_unit);
+        let reach = 20.0 * (r + 0.5 * p.unit());
         World::new(WorldSettings {
             gravity: [0.0; 3],
             dt: p.dt,
             solver_iterations: p.solver_iterations,
             bounds: ([-reach; 3], [reach; 3]),
-            max_speed: 100.0 * p.length_unit,
+            max_speed: 100.0 * p.unit(),
             contact_recycling: false,
             warmstart: 1.0,
-            length_unit: p.length_unit,
+            length_unit: p.unit(),
         })
     }
 
@@ -44,7 +44,7 @@ impl Validator<'_> {
     /// (`q − open`), and for the actuated drive past that.
     pub fn closing_targets(&self, open: &[Vec<f64>], q: &[Vec<f64>]) -> Vec<Vec<f64>> {
         let p = &self.protocol;
-        let unit = p.length_unit;
+        let unit = p.unit();
         let mut closed = crate::model::squeeze::squeezed(self.hand, open, q, p.squeeze * unit);
         if self.drive == Drive::Actuated {
             // A servo presses only as hard as its position error asks: every
@@ -92,7 +92,7 @@ impl Validator<'_> {
     }
 
     pub(super) fn material(&self) -> Material {
-        let u = self.protocol.length_unit;
+        let u = self.protocol.unit();
         Material {
             density: self.protocol.density / (u * u * u),
             friction: self.protocol.mu,
@@ -177,7 +177,7 @@ impl Validator<'_> {
                 // parallel gripper sink into the object and slip).
                 w.set_contact_softness(60.0, 10.0);
                 // Rows without pieces: a 5 mm ball of the material.
-                let u = p.length_unit;
+                let u = p.unit();
                 let r = 0.005 * u;
                 let m = self.material().density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
                 SimHand::add_actuated(
@@ -301,9 +301,9 @@ impl Validator<'_> {
         let mut sh = c.sh.clone();
         let obj = c.obj;
         let n = self.phase_steps();
-        let a = p.acceleration * p.length_unit;
+        let a = p.acceleration * p.unit();
         w.set_gravity(dir.map(|v| v * a));
-        w.set_contact_recycling(p.recycle_distance * p.length_unit);
+        w.set_contact_recycling(p.recycle_distance * p.unit());
         let s0 = sh.relative(&w, obj);
         let begin = n.close + n.settle;
         let window = p.steps(p.rest_window);
@@ -323,7 +323,7 @@ impl Validator<'_> {
                 return t;
             }
             let rel = sh.relative(&w, obj);
-            let (dt, dr) = motion(&s0, &rel, p.length_unit);
+            let (dt, dr) = motion(&s0, &rel, p.unit());
             t.translation = t.translation.max(dt);
             t.rotation_deg = t.rotation_deg.max(dr);
             let done = k + 1 - begin;
@@ -344,7 +344,7 @@ impl Validator<'_> {
             // one set, the latest began 0.73 s in).
             history.push(rel);
             if done >= window && window > 0 && done >= after {
-                let (wt, wr) = motion(&history[done - window], &rel, p.length_unit);
+                let (wt, wr) = motion(&history[done - window], &rel, p.unit());
                 let left = (n.push - done) as f64 / window as f64;
                 let m = p.rest_margin * left;
                 let (lt, lr) = (

@@ -28,6 +28,12 @@ pub struct PlanFile {
     /// Folder that URDF `package://` paths resolve against (then `ROS_PACKAGE_PATH`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub package_root: Option<String>,
+    /// URDF/MJCF: the hand's root body or link ([`crate::model::LoadOptions`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub root: Option<String>,
+    /// URDF/MJCF: the palm body or link ([`crate::model::LoadOptions`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub palm: Option<String>,
     /// Contact model (default: the hand's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact: Option<crate::synthesis::scene::ContactSpec>,
@@ -90,8 +96,15 @@ impl LoadedPlan {
             return Err(err("scale", "must be finite and positive".into()));
         }
         let root = plan.package_root.as_ref().map(|r| dir.join(r));
-        let hand = Hand::load(&dir.join(&plan.hand), root.as_deref())
-            .map_err(|e| err("hand", e.to_string()))?;
+        let hand = Hand::load_with(
+            &dir.join(&plan.hand),
+            &crate::model::LoadOptions {
+                package_root: root.as_deref(),
+                root: plan.root.as_deref(),
+                palm: plan.palm.as_deref(),
+            },
+        )
+        .map_err(|e| err("hand", e.to_string()))?;
         if hand.fingers.is_empty() {
             return Err(err("hand", "the hand has no fingers".into()));
         }

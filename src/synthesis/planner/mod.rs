@@ -300,23 +300,11 @@ impl Planner<'_> {
         let f = length_scale(extent);
         let axis = approach_axis(hand);
         let aim = hand::aim_point(hand, axis);
-        let (lo, hi) = self.object.bbox();
-        let centre = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
-        let radius = self
-            .object
-            .vertices
-            .iter()
-            .map(|v| norm([v[0] - centre[0], v[1] - centre[1], v[2] - centre[2]]))
-            .fold(0.0, f64::max);
-        let mut warnings = Vec::new();
-        if extent > 0.0 && (2.0 * radius > 10.0 * extent || 2.0 * radius < 0.05 * extent) {
-            warnings.push(format!(
-                "the object ({:.4} across) is far {} than the hand ({:.4} across): check --scale and the units",
-                2.0 * radius,
-                if 2.0 * radius > extent { "larger" } else { "smaller" },
-                extent
-            ));
-        }
+        let radius = object_radius(self.object);
+        let mut warnings: Vec<String> = size_warning(hand, extent, radius)
+            .map(|w| format!("{}: {w}", self.object_name))
+            .into_iter()
+            .collect();
         if !self.object.is_closed() {
             warnings.push(format!(
                 "{}: the mesh is not closed ({} open edges): planned on as is — contacts and penetration are tested on its triangles, but a link wholly inside it near a hole may go unseen",
@@ -543,4 +531,43 @@ impl Planner<'_> {
             profiles: prep.profiles,
         }
     }
+}
+
+/// Half the largest distance of `object`'s vertices from its bounding-box
+/// centre (object units).
+fn object_radius(object: &TriMesh) -> f64 {
+    let (lo, hi) = object.bbox();
+    let centre = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+    object
+        .vertices
+        .iter()
+        .map(|v| norm([v[0] - centre[0], v[1] - centre[1], v[2] - centre[2]]))
+        .fold(0.0, f64::max)
+}
+
+/// The warning for an object whose size is implausible for the hand: more
+/// than 20× or less than 1/20 of the hand's span (`extent`, hand units, open
+/// posture); `radius` is the object's half-size in the same units.
+fn size_warning(hand: &Hand, extent: f64, radius: f64) -> Option<String> {
+    let across = 2.0 * radius;
+    (extent > 0.0 && (across > 20.0 * extent || across < extent / 20.0)).then(|| {
+        let r = across / extent;
+        let ratio = if r >= 1.0 {
+            format!("{r:.0}×")
+        } else {
+            format!("1/{:.0} of", 1.0 / r)
+        };
+        format!(
+            "the object ({across:.4} across) is {ratio} the hand's span ({extent:.4}): implausible for the hand (its file is in {} length units per metre) — check --scale and the units",
+            hand.length_unit
+        )
+    })
+}
+
+/// [`size_warning`] for `hand` in its open posture and `object` (both in the
+/// hand's length units): `None` when the object is between 1/20 and 20
+/// times the hand's span.
+pub fn implausible_size(hand: &Hand, object: &TriMesh) -> Option<String> {
+    let (profiles, _) = open_profiles(hand);
+    size_warning(hand, hand_extent(hand, &profiles), object_radius(object))
 }

@@ -304,7 +304,15 @@ pub fn report(
                 continue;
             };
             if last.as_ref().is_none_or(|l| &l.0 != object || &l.1 != hand) {
-                let h = Hand::load(&item.hand_path, item.package_root.as_deref())?;
+                let entry = &batch.manifest.hands[item.hand];
+                let h = Hand::load_with(
+                    &item.hand_path,
+                    &grasplab::model::LoadOptions {
+                        package_root: item.package_root.as_deref(),
+                        root: entry.root.as_deref(),
+                        palm: entry.palm.as_deref(),
+                    },
+                )?;
                 let m = grasplab::model::TriMesh::load(&item.object, item.scale)?;
                 last = Some((object.clone(), hand.clone(), h, m));
             }

@@ -12,10 +12,10 @@ pub fn run(
     file: &Path,
     joints: &[(String, Vec<f64>)],
     palm: Option<[f64; 6]>,
-    package_root: Option<&Path>,
+    opts: &grasplab::model::LoadOptions,
     json: bool,
 ) -> Result<u8> {
-    let h = Hand::load(file, package_root)?;
+    let h = Hand::load_with(file, opts)?;
     for w in &h.warnings {
         eprintln!("simrun: warning: {w}");
     }
@@ -116,6 +116,12 @@ pub struct Args {
     /// Folder that `package://` mesh paths resolve against (URDF; default: the URDF's folder).
     #[arg(long)]
     pub package_root: Option<PathBuf>,
+    /// URDF/MJCF: the hand's root body (link); default: the one top-level body with joints.
+    #[arg(long, value_name = "BODY")]
+    pub root: Option<String>,
+    /// URDF/MJCF: the palm body (link); default: inferred going down from the root.
+    #[arg(long, value_name = "BODY")]
+    pub palm_body: Option<String>,
     /// Print JSON: one world frame (4×4, row-major) per joint of every finger.
     #[arg(long)]
     pub json: bool,
@@ -127,7 +133,11 @@ pub fn exec(a: Args) -> Result<u8> {
         &a.file,
         &a.joints,
         a.palm,
-        a.package_root.as_deref(),
+        &grasplab::model::LoadOptions {
+            package_root: a.package_root.as_deref(),
+            root: a.root.as_deref(),
+            palm: a.palm_body.as_deref(),
+        },
         a.json,
     )
 }

@@ -42,6 +42,31 @@ pub fn read_protocol(p: &std::path::Path) -> Result<grasplab::validate::Protocol
     Ok(pr)
 }
 
+/// `--root BODY` and `--palm BODY`: which part of a URDF/MJCF file is the hand.
+#[derive(clap::Args, Clone, Default)]
+pub struct HandBody {
+    /// URDF/MJCF: the hand's root body (link); default: the one top-level body with joints.
+    #[arg(long, value_name = "BODY")]
+    pub root: Option<String>,
+    /// URDF/MJCF: the palm body (link); default: inferred going down from the root.
+    #[arg(long, value_name = "BODY", alias = "palm-body")]
+    pub palm: Option<String>,
+}
+
+impl HandBody {
+    /// The load options with `package_root`.
+    pub fn options<'a>(
+        &'a self,
+        package_root: Option<&'a std::path::Path>,
+    ) -> grasplab::model::LoadOptions<'a> {
+        grasplab::model::LoadOptions {
+            package_root,
+            root: self.root.as_deref(),
+            palm: self.palm.as_deref(),
+        }
+    }
+}
+
 /// `--drive kinematic|actuated`.
 pub fn parse_drive(d: &str) -> Result<grasplab::validate::Drive> {
     grasplab::validate::Drive::parse(d)

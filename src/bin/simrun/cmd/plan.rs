@@ -36,6 +36,8 @@ fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
                     object: m.display().to_string(),
                     scale: 1.0,
                     package_root: None,
+                    root: None,
+                    palm: None,
                     contact: None,
                     torque_scale: Default::default(),
                     floor: None,
@@ -53,6 +55,12 @@ fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
     }
     if let Some(r) = &o.package_root {
         plan.package_root = Some(r.display().to_string());
+    }
+    if let Some(r) = &o.hand_body.root {
+        plan.root = Some(r.clone());
+    }
+    if let Some(p) = &o.hand_body.palm {
+        plan.palm = Some(p.clone());
     }
     let s = &mut plan.settings;
     macro_rules! set {
@@ -138,19 +146,14 @@ pub fn run(
     if validate {
         let protocol = match &o.validate {
             Some(f) => super::read_protocol(f)?,
-            None => {
-                // Units from the hand's size (a hand spans 15–40 cm: the
-                // planner's length scale is 1 cm in the hand's units).
-                let unit = 100.0 * report.length_scale;
-                eprintln!(
-                    "simrun: validating with the default protocol at length_unit {unit} (from the hand's size; --validate PROTOCOL.ron sets it, --no-validate skips physics)"
-                );
-                grasplab::validate::Protocol {
-                    length_unit: unit,
-                    ..Default::default()
-                }
-            }
+            None => grasplab::validate::Protocol::default(),
         };
+        if protocol.length_unit.is_none() {
+            eprintln!(
+                "simrun: validating at length_unit {} (the hand's unit; a protocol's length_unit overrides it, --no-validate skips physics)",
+                lp.hand.length_unit
+            );
+        }
         let drive = match &o.drive {
             None => grasplab::validate::Drive::Kinematic,
             Some(d) => super::parse_drive(d)?,
@@ -323,6 +326,8 @@ pub struct Args {
     /// Folder that URDF `package://` paths resolve against (then $ROS_PACKAGE_PATH).
     #[arg(long)]
     pub package_root: Option<PathBuf>,
+    #[command(flatten)]
+    pub hand_body: super::HandBody,
     /// Contact model: FPC, PF, SFCL or SFCE (default: the hand's).
     #[arg(long)]
     pub contact: Option<String>,

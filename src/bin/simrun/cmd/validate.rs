@@ -110,6 +110,7 @@ pub fn run(
     drive: &str,
     threads: Option<usize>,
     package_root: Option<&Path>,
+    hand_body: &super::HandBody,
     frames: Option<(&Path, super::grasp::View)>,
     exact: bool,
 ) -> Result<u8> {
@@ -122,11 +123,14 @@ pub fn run(
         exact_geometry: protocol.exact_geometry || exact,
         ..protocol
     };
-    let h = Hand::load(hand, package_root)?;
+    let h = Hand::load_with(hand, &hand_body.options(package_root))?;
     if !(scale.is_finite() && scale > 0.0) {
         bail!("--scale: must be finite and positive");
     }
     let m = TriMesh::load(object, scale)?;
+    if let Some(w) = grasplab::synthesis::planner::implausible_size(&h, &m) {
+        eprintln!("simrun: warning: {}: {w}", object.display());
+    }
     let input = read_grasps(grasps)?;
     let threads = super::threads(threads)?;
     let v = Validator::new(&h, &m)
@@ -140,7 +144,9 @@ pub fn run(
             Ok(r)
         })
         .transpose()?;
-    let unit = protocol.length_unit;
+    // The protocol as run (its length_unit from the hand where left out).
+    let protocol = v.protocol.clone();
+    let unit = protocol.unit();
     let px = &v.proxy;
     eprintln!(
         "simrun validate: object simulated as {}",
@@ -241,6 +247,8 @@ pub struct Args {
     /// Folder that URDF `package://` paths resolve against.
     #[arg(long)]
     pub package_root: Option<PathBuf>,
+    #[command(flatten)]
+    pub hand_body: super::HandBody,
     /// Render each test into DIR/grasp_III/ (8 frames per direction) with
     /// a contact sheet per grasp (the last frame of each direction).
     #[arg(long, value_name = "DIR")]
@@ -265,6 +273,7 @@ pub fn exec(a: Args) -> Result<u8> {
         &a.drive,
         a.threads,
         a.package_root.as_deref(),
+        &a.hand_body,
         a.frames.as_deref().map(|d| (d, a.view.into())),
         a.exact,
     )

@@ -1,0 +1,371 @@
+//! MJCF hands as public models write them (issue 25): the gallery fixtures
+//! in `tests/fixtures/mjcf/` (scenery beside the hand, include fragments and
+//! nested classes, couplings in every polynomial form, contact excludes,
+//! actuators of several kinds) load with the parts that cannot be used
+//! reported, their frames equal forward kinematics composed by hand, and
+//! every coupling is followed exactly.
+
+mod common;
+
+use common::{simrun, write};
+use grasplab::model::kinematics::{Mat4, IDENTITY};
+use grasplab::model::{Hand, LoadOptions};
+use std::path::Path;
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/mjcf")
+        .join(name)
+}
+
+fn load(name: &str) -> Hand {
+    Hand::load(&fixture(name), None).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn load_err(name: &str, opts: &LoadOptions) -> String {
+    match Hand::load_with(&fixture(name), opts) {
+        Ok(_) => panic!("{name} loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
+    let mut m = [[0.0; 4]; 4];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..4).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    m
+}
+
+fn trans(x: f64, y: f64, z: f64) -> Mat4 {
+    [
+        [1.0, 0.0, 0.0, x],
+        [0.0, 1.0, 0.0, y],
+        [0.0, 0.0, 1.0, z],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Rotation about a coordinate axis (0 x, 1 y, 2 z), written out.
+fn rot(axis: usize, t: f64) -> Mat4 {
+    let (s, c) = t.sin_cos();
+    match axis {
+        0 => [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, c, -s, 0.0],
+            [0.0, s, c, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+        1 => [
+            [c, 0.0, s, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [-s, 0.0, c, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+        _ => [
+            [c, -s, 0.0, 0.0],
+            [s, c, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+    }
+}
+
+fn close(a: &Mat4, b: &Mat4) -> bool {
+    (0..3).all(|i| (0..4).all(|j| (a[i][j] - b[i][j]).abs() < 1e-12))
+}
+
+fn finger<'a>(h: &'a Hand, name: &str) -> &'a grasplab::model::Finger {
+    &h.fingers[h.finger(name).unwrap_or_else(|| panic!("no finger {name}"))]
+}
+
+#[test]
+fn scenery_beside_the_hand_is_reported_and_the_hand_is_the_jointed_subtree() {
+    let h = load("scenery.xml");
+    assert_eq!(h.fingers.len(), 2);
+    assert_eq!(h.dof(), 4);
+    let w = h.warnings.join("\n");
+    for part in [
+        "\"table\" (line 7) (jointless)",
+        "\"target\" (line 10) (mocap)",
+        "\"cube\" (line 13) (free body)",
+        "3 bodies beside the hand ignored",
+        "1 geoms outside the hand ignored",
+        "body \"palm\" (line 18) joint wrist",
+    ] {
+        assert!(w.contains(part), "{part:?} not in\n{w}");
+    }
+    // The left finger's tip frame, composed by hand from the file: body pos
+    // (0.03, 0, 0.01), hinge about y; child at (0, 0, 0.05), hinge about y.
+    let (q1, q2) = (0.3, 0.4);
+    let want = mul(
+        &mul(&trans(0.03, 0.0, 0.01), &rot(1, q1)),
+        &mul(&trans(0.0, 0.0, 0.05), &rot(1, q2)),
+    );
+    let got = finger(&h, "left").frames(&IDENTITY, &[q1, q2]);
+    assert!(close(got.last().unwrap(), &want), "{got:?}\n{want:?}");
+    // Naming the palm the loader infers gives the same hand.
+    let named = Hand::load_with(
+        &fixture("scenery.xml"),
+        &LoadOptions {
+            palm: Some("palm"),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(named.fingers, h.fingers);
+    // A palm that is not a body lists the bodies; one outside the hand says so.
+    let e = load_err(
+        "scenery.xml",
+        &LoadOptions {
+            palm: Some("hand"),
+            ..Default::default()
+        },
+    );
+    assert!(
+        e.contains("--palm \"hand\"")
+            && e.contains("bodies: table, target, cube, mount, palm, left"),
+        "{e}"
+    );
+    let e = load_err(
+        "scenery.xml",
+        &LoadOptions {
+            palm: Some("table"),
+            ..Default::default()
+        },
+    );
+    assert!(e.contains("not in the hand's subtree"), "{e}");
+}
+
+#[test]
+fn two_jointed_top_level_bodies_need_a_root_and_the_error_lists_them() {
+    let e = load_err("two_hands.xml", &LoadOptions::default());
+    assert!(
+        e.contains("2 top-level bodies carry joints: \"second\" (line 7), \"mount\" (line 17)")
+            && e.contains("--root"),
+        "{e}"
+    );
+    let h = Hand::load_with(
+        &fixture("two_hands.xml"),
+        &LoadOptions {
+            root: Some("mount"),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(h.fingers, load("scenery.xml").fingers);
+    assert!(h
+        .warnings
+        .iter()
+        .any(|w| w.contains("\"second\" (line 7) (jointed)")));
+    // The command line takes --root too.
+    let f = fixture("two_hands.xml");
+    let (code, out, err) = simrun(&["hand", f.to_str().unwrap(), "--root", "mount"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("2 fingers, 4 DOF"), "{out}");
+    let (code, _, err) = simrun(&["hand", f.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("two_hands.xml") && err.contains("--root BODY"),
+        "{err}"
+    );
+}
+
+#[test]
+fn body_includes_and_nested_default_classes_load_and_a_fragment_is_named_as_one() {
+    let h = load("main.xml");
+    assert_eq!(h.fingers.len(), 2);
+    for name in ["f1", "f2"] {
+        let f = finger(&h, name);
+        let j = &f.chain.joints;
+        assert_eq!(j.len(), 2, "{name}");
+        // `knuckle` (nested in `hand`) turns about z within ±0.3; the flexion
+        // takes `hand`'s y axis and range.
+        assert_eq!((j[0].axis, j[0].limits), ([0.0, 0.0, 1.0], (-0.3, 0.3)));
+        assert_eq!((j[1].axis, j[1].limits), ([0.0, 1.0, 0.0], (0.0, 1.2)));
+    }
+    // f1's visual-class box is its render mesh, its capsule the collision piece.
+    let l = &finger(&h, "f1").links[1];
+    assert_eq!(l.collision.len(), 1);
+    assert_eq!(l.mesh.triangles.len(), 12, "a box");
+    let e = load_err("hand_fragment.xml", &LoadOptions::default());
+    assert!(e.contains("<include> fragment"), "{e}");
+}
+
+#[test]
+fn couplings_follow_their_polynomials_exactly() {
+    let h = load("couplings.xml");
+    assert!(
+        h.warnings
+            .iter()
+            .any(|w| w.contains("equality[5]: inactive")),
+        "{:?}",
+        h.warnings
+    );
+    // a: a_abd held at 0.25 by a one-joint equality: a fixed row whose
+    // frame is the body pose turned by 0.25 about x.
+    let a = finger(&h, "a");
+    assert_eq!(a.chain.dof(), 2);
+    let fr = a.frames(&IDENTITY, &[0.0, 0.7]);
+    assert!(close(&fr[0], &mul(&trans(0.04, 0.0, 0.01), &rot(0, 0.25))));
+    // a_dist − 0 = 0.1 + 0.5 · (a_mid − ref 0.2).
+    let all = a.chain.expand(&[0.3, 0.7]);
+    assert!(
+        (all[3] - (0.1 + 0.5 * (0.7 - 0.2))).abs() < 1e-15,
+        "{all:?}"
+    );
+    // a_mid's body is as written at q = ref: rotated by q − 0.2.
+    let mid = mul(
+        &mul(&fr[0], &mul(&rot(1, 0.0), &trans(0.0, 0.0, 0.04))),
+        &rot(1, 0.7 - 0.2),
+    );
+    assert!(close(&fr[2], &mid), "{:?}\n{mid:?}", fr[2]);
+    // b: quadratic, b_dist = 0.8 m + 0.3 m².
+    let b = finger(&h, "b");
+    for m in [-0.2, 0.4, 1.5] {
+        let all = b.chain.expand(&[0.1, m]);
+        assert!((all[2] - (0.8 * m + 0.3 * m * m)).abs() < 1e-15);
+    }
+    // c: a Jaco-style tendon (0.4 c_prox − 0.4 c_dist) held at 0.
+    let c = finger(&h, "c");
+    assert_eq!(c.chain.dof(), 1);
+    assert_eq!(c.chain.expand(&[0.9]), vec![0.9, 0.9]);
+    // d: three joints on a pulled tendon share its length: 2 d_1, 4 d_1.
+    let d = finger(&h, "d");
+    assert_eq!(d.chain.expand(&[0.2]), vec![0.2, 0.4, 0.8]);
+    // Its motor (ctrl 1 × gear 2 on the tendon) rates each joint by its coef.
+    let e: Vec<Option<f64>> = d.chain.joints.iter().map(|j| j.effort).collect();
+    assert_eq!(e, vec![Some(2.0), Some(1.0), Some(0.5)]);
+    // e follows b across fingers, tendon to tendon: 2 e = b + 0.5 b².
+    assert_eq!(h.couplings.len(), 1);
+    let mut s = h.rest_state(IDENTITY);
+    let bi = h.finger("b").unwrap();
+    s.joints[bi][0] = 0.6;
+    h.apply_couplings(&mut s);
+    let ev = s.joints[h.finger("e").unwrap()][0];
+    assert!((ev - (0.6 + 0.5 * 0.36) / 2.0).abs() < 1e-15, "{ev}");
+    assert_eq!(h.dof(), 6);
+}
+
+#[test]
+fn contact_excludes_are_honoured_or_reported() {
+    let h = load("excludes.xml");
+    // pad (part of the palm) – f1_tip (row 2): f1's first three rows skip the palm.
+    assert_eq!(finger(&h, "f1").palm_rows, 3);
+    assert_eq!(finger(&h, "f2").palm_rows, 1);
+    let w = h.warnings.join("\n");
+    assert!(
+        w.contains("finger \"f1\" rows 1..2 now skip the palm too"),
+        "{w}"
+    );
+    assert!(w.contains("links of fingers \"f1\" and \"f2\""), "{w}");
+    assert!(
+        w.contains("1 exclude pair(s) not between parts of the hand ignored: \"post\"–\"palm\""),
+        "{w}"
+    );
+}
+
+#[test]
+fn actuators_rate_their_joints_and_the_rest_are_reported() {
+    let h = load("actuators.xml");
+    let effort = |f: &str, row: usize| finger(&h, f).chain.joints[row].effort;
+    assert_eq!(effort("p", 0), Some(0.7), "position: forcerange");
+    assert_eq!(effort("m", 0), Some(1.0), "motor: |ctrl| 2 × gear 0.5");
+    assert_eq!(
+        effort("g", 0),
+        Some(3.0),
+        "general motor: gain 3 × |ctrl| 1"
+    );
+    assert_eq!(effort("s", 0), Some(0.4), "general servo: forcerange");
+    assert_eq!(effort("i", 0), Some(0.9), "intvelocity: forcerange");
+    assert_eq!(effort("v", 0), None, "velocity servo: not mapped");
+    assert_eq!(effort("u", 0), None, "position without a force limit");
+    assert_eq!(
+        (effort("t", 0), effort("t", 1)),
+        (Some(3.0), Some(1.5)),
+        "tendon × coef"
+    );
+    let w = h.warnings.join("\n");
+    assert!(
+        w.contains("1 actuator(s) not mapped") && w.contains("\"vel\" (line 32) (Velocity)"),
+        "{w}"
+    );
+    assert!(
+        w.contains("without a force limit") && w.contains("\"unlimited\" (line 34)"),
+        "{w}"
+    );
+    assert!(w.contains("4 servo(s): their gains"), "{w}");
+}
+
+#[test]
+fn errors_name_the_element_and_its_line() {
+    let d = common::fresh_dir("mjcf-lines");
+    let f = write(
+        &d,
+        "bad.xml",
+        r#"<mujoco model="bad">
+  <worldbody>
+    <body name="palm">
+      <geom type="box" size="0.01 0.01 0.01"/>
+      <body name="f" pos="0 0 0.01">
+        <joint name="slider" type="slide" axis="0 0 1"/>
+        <geom type="sphere" size="0.01"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"#,
+    );
+    let e = Hand::load(Path::new(&f), None).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.xml")
+            && e.contains("body \"f\" (line 5) joint \"slider\" (line 6)")
+            && e.contains("needs a range"),
+        "{e}"
+    );
+    let g = write(
+        &d,
+        "cycle.xml",
+        r#"<mujoco><include file="cycle.xml"/><worldbody/></mujoco>"#,
+    );
+    let e = Hand::load(Path::new(&g), None).unwrap_err().to_string();
+    assert!(e.contains("include cycle"), "{e}");
+}
+
+#[test]
+fn urdf_hands_take_root_and_palm_too() {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("hands/robot16/robot16.urdf");
+    let h = Hand::load(&f, None).unwrap();
+    let e = match Hand::load_with(
+        &f,
+        &LoadOptions {
+            palm: Some("nope"),
+            ..Default::default()
+        },
+    ) {
+        Ok(_) => panic!("loaded"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        e.contains("--palm \"nope\"") && e.contains("no link of that name"),
+        "{e}"
+    );
+    let text = std::fs::read_to_string(&f).unwrap();
+    let root = text
+        .split("<link name=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .unwrap();
+    let same = Hand::load_with(
+        &f,
+        &LoadOptions {
+            root: Some(root),
+            palm: None,
+            package_root: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(same.fingers, h.fingers);
+}
