@@ -224,3 +224,40 @@ fn frame_folders_are_compared_frame_by_frame() {
     assert_eq!(code, 2, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_hand_picture_shows_each_finger_in_its_colour_and_the_joint_axes() {
+    std::env::set_var("XDG_RUNTIME_DIR", runtime_dir());
+    let d = tmp("hand-picture");
+    let out = d.join("robot16.png");
+    let (code, _, err) = simrun(&[
+        "hand",
+        "hands/robot16/robot16.xml",
+        "--picture",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let img = Image::load(&out).unwrap();
+    let px = |pred: &dyn Fn(i32, i32, i32) -> bool| {
+        img.rgba
+            .chunks(4)
+            .filter(|p| pred(p[0] as i32, p[1] as i32, p[2] as i32))
+            .count()
+    };
+    // robot16's four fingers: red, blue, green, orange (FINGER_COLORS).
+    let red = px(&|r, g, b| r > g + 60 && r > b + 60 && g < 150);
+    let blue = px(&|r, g, b| b > r + 60 && b > g + 20);
+    let green = px(&|r, g, b| g > r + 50 && g > b + 30);
+    let orange = px(&|r, g, b| r > 150 && g > 90 && b < 80 && r > g + 30);
+    // Joint axes: near-black rods.
+    let dark = px(&|r, g, b| r < 45 && g < 45 && b < 45);
+    for (name, n) in [
+        ("red", red),
+        ("blue", blue),
+        ("green", green),
+        ("orange", orange),
+        ("axes", dark),
+    ] {
+        assert!(n > 20, "{name}: {n} pixels (red {red}, blue {blue}, green {green}, orange {orange}, dark {dark})");
+    }
+}

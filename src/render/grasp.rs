@@ -200,6 +200,71 @@ pub fn grasp_scene(
     }
 }
 
+/// Finger colours of [`hand_scene`] (linear RGB), cycled.
+pub const FINGER_COLORS: [[f32; 3]; 6] = [
+    [0.80, 0.25, 0.20],
+    [0.20, 0.55, 0.85],
+    [0.25, 0.70, 0.30],
+    [0.85, 0.60, 0.15],
+    [0.60, 0.35, 0.75],
+    [0.15, 0.65, 0.65],
+];
+/// Joint axes in [`hand_scene`].
+pub const AXIS: [f32; 3] = [0.05, 0.05, 0.05];
+
+/// The hand alone at `state`: palm grey, each finger in its own colour
+/// ([`FINGER_COLORS`], in finger order), every actuated joint's axis drawn as
+/// a dark rod through the joint (unlit; length ¼ of the hand's size, both
+/// ways), seen from viewpoint `view` (see [`viewpoint`]).
+pub fn hand_scene(hand: &Hand, state: &HandState, view: usize, size: (u32, u32)) -> RenderScene {
+    let mut items = vec![Item {
+        mesh: Arc::new(hand.palm.mesh.clone()),
+        pose: state.palm,
+        color: HAND,
+        unlit: false,
+    }];
+    for (f, (fin, q)) in hand.fingers.iter().zip(&state.joints).enumerate() {
+        let color = FINGER_COLORS[f % FINGER_COLORS.len()];
+        for (k, fr) in fin.frames(&state.palm, q).iter().enumerate() {
+            items.push(Item {
+                mesh: Arc::new(fin.links[k].mesh.clone()),
+                pose: *fr,
+                color,
+                unlit: false,
+            });
+        }
+    }
+    let (lo, hi) = bounds(&items);
+    let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+    let r = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt() / 2.0;
+    let rod = Arc::new(TriMesh::cuboid(1.0, 1.0, 1.0));
+    for (fin, q) in hand.fingers.iter().zip(&state.joints) {
+        for k in fin.chain.actuated() {
+            let (p, d) = fin.chain.joint_axis(&state.palm, q, k);
+            let l = crate::geom::norm(d).max(1e-12);
+            let h = 0.125 * r;
+            let a = [0, 1, 2].map(|i| p[i] - d[i] / l * h);
+            let b = [0, 1, 2].map(|i| p[i] + d[i] / l * h);
+            items.push(Item {
+                mesh: rod.clone(),
+                pose: rod_pose(a, b, 0.012 * r),
+                color: AXIS,
+                unlit: true,
+            });
+        }
+    }
+    RenderScene {
+        items,
+        camera: viewpoint(view, c, r, size.0, size.1),
+        light_dir: [-0.4, 0.3, -1.0],
+        ground: Some((lo[2] - 0.02 * r, GROUND)),
+        grid: grid_spacing(r),
+        background: [0.93, 0.94, 0.96],
+        shadows: true,
+        msaa: false,
+    }
+}
+
 fn grid_spacing(r: f64) -> f64 {
     let raw = r / 4.0;
     let p = 10f64.powf(raw.log10().floor());

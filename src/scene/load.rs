@@ -101,13 +101,37 @@ impl Scene {
         let hand = match &spec.hand {
             Some(h) => {
                 let root = h.package_root.as_ref().map(|r| dir.join(r));
+                let opts = crate::model::LoadOptions {
+                    package_root: root.as_deref(),
+                    root: h.root.as_deref(),
+                    palm: h.palm_body.as_deref(),
+                };
                 Some(
-                    Hand::load(&dir.join(&h.file), root.as_deref())
+                    Hand::load_with(&dir.join(&h.file), &opts)
                         .map_err(|e| LoadError::new(&file, "hand", e))?,
                 )
             }
             None => None,
         };
+        if let (Some(h), Some(hs)) = (&hand, &spec.hand) {
+            // The scene is in its own units: a hand file in another unit is
+            // simulated at the wrong size and strength.
+            let (w, a) = (spec.world.length_unit, hs.actuators.length_unit);
+            if h.length_unit != w
+                || (hs.drive == crate::physics::hand::Drive::Actuated && h.length_unit != a)
+            {
+                warnings.push(format!(
+                    "{file}: hand: {} is in {} length units per metre but the scene says world.length_unit {w}{}: set them to the hand's unit",
+                    hs.file,
+                    h.length_unit,
+                    if hs.drive == crate::physics::hand::Drive::Actuated {
+                        format!(", hand.actuators.length_unit {a}")
+                    } else {
+                        String::new()
+                    }
+                ));
+            }
+        }
         Ok(Scene {
             file,
             spec,

@@ -141,6 +141,13 @@ pub struct HandSpec {
     /// then `ROS_PACKAGE_PATH`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub package_root: Option<String>,
+    /// URDF/MJCF: the hand's root body or link ([`crate::model::LoadOptions`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub root: Option<String>,
+    /// URDF/MJCF: the palm body or link ([`crate::model::LoadOptions`];
+    /// `palm` is the palm's pose).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub palm_body: Option<String>,
     /// Initial palm pose (world).
     #[serde(default)]
     pub palm: Pose,

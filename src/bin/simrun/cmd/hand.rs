@@ -14,8 +14,35 @@ pub fn run(
     palm: Option<[f64; 6]>,
     opts: &grasplab::model::LoadOptions,
     json: bool,
+    picture: Option<(&Path, super::grasp::View)>,
 ) -> Result<u8> {
     let h = Hand::load_with(file, opts)?;
+    if let Some((out, view)) = picture {
+        // The open posture the planner starts from (profile starts, fingers
+        // that would overlap restarted at their opening limits).
+        let (profiles, _) = grasplab::synthesis::planner::open_profiles(&h);
+        let mut state = h.rest_state(
+            palm.map(palm_pose)
+                .unwrap_or(grasplab::model::kinematics::IDENTITY),
+        );
+        for (s, p) in state.joints.iter_mut().zip(&profiles) {
+            *s = p.iter().map(|p| p.start).collect();
+        }
+        h.apply_couplings(&mut state);
+        let r =
+            grasplab::render::Renderer::new(grasplab::render::Backend::from_env(view.backend)?)?;
+        eprintln!("simrun: rendering with {}", r.adapter_info);
+        let imgs = [0, 2]
+            .map(|v| {
+                let mut sc = grasplab::render::grasp::hand_scene(&h, &state, v, view.size);
+                sc.msaa = view.msaa;
+                r.render(&sc)
+            })
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        grasplab::render::grasp::contact_sheet(&imgs).save(out)?;
+        eprintln!("simrun: wrote {} (open posture, two views; fingers coloured in order, joint axes dark)", out.display());
+    }
     for w in &h.warnings {
         eprintln!("simrun: warning: {w}");
     }
@@ -122,6 +149,12 @@ pub struct Args {
     /// URDF/MJCF: the palm body (link); default: inferred going down from the root.
     #[arg(long, value_name = "BODY")]
     pub palm_body: Option<String>,
+    /// Render the hand in its open posture (fingers coloured in finger order,
+    /// joint axes drawn) to this PNG: two views side by side.
+    #[arg(long, value_name = "OUT.png")]
+    pub picture: Option<PathBuf>,
+    #[command(flatten)]
+    pub view: super::FrameArgs,
     /// Print JSON: one world frame (4×4, row-major) per joint of every finger.
     #[arg(long)]
     pub json: bool,
@@ -139,5 +172,6 @@ pub fn exec(a: Args) -> Result<u8> {
             palm: a.palm_body.as_deref(),
         },
         a.json,
+        a.picture.as_deref().map(|p| (p, a.view.into())),
     )
 }
