@@ -335,6 +335,22 @@ fn errors_name_the_element_and_its_line() {
 }
 
 #[test]
+fn what_a_hand_model_does_not_use_is_counted() {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("hands/robot16/robot16.xml");
+    let h = Hand::load(&f, None).unwrap();
+    let w = h.warnings.join("\n");
+    // robot16.xml: a palm-centre site; every joint has damping (its defaults).
+    assert!(
+        w.contains("not used by grasplab: 1 site(s) of the hand, 17 joint(s) with stiffness, damping, armature or friction loss"),
+        "{w}"
+    );
+    assert!(!load("scenery.xml")
+        .warnings
+        .iter()
+        .any(|w| w.contains("not used")));
+}
+
+#[test]
 fn urdf_hands_take_root_and_palm_too() {
     let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("hands/robot16/robot16.urdf");
     let h = Hand::load(&f, None).unwrap();

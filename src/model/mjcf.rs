@@ -956,6 +956,48 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
         j.limits = (0.0, 0.0);
         j.offset = 0.0;
     }
+    // What the file carries that a hand model does not use, counted.
+    let hand_bodies: Vec<&mjcf_rs::body::Body> = (0..n)
+        .filter(|&b| inside[b])
+        .map(|b| &model.bodies[b].body)
+        .collect();
+    let count =
+        |f: &dyn Fn(&mjcf_rs::body::Body) -> usize| hand_bodies.iter().map(|b| f(b)).sum::<usize>();
+    let unused = [
+        ("sensor(s)", model.sensors.len()),
+        ("keyframe(s)", model.keyframes.len()),
+        ("site(s) of the hand", count(&|b| b.sites.len())),
+        (
+            "inertial(s) (masses come from the protocol's density)",
+            count(&|b| usize::from(b.inertial.is_some())),
+        ),
+        (
+            "joint(s) with stiffness, damping, armature or friction loss",
+            count(&|b| {
+                b.joints
+                    .iter()
+                    .filter(|j| {
+                        j.stiffness != 0.0
+                            || j.damping != 0.0
+                            || j.armature != 0.0
+                            || j.frictionloss != 0.0
+                    })
+                    .count()
+            }),
+        ),
+        ("contact pair(s)", model.contact.pairs.len()),
+    ];
+    let listed: Vec<String> = unused
+        .iter()
+        .filter(|(_, k)| *k > 0)
+        .map(|(what, k)| format!("{k} {what}"))
+        .collect();
+    if !listed.is_empty() {
+        cx.warnings.push(format!(
+            "{file}: not used by grasplab: {}",
+            listed.join(", ")
+        ));
+    }
     let couplings = resolve_mimics(&mut fingers, pending, &file)?;
     default_profiles(&mut fingers);
     let mut sources: Vec<PathBuf> = model
