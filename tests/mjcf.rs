@@ -268,6 +268,25 @@ fn contact_excludes_are_honoured_or_reported() {
 }
 
 #[test]
+fn contype_conaffinity_bitmasks_that_never_meet_keep_the_fingers_off_the_palm_test() {
+    // The same hand as excludes.xml, every hand geom contype 1 conaffinity
+    // 0 (the pad included, through the class default): no pair of hand
+    // geoms collides in MuJoCo, so no finger row is tested against the palm.
+    let h = load("bitmask.xml");
+    assert_eq!(finger(&h, "f1").palm_rows, 3);
+    assert_eq!(finger(&h, "f2").palm_rows, 2);
+    assert!(
+        h.warnings
+            .iter()
+            .any(|w| w.contains("contype/conaffinity") && w.contains("\"f1\" (3 of 3 rows)")),
+        "{:?}",
+        h.warnings
+    );
+    // Default masks (1, 1) collide: the parent–child rule alone.
+    assert_eq!(finger(&load("scenery.xml"), "left").palm_rows, 1);
+}
+
+#[test]
 fn actuators_rate_their_joints_and_the_rest_are_reported() {
     let h = load("actuators.xml");
     let effort = |f: &str, row: usize| finger(&h, f).chain.joints[row].effort;

@@ -946,6 +946,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
         ));
     }
     excludes(&mut cx, &mut fingers, &body_row, palm, &jointed);
+    bitmask_filter(&mut cx, &mut fingers, &body_row, palm, &jointed);
     // Joints an equality holds at a value become fixed rows there.
     for (f, row, v) in locked {
         let j = &mut fingers[f].chain.joints[row];
@@ -1344,4 +1345,72 @@ fn mujoco_children(text: &str) -> Option<&str> {
     }
     let close = text.rfind("</mujoco>")?;
     (close >= open_end).then(|| &text[open_end..close])
+}
+
+/// `(contype, conaffinity)` OR-ed over the colliding geoms of body `b` and
+/// of the jointless bodies below it (the geometry one row or the palm owns).
+fn masks(m: &Model, b: usize, children: &[Vec<usize>], jointed: &[bool]) -> (u32, u32) {
+    let mut out = m.bodies[b]
+        .body
+        .geoms
+        .iter()
+        .fold((0, 0), |(t, a), g| (t | g.contype, a | g.conaffinity));
+    for &c in &children[b] {
+        if !jointed[c] {
+            let (t, a) = masks(m, c, children, jointed);
+            out = (out.0 | t, out.1 | a);
+        }
+    }
+    out
+}
+
+/// MuJoCo's bitmask filter between the palm and the fingers: two geoms
+/// collide only when `contype` of one and `conaffinity` of the other share
+/// a bit. A finger's first rows that can never collide with the palm that
+/// way (all of them, in hands whose geoms are `contype 1 conaffinity 0`, as
+/// gymnasium's Shadow hand) skip the palm in the search, as
+/// [`Finger::palm_rows`] does; reported when it changes a finger.
+fn bitmask_filter(
+    cx: &mut Ctx,
+    fingers: &mut [Finger],
+    body_row: &[Option<(usize, usize)>],
+    palm: usize,
+    jointed: &[bool],
+) {
+    let m = cx.model;
+    let n = m.bodies.len();
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (i, e) in m.bodies.iter().enumerate() {
+        if let Some(p) = e.parent {
+            children[p].push(i);
+        }
+    }
+    let (pt, pa) = masks(m, palm, &children, jointed);
+    // Per finger and row: the masks of the bodies that row carries.
+    let mut rows: Vec<Vec<(u32, u32)>> = fingers
+        .iter()
+        .map(|f| vec![(0, 0); f.chain.joints.len()])
+        .collect();
+    for (b, fr) in body_row.iter().enumerate() {
+        if let Some((f, r)) = *fr {
+            let (t, a) = masks(m, b, &children, jointed);
+            rows[f][r] = (rows[f][r].0 | t, rows[f][r].1 | a);
+        }
+    }
+    let mut changed = Vec::new();
+    for (f, fin) in fingers.iter_mut().enumerate() {
+        let never = |&(t, a): &(u32, u32)| (t & pa) == 0 && (pt & a) == 0;
+        let k = rows[f].iter().take_while(|r| never(r)).count();
+        if k > fin.palm_rows {
+            changed.push(format!("{:?} ({} of {} rows)", fin.name, k, rows[f].len()));
+            fin.palm_rows = k;
+        }
+    }
+    if !changed.is_empty() {
+        cx.warnings.push(format!(
+            "{}: contype/conaffinity: the palm and these fingers' links never collide in MuJoCo, so the search does not test them against the palm: {}",
+            cx.file,
+            changed.join(", ")
+        ));
+    }
 }
