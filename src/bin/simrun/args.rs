@@ -38,6 +38,13 @@ pub fn pose6(s: &str) -> Result<[f64; 6]> {
         .map_err(|_| anyhow!("expected 6 numbers x,y,z,roll,pitch,yaw"))
 }
 
+/// `x,y,z` (a direction).
+pub fn vec3(s: &str) -> Result<[f64; 3]> {
+    floats(s)?
+        .try_into()
+        .map_err(|_| anyhow!("expected 3 numbers x,y,z"))
+}
+
 /// `finger=v1,v2,..`.
 pub fn joints(s: &str) -> Result<(String, Vec<f64>)> {
     let Some((name, vals)) = s.split_once('=') else {

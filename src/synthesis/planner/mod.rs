@@ -298,7 +298,10 @@ impl Planner<'_> {
         let order = auto_order(hand, &profiles);
         let extent = hand_extent(hand, &profiles);
         let f = length_scale(extent);
-        let axis = approach_axis(hand);
+        let axis = match set.palm_axis {
+            Some(a) => crate::geom::normalize(a),
+            None => approach_axis(hand),
+        };
         let aim = hand::aim_point(hand, axis);
         let radius = object_radius(self.object);
         let mut warnings: Vec<String> = size_warning(hand, extent, radius)

@@ -42,6 +42,13 @@ pub struct PlanSettings {
     /// `(dir: (0, 0, 1), max_deg: 30)` = from above. Default: everywhere.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub approach_cone: Option<ApproachCone>,
+    /// The palm-frame direction the hand approaches along (its palm normal,
+    /// need not be unit). Default: inferred ([`super::approach_axis`]: of
+    /// ±x, ±y, ±z the nearest to the mean fingertip at half closure), which
+    /// picks a wrong axis for hands whose long fingers still point away
+    /// from the palm at half closure (gymnasium's Shadow hand: `(0, -1, 0)`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub palm_axis: Option<[f64; 3]>,
 }
 
 /// A cone of approach directions (see [`PlanSettings::approach_cone`]).
@@ -69,6 +76,7 @@ impl Default for PlanSettings {
             improve: true,
             steps: None,
             approach_cone: None,
+            palm_axis: None,
         }
     }
 }
@@ -106,6 +114,11 @@ impl PlanSettings {
         }
         if !(s.min_angle_deg >= 0.0) {
             return Err(FieldError::new("min_angle_deg", "must be ≥ 0"));
+        }
+        if let Some(a) = s.palm_axis {
+            if !(norm(a) > 1e-12) {
+                return Err(FieldError::new("palm_axis", "must not be zero"));
+            }
         }
         if let Some(c) = &s.approach_cone {
             if !(norm(c.dir) > 1e-12) {

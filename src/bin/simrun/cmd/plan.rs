@@ -74,6 +74,9 @@ fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
     set!(seed, o.seed);
     set!(attempts, o.attempts);
     set!(rolls, o.rolls);
+    if let Some(a) = o.palm_axis {
+        s.palm_axis = Some(a);
+    }
     set!(standoffs, o.standoffs.clone());
     if o.no_improve {
         s.improve = false;
@@ -340,6 +343,9 @@ pub struct Args {
     /// Roll angles per surface sample (default 4).
     #[arg(long)]
     pub rolls: Option<usize>,
+    /// Palm-frame approach direction x,y,z (the palm normal; default: inferred from the fingers).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = crate::args::vec3)]
+    pub palm_axis: Option<[f64; 3]>,
     /// Palm standoffs beyond touching, comma-separated (default 0).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub standoffs: Option<Vec<f64>>,
