@@ -767,3 +767,48 @@ fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
     assert_eq!(alone["validation"], Value::Null);
     assert!(alone["grasps"][0].get("robustness").is_none());
 }
+
+#[test]
+fn a_given_palm_axis_is_the_approach_axis() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let hand = Hand::load(&root.join("hands/rowdy.ron"), None).unwrap();
+    let sphere = TriMesh::load(&root.join("objects/sphere.stl"), 1.0).unwrap();
+    let settings = PlanSettings {
+        attempts: 8,
+        grasps: 4,
+        ..Default::default()
+    };
+    // Naming the inferred axis (scaled: it need not be unit) changes nothing.
+    let axis = planner::approach_axis(&hand);
+    let given = PlanSettings {
+        palm_axis: Some(axis.map(|v| 3.0 * v)),
+        ..settings.clone()
+    };
+    let a = planner(&hand, &sphere, settings.clone()).run(2).unwrap();
+    let b = planner(&hand, &sphere, given).run(2).unwrap();
+    assert!(!a.grasps.is_empty());
+    assert_eq!(
+        a.grasps
+            .iter()
+            .map(|g| (*g.palm, g.joints.clone()))
+            .collect::<Vec<_>>(),
+        b.grasps
+            .iter()
+            .map(|g| (*g.palm, g.joints.clone()))
+            .collect::<Vec<_>>()
+    );
+    // Rowdy approached along its palm's +x (an edge of the palm, not its
+    // normal) never closes on the sphere: the given axis is the one used.
+    let side = PlanSettings {
+        palm_axis: Some([1.0, 0.0, 0.0]),
+        ..settings.clone()
+    };
+    assert_ne!(axis, [1.0, 0.0, 0.0]);
+    let c = planner(&hand, &sphere, side).run(2).unwrap();
+    assert!(c.grasps.is_empty(), "{} grasps", c.grasps.len());
+    let zero = PlanSettings {
+        palm_axis: Some([0.0; 3]),
+        ..settings
+    };
+    assert!(zero.check().unwrap_err().to_string().contains("palm_axis"));
+}
