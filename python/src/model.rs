@@ -18,13 +18,32 @@ pub(crate) struct Hand {
 #[pymethods]
 impl Hand {
     /// Loads `.ron`, `.urdf` or MJCF `.xml`; `package_root` resolves URDF
-    /// `package://` paths (default: the file's folder, then `ROS_PACKAGE_PATH`).
+    /// `package://` paths (default: the file's folder, then `ROS_PACKAGE_PATH`);
+    /// `root` and `palm` name the hand's root and palm body (link) in a URDF
+    /// or MJCF file (default: inferred; see docs/hands-and-objects.md).
     #[staticmethod]
-    #[pyo3(signature = (path, package_root=None))]
-    fn load(path: PathBuf, package_root: Option<PathBuf>) -> PyResult<Hand> {
-        let h = grasplab::model::hand::Hand::load(&path, package_root.as_deref())
+    #[pyo3(signature = (path, package_root=None, root=None, palm=None))]
+    fn load(
+        path: PathBuf,
+        package_root: Option<PathBuf>,
+        root: Option<String>,
+        palm: Option<String>,
+    ) -> PyResult<Hand> {
+        let opts = grasplab::model::LoadOptions {
+            package_root: package_root.as_deref(),
+            root: root.as_deref(),
+            palm: palm.as_deref(),
+        };
+        let h = grasplab::model::hand::Hand::load_with(&path, &opts)
             .map_err(|e| load_err(&path, e.to_string()))?;
         Ok(Hand { inner: h, path })
+    }
+
+    /// Length units of the hand's geometry per metre (a hand file's
+    /// `length_unit`, 1 for URDF and MJCF).
+    #[getter]
+    fn length_unit(&self) -> f64 {
+        self.inner.length_unit
     }
 
     /// The hand's name.

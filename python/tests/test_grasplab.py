@@ -128,6 +128,17 @@ def test_fk_equals_simrun_hand_json(path, root):
         assert np.array_equal(ours[f["name"]], frames), f["name"]
 
 
+def test_root_and_palm_choose_the_hand_in_a_file_and_units_travel():
+    two = ROOT / "tests" / "fixtures" / "mjcf" / "two_hands.xml"
+    with pytest.raises(ValueError, match="--root"):
+        grasplab.Hand.load(two)
+    h = grasplab.Hand.load(two, root="mount", palm="palm")
+    theirs = json.loads(cli("hand", two, "--root", "mount", "--json"))
+    assert h.fingers == [f["name"] for f in theirs["fingers"]] == ["left", "right"]
+    assert h.length_unit == 1.0
+    assert grasplab.Hand.load(ROOT / "hands" / "rowdy.ron").length_unit == 100.0
+
+
 def test_mesh_arrays():
     m = grasplab.Mesh.load(ROOT / "objects" / "rook.stl")
     assert m.vertices.dtype == np.float64 and m.vertices.shape[1] == 3
