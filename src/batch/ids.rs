@@ -173,6 +173,13 @@ impl Batch {
             }));
             template = Some((spec, p));
         }
+        // The validation settings as hashed before protocols left their
+        // length_unit to the hand (then 1 unless written; the item always
+        // took the hand entry's): ids of existing manifests stay as they were.
+        let validate_hashed = manifest.validate.clone().map(|mut v| {
+            v.protocol.length_unit.get_or_insert(1.0);
+            v
+        });
         let mut items = Vec::new();
         let mut seen = BTreeSet::new();
         for (label, path, scale, osha) in &objects {
@@ -181,7 +188,7 @@ impl Batch {
                 for &seed in &manifest.seeds {
                     let mut settings = serde_json::json!({
                         "plan": PlanSettings { seed, ..manifest.plan.clone() },
-                        "validate": manifest.validate,
+                        "validate": validate_hashed,
                         "length_unit": unit,
                         "object_scale": h.object_scale,
                         "contact": h.contact,
