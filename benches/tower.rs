@@ -45,6 +45,9 @@ fn measure_with(
         size: None,
         backend: None,
         quiet: true,
+        states: None,
+        states_every: None,
+        gltf: None,
     };
     let mut times = Vec::new();
     let mut sim = 0.0;

@@ -22,6 +22,22 @@ if ! command -v chromium >/dev/null 2>&1; then
     echo "grasplab: chromium is not installed (not root with apt-get): the report test will skip its Chromium half" >&2
   fi
 fi
+# three.js from npm (pinned) for the glTF viewer test in headless Chromium
+# (tests/outputs.rs): installed under target/viewer/, never committed.
+if ! command -v npm >/dev/null 2>&1 && [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null 2>&1; then
+  echo "grasplab: installing npm with apt-get (three.js for the glTF viewer test)" >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm >/dev/null \
+    || echo "grasplab: SKIPPED installing npm: apt-get failed; the glTF viewer test will say it skipped" >&2
+fi
+if command -v npm >/dev/null 2>&1; then
+  if [ ! -f target/viewer/node_modules/three/build/three.module.js ]; then
+    mkdir -p target/viewer
+    npm install --no-audit --no-fund --silent --prefix target/viewer three@0.170.0 >/dev/null \
+      || echo "grasplab: SKIPPED installing three.js from npm: the glTF viewer test will say it skipped" >&2
+  fi
+else
+  echo "grasplab: npm is not installed: the glTF viewer test will skip (it needs three.js)" >&2
+fi
 cargo --version
 # Python with numpy + scipy (PyPI, in a venv under target/) for the Qhull
 # cross-check of `simrun quality --jsonl` (benches/quality_jsonl.rs).

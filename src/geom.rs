@@ -126,3 +126,13 @@ mod tests {
         assert_eq!(unit([0.0; 3]), [0.0; 3]);
     }
 }
+
+/// `m · p` for a point `p` (rotation and translation).
+pub fn transform_point(m: &Mat4, p: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| m[i][0] * p[0] + m[i][1] * p[1] + m[i][2] * p[2] + m[i][3])
+}
+
+/// `m · v` for a direction `v` (rotation only).
+pub fn transform_vector(m: &Mat4, v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+}

@@ -348,6 +348,10 @@ fn the_report_is_self_contained_and_loads_in_headless_chromium() {
     assert!(stdout.contains(&format!("{expected} pictures")), "{stdout}");
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(page.contains("<table id=\"summary\">"));
+    // The plots of ε against validated success, inline SVG with axes.
+    assert!(page.contains("<div id=\"plots\">"), "a plots section");
+    assert!(page.matches("<svg").count() >= 1 && page.contains("ROC AUC"));
+    assert!(page.contains("ε vs validated success") && page.contains(">held<"));
     let images = page.matches("src=\"data:image/png;base64,").count();
     assert_eq!(images, expected);
     assert!(

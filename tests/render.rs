@@ -147,6 +147,13 @@ fn grasp_frames_show_the_three_postures_from_two_viewpoints() {
     for st in [1, 2] {
         let w = Image::load(&dir.join(format!("wrench_stage{st}.png"))).unwrap();
         assert_eq!((w.width, w.height), (160, 120));
+        // The plot beside it: ε and the stage in the title, axes named.
+        let svg = std::fs::read_to_string(dir.join(format!("wrench_stage{st}.svg"))).unwrap();
+        assert!(
+            svg.contains("ε = ") && svg.contains(&format!("stage {st}, ")),
+            "stage {st}"
+        );
+        assert!(svg.contains(">fx<") && svg.contains(">τz<"));
     }
     let index: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("frames/index.json")).unwrap())

@@ -11,6 +11,10 @@ __version__: str
 _Path = Union[str, "PathLike[str]"]
 _F64 = npt.NDArray[np.float64]
 
+def load_states(path: _Path) -> Dict[str, Any]:
+    """Arrays of a `simrun run/validate --states` file (.jsonl or .npz)."""
+    ...
+
 def quality(
     points: npt.ArrayLike,
     normals: npt.ArrayLike,

@@ -29,6 +29,9 @@ pub(crate) fn run_scene<'py>(
         size: None,
         backend: None,
         quiet: true,
+        states: None,
+        states_every: None,
+        gltf: None,
     };
     py.detach(|| grasplab::scene::run(&scene, &opts))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -172,6 +172,9 @@ impl Batch {
             size: None,
             backend: None,
             quiet: true,
+            states: None,
+            states_every: None,
+            gltf: None,
         };
         let result = crate::scene::run::run_grasps(&scene, &opts, grasps, t0)?;
         rec.scene = Some(SceneSummary {

@@ -60,6 +60,51 @@ pub fn best_grasps(records: &[Record], n: usize) -> Vec<(String, String, u64, su
     out
 }
 
+/// The plots section: ε and the robustness score of every validated grasp
+/// against its success (inline SVG, with each score's ROC AUC); empty when
+/// no grasp was validated.
+pub fn plots(records: &[Record]) -> String {
+    use crate::render::plots::scatter_svg;
+    let grasps: Vec<&super::RecordGrasp> = records
+        .iter()
+        .filter_map(|r| r.plan.as_ref())
+        .flat_map(|p| p.grasps.iter())
+        .filter(|g| g.success.is_some())
+        .collect();
+    if grasps.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("<h2>Scores against success</h2>\n<div id=\"plots\">\n");
+    for (name, title, pts) in [
+        (
+            "ε (largest-ball quality)",
+            "ε vs validated success",
+            grasps
+                .iter()
+                .filter_map(|g| Some((g.grasp.epsilon?, g.success?)))
+                .collect::<Vec<_>>(),
+        ),
+        (
+            "robustness (1 − worst push motion / its limit)",
+            "robustness vs validated success",
+            grasps
+                .iter()
+                .filter_map(|g| Some((g.grasp.robustness?, g.success?)))
+                .collect(),
+        ),
+    ] {
+        if pts.is_empty() {
+            continue;
+        }
+        match scatter_svg(&pts, name, title, crate::validate::auc(&pts), (640, 380)) {
+            Ok(svg) => s += &format!("<figure class=\"plot\">{svg}</figure>\n"),
+            Err(e) => s += &format!("<p class=\"bad\">{}</p>\n", esc(&e.to_string())),
+        }
+    }
+    s += "</div>\n";
+    s
+}
+
 /// The page.
 pub fn html(
     title: &str,
@@ -115,7 +160,9 @@ figcaption{font-size:small}.bad{color:#a00}</style>\n</head><body>\n";
             r.scene_pass_rate.map(|x| format!("{:.0} %", 100.0 * x)).unwrap_or_else(|| "–".into())
         );
     }
-    s += "</tbody></table>\n<h2>Best grasps</h2>\n";
+    s += "</tbody></table>\n";
+    s += &plots(records);
+    s += "<h2>Best grasps</h2>\n";
     let mut last: Option<(&str, &str)> = None;
     for p in pictures {
         if last != Some((&p.object, &p.hand)) {

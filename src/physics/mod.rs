@@ -18,6 +18,7 @@ pub mod hand;
 pub mod known;
 pub mod proxy;
 mod queries;
+pub mod states;
 
 pub use articulation::ArticulationJoint;
 

@@ -9,9 +9,11 @@
 
 pub mod diff;
 pub mod frames;
+pub mod gltf;
 pub mod golden;
 pub mod grasp;
 
+pub mod plots;
 pub mod projection;
 pub mod scene;
 pub mod video;

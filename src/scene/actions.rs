@@ -324,6 +324,12 @@ pub struct Carry {
     pub grip: Vec<(String, f64)>,
     /// The body's weight (m·|g|), for comparison.
     pub weight: f64,
+    /// Hand links touching the body (non-zero normal force), averaged over
+    /// the carry's steps from the first contact on.
+    pub contacts_mean: f64,
+    /// The fewest hand links touching the body in any step after the
+    /// fingers had closed (0: it was let go of, or the carry ended first).
+    pub contacts_min: usize,
 }
 
 /// A task list that cannot be carried out, found before simulating: which

@@ -41,6 +41,32 @@ pub struct RunOptions {
     pub backend: Option<Backend>,
     /// No progress line.
     pub quiet: bool,
+    /// Where to write the run's states ([`crate::physics::states`]: JSON
+    /// Lines, or `.npz` by extension); none when `None`.
+    pub states: Option<PathBuf>,
+    /// Steps between states samples (None: the frame rate's).
+    pub states_every: Option<u64>,
+    /// Where to write the run as an animated glTF binary
+    /// ([`crate::render::gltf`]); none when `None`.
+    pub gltf: Option<PathBuf>,
+}
+
+impl RunOptions {
+    /// Options that write into `out` and change nothing else (the scene's
+    /// frames, rate and size; no states).
+    pub fn new(out: impl Into<PathBuf>) -> Self {
+        RunOptions {
+            out: out.into(),
+            no_render: false,
+            fps: None,
+            size: None,
+            backend: None,
+            quiet: false,
+            states: None,
+            states_every: None,
+            gltf: None,
+        }
+    }
 }
 
 /// What was drawn: a world body, its render mesh and colour.
@@ -217,6 +243,8 @@ pub struct Output {
     pub frames: u64,
     /// Steps between frames.
     pub every: u64,
+    /// The glTF animation being sampled (at the frame steps), and its file.
+    gltf: Option<(PathBuf, String, crate::render::gltf::Animation)>,
 }
 
 impl Output {
@@ -256,17 +284,26 @@ impl Output {
             items,
             frames: 0,
             every: ((1.0 / fps) / s.world.dt).round().max(1.0) as u64,
+            gltf: opts
+                .gltf
+                .clone()
+                .map(|p| (p, s.name.clone(), Default::default())),
         })
     }
 
     /// Stage 5a: renders the world into the next frame when `step` is a frame step.
     pub fn frame(&mut self, world: &World, step: u64) -> Result<(), Error> {
-        let Some(wr) = &self.writer else {
-            return Ok(());
-        };
         if !step.is_multiple_of(self.every) {
             return Ok(());
         }
+        if let Some((_, _, a)) = &mut self.gltf {
+            a.times.push(world.time);
+            a.poses
+                .push(self.items.iter().map(|(h, _, _)| world.pose(*h)).collect());
+        }
+        let Some(wr) = &self.writer else {
+            return Ok(());
+        };
         let scene = picture(&self.items, world, self.camera);
         wr.submit(
             self.dir.join(format!("frame_{:06}.png", self.frames)),
@@ -276,10 +313,31 @@ impl Output {
         Ok(())
     }
 
-    /// Waits for the last frames to be written.
-    pub fn finish(self) -> Result<(), Error> {
+    /// Waits for the last frames to be written; writes the glTF file
+    /// (the parts named after their bodies, `length_unit` the world's).
+    pub fn finish(self, world: &World) -> Result<(), Error> {
         if let Some(wr) = self.writer {
             wr.finish()?;
+        }
+        if let Some((path, name, a)) = self.gltf {
+            let parts = self
+                .items
+                .iter()
+                .enumerate()
+                .map(|(i, (h, m, c))| crate::render::gltf::Part {
+                    name: world.bodies[*h].name.clone(),
+                    mesh: m.clone(),
+                    color: *c,
+                    pose: a.poses.first().map_or_else(|| world.pose(*h), |p| p[i]),
+                })
+                .collect();
+            let g = crate::render::gltf::GltfScene {
+                name,
+                parts,
+                length_unit: world.settings().length_unit,
+                animation: Some(a),
+            };
+            g.write(&path)?;
         }
         Ok(())
     }
@@ -408,6 +466,23 @@ pub fn run_grasps(
     let hand = add_hand(scene, &mut world, &grasps, &mut items)?;
     let ctrl = start_controller(scene, &world, grasps, hand.is_some())?;
     let mut out = Output::open(scene, opts, items)?;
+    let starts: Vec<_> = (0..scene.bodies.len()).map(|i| world.pose(i)).collect();
+    let mut states = opts.states.as_ref().map(|_| {
+        let ids = crate::physics::states::hand_ids(hand.as_ref());
+        let others: Vec<usize> = (0..world.bodies.len())
+            .filter(|i| ids.binary_search(i).is_err())
+            .collect();
+        let every = opts.states_every.unwrap_or(out.every).max(1);
+        let rec = crate::physics::states::States::new(crate::physics::states::StatesHeader {
+            source: s.name.clone(),
+            length_unit: w.length_unit,
+            dt: w.dt,
+            every,
+            gravity: w.gravity,
+            events: Vec::new(),
+        });
+        (rec, others, every)
+    });
     let track_lowest = s
         .checks
         .iter()
@@ -442,6 +517,12 @@ pub fn run_grasps(
     let mut step = 0u64;
     loop {
         out.frame(&run.world, step)?;
+        if let Some((rec, others, every)) = &mut states {
+            if step.is_multiple_of(*every) {
+                let o = crate::physics::states::observe(&run.world, run.hand.as_ref(), others);
+                rec.push(step, o);
+            }
+        }
         if run.finished(step, max_steps) {
             break;
         }
@@ -456,10 +537,18 @@ pub fn run_grasps(
     }
     progress.end();
     let frames = out.frames;
-    out.finish()?;
+    out.finish(&run.world)?;
+    if let (Some((rec, _, _)), Some(path)) = (&states, &opts.states) {
+        rec.write(path)?;
+    }
     let checks = checks::evaluate(scene, &run.world, &run.ctrl, &run.observed);
     let result = SceneResult {
         bodies: scene.bodies.len(),
+        body_states: starts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| super::result::BodyFinal::of(&run.world, i, p))
+            .collect(),
         carries: run.ctrl.carries.clone(),
         passed: checks.iter().all(|c| c.passed),
         checks,

@@ -37,38 +37,7 @@ pub struct Simulation {
     others: Vec<usize>,
 }
 
-/// What [`Simulation::observe`] reads (world frame, scene units).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Observation {
-    /// Simulated time, s.
-    pub time: f64,
-    /// Every body's name, in id order (the scene's bodies first, then the
-    /// hand's `hand/palm`, `hand/<finger>/<link>`, and with the actuated
-    /// drive the collider-less `hand/base`).
-    pub names: Vec<String>,
-    /// Every body's world pose.
-    pub poses: Vec<Mat4>,
-    /// Every body's linear velocity, length/s.
-    pub linear_velocity: Vec<[f64; 3]>,
-    /// Every body's angular velocity, rad/s.
-    pub angular_velocity: Vec<[f64; 3]>,
-    /// Per finger (the hand's order): its name and actuated joint values now
-    /// (the actuated drive reads the multibody; the kinematic drive has
-    /// exactly the command).
-    pub joints: Vec<(String, Vec<f64>)>,
-    /// Per finger: the commanded joint values (limits and couplings applied).
-    pub joint_targets: Vec<(String, Vec<f64>)>,
-    /// The palm pose commanded.
-    pub palm: Option<Mat4>,
-    /// The hand's links with collision pieces (`palm`, `<finger>/<link>`).
-    pub links: Vec<String>,
-    /// Per link: the normal contact force on it from every body that is not
-    /// the hand's, in the last step (mass·length/s², world).
-    pub contact_forces: Vec<[f64; 3]>,
-    /// The same forces by touching body: `(link index, body id, force)` for
-    /// every link–body pair in contact (non-zero force), links in order.
-    pub contacts: Vec<(usize, usize, [f64; 3])>,
-}
+pub use crate::physics::states::Observation;
 
 /// A command or step the simulation refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -123,18 +92,7 @@ impl Simulation {
         let grasps = super::grasps::synthesize(&scene)?;
         let hand = add_hand(&scene, &mut world, &grasps, &mut items)?;
         let ctrl = start_controller(&scene, &world, grasps, hand.is_some() || !tasks)?;
-        let hand_ids: Vec<usize> = hand
-            .as_ref()
-            .map(|h| {
-                let mut ids: Vec<usize> = h.names.iter().map(|(_, id)| *id).collect();
-                ids.extend(h.palm);
-                ids.extend(&h.bases);
-                ids.extend(h.links.iter().flatten().flatten());
-                ids.sort_unstable();
-                ids.dedup();
-                ids
-            })
-            .unwrap_or_default();
+        let hand_ids = crate::physics::states::hand_ids(hand.as_ref());
         let others = (0..world.bodies.len())
             .filter(|i| hand_ids.binary_search(i).is_err())
             .collect();
@@ -263,43 +221,7 @@ impl Simulation {
 
     /// The state now (see [`Observation`]).
     pub fn observe(&self) -> Observation {
-        let w = &self.world;
-        let n = w.bodies.len();
-        let (lin, ang): (Vec<_>, Vec<_>) = (0..n).map(|i| w.velocity(i)).unzip();
-        let mut o = Observation {
-            time: w.time,
-            names: w.bodies.iter().map(|b| b.name.clone()).collect(),
-            poses: (0..n).map(|i| w.pose(i)).collect(),
-            linear_velocity: lin,
-            angular_velocity: ang,
-            joints: Vec::new(),
-            joint_targets: Vec::new(),
-            palm: None,
-            links: Vec::new(),
-            contact_forces: Vec::new(),
-            contacts: Vec::new(),
-        };
-        if let Some(h) = &self.hand {
-            let names = h.hand.fingers.iter().map(|f| f.name.clone());
-            o.joints = names.clone().zip(h.joint_values(w)).collect();
-            o.joint_targets = names.zip(h.state.joints.clone()).collect();
-            o.palm = Some(h.state.palm);
-            for (l, (name, id)) in h.names.iter().enumerate() {
-                o.links.push(name.clone());
-                let mut total = [0.0; 3];
-                for &b in &self.others {
-                    let f = w.contact_force_on(*id, &[b]);
-                    if f != [0.0; 3] {
-                        o.contacts.push((l, b, f));
-                        for k in 0..3 {
-                            total[k] += f[k];
-                        }
-                    }
-                }
-                o.contact_forces.push(total);
-            }
-        }
-        o
+        crate::physics::states::observe(&self.world, self.hand.as_ref(), &self.others)
     }
 
     /// Ids of the hand's bodies (sorted).

@@ -82,6 +82,10 @@ struct CarryState {
     max_deg: f64,
     grip: std::collections::BTreeMap<String, f64>,
     samples: u64,
+    /// Hand links touching the body, summed over the samples.
+    links_sum: u64,
+    /// Fewest hand links touching the body in a sample after closing.
+    links_min: Option<usize>,
 }
 
 impl CarryState {
@@ -95,6 +99,8 @@ impl CarryState {
             max_deg: 0.0,
             grip: Default::default(),
             samples: 0,
+            links_sum: 0,
+            links_min: None,
         }
     }
 }
@@ -490,6 +496,8 @@ impl Controller {
                             .map(|(k, v)| (k.clone(), v / c.samples.max(1) as f64))
                             .collect(),
                         weight: world.mass(c.object) * gn,
+                        contacts_mean: c.links_sum as f64 / c.samples.max(1) as f64,
+                        contacts_min: c.links_min.unwrap_or(0),
                     });
                 }
                 return;
@@ -603,10 +611,16 @@ impl Controller {
             let slip = origin_distance(&d, &crate::model::kinematics::IDENTITY);
             c.max_slip = c.max_slip.max(slip);
             c.max_deg = c.max_deg.max(angle_of(&d).to_degrees());
-            for (n, f) in hand.grip(world, c.object) {
+            let grip = hand.grip(world, c.object);
+            let touching = grip.len();
+            for (n, f) in grip {
                 *c.grip.entry(n).or_insert(0.0) += f;
             }
             c.samples += 1;
+            c.links_sum += touching as u64;
+            if c.closed.is_some() {
+                c.links_min = Some(c.links_min.map_or(touching, |m| m.min(touching)));
+            }
         }
     }
 }

@@ -86,6 +86,9 @@ pub struct Validator<'a> {
     pub drive: Drive,
     /// Snapshots kept per direction, evenly over the test (0: none).
     pub frames_per_test: usize,
+    /// Steps between the states kept per direction (0: none). Keeping
+    /// states runs every direction to the end of its push (no early verdict).
+    pub states_every: usize,
     /// What stands in for the object's surface in the simulation (from the
     /// protocol's `exact_geometry` and `proxy_tolerance`; set with it).
     pub proxy: Proxy,
@@ -111,6 +114,7 @@ impl<'a> Validator<'a> {
             convex: object.is_convex(),
             drive: Drive::Kinematic,
             frames_per_test: 0,
+            states_every: 0,
             proxy: proxy_for(object, &Protocol::default()),
             shapes: ObjectShapes::default(),
         }
@@ -149,6 +153,12 @@ impl<'a> Validator<'a> {
     /// Snapshots kept per direction (for pictures).
     pub fn frames_per_test(mut self, n: usize) -> Self {
         self.frames_per_test = n;
+        self
+    }
+
+    /// States kept per direction every `n` steps (0: none; for files).
+    pub fn states_every(mut self, n: usize) -> Self {
+        self.states_every = n;
         self
     }
 }

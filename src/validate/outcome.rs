@@ -25,6 +25,11 @@ pub struct DirectionTest {
     /// Snapshots for pictures ([`Validator::frames_per_test`]; not written).
     #[serde(skip)]
     pub frames: Vec<Snapshot>,
+    /// States after each `states_every` steps from the start of the test
+    /// (closing included; [`Validator::states_every`](super::Validator); not
+    /// written here: `simrun validate --states DIR` writes them per file).
+    #[serde(skip)]
+    pub states: Vec<(u64, crate::physics::states::Observation)>,
 }
 
 /// The hand's joint values and the object's pose (object frame at the start)

@@ -152,6 +152,7 @@ impl Validator<'_> {
             stopped: None,
             decided_at: None,
             frames: Vec::new(),
+            states: Vec::new(),
         };
         let mut w = self.world();
         let obj = match self.add_object(&mut w) {
@@ -201,7 +202,11 @@ impl Validator<'_> {
             }
         };
         let mut w = w;
-        let mut frames = Vec::new();
+        let mut kept = Kept::default();
+        if self.states_every > 0 {
+            kept.states
+                .push((0, crate::physics::states::observe(&w, Some(&sh), &[obj])));
+        }
         let n = self.phase_steps();
         let path = Path {
             palm,
@@ -210,14 +215,22 @@ impl Validator<'_> {
             object: obj,
         };
         for k in 0..n.close + n.settle {
-            if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut frames) {
+            if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut kept) {
                 t.stopped = Some(e.to_string());
                 t.translation = f64::INFINITY;
                 t.rotation_deg = 180.0;
+                kept.into_test(&mut t);
                 return Err(t);
             }
         }
-        Ok(Closed { w, sh, obj, frames })
+        Ok(Closed { w, sh, obj, kept })
+    }
+
+    /// Steps from the start of a test to the end of closing and to the
+    /// start of the push (closing, then settling; the states files' `events`).
+    pub fn phase_starts(&self) -> (u64, u64) {
+        let n = self.phase_steps();
+        (n.close as u64, (n.close + n.settle) as u64)
     }
 
     /// Steps per phase.
@@ -239,7 +252,7 @@ impl Validator<'_> {
         sh: &mut SimHand,
         path: &Path,
         k: usize,
-        frames: &mut Vec<Snapshot>,
+        kept: &mut Kept,
     ) -> Result<(), crate::physics::Watchdog> {
         let Path {
             palm,
@@ -267,11 +280,16 @@ impl Validator<'_> {
         let total = n.close + n.settle + n.push;
         let nf = self.frames_per_test;
         if nf > 0 && (0..nf).any(|j| (j + 1) * total / nf == k + 1) {
-            frames.push(Snapshot {
+            kept.frames.push(Snapshot {
                 time: w.time,
                 joints: sh.joint_values(w),
                 object: w.pose(object),
             });
+        }
+        let every = self.states_every;
+        if every > 0 && (k + 1).is_multiple_of(every) {
+            let o = crate::physics::states::observe(w, Some(sh), &[object]);
+            kept.states.push(((k + 1) as u64, o));
         }
         Ok(())
     }
@@ -295,8 +313,10 @@ impl Validator<'_> {
             rotation_deg: 0.0,
             stopped: None,
             decided_at: None,
-            frames: c.frames.clone(),
+            frames: Vec::new(),
+            states: Vec::new(),
         };
+        let mut kept = c.kept.clone();
         let mut w = c.w.fork();
         let mut sh = c.sh.clone();
         let obj = c.obj;
@@ -316,10 +336,11 @@ impl Validator<'_> {
             object: obj,
         };
         for k in begin..begin + n.push {
-            if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut t.frames) {
+            if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut kept) {
                 t.stopped = Some(e.to_string());
                 t.translation = f64::INFINITY;
                 t.rotation_deg = 180.0;
+                kept.into_test(&mut t);
                 return t;
             }
             let rel = sh.relative(&w, obj);
@@ -327,8 +348,8 @@ impl Validator<'_> {
             t.translation = t.translation.max(dt);
             t.rotation_deg = t.rotation_deg.max(dr);
             let done = k + 1 - begin;
-            // Pictures show every test to its end.
-            if !p.decide_early || self.frames_per_test > 0 {
+            // Pictures and states files show every test to its end.
+            if !p.decide_early || self.frames_per_test > 0 || self.states_every > 0 {
                 continue;
             }
             if t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg {
@@ -363,6 +384,7 @@ impl Validator<'_> {
             }
         }
         t.success = t.translation < p.max_translation && t.rotation_deg < p.max_rotation_deg;
+        kept.into_test(&mut t);
         t
     }
 }
@@ -403,6 +425,23 @@ pub(super) struct Closed {
     pub sh: SimHand,
     /// The object's body id.
     pub obj: usize,
-    /// Snapshots taken while closing.
+    /// Snapshots and states taken while closing.
+    pub kept: Kept,
+}
+
+/// What a test keeps beside its verdict: snapshots for pictures
+/// ([`Validator::frames_per_test`]) and states for files
+/// ([`Validator::states_every`]).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Kept {
     pub frames: Vec<Snapshot>,
+    pub states: Vec<(u64, crate::physics::states::Observation)>,
+}
+
+impl Kept {
+    /// Moves what was kept into the direction's outcome.
+    fn into_test(self, t: &mut DirectionTest) {
+        t.frames = self.frames;
+        t.states = self.states;
+    }
 }

@@ -254,7 +254,19 @@ fn grasp_frames(
     Ok(index)
 }
 
-/// `DIR/wrench_stage1.png`, `DIR/wrench_stage2.png`: the grasp wrench space of each stage.
+/// How a plot's subtitle names the contact model: `SFCE, 8 cone edges`
+/// (and `, μ 0.5` when given).
+pub fn cone_words(spec: grasplab::mechanics::ConeSpec, mu: Option<f64>) -> String {
+    let mut s = format!("{}, {} cone edges", spec.model, spec.edges);
+    if let Some(mu) = mu {
+        s += &format!(", μ {mu}");
+    }
+    s
+}
+
+/// `DIR/wrench_stage1.png`, `DIR/wrench_stage2.png`: the grasp wrench
+/// space of each stage (rendered), and `.svg` beside each (a plot with
+/// axes, ticks, the largest ball and ε in the title).
 fn wrench_pictures(
     s: &LoadedScene,
     r: &GraspResult,
@@ -276,6 +288,17 @@ fn wrench_pictures(
         let mut scene = wrench_scene(&w, st.epsilon, view.size);
         scene.msaa = view.msaa;
         writer.submit(dir.join(format!("wrench_stage{stage}.png")), scene)?;
+        let svg = grasplab::render::plots::wrench_svg(
+            &w,
+            st.epsilon,
+            st.force_closure,
+            &format!("stage {stage}, {}", cone_words(s.spec, Some(s.mu))),
+            (1000, 520),
+        )?;
+        grasplab::error::write_file(
+            &dir.join(format!("wrench_stage{stage}.svg")),
+            svg.as_bytes(),
+        )?;
     }
     Ok(())
 }

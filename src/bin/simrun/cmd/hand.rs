@@ -15,11 +15,24 @@ pub fn run(
     opts: &grasplab::model::LoadOptions,
     json: bool,
     picture: Option<(&Path, super::grasp::View)>,
+    gltf: Option<&Path>,
 ) -> Result<u8> {
+    if let Some(g) = gltf {
+        if g.extension()
+            .map(|e| e.to_string_lossy().to_lowercase())
+            .as_deref()
+            != Some("glb")
+        {
+            bail!(
+                "--gltf {}: must end in .glb (a binary glTF 2.0 file)",
+                g.display()
+            );
+        }
+    }
     let h = Hand::load_with(file, opts)?;
-    if let Some((out, view)) = picture {
-        // The open posture the planner starts from (profile starts, fingers
-        // that would overlap restarted at their opening limits).
+    // The open posture the planner starts from (profile starts, fingers
+    // that would overlap restarted at their opening limits).
+    let open = || {
         let (profiles, _) = grasplab::synthesis::planner::open_profiles(&h);
         let mut state = h.rest_state(
             palm.map(palm_pose)
@@ -29,6 +42,25 @@ pub fn run(
             *s = p.iter().map(|p| p.start).collect();
         }
         h.apply_couplings(&mut state);
+        state
+    };
+    if let Some(out) = gltf {
+        use grasplab::render::gltf::{hand_parts, GltfScene};
+        let state = open();
+        let scene = GltfScene {
+            name: h.name.clone(),
+            parts: hand_parts(&h, &state, &grasplab::render::grasp::FINGER_COLORS),
+            length_unit: h.length_unit,
+            animation: None,
+        };
+        scene.write(out)?;
+        eprintln!(
+            "simrun: wrote {} (open posture; nodes hand/palm, hand/<finger>/<link>; docs/gltf.md)",
+            out.display()
+        );
+    }
+    if let Some((out, view)) = picture {
+        let state = open();
         let r =
             grasplab::render::Renderer::new(grasplab::render::Backend::from_env(view.backend)?)?;
         eprintln!("simrun: rendering with {}", r.adapter_info);
@@ -153,6 +185,10 @@ pub struct Args {
     /// joint axes drawn) to this PNG: two views side by side.
     #[arg(long, value_name = "OUT.png")]
     pub picture: Option<PathBuf>,
+    /// Write the hand in its open posture as a glTF 2.0 binary (`.glb`;
+    /// fingers coloured as in --picture; docs/gltf.md).
+    #[arg(long, value_name = "OUT.glb")]
+    pub gltf: Option<PathBuf>,
     #[command(flatten)]
     pub view: super::FrameArgs,
     /// Print JSON: one world frame (4×4, row-major) per joint of every finger.
@@ -173,5 +209,6 @@ pub fn exec(a: Args) -> Result<u8> {
         },
         a.json,
         a.picture.as_deref().map(|p| (p, a.view.into())),
+        a.gltf.as_deref(),
     )
 }

@@ -220,7 +220,75 @@ pub fn run(
         let n = pictures(&lp, &report, &r, dir, view)?;
         println!("{n} pictures in {}", dir.display());
     }
+    if let Some(dir) = &o.gltf {
+        let n = gltf_files(&lp, &report, dir, o.gltf_cones)?;
+        println!("{n} glTF scenes in {}", dir.display());
+    }
     Ok(if report.grasps.is_empty() { 1 } else { 0 })
+}
+
+/// The contacts of a returned grasp as picture overlays (object frame).
+fn overlays_of(g: &grasplab::synthesis::Grasp) -> Vec<Overlay> {
+    g.contacts["contacts"]
+        .as_array()
+        .map(|cs| {
+            cs.iter()
+                .filter_map(|c| {
+                    let v = |k: &str| -> Option<[f64; 3]> {
+                        let a = c[k].as_array()?;
+                        Some([a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?])
+                    };
+                    Some(Overlay {
+                        p: v("p")?,
+                        n: v("n")?,
+                    })
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// `DIR/grasp_RRR.glb` for each kept grasp: the hand (`hand/palm`,
+/// `hand/<finger>/<link>`), the object (`object`, at the origin: the object
+/// frame is the world) and the contacts (`contact/<k>`; with `cones`, the
+/// friction cones `cone/<k>` of the plan's μ).
+fn gltf_files(lp: &LoadedPlan, report: &PlanReport, dir: &Path, cones: bool) -> Result<usize> {
+    use grasplab::render::gltf::{contact_parts, hand_parts, size_of, GltfScene, Part};
+    create_dir(dir)?;
+    let object = std::sync::Arc::new(lp.object.clone());
+    let mut n = 0;
+    for g in &report.grasps {
+        let joints: Vec<Vec<f64>> = lp
+            .hand
+            .fingers
+            .iter()
+            .map(|f| g.joints[&f.name].clone())
+            .collect();
+        let state = HandState {
+            palm: *g.palm,
+            joints,
+        };
+        let mut parts = hand_parts(&lp.hand, &state, &[grasplab::render::grasp::HAND]);
+        parts.push(Part {
+            name: "object".into(),
+            mesh: object.clone(),
+            color: grasplab::render::grasp::OBJECT,
+            pose: grasplab::model::kinematics::IDENTITY,
+        });
+        let size = size_of(&parts);
+        let id = grasplab::model::kinematics::IDENTITY;
+        parts.extend(contact_parts(&overlays_of(g), &id, lp.mu, size, cones));
+        let rank = g.rank.unwrap_or(0);
+        let scene = GltfScene {
+            name: format!("grasp {rank}"),
+            parts,
+            length_unit: lp.hand.length_unit,
+            animation: None,
+        };
+        scene.write(&dir.join(format!("grasp_{rank:03}.glb")))?;
+        n += 1;
+    }
+    Ok(n)
 }
 
 /// Candidates the planner offers physics per grasp wanted.
@@ -250,23 +318,7 @@ fn pictures(
             palm: *g.palm,
             joints,
         };
-        let overlays: Vec<Overlay> = g.contacts["contacts"]
-            .as_array()
-            .map(|cs| {
-                cs.iter()
-                    .filter_map(|c| {
-                        let v = |k: &str| -> Option<[f64; 3]> {
-                            let a = c[k].as_array()?;
-                            Some([a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?])
-                        };
-                        Some(Overlay {
-                            p: v("p")?,
-                            n: v("n")?,
-                        })
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
+        let overlays = overlays_of(g);
         for v in 0..2 {
             let mut scene = grasp_scene(
                 &lp.hand,
@@ -375,6 +427,13 @@ pub struct Args {
     /// Write two views of each kept grasp and a contact sheet into DIR.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
+    /// Write each kept grasp as a glTF 2.0 binary `DIR/grasp_RRR.glb`:
+    /// hand, object and contact markers (docs/gltf.md).
+    #[arg(long, value_name = "DIR")]
+    pub gltf: Option<PathBuf>,
+    /// With --gltf: also each contact's friction cone (the plan's μ).
+    #[arg(long, requires = "gltf")]
+    pub gltf_cones: bool,
     #[command(flatten)]
     pub view: super::FrameArgs,
 }

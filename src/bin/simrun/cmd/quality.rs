@@ -74,10 +74,36 @@ pub fn run_jsonl(file: &Path, no_volume: bool, threads: usize) -> Result<u8> {
     Ok(0)
 }
 
-/// Prints the quality JSON of the request in `file`.
-pub fn run(file: &Path, no_volume: bool, pretty: bool) -> Result<u8> {
+/// Prints the quality JSON of the request in `file`; with `plot`, also
+/// writes the wrench-space plot there (SVG).
+pub fn run(file: &Path, no_volume: bool, pretty: bool, plot: Option<&Path>) -> Result<u8> {
     let (name, text) = read_input(file)?;
     let v = one(&name, &text, no_volume)?;
+    if let Some(out) = plot {
+        let req = parse_quality_request(&text).map_err(|e| anyhow!("{name}: {e}"))?;
+        let ws = grasplab::mechanics::WrenchSpace::new(
+            &req.contacts,
+            req.spec,
+            req.center,
+            req.torque_scale,
+            None,
+        )
+        .map_err(|(i, e)| anyhow!("{name}: contacts[{i}]: {e}"))?;
+        let w: Vec<[f64; 6]> = ws
+            .sets
+            .iter()
+            .flat_map(|s| s.wrenches.iter().copied())
+            .collect();
+        let svg = grasplab::render::plots::wrench_svg(
+            &w,
+            v["epsilon"].as_f64().unwrap_or(0.0),
+            v["force_closure"].as_bool().unwrap_or(false),
+            &super::grasp::cone_words(req.spec, None),
+            (1000, 520),
+        )?;
+        grasplab::error::write_file(out, svg.as_bytes())?;
+        eprintln!("simrun: wrote {}", out.display());
+    }
     let out = if pretty {
         serde_json::to_string_pretty(&v)?
     } else {
@@ -108,6 +134,10 @@ pub struct Args {
     /// Worker threads for --jsonl (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Also plot the wrench space (force and torque projections, the
+    /// largest ball, ε in the title) to this SVG file.
+    #[arg(long, value_name = "OUT.svg", conflicts_with = "jsonl")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `simrun quality`.
@@ -115,6 +145,6 @@ pub fn exec(a: Args) -> Result<u8> {
     if a.jsonl {
         run_jsonl(&a.file, a.no_volume, super::threads(a.threads)?)
     } else {
-        run(&a.file, a.no_volume, a.pretty)
+        run(&a.file, a.no_volume, a.pretty, a.plot.as_deref())
     }
 }

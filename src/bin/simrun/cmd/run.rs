@@ -23,6 +23,15 @@ pub fn run(
             bail!("--video {}: must end in .gif or .mp4", v.display());
         }
     }
+    if let Some(g) = &opts.gltf {
+        let ext = g.extension().map(|e| e.to_string_lossy().to_lowercase());
+        if ext.as_deref() != Some("glb") {
+            bail!(
+                "--gltf {}: must end in .glb (a binary glTF 2.0 file)",
+                g.display()
+            );
+        }
+    }
     let scene = Scene::load(path)?;
     for w in &scene.warnings {
         eprintln!("simrun: warning: {w}");
@@ -35,6 +44,9 @@ pub fn run(
         if passed { "passed" } else { "FAILED" },
         opts.out.join("result.json").display()
     );
+    for p in [&opts.states, &opts.gltf].into_iter().flatten() {
+        println!("{}: written", p.display());
+    }
     if let Some(v) = video {
         let fps = opts.fps.unwrap_or(scene.spec.frames.fps);
         let n = grasplab::render::video::write_video(&opts.out.join("frames"), v, fps, 300, 320)?;
@@ -71,6 +83,19 @@ pub struct Args {
     /// ≤ 320 px wide) or `.mp4` (ffmpeg, every frame).
     #[arg(long, value_name = "FILE")]
     pub video: Option<PathBuf>,
+    /// Write every body's pose and velocity, the palm, the joints and the
+    /// contact forces on each hand link: JSON Lines, or NumPy `.npz` when
+    /// FILE ends in `.npz` (docs/states.md).
+    #[arg(long, value_name = "FILE")]
+    pub states: Option<PathBuf>,
+    /// Steps between states samples (default: one per frame, the scene's
+    /// or --fps's rate).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub states_every: Option<u64>,
+    /// Write the run as an animated glTF 2.0 binary (`.glb`; node poses
+    /// sampled at the frame rate; docs/gltf.md).
+    #[arg(long, value_name = "FILE.glb")]
+    pub gltf: Option<PathBuf>,
 }
 
 /// `simrun run` (and `simrun SCENE.ron`).
@@ -82,6 +107,9 @@ pub fn exec(a: Args) -> Result<u8> {
         size: a.size,
         backend: a.backend,
         quiet: a.quiet,
+        states: a.states,
+        states_every: a.states_every,
+        gltf: a.gltf,
     };
     run(&a.scene, a.out, a.video.as_deref(), opts)
 }

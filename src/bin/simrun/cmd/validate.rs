@@ -113,6 +113,8 @@ pub fn run(
     hand_body: &super::HandBody,
     frames: Option<(&Path, super::grasp::View)>,
     exact: bool,
+    states: Option<&StatesOut>,
+    plots: Option<&Path>,
 ) -> Result<u8> {
     let drive_kind = super::parse_drive(drive)?;
     let protocol: Protocol = match protocol {
@@ -136,7 +138,8 @@ pub fn run(
     let v = Validator::new(&h, &m)
         .protocol(protocol.clone())
         .drive(drive_kind)
-        .frames_per_test(if frames.is_some() { FRAMES_PER_TEST } else { 0 });
+        .frames_per_test(if frames.is_some() { FRAMES_PER_TEST } else { 0 })
+        .states_every(states.map_or(0, |s| s.every));
     let renderer = frames
         .map(|(_, v)| -> Result<Renderer> {
             let r = Renderer::new(grasplab::render::Backend::from_env(v.backend)?)?;
@@ -212,7 +215,134 @@ pub fn run(
         let n = pictures(&v, &input, &out, &r, dir, view)?;
         println!("{n} pictures in {}", dir.display());
     }
+    if let Some(s) = states {
+        let n = write_states(&v, &out, s)?;
+        println!("{n} states files in {}", s.dir.display());
+    }
+    if let Some(dir) = plots {
+        write_plots(&v, &out, dir)?;
+        println!("3 plots in {}", dir.display());
+    }
     Ok(0)
+}
+
+/// `DIR/directions.svg` (the fraction of validated grasps held per push
+/// direction), `DIR/epsilon.svg` and `DIR/robustness.svg` (each score
+/// against success, with its ROC AUC).
+fn write_plots(v: &Validator, out: &[grasplab::validate::GraspOutcome], dir: &Path) -> Result<()> {
+    use grasplab::render::plots::{bars_svg, scatter_svg};
+    use grasplab::validate::{auc, DIRECTIONS};
+    grasplab::error::create_dir(dir)?;
+    let validated: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
+    let bars: Vec<(String, f64, usize)> = DIRECTIONS
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let held = validated
+                .iter()
+                .filter(|o| o.tests.get(k).is_some_and(|t| t.success))
+                .count();
+            let n = validated.len();
+            (direction_label(*d), held as f64 / n.max(1) as f64, n)
+        })
+        .collect();
+    let svg = bars_svg(
+        &bars,
+        "validation: grasps held per push direction",
+        "held",
+        (720, 420),
+    )?;
+    grasplab::error::write_file(&dir.join("directions.svg"), svg.as_bytes())?;
+    let eps: Vec<(f64, bool)> = validated
+        .iter()
+        .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
+        .collect();
+    let svg = scatter_svg(
+        &eps,
+        "ε (largest-ball quality)",
+        "ε vs validated success",
+        auc(&eps),
+        (720, 420),
+    )?;
+    grasplab::error::write_file(&dir.join("epsilon.svg"), svg.as_bytes())?;
+    let rob: Vec<(f64, bool)> = validated
+        .iter()
+        .map(|o| {
+            (
+                grasplab::validate::select::robustness(o, &v.protocol),
+                o.success,
+            )
+        })
+        .collect();
+    let svg = scatter_svg(
+        &rob,
+        "robustness (1 − worst push motion / its limit)",
+        "robustness vs validated success",
+        auc(&rob),
+        (720, 420),
+    )?;
+    grasplab::error::write_file(&dir.join("robustness.svg"), svg.as_bytes())?;
+    Ok(())
+}
+
+/// Where and how `--states` writes.
+pub struct StatesOut {
+    /// The folder.
+    pub dir: PathBuf,
+    /// `.npz` files, not JSON Lines.
+    pub npz: bool,
+    /// Steps between samples.
+    pub every: usize,
+}
+
+/// The label of a push direction in file names: `+x`, `-y`, ….
+fn direction_label(d: [f64; 3]) -> String {
+    let k = (0..3)
+        .max_by(|&a, &b| d[a].abs().total_cmp(&d[b].abs()))
+        .unwrap_or(0);
+    format!(
+        "{}{}",
+        if d[k] < 0.0 { '-' } else { '+' },
+        ["x", "y", "z"][k]
+    )
+}
+
+/// `DIR/grasp_IIII_<dir>.jsonl|npz`: one states file per grasp and push
+/// direction (the world of the test: `object` and the hand's bodies; world
+/// frame = object frame at the start, the protocol's length unit).
+fn write_states(
+    v: &Validator,
+    out: &[grasplab::validate::GraspOutcome],
+    s: &StatesOut,
+) -> Result<usize> {
+    use grasplab::physics::states::{States, StatesHeader};
+    grasplab::error::create_dir(&s.dir)?;
+    let p = &v.protocol;
+    let (closed, push) = v.phase_starts();
+    let mut n = 0;
+    for g in out {
+        for t in &g.tests {
+            if t.states.is_empty() {
+                continue;
+            }
+            let label = direction_label(t.direction);
+            let rec = States {
+                header: StatesHeader {
+                    source: format!("grasp {} {label}", g.index),
+                    length_unit: p.unit(),
+                    dt: p.dt,
+                    every: s.every as u64,
+                    gravity: [0.0; 3],
+                    events: vec![("closed".into(), closed), ("push".into(), push)],
+                },
+                samples: t.states.clone(),
+            };
+            let ext = if s.npz { "npz" } else { "jsonl" };
+            rec.write(&s.dir.join(format!("grasp_{:04}_{label}.{ext}", g.index)))?;
+            n += 1;
+        }
+    }
+    Ok(n)
 }
 
 /// Validates grasps in physics: the hand closes on the free object, which
@@ -257,6 +387,21 @@ pub struct Args {
     /// (a ball, a simplified hull or convex pieces within 1 % of its size).
     #[arg(long)]
     pub exact: bool,
+    /// Write the states of every test (object and hand bodies, joints,
+    /// link contact forces; closing, settling and the push to its end)
+    /// into DIR/grasp_IIII_<+x|-x|..>.jsonl (docs/states.md).
+    #[arg(long, value_name = "DIR")]
+    pub states: Option<PathBuf>,
+    /// Write plots (SVG) into DIR: held per push direction, and ε and the
+    /// robustness score against success.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+    /// With --states: NumPy `.npz` files instead of JSON Lines.
+    #[arg(long, requires = "states")]
+    pub states_npz: bool,
+    /// With --states: steps between samples.
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "states", value_parser = clap::value_parser!(u64).range(1..))]
+    pub states_every: u64,
     #[command(flatten)]
     pub view: super::FrameArgs,
 }
@@ -276,5 +421,13 @@ pub fn exec(a: Args) -> Result<u8> {
         &a.hand_body,
         a.frames.as_deref().map(|d| (d, a.view.into())),
         a.exact,
+        a.states
+            .map(|dir| StatesOut {
+                dir,
+                npz: a.states_npz,
+                every: a.states_every as usize,
+            })
+            .as_ref(),
+        a.plots.as_deref(),
     )
 }
