@@ -33,7 +33,7 @@ fn npz(path: &Path) -> std::collections::BTreeMap<String, (String, Vec<usize>, V
     let mut out = std::collections::BTreeMap::new();
     for i in 0..z.len() {
         let mut e = z.by_index(i).unwrap();
-        let name = e.name().trim_end_matches(".npy").to_string();
+        let name = e.name().unwrap().trim_end_matches(".npy").to_string();
         let mut b = Vec::new();
         e.read_to_end(&mut b).unwrap();
         assert_eq!(&b[..8], b"\x93NUMPY\x01\x00", "{name}: an .npy v1.0 file");
@@ -416,7 +416,8 @@ fn validate_states_hold_the_motion_the_verdicts_report() {
     // which --states turns off: the motions may only grow to the end).
     let out1 = d.join("v1.json");
     let mut b = base.to_vec();
-    b[b.len() - 1] = out1.to_str().unwrap();
+    let last = b.len() - 1;
+    b[last] = out1.to_str().unwrap();
     simrun_ok(&b);
     let v1: Value = serde_json::from_str(&std::fs::read_to_string(&out1).unwrap()).unwrap();
     let unit = f(&v["protocol"]["length_unit"]);
@@ -481,7 +482,8 @@ fn validate_states_hold_the_motion_the_verdicts_report() {
         "--threads",
         "1",
     ]);
-    c[c.iter().position(|x| x.ends_with("v.json")).unwrap()] = out1.to_str().unwrap();
+    let at = c.iter().position(|x| x.ends_with("v.json")).unwrap();
+    c[at] = out1.to_str().unwrap();
     simrun_ok(&c);
     let z = npz(&states1.join("grasp_0000_+z.npz"));
     let (_, rows) = jsonl(&states.join("grasp_0000_+z.jsonl"));
@@ -500,7 +502,9 @@ fn validate_states_hold_the_motion_the_verdicts_report() {
         let svg = std::fs::read_to_string(plots.join(name)).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("<text"), "{name}");
     }
-    let dirs = std::fs::read_to_string(plots.join("directions.svg")).unwrap();
+    let dirs = std::fs::read_to_string(plots.join("directions.svg"))
+        .unwrap()
+        .replace('\n', "");
     assert!(
         dirs.contains("+z (n=2)") && dirs.contains("push direction"),
         "{dirs}"
@@ -522,7 +526,8 @@ fn quality_plots_the_wrench_space_with_epsilon_in_its_title() {
         svg.to_str().unwrap(),
     ]);
     let q: Value = serde_json::from_str(&out).unwrap();
-    let text = std::fs::read_to_string(&svg).unwrap();
+    // plotters puts each text on its own lines: join them.
+    let text = std::fs::read_to_string(&svg).unwrap().replace('\n', "");
     let eps = f(&q["epsilon"]);
     assert!(
         text.contains(&format!("ε = {eps:.4}")),

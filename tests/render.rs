@@ -148,7 +148,9 @@ fn grasp_frames_show_the_three_postures_from_two_viewpoints() {
         let w = Image::load(&dir.join(format!("wrench_stage{st}.png"))).unwrap();
         assert_eq!((w.width, w.height), (160, 120));
         // The plot beside it: ε and the stage in the title, axes named.
-        let svg = std::fs::read_to_string(dir.join(format!("wrench_stage{st}.svg"))).unwrap();
+        let svg = std::fs::read_to_string(dir.join(format!("wrench_stage{st}.svg")))
+            .unwrap()
+            .replace('\n', "");
         assert!(
             svg.contains("ε = ") && svg.contains(&format!("stage {st}, ")),
             "stage {st}"

@@ -30,6 +30,8 @@ pub struct Part {
     pub mesh: Arc<TriMesh>,
     /// Linear RGB base colour.
     pub color: [f32; 3],
+    /// Opacity (1: opaque; below 1 the material blends).
+    pub alpha: f32,
     /// Pose at the start (world frame), and the pose whenever the file has
     /// no animation.
     pub pose: Mat4,
@@ -179,21 +181,25 @@ impl GltfScene {
         let mut bin = Bin { bytes: Vec::new() };
         // Materials by colour, meshes by (mesh, colour): parts that share
         // both (the tower's blocks, a hand's identical links) share a mesh.
-        let mut materials: BTreeMap<[u32; 3], json::Index<json::Material>> = BTreeMap::new();
-        let mut meshes: Vec<(*const TriMesh, [u32; 3], json::Index<json::Mesh>)> = Vec::new();
+        let mut materials: BTreeMap<[u32; 4], json::Index<json::Material>> = BTreeMap::new();
+        let mut meshes: Vec<(*const TriMesh, [u32; 4], json::Index<json::Mesh>)> = Vec::new();
         let mut nodes = Vec::with_capacity(self.parts.len());
         for p in &self.parts {
-            let key = p.color.map(f32::to_bits);
+            let c = [p.color[0], p.color[1], p.color[2], p.alpha];
+            let key = c.map(f32::to_bits);
             let material = *materials.entry(key).or_insert_with(|| {
                 root.push(json::Material {
                     name: Some(format!(
-                        "rgb {:.3} {:.3} {:.3}",
-                        p.color[0], p.color[1], p.color[2]
+                        "rgba {:.3} {:.3} {:.3} {:.3}",
+                        c[0], c[1], c[2], c[3]
                     )),
+                    alpha_mode: Valid(if c[3] < 1.0 {
+                        json::material::AlphaMode::Blend
+                    } else {
+                        json::material::AlphaMode::Opaque
+                    }),
                     pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-                        base_color_factor: json::material::PbrBaseColorFactor([
-                            p.color[0], p.color[1], p.color[2], 1.0,
-                        ]),
+                        base_color_factor: json::material::PbrBaseColorFactor(c),
                         metallic_factor: json::material::StrengthFactor(0.0),
                         roughness_factor: json::material::StrengthFactor(0.7),
                         ..Default::default()
@@ -387,6 +393,7 @@ pub fn hand_parts(
         name: "hand/palm".into(),
         mesh: Arc::new(hand.palm.mesh.clone()),
         color: super::grasp::HAND,
+        alpha: 1.0,
         pose: state.palm,
     }];
     for (f, (fin, q)) in hand.fingers.iter().zip(&state.joints).enumerate() {
@@ -396,6 +403,7 @@ pub fn hand_parts(
                 name: format!("hand/{}/{k}", fin.name),
                 mesh: Arc::new(fin.links[k].mesh.clone()),
                 color,
+                alpha: 1.0,
                 pose: *fr,
             });
         }
@@ -406,7 +414,7 @@ pub fn hand_parts(
 /// Markers of contacts (object frame, at `object_pose`): a ball per point
 /// (`contact/<k>`, radius `size`/40) and, with `cones`, the friction cone of
 /// coefficient `mu` opening outward from the point (`cone/<k>`, height
-/// `size`/5), `size` being the scene's size (its bounding-box diagonal).
+/// `size`/8, 35 % opaque), `size` being the scene's size (its bounding-box diagonal).
 pub fn contact_parts(
     overlays: &[super::grasp::Overlay],
     object_pose: &Mat4,
@@ -416,7 +424,7 @@ pub fn contact_parts(
 ) -> Vec<Part> {
     use crate::model::kinematics::{mul, translation};
     let r = size / 40.0;
-    let h = size / 5.0;
+    let h = size / 8.0;
     let ball = Arc::new(TriMesh::uv_sphere(r, 12, 6));
     let cone_mesh = Arc::new(cone(mu * h, h, 24));
     let mut parts = Vec::new();
@@ -427,6 +435,7 @@ pub fn contact_parts(
             name: format!("contact/{k}"),
             mesh: ball.clone(),
             color: super::grasp::CONTACT,
+            alpha: 1.0,
             pose: translation(p[0], p[1], p[2]),
         });
         if cones {
@@ -443,6 +452,7 @@ pub fn contact_parts(
                     name: format!("cone/{k}"),
                     mesh: cone_mesh.clone(),
                     color: super::grasp::CONE,
+                    alpha: 0.35,
                     pose: mul(&translation(p[0], p[1], p[2]), &frame),
                 });
             }
@@ -506,12 +516,14 @@ mod tests {
                     name: "a".into(),
                     mesh: cube.clone(),
                     color: [1.0, 0.0, 0.0],
+                    alpha: 1.0,
                     pose: p0,
                 },
                 Part {
                     name: "b".into(),
                     mesh: cube,
                     color: [1.0, 0.0, 0.0],
+                    alpha: 1.0,
                     pose: p0,
                 },
             ],

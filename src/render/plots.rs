@@ -89,7 +89,7 @@ pub fn wrench_svg(
             chart.with_projection(|mut p| {
                 p.pitch = 0.45;
                 p.yaw = 0.65;
-                p.scale = 0.85;
+                p.scale = 0.75;
                 p.into_matrix()
             });
             chart
@@ -192,7 +192,7 @@ pub fn bars_svg(
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d((0..n).into_segmented(), 0.0..1.05)
+            .build_cartesian_2d((0..n - 1).into_segmented(), 0.0..1.05)
             .map_err(err)?;
         let labels: Vec<String> = bars
             .iter()
@@ -316,7 +316,7 @@ mod tests {
             .filter_map(|t| {
                 let a = t.find('>')? + 1;
                 let b = t.find("</text>")?;
-                Some(t[a..b].to_string())
+                Some(t[a..b].trim().to_string())
             })
             .collect()
     }

@@ -328,6 +328,7 @@ impl Output {
                     name: world.bodies[*h].name.clone(),
                     mesh: m.clone(),
                     color: *c,
+                    alpha: 1.0,
                     pose: a.poses.first().map_or_else(|| world.pose(*h), |p| p[i]),
                 })
                 .collect();

@@ -273,6 +273,7 @@ fn gltf_files(lp: &LoadedPlan, report: &PlanReport, dir: &Path, cones: bool) -> 
             name: "object".into(),
             mesh: object.clone(),
             color: grasplab::render::grasp::OBJECT,
+            alpha: 1.0,
             pose: grasplab::model::kinematics::IDENTITY,
         });
         let size = size_of(&parts);
