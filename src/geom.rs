@@ -136,3 +136,11 @@ pub fn transform_point(m: &Mat4, p: [f64; 3]) -> [f64; 3] {
 pub fn transform_vector(m: &Mat4, v: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
 }
+
+/// `[x, y, z, w]` of the rotation of a rigid transform `m` (unit, `w ≥ 0`):
+/// the order glTF and scipy use.
+pub fn quaternion(m: &Mat4) -> [f64; 4] {
+    let q = pose_of(m).rotation;
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    [s * q.x, s * q.y, s * q.z, s * q.w]
+}

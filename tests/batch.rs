@@ -351,7 +351,9 @@ fn the_report_is_self_contained_and_loads_in_headless_chromium() {
     // The plots of ε against validated success, inline SVG with axes.
     assert!(page.contains("<div id=\"plots\">"), "a plots section");
     assert!(page.matches("<svg").count() >= 1 && page.contains("ROC AUC"));
-    assert!(page.contains("ε vs validated success") && page.contains(">held<"));
+    let joined = page.replace('\n', "");
+    assert!(joined.contains("ε vs validated success") && joined.contains(">held<"));
+    assert!(joined.contains("grasps held per push direction") && joined.contains("+z (n="));
     let images = page.matches("src=\"data:image/png;base64,").count();
     assert_eq!(images, expected);
     assert!(

@@ -472,20 +472,29 @@ fn validate_states_hold_the_motion_the_verdicts_report() {
     assert_eq!(files, 12);
     // The off-centre pinch fails (+z swings it), the centred one holds.
     assert_eq!(v["grasps"][0]["success"], false);
-    // Same states for any thread count.
-    let states1 = d.join("states1");
-    let mut c = base.to_vec();
-    c.extend([
-        "--states",
-        states1.to_str().unwrap(),
-        "--states-npz",
-        "--threads",
-        "1",
-    ]);
-    let at = c.iter().position(|x| x.ends_with("v.json")).unwrap();
-    c[at] = out1.to_str().unwrap();
-    simrun_ok(&c);
-    let z = npz(&states1.join("grasp_0000_+z.npz"));
+    // Same states for any thread count: byte-identical JSON Lines, and the
+    // .npz holds the same numbers.
+    let at = base.iter().position(|x| x.ends_with("v.json")).unwrap();
+    for (dir, npz_too) in [(d.join("states1"), false), (d.join("states1z"), true)] {
+        let mut c = base.to_vec();
+        c[at] = out1.to_str().unwrap();
+        c.extend(["--states", dir.to_str().unwrap(), "--threads", "1"]);
+        if npz_too {
+            c.push("--states-npz");
+        }
+        simrun_ok(&c);
+    }
+    for gi in 0..2 {
+        for l in ["+x", "-x", "+y", "-y", "+z", "-z"] {
+            let f = format!("grasp_{gi:04}_{l}.jsonl");
+            assert_eq!(
+                std::fs::read(states.join(&f)).unwrap(),
+                std::fs::read(d.join("states1").join(&f)).unwrap(),
+                "{f} at 1 and 2 threads"
+            );
+        }
+    }
+    let z = npz(&d.join("states1z").join("grasp_0000_+z.npz"));
     let (_, rows) = jsonl(&states.join("grasp_0000_+z.jsonl"));
     let pos = f64s(&z["position"].2);
     let nb = z["position"].1[1];

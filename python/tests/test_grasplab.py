@@ -7,6 +7,7 @@ the simrun binary (default: target/release/simrun, then target/debug/simrun).
 import json
 import os
 import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -307,3 +308,36 @@ def test_simulation_actuated_drive_servos_reach_their_targets(tmp_path):
         # Free of contact, the servos settle on their targets.
         assert np.allclose(o["joints"][f], v, atol=1e-4), (f, o["joints"][f])
         assert np.array_equal(o["joint_targets"][f], np.array(v))
+
+
+def test_load_states_reads_both_formats_to_the_same_arrays_and_the_example_runs(tmp_path):
+    out = tmp_path / "run"
+    j, z = tmp_path / "pp.jsonl", tmp_path / "pp.npz"
+    for f in (j, z):
+        cli("run", "scenes/pick_place.ron", "--out", out, "--no-render", "--fps", "4", "--states", f, "-q")
+    a, b = grasplab.load_states(j), grasplab.load_states(z)
+    assert set(a) == set(b)
+    for k in a:
+        if k == "header":
+            assert a[k] == b[k]
+        else:
+            assert np.array_equal(a[k], b[k]), k
+    # numpy alone reads the .npz (no pickles).
+    with np.load(z, allow_pickle=False) as raw:
+        assert np.array_equal(raw["position"], a["position"])
+    names = list(a["body_names"])
+    t, n = a["time"].shape[0], len(names)
+    assert a["position"].shape == (t, n, 3) and a["quaternion"].shape == (t, n, 4)
+    assert np.allclose(np.linalg.norm(a["quaternion"], axis=2), 1.0)
+    # result.json's final state is the last sample's where the run ends on one.
+    res = json.loads((out / "result.json").read_text())
+    sphere = names.index("sphere")
+    fin = next(b for b in res["body_states"] if b["name"] == "sphere")
+    if res["steps"] % a["header"]["every"] == 0:
+        assert np.array_equal(a["position"][-1, sphere], fin["position"])
+    # The sphere ends 40 units from where it started (pedestal to pedestal).
+    assert abs(np.linalg.norm(a["position"][-1, sphere] - a["position"][0, sphere]) - 40.0) < 0.5
+    ex = ROOT / "python" / "examples" / "tower_heights.py"
+    r = subprocess.run([sys.executable, str(ex), str(z), "sphere"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert "sphere" in r.stdout and "samples" in r.stdout

@@ -241,6 +241,7 @@ fn validate_grasps(
         succeeded: sum.succeeded,
         success_rate: sum.success_rate,
         epsilon_auc: sum.epsilon_auc,
+        held_per_direction: sum.held_per_direction,
         time_s: t0.elapsed().as_secs_f64(),
     }
 }

@@ -78,6 +78,10 @@ pub struct ValidationSummary {
     pub success_rate: Option<f64>,
     /// ROC AUC of ε predicting success.
     pub epsilon_auc: Option<f64>,
+    /// Validated grasps that held in each push direction (+x, −x, +y, −y,
+    /// +z, −z; zeros in records written before this field).
+    #[serde(default)]
+    pub held_per_direction: [usize; 6],
     /// Validation time, s.
     pub time_s: f64,
 }

@@ -74,7 +74,30 @@ pub fn plots(records: &[Record]) -> String {
     if grasps.is_empty() {
         return String::new();
     }
-    let mut s = String::from("<h2>Scores against success</h2>\n<div id=\"plots\">\n");
+    let mut s = String::from("<h2>Validation plots</h2>\n<div id=\"plots\">\n");
+    // Held per push direction, over every item's validated grasps.
+    let (mut held, mut n) = ([0usize; 6], 0usize);
+    for v in records.iter().filter_map(|r| r.validation.as_ref()) {
+        n += v.validated;
+        for k in 0..6 {
+            held[k] += v.held_per_direction[k];
+        }
+    }
+    if n > 0 {
+        let labels = ["+x", "-x", "+y", "-y", "+z", "-z"];
+        let bars: Vec<(String, f64, usize)> = (0..6)
+            .map(|k| (labels[k].to_string(), held[k] as f64 / n as f64, n))
+            .collect();
+        match crate::render::plots::bars_svg(
+            &bars,
+            "grasps held per push direction (all items)",
+            "held",
+            (640, 380),
+        ) {
+            Ok(svg) => s += &format!("<figure class=\"plot\">{svg}</figure>\n"),
+            Err(e) => s += &format!("<p class=\"bad\">{}</p>\n", esc(&e.to_string())),
+        }
+    }
     for (name, title, pts) in [
         (
             "ε (largest-ball quality)",

@@ -150,12 +150,7 @@ impl StatesFormat {
     }
 }
 
-/// `[x, y, z, w]` of the rotation of `m`, with `w ≥ 0`.
-pub fn quaternion(m: &Mat4) -> [f64; 4] {
-    let q = crate::geom::pose_of(m).rotation;
-    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-    [s * q.x, s * q.y, s * q.z, s * q.w]
-}
+pub use crate::geom::quaternion;
 
 fn position(m: &Mat4) -> [f64; 3] {
     [m[0][3], m[1][3], m[2][3]]

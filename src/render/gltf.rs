@@ -9,7 +9,7 @@
 //! `1 / length_unit` and its rotation −90° about X. Every part is a child of
 //! the root whose translation and rotation are the part's world pose in the
 //! world's own frame and units, so a node's local transform reads the same
-//! numbers a states file holds ([`crate::physics::states`]). Meshes are in
+//! numbers a states file holds (docs/states.md). Meshes are in
 //! the part's frame, flat-shaded (three vertices per triangle, f32), one
 //! material per colour (metallic 0, roughness 0.7).
 
@@ -139,7 +139,7 @@ impl Bin {
 /// `[x, y, z]` and `[x, y, z, w]` of a rigid transform (f32, as glTF stores
 /// them; `w ≥ 0` unless `near` asks for the sign closest to a previous one).
 fn trs(m: &Mat4, near: Option<[f32; 4]>) -> ([f32; 3], [f32; 4]) {
-    let q = crate::physics::states::quaternion(m).map(|v| v as f32);
+    let q = crate::geom::quaternion(m).map(|v| v as f32);
     let q = match near {
         Some(p) if p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3] < 0.0 => q.map(|v| -v),
         _ => q,

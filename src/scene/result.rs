@@ -86,7 +86,7 @@ impl BodyFinal {
         BodyFinal {
             name: world.bodies[id].name.clone(),
             position,
-            quaternion: crate::physics::states::quaternion(&m),
+            quaternion: crate::geom::quaternion(&m),
             moved,
             turned_deg,
             speed,

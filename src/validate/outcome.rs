@@ -152,6 +152,9 @@ pub struct Summary {
     pub success_rate: Option<f64>,
     /// ROC AUC of ε predicting success (None without both classes).
     pub epsilon_auc: Option<f64>,
+    /// Validated grasps that held in each push direction ([`DIRECTIONS`] order).
+    #[serde(default)]
+    pub held_per_direction: [usize; 6],
 }
 
 impl Summary {
@@ -163,11 +166,18 @@ impl Summary {
             .iter()
             .filter_map(|o| o.epsilon.map(|e| (e, o.success)))
             .collect();
+        let mut held = [0; 6];
+        for o in &valid {
+            for (k, t) in o.tests.iter().enumerate().take(6) {
+                held[k] += t.success as usize;
+            }
+        }
         Summary {
             validated: valid.len(),
             succeeded: ok,
             success_rate: (!valid.is_empty()).then(|| ok as f64 / valid.len() as f64),
             epsilon_auc: auc(&pairs),
+            held_per_direction: held,
         }
     }
 }

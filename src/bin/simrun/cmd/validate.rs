@@ -234,16 +234,16 @@ fn write_plots(v: &Validator, out: &[grasplab::validate::GraspOutcome], dir: &Pa
     use grasplab::validate::{auc, DIRECTIONS};
     grasplab::error::create_dir(dir)?;
     let validated: Vec<_> = out.iter().filter(|o| o.error.is_none()).collect();
+    let sum = Summary::of(out);
     let bars: Vec<(String, f64, usize)> = DIRECTIONS
         .iter()
-        .enumerate()
-        .map(|(k, d)| {
-            let held = validated
-                .iter()
-                .filter(|o| o.tests.get(k).is_some_and(|t| t.success))
-                .count();
-            let n = validated.len();
-            (direction_label(*d), held as f64 / n.max(1) as f64, n)
+        .zip(sum.held_per_direction)
+        .map(|(d, held)| {
+            (
+                direction_label(*d),
+                held as f64 / sum.validated.max(1) as f64,
+                sum.validated,
+            )
         })
         .collect();
     let svg = bars_svg(
