@@ -101,6 +101,24 @@ pub fn smoothstep(u: f64) -> f64 {
     u * u * (3.0 - 2.0 * u)
 }
 
+/// `m · p` for a point `p` (rotation and translation).
+pub fn transform_point(m: &Mat4, p: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| m[i][0] * p[0] + m[i][1] * p[1] + m[i][2] * p[2] + m[i][3])
+}
+
+/// `m · v` for a direction `v` (rotation only).
+pub fn transform_vector(m: &Mat4, v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+}
+
+/// `[x, y, z, w]` of the rotation of a rigid transform `m` (unit, `w ≥ 0`):
+/// the order glTF and scipy use.
+pub fn quaternion(m: &Mat4) -> [f64; 4] {
+    let q = pose_of(m).rotation;
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    [s * q.x, s * q.y, s * q.z, s * q.w]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -125,22 +143,4 @@ mod tests {
         assert!((norm(normalize(b)) - 1.0).abs() < 1e-15);
         assert_eq!(unit([0.0; 3]), [0.0; 3]);
     }
-}
-
-/// `m · p` for a point `p` (rotation and translation).
-pub fn transform_point(m: &Mat4, p: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| m[i][0] * p[0] + m[i][1] * p[1] + m[i][2] * p[2] + m[i][3])
-}
-
-/// `m · v` for a direction `v` (rotation only).
-pub fn transform_vector(m: &Mat4, v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
-}
-
-/// `[x, y, z, w]` of the rotation of a rigid transform `m` (unit, `w ≥ 0`):
-/// the order glTF and scipy use.
-pub fn quaternion(m: &Mat4) -> [f64; 4] {
-    let q = pose_of(m).rotation;
-    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-    [s * q.x, s * q.y, s * q.z, s * q.w]
 }

@@ -275,7 +275,7 @@ impl Validator<'_> {
                 for d in DIRECTIONS {
                     out.tests.push(DirectionTest {
                         direction: d,
-                        ..t.clone()
+                        ..(*t).clone()
                     });
                 }
             }

@@ -142,7 +142,7 @@ impl Validator<'_> {
         palm: &crate::model::kinematics::Mat4,
         pre: &[Vec<f64>],
         closed: &[Vec<f64>],
-    ) -> Result<Closed, DirectionTest> {
+    ) -> Result<Closed, Box<DirectionTest>> {
         let p = &self.protocol;
         let mut t = DirectionTest {
             direction: [0.0; 3],
@@ -159,7 +159,7 @@ impl Validator<'_> {
             Ok(o) => o,
             Err(e) => {
                 t.stopped = Some(e.to_string());
-                return Err(t);
+                return Err(Box::new(t));
             }
         };
         let start = HandState {
@@ -198,7 +198,7 @@ impl Validator<'_> {
             Ok(h) => h,
             Err(e) => {
                 t.stopped = Some(e.to_string());
-                return Err(t);
+                return Err(Box::new(t));
             }
         };
         let mut w = w;
@@ -220,7 +220,7 @@ impl Validator<'_> {
                 t.translation = f64::INFINITY;
                 t.rotation_deg = 180.0;
                 kept.into_test(&mut t);
-                return Err(t);
+                return Err(Box::new(t));
             }
         }
         Ok(Closed { w, sh, obj, kept })
