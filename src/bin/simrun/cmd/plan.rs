@@ -227,6 +227,19 @@ pub fn run(
     Ok(if report.grasps.is_empty() { 1 } else { 0 })
 }
 
+/// The hand state of a returned grasp (object frame; joints in hand order).
+fn state_of(lp: &LoadedPlan, g: &grasplab::synthesis::Grasp) -> HandState {
+    HandState {
+        palm: *g.palm,
+        joints: lp
+            .hand
+            .fingers
+            .iter()
+            .map(|f| g.joints[&f.name].clone())
+            .collect(),
+    }
+}
+
 /// The contacts of a returned grasp as picture overlays (object frame).
 fn overlays_of(g: &grasplab::synthesis::Grasp) -> Vec<Overlay> {
     g.contacts["contacts"]
@@ -258,16 +271,7 @@ fn gltf_files(lp: &LoadedPlan, report: &PlanReport, dir: &Path, cones: bool) -> 
     let object = std::sync::Arc::new(lp.object.clone());
     let mut n = 0;
     for g in &report.grasps {
-        let joints: Vec<Vec<f64>> = lp
-            .hand
-            .fingers
-            .iter()
-            .map(|f| g.joints[&f.name].clone())
-            .collect();
-        let state = HandState {
-            palm: *g.palm,
-            joints,
-        };
+        let state = state_of(lp, g);
         let mut parts = hand_parts(&lp.hand, &state, &[grasplab::render::grasp::HAND]);
         parts.push(Part {
             name: "object".into(),
@@ -309,16 +313,7 @@ fn pictures(
     let mut thumbs = Vec::new();
     let mut n = 0;
     for g in &report.grasps {
-        let joints: Vec<Vec<f64>> = lp
-            .hand
-            .fingers
-            .iter()
-            .map(|f| g.joints[&f.name].clone())
-            .collect();
-        let state = HandState {
-            palm: *g.palm,
-            joints,
-        };
+        let state = state_of(lp, g);
         let overlays = overlays_of(g);
         for v in 0..2 {
             let mut scene = grasp_scene(
