@@ -24,8 +24,25 @@ fn peak_rss_mb() -> Option<f64> {
 }
 
 fn measure(scene: &str, n: usize, warm: usize, no_render: bool) -> (f64, f64, u64) {
-    let (wall, sim, steps, _) = measure_with(scene, n, warm, no_render, |_| {});
+    let (wall, sim, steps, _) = measure_with(scene, n, warm, no_render, |_| {}, |_| {});
     (wall, sim, steps)
+}
+
+/// The tower with its trajectory written (`--states` as `ext`, or `--gltf`),
+/// physics only: the median wall time and the file's size in bytes.
+fn measure_output(n: usize, warm: usize, ext: &str) -> (f64, u64) {
+    let file = std::env::temp_dir().join(format!("grasplab-bench-{}.{ext}", std::process::id()));
+    let f = file.clone();
+    let (wall, _, _, _) = measure_with("scenes/tower.ron", n, warm, true, |_| {}, move |o| {
+        if ext == "glb" {
+            o.gltf = Some(f.clone());
+        } else {
+            o.states = Some(f.clone());
+        }
+    });
+    let bytes = std::fs::metadata(&file).map_or(0, |m| m.len());
+    let _ = std::fs::remove_file(&file);
+    (wall, bytes)
 }
 
 /// As [`measure`], with the loaded scene changed by `edit` first; also
@@ -36,9 +53,10 @@ fn measure_with(
     warm: usize,
     no_render: bool,
     edit: impl Fn(&mut Scene),
+    outputs: impl Fn(&mut RunOptions),
 ) -> (f64, f64, u64, Vec<(String, f64)>) {
     let out = std::env::temp_dir().join(format!("grasplab-bench-{}", std::process::id()));
-    let opts = RunOptions {
+    let mut opts = RunOptions {
         out: out.clone(),
         no_render,
         fps: None,
@@ -49,6 +67,7 @@ fn measure_with(
         states_every: None,
         gltf: None,
     };
+    outputs(&mut opts);
     let mut times = Vec::new();
     let mut sim = 0.0;
     let mut steps = 0;
@@ -98,9 +117,14 @@ fn falling_boxes_peer(n: usize) {
     );
     println!("|---|---|---|---|---|---|");
     for sleep in [false, true] {
-        let (wall, _, _, checks) = measure_with("scenes/falling_boxes.ron", n, 1, true, |s| {
-            s.spec.world.sleep = sleep
-        });
+        let (wall, _, _, checks) = measure_with(
+            "scenes/falling_boxes.ron",
+            n,
+            1,
+            true,
+            |s| s.spec.world.sleep = sleep,
+            |_| {},
+        );
         let get = |k: &str| checks.iter().find(|c| c.0 == k).map_or(f64::NAN, |c| c.1);
         println!(
             "| rapier (simrun run) | {} | {n} | {wall:.3} s | {:.3} (during the run) | {:.3} |",
@@ -159,6 +183,23 @@ fn main() {
         );
     }
     if bench {
+        // What writing the trajectory costs: the same tower, physics only,
+        // with a states file (one sample per frame step) or an animated glTF.
+        println!();
+        println!("| tower, physics only, writing | runs | median wall | file size |");
+        println!("|---|---|---|---|");
+        for ext in ["jsonl", "npz", "glb"] {
+            let (wall, bytes) = measure_output(n, warm, ext);
+            println!(
+                "| {} | {n} | {wall:.3} s | {:.1} MB |",
+                if ext == "glb" {
+                    "--gltf out.glb".to_string()
+                } else {
+                    format!("--states out.{ext}")
+                },
+                bytes as f64 / 1e6
+            );
+        }
         falling_boxes_peer(n);
     }
     if std::env::var("GRASPLAB_BENCH_FRAMES").is_ok_and(|v| v == "1") {

@@ -734,3 +734,21 @@ fn the_animated_gltf_draws_in_headless_chromium_and_moves() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn an_unwritable_states_or_gltf_place_is_refused_before_simulating() {
+    let d = fresh_dir("outputs-bad");
+    let file = write(&d, "plain.txt", "not a folder");
+    let out = d.join("out");
+    for flag in ["--states", "--gltf"] {
+        let target = format!("{file}/sub/x.glb");
+        let (code, _, err) = simrun(&["run", "scenes/pick_place.ron", "--out", out.to_str().unwrap(), "--no-render", flag, &target]);
+        assert_eq!(code, 2, "{flag}: {err}");
+        assert!(err.contains("plain.txt"), "{flag}: the error names the place: {err}");
+        assert!(!out.join("result.json").exists(), "{flag}: nothing simulated");
+    }
+    let (code, _, err) = simrun(&["run", "scenes/pick_place.ron", "--no-render", "--gltf", d.join("x.gltf").to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("must end in .glb"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

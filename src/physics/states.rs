@@ -177,6 +177,9 @@ impl States {
             StatesFormat::JsonLines => self.to_jsonl(),
             StatesFormat::Npz => self.to_npz(),
         };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            crate::error::create_dir(dir)?;
+        }
         crate::error::write_file(path, &bytes)
     }
 

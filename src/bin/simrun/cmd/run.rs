@@ -32,6 +32,13 @@ pub fn run(
             );
         }
     }
+    // Their folders exist before anything is simulated (an unwritable place
+    // is refused now, not after the run).
+    for p in [&opts.states, &opts.gltf].into_iter().flatten() {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            grasplab::error::create_dir(dir)?;
+        }
+    }
     let scene = Scene::load(path)?;
     for w in &scene.warnings {
         eprintln!("simrun: warning: {w}");
