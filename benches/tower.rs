@@ -33,13 +33,20 @@ fn measure(scene: &str, n: usize, warm: usize, no_render: bool) -> (f64, f64, u6
 fn measure_output(n: usize, warm: usize, ext: &str) -> (f64, u64) {
     let file = std::env::temp_dir().join(format!("grasplab-bench-{}.{ext}", std::process::id()));
     let f = file.clone();
-    let (wall, _, _, _) = measure_with("scenes/tower.ron", n, warm, true, |_| {}, move |o| {
-        if ext == "glb" {
-            o.gltf = Some(f.clone());
-        } else {
-            o.states = Some(f.clone());
-        }
-    });
+    let (wall, _, _, _) = measure_with(
+        "scenes/tower.ron",
+        n,
+        warm,
+        true,
+        |_| {},
+        move |o| {
+            if ext == "glb" {
+                o.gltf = Some(f.clone());
+            } else {
+                o.states = Some(f.clone());
+            }
+        },
+    );
     let bytes = std::fs::metadata(&file).map_or(0, |m| m.len());
     let _ = std::fs::remove_file(&file);
     (wall, bytes)

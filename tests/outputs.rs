@@ -742,12 +742,32 @@ fn an_unwritable_states_or_gltf_place_is_refused_before_simulating() {
     let out = d.join("out");
     for flag in ["--states", "--gltf"] {
         let target = format!("{file}/sub/x.glb");
-        let (code, _, err) = simrun(&["run", "scenes/pick_place.ron", "--out", out.to_str().unwrap(), "--no-render", flag, &target]);
+        let (code, _, err) = simrun(&[
+            "run",
+            "scenes/pick_place.ron",
+            "--out",
+            out.to_str().unwrap(),
+            "--no-render",
+            flag,
+            &target,
+        ]);
         assert_eq!(code, 2, "{flag}: {err}");
-        assert!(err.contains("plain.txt"), "{flag}: the error names the place: {err}");
-        assert!(!out.join("result.json").exists(), "{flag}: nothing simulated");
+        assert!(
+            err.contains("plain.txt"),
+            "{flag}: the error names the place: {err}"
+        );
+        assert!(
+            !out.join("result.json").exists(),
+            "{flag}: nothing simulated"
+        );
     }
-    let (code, _, err) = simrun(&["run", "scenes/pick_place.ron", "--no-render", "--gltf", d.join("x.gltf").to_str().unwrap()]);
+    let (code, _, err) = simrun(&[
+        "run",
+        "scenes/pick_place.ron",
+        "--no-render",
+        "--gltf",
+        d.join("x.gltf").to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("must end in .glb"), "{err}");
     let _ = std::fs::remove_dir_all(&d);

@@ -558,6 +558,43 @@ fn frames_show_each_grasp_twice_and_a_contact_sheet() {
     }
     let sheet = image::open(fr.join("contact_sheet.png")).unwrap();
     assert_eq!(sheet.width(), 80 * n.min(4) as u32);
+    // The captioned sheet: each returned grasp with its rank, ε and score.
+    let svg = std::fs::read_to_string(fr.join("contact_sheet.svg")).unwrap();
+    assert_eq!(svg.matches("<image").count(), n);
+    for g in r["grasps"].as_array().unwrap() {
+        let (rank, eps) = (g["rank"].as_u64().unwrap(), g["epsilon"].as_f64().unwrap());
+        assert!(
+            svg.contains(&format!("rank {rank} · ε {eps:.3}")),
+            "rank {rank}"
+        );
+        // Planned alone (--no-validate): no score to show, and it says so.
+        assert!(g.get("robustness").is_none());
+    }
+    assert_eq!(svg.matches("not validated (--no-validate)").count(), n);
+    // With physics in the loop every returned grasp shows its score.
+    let fv = d.join("frames_validated");
+    let p2 = d.join("p2.json");
+    let mut a = vec![
+        "plan",
+        "--hand",
+        "hands/three_finger.ron",
+        "--object",
+        "objects/sphere.stl",
+    ];
+    a.extend(["--attempts", "6", "--grasps", "3", "--size", "160x120"]);
+    a.extend([
+        "--json",
+        p2.to_str().unwrap(),
+        "--frames",
+        fv.to_str().unwrap(),
+    ]);
+    common::simrun_ok(&a);
+    let r2: Value = serde_json::from_str(&std::fs::read_to_string(&p2).unwrap()).unwrap();
+    let svg = std::fs::read_to_string(fv.join("contact_sheet.svg")).unwrap();
+    for g in r2["grasps"].as_array().unwrap() {
+        let rob = g["robustness"].as_f64().unwrap();
+        assert!(svg.contains(&format!("robustness {rob:.3} · held")), "{g}");
+    }
 }
 
 #[test]

@@ -306,6 +306,68 @@ pub fn scatter_svg(
     Ok(svg)
 }
 
+/// One tile of [`captioned_sheet_svg`]: a PNG, its size in pixels, and the
+/// caption's lines.
+pub type Tile = (Vec<u8>, (u32, u32), Vec<String>);
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A contact sheet as one self-contained SVG: the tiles' PNGs (inline
+/// `data:` images, shown at half size) in rows of `columns`, each captioned
+/// with its lines under it, and `title` on top. Nothing is fetched to view
+/// it; the text stays text.
+pub fn captioned_sheet_svg(title: &str, tiles: &[Tile], columns: usize) -> String {
+    use base64::Engine;
+    let cols = columns.clamp(1, tiles.len().max(1));
+    let (tw, th) = tiles
+        .iter()
+        .fold((1, 1), |(w, h), t| (w.max(t.1 .0 / 2), h.max(t.1 .1 / 2)));
+    let lines = tiles.iter().map(|t| t.2.len()).max().unwrap_or(0) as u32;
+    let cell_h = th + 8 + 16 * lines + 8;
+    // Cells wide enough for their captions (≈ 7 px per character at 12 px),
+    // the sheet for its title (≈ 9 px per character at 16 px).
+    let longest = tiles
+        .iter()
+        .flat_map(|t| t.2.iter())
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0) as u32;
+    let cw = tw.max(7 * longest + 8);
+    let rows = tiles.len().div_ceil(cols) as u32;
+    let w = (cols as u32 * (cw + 10) + 10).max(9 * title.chars().count() as u32 + 20);
+    let h = 40 + rows * cell_h;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n\
+         <rect width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>\n\
+         <text x=\"{}\" y=\"26\" text-anchor=\"middle\" font-family=\"sans-serif\" font-size=\"16\">{}</text>\n",
+        w / 2,
+        xml(title)
+    );
+    for (i, (png, _, caption)) in tiles.iter().enumerate() {
+        let (c, r) = ((i % cols) as u32, (i / cols) as u32);
+        let (x, y) = (10 + c * (cw + 10), 40 + r * cell_h);
+        s += &format!(
+            "<image x=\"{}\" y=\"{y}\" width=\"{tw}\" height=\"{th}\" href=\"data:image/png;base64,{}\"/>\n",
+            x + (cw - tw) / 2,
+            base64::engine::general_purpose::STANDARD.encode(png)
+        );
+        for (k, line) in caption.iter().enumerate() {
+            s += &format!(
+                "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-family=\"sans-serif\" font-size=\"12\">{}</text>\n",
+                x + cw / 2,
+                y + th + 20 + 16 * k as u32,
+                xml(line)
+            );
+        }
+    }
+    s += "</svg>\n";
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -360,6 +422,30 @@ mod tests {
         let no = wrench_svg(&w, 0.0, false, "PF", (900, 450)).unwrap();
         assert!(texts(&no).iter().any(|s| s.contains("not force closure")));
         assert!(!no.contains("#28A046"), "no ball without ε");
+    }
+
+    #[test]
+    fn a_captioned_sheet_places_every_tile_with_its_caption() {
+        let tiles: Vec<Tile> = (0..5)
+            .map(|i| {
+                (
+                    vec![i as u8; 4],
+                    (200, 100),
+                    vec![format!("rank {i}"), "ε 0.2 <held>".into()],
+                )
+            })
+            .collect();
+        let svg = captioned_sheet_svg("plan", &tiles, 4);
+        assert_eq!(svg.matches("<image").count(), 5);
+        assert!(svg.contains("rank 4") && svg.contains("ε 0.2 &lt;held&gt;"));
+        // Two rows of 4 columns, each as wide as its longest caption
+        // (12 characters: 7 · 12 + 8 = 92 < the 100-pixel tiles).
+        assert!(svg.contains("width=\"450\""), "{}", &svg[..200]);
+        assert_eq!(
+            svg.matches("<image x=\"10\"").count(),
+            2,
+            "column 1 of both rows"
+        );
     }
 
     #[test]

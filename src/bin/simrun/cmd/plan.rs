@@ -339,6 +339,32 @@ fn pictures(
     if !thumbs.is_empty() {
         contact_sheet(&thumbs).save(&dir.join("contact_sheet.png"))?;
         n += 1;
+        // The same views with each grasp's numbers under it.
+        let tiles = thumbs
+            .iter()
+            .zip(&report.grasps)
+            .map(|(img, g)| -> Result<grasplab::render::plots::Tile> {
+                let num = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.3}"));
+                let mut lines = vec![format!(
+                    "rank {} · ε {}",
+                    g.rank.unwrap_or(0),
+                    num(g.epsilon)
+                )];
+                lines.push(match g.robustness {
+                    Some(r) => format!("robustness {r:.3} · held"),
+                    None => "not validated (--no-validate)".into(),
+                });
+                lines.push(format!("fingers: {}", g.fingers_used.join(", ")));
+                Ok((img.png()?, (img.width, img.height), lines))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let svg = grasplab::render::plots::captioned_sheet_svg(
+            &format!("{} × {}: the returned grasps", lp.hand.name, lp.object_name),
+            &tiles,
+            4,
+        );
+        grasplab::error::write_file(&dir.join("contact_sheet.svg"), svg.as_bytes())?;
+        n += 1;
     }
     Ok(n)
 }
