@@ -3,7 +3,8 @@
 # slurm-client and munge from Debian's packages (root + apt-get), starts munge
 # and a one-node Slurm on localhost (settings measured in
 # shared/guide/dependency-facts.md), submits a 4-task job array over
-# tests/data/batch_small.ron, kills one task mid-run, resubmits the missing
+# tests/data/batch_small.ron (48 planning attempts per item instead of 8, so
+# that a task runs for seconds), kills one task mid-run, resubmits the missing
 # shard with the generated resubmit script, merges, and checks the merged
 # records equal a single-process run of the same manifest (timing and host
 # fields aside). Shuts Slurm down at the end. Where Slurm cannot be installed
@@ -13,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 simrun=$(readlink -f "${1:-target/debug/simrun}")
-manifest=$root/tests/data/batch_small.ron
+small=$root/tests/data/batch_small.ron
 skip() { echo "grasplab: SKIPPED the Slurm test: $*" >&2; exit 0; }
 [ -x "$simrun" ] || { echo "slurm-test: no simrun at $simrun" >&2; exit 1; }
 command -v python3 >/dev/null || skip "python3 is needed to compare the records"
@@ -30,6 +31,12 @@ fi
 [ "$(id -u)" = 0 ] || skip "the one-node Slurm needs root (SlurmUser=root)"
 
 work=$(mktemp -d /tmp/grasplab-slurm.XXXXXX)
+# The small batch with items long enough to be killed mid-run on an idle
+# machine (measured: at 8 attempts a two-item task took 1.1 s and finished
+# before the cancel, 1 s after it started; 48 attempts take several seconds).
+manifest=$work/batch_slurm.ron
+sed -e 's/attempts: 8,/attempts: 48,/' -e "s#\.\./\.\./#$root/#g" "$small" > "$manifest"
+grep -q 'attempts: 48,' "$manifest" || { echo "slurm-test: could not derive $manifest from $small" >&2; exit 1; }
 state=$work/state
 mkdir -p "$state/spool" "$state/slurmd" "$state/log"
 munged_pid=""
