@@ -64,15 +64,9 @@ fn measure_with(
 ) -> (f64, f64, u64, Vec<(String, f64)>) {
     let out = std::env::temp_dir().join(format!("grasplab-bench-{}", std::process::id()));
     let mut opts = RunOptions {
-        out: out.clone(),
         no_render,
-        fps: None,
-        size: None,
-        backend: None,
         quiet: true,
-        states: None,
-        states_every: None,
-        gltf: None,
+        ..RunOptions::new(out.clone())
     };
     outputs(&mut opts);
     let mut times = Vec::new();

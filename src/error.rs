@@ -140,6 +140,21 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     crate::util::write_atomic(path, bytes).map_err(|e| IoError::new(path, e))
 }
 
+/// [`write_file`] after creating `path`'s folder (and its parents) when
+/// missing; either error names its path.
+pub fn write_file_in_new_dir(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    create_parent(path)?;
+    write_file(path, bytes)
+}
+
+/// Creates the folder `path` will be written in (nothing for a bare name).
+pub fn create_parent(path: &Path) -> Result<(), IoError> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) => create_dir(dir),
+        None => Ok(()),
+    }
+}
+
 /// Writes `value` as pretty JSON plus a newline to `path`, atomically.
 pub fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), IoError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| IoError::new(path, e.into()))?;

@@ -23,15 +23,9 @@ pub(crate) fn run_scene<'py>(
     let scene = grasplab::scene::Scene::load(&path).map_err(|e| load_err(&path, e.to_string()))?;
     let out = out.unwrap_or_else(|| Path::new("out").join(scene.name()));
     let opts = grasplab::scene::RunOptions {
-        out: out.clone(),
         no_render: !render,
-        fps: None,
-        size: None,
-        backend: None,
         quiet: true,
-        states: None,
-        states_every: None,
-        gltf: None,
+        ..grasplab::scene::RunOptions::new(out.clone())
     };
     py.detach(|| grasplab::scene::run(&scene, &opts))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;

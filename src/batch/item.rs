@@ -166,15 +166,9 @@ impl Batch {
         rec.plan = Some(plan);
         let dir = out.join("scenes").join(&item.id);
         let opts = crate::scene::RunOptions {
-            out: dir,
             no_render: !t.frames,
-            fps: None,
-            size: None,
-            backend: None,
             quiet: true,
-            states: None,
-            states_every: None,
-            gltf: None,
+            ..crate::scene::RunOptions::new(dir)
         };
         let result = crate::scene::run::run_grasps(&scene, &opts, grasps, t0)?;
         rec.scene = Some(SceneSummary {

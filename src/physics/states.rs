@@ -11,7 +11,7 @@
 
 use super::hand::SimHand;
 use super::World;
-use crate::model::kinematics::Mat4;
+use crate::model::kinematics::{origin, Mat4};
 use std::path::Path;
 
 /// The state of a world at one moment (world frame, world units).
@@ -59,6 +59,13 @@ pub fn hand_ids(hand: Option<&SimHand>) -> Vec<usize> {
     ids.sort_unstable();
     ids.dedup();
     ids
+}
+
+/// Ids of `world`'s bodies not in `hand_ids` (sorted, as [`hand_ids`] gives).
+pub fn other_ids(world: &World, hand_ids: &[usize]) -> Vec<usize> {
+    (0..world.bodies.len())
+        .filter(|i| hand_ids.binary_search(i).is_err())
+        .collect()
 }
 
 /// Observes `world` now: every body, and the hand's joints and link contact
@@ -152,10 +159,6 @@ impl StatesFormat {
 
 pub use crate::geom::quaternion;
 
-fn position(m: &Mat4) -> [f64; 3] {
-    [m[0][3], m[1][3], m[2][3]]
-}
-
 impl States {
     /// An empty record.
     pub fn new(header: StatesHeader) -> Self {
@@ -177,10 +180,7 @@ impl States {
             StatesFormat::JsonLines => self.to_jsonl(),
             StatesFormat::Npz => self.to_npz(),
         };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            crate::error::create_dir(dir)?;
-        }
-        crate::error::write_file(path, &bytes)
+        crate::error::write_file_in_new_dir(path, &bytes)
     }
 
     /// Body names, links and fingers (from the first sample; the same in
@@ -233,11 +233,11 @@ impl States {
             let line = json!({
                 "step": step,
                 "time": o.time,
-                "position": o.poses.iter().map(position).collect::<Vec<_>>(),
+                "position": o.poses.iter().map(origin).collect::<Vec<_>>(),
                 "quaternion": o.poses.iter().map(quaternion).collect::<Vec<_>>(),
                 "linear_velocity": o.linear_velocity,
                 "angular_velocity": o.angular_velocity,
-                "palm_position": o.palm.as_ref().map(position),
+                "palm_position": o.palm.as_ref().map(origin),
                 "palm_quaternion": o.palm.as_ref().map(quaternion),
                 "joints": rows(&o.joints),
                 "joint_targets": rows(&o.joint_targets),
@@ -281,7 +281,7 @@ impl States {
             "position",
             Npy::f64(
                 vec![t, b, 3],
-                all(&|o| o.poses.iter().flat_map(position).collect()),
+                all(&|o| o.poses.iter().flat_map(origin).collect()),
             ),
         ));
         arrays.push((
@@ -312,7 +312,7 @@ impl States {
             let palm = |o: &Observation| o.palm.unwrap_or(crate::model::kinematics::IDENTITY);
             arrays.push((
                 "palm_position",
-                Npy::f64(vec![t, 3], all(&|o| position(&palm(o)).to_vec())),
+                Npy::f64(vec![t, 3], all(&|o| origin(&palm(o)).to_vec())),
             ));
             arrays.push((
                 "palm_quaternion",

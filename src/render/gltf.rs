@@ -377,10 +377,7 @@ impl GltfScene {
 
     /// Writes the `.glb` to `path` atomically.
     pub fn write(&self, path: &std::path::Path) -> Result<(), crate::error::IoError> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            crate::error::create_dir(dir)?;
-        }
-        crate::error::write_file(path, &self.to_glb())
+        crate::error::write_file_in_new_dir(path, &self.to_glb())
     }
 }
 

@@ -71,21 +71,17 @@ impl BodyFinal {
         start: &crate::model::kinematics::Mat4,
     ) -> Self {
         use super::motion::angle_of;
-        use crate::model::kinematics::{inverse, mul};
+        use crate::model::kinematics::{inverse, mul, origin, origin_distance};
         let m = world.pose(id);
         let (v, w) = world.velocity(id);
         let speed = crate::geom::norm(v);
         let angular_speed = crate::geom::norm(w);
-        let position = [m[0][3], m[1][3], m[2][3]];
-        let moved = crate::geom::norm(crate::geom::sub(
-            position,
-            [start[0][3], start[1][3], start[2][3]],
-        ));
+        let moved = origin_distance(start, &m);
         let turned_deg = angle_of(&mul(&inverse(start), &m)).to_degrees();
         let unit = world.settings().length_unit;
         BodyFinal {
             name: world.bodies[id].name.clone(),
-            position,
+            position: origin(&m),
             quaternion: crate::geom::quaternion(&m),
             moved,
             turned_deg,

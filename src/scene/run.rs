@@ -470,9 +470,7 @@ pub fn run_grasps(
     let starts: Vec<_> = (0..scene.bodies.len()).map(|i| world.pose(i)).collect();
     let mut states = opts.states.as_ref().map(|_| {
         let ids = crate::physics::states::hand_ids(hand.as_ref());
-        let others: Vec<usize> = (0..world.bodies.len())
-            .filter(|i| ids.binary_search(i).is_err())
-            .collect();
+        let others = crate::physics::states::other_ids(&world, &ids);
         let every = opts.states_every.unwrap_or(out.every).max(1);
         let rec = crate::physics::states::States::new(crate::physics::states::StatesHeader {
             source: s.name.clone(),

@@ -93,9 +93,7 @@ impl Simulation {
         let hand = add_hand(&scene, &mut world, &grasps, &mut items)?;
         let ctrl = start_controller(&scene, &world, grasps, hand.is_some() || !tasks)?;
         let hand_ids = crate::physics::states::hand_ids(hand.as_ref());
-        let others = (0..world.bodies.len())
-            .filter(|i| hand_ids.binary_search(i).is_err())
-            .collect();
+        let others = crate::physics::states::other_ids(&world, &hand_ids);
         let target = hand.as_ref().map(|h| h.state.clone());
         Ok(Simulation {
             scene,

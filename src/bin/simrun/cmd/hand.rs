@@ -18,16 +18,7 @@ pub fn run(
     gltf: Option<&Path>,
 ) -> Result<u8> {
     if let Some(g) = gltf {
-        if g.extension()
-            .map(|e| e.to_string_lossy().to_lowercase())
-            .as_deref()
-            != Some("glb")
-        {
-            bail!(
-                "--gltf {}: must end in .glb (a binary glTF 2.0 file)",
-                g.display()
-            );
-        }
+        super::check_glb(g)?;
     }
     let h = Hand::load_with(file, opts)?;
     // The open posture the planner starts from (profile starts, fingers

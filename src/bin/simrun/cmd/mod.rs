@@ -24,6 +24,18 @@ pub fn open_writer(backend: Option<Backend>) -> Result<FrameWriter> {
     Ok(w)
 }
 
+/// `--gltf PATH` must name a binary glTF file (`.glb`).
+pub fn check_glb(path: &std::path::Path) -> Result<()> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+    if ext.as_deref() != Some("glb") {
+        anyhow::bail!(
+            "--gltf {}: must end in .glb (a binary glTF 2.0 file)",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// `--threads T`: T ≥ 1, or every core when not given.
 pub fn threads(t: Option<usize>) -> Result<usize> {
     match t {

@@ -24,20 +24,12 @@ pub fn run(
         }
     }
     if let Some(g) = &opts.gltf {
-        let ext = g.extension().map(|e| e.to_string_lossy().to_lowercase());
-        if ext.as_deref() != Some("glb") {
-            bail!(
-                "--gltf {}: must end in .glb (a binary glTF 2.0 file)",
-                g.display()
-            );
-        }
+        super::check_glb(g)?;
     }
     // Their folders exist before anything is simulated (an unwritable place
     // is refused now, not after the run).
     for p in [&opts.states, &opts.gltf].into_iter().flatten() {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            grasplab::error::create_dir(dir)?;
-        }
+        grasplab::error::create_parent(p)?;
     }
     let scene = Scene::load(path)?;
     for w in &scene.warnings {
