@@ -320,3 +320,65 @@ fn a_world_in_metres_moves_as_the_same_world_in_centimetres() {
         b[0]
     );
 }
+
+/// The lowest centre height of a box resting on the floor while a second box
+/// dropped from 40 cm (≈ 280 cm/s at impact) lands on it, with the resting
+/// box asleep at the impact when `sleep` is set.
+fn lowest_under_impact(sleep: bool) -> (f64, bool) {
+    let mut w = world();
+    w.sleep = sleep;
+    add_box(
+        &mut w,
+        "floor",
+        [100.0, 100.0, 2.0],
+        &translation(0.0, 0.0, -1.0),
+        BodyKind::Static,
+        MAT,
+    );
+    let a = add_box(
+        &mut w,
+        "a",
+        [1.0, 1.0, 1.0],
+        &translation(0.0, 0.0, 0.5),
+        BodyKind::Dynamic,
+        MAT,
+    );
+    for _ in 0..180 {
+        w.step().unwrap();
+    }
+    let asleep = w.is_sleeping(a);
+    add_box(
+        &mut w,
+        "b",
+        [1.0, 1.0, 1.0],
+        &translation(0.1, 0.0, 41.5),
+        BodyKind::Dynamic,
+        MAT,
+    );
+    let mut lowest = f64::INFINITY;
+    for _ in 0..120 {
+        w.step().unwrap();
+        lowest = lowest.min(w.pose(a)[2][3]);
+    }
+    (lowest, asleep)
+}
+
+#[test]
+fn a_sleeping_box_hit_from_above_stays_on_the_floor() {
+    // rapier leaves a sleeping body's supports out of the step in which it
+    // is first hit; `World::step` wakes it beforehand (without that, this box
+    // sank 0.055 cm, and a box of scenes/falling_boxes.ron 1.1 cm).
+    let (awake, _) = lowest_under_impact(false);
+    let (slept, asleep) = lowest_under_impact(true);
+    assert!(asleep, "the resting box fell asleep before the impact");
+    assert!(
+        awake > 0.5 - 0.02,
+        "without sleeping the box stays up: {awake}"
+    );
+    // Measured: 0.49310 both ways with the wake-up; 0.4452 asleep without it.
+    assert!(
+        (slept - awake).abs() < 0.002,
+        "asleep at the impact, the box sank to a centre height of {slept} against {awake} awake \
+         (floor top 0, half size 0.5)"
+    );
+}

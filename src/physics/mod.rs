@@ -526,10 +526,69 @@ impl World {
         self.bodies[id].colliders.clear();
     }
 
+    /// Wakes, before a step, every sleeping dynamic body that a moving body
+    /// can reach during it. rapier (0.36) skips a contact pair whose bodies
+    /// are both asleep or fixed and wakes a sleeping body only after that
+    /// step's pair updates, so in the step a fast body first hits a sleeping
+    /// one, the sleeping body's own supports are left out of the solve and
+    /// the impact drives it into them (measured on scenes/falling_boxes.ron
+    /// with sleeping: a box falling at 284 cm/s onto a sleeping one pushed it
+    /// 1.1 cm into the floor in one step). Woken here, the sleeping body's
+    /// pairs are updated and solved in the step of the impact. A body's reach
+    /// is its speed × dt plus its angular speed × dt × its colliders' extent
+    /// from its centre of mass; a body that moves less than rapier's
+    /// speculative-contact margin in a step wakes nothing (rapier's own wake-up
+    /// covers it: such a touch can push a sleeping body at most half that far
+    /// unsupported), which also keeps one woken island from waking the next. Handles are woken in index order (deterministic).
+    fn wake_before_impact(&mut self) {
+        let w = &self.world;
+        let any_sleeping = self.bodies.iter().any(|b| {
+            b.kind == BodyKind::Dynamic && b.removed.is_none() && w.bodies[b.handle].is_sleeping()
+        });
+        if !any_sleeping {
+            return;
+        }
+        let params = &w.integration_parameters;
+        let dt = params.dt;
+        let margin = params.prediction_distance();
+        let mut wake = Vec::new();
+        for (h, rb) in w.active_bodies() {
+            if !rb.is_dynamic_or_kinematic() {
+                continue;
+            }
+            let com = rb.center_of_mass();
+            for ch in rb.colliders() {
+                let aabb = w.colliders[*ch].compute_aabb();
+                let extent = (aabb.center() - com).length() + aabb.half_extents().length();
+                let reach = (rb.linvel().length() + rb.angvel().length() * extent) * dt;
+                if reach <= margin {
+                    continue;
+                }
+                let swept = aabb.loosened(reach + margin);
+                for (_, co) in w.intersect_aabb_conservative(swept, QueryFilter::default()) {
+                    if let Some(p) = co.parent() {
+                        let other = &w.bodies[p];
+                        if p != h && other.is_dynamic() && other.is_sleeping() {
+                            wake.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        wake.sort_by_key(|h| h.into_raw_parts());
+        wake.dedup();
+        for h in wake {
+            self.world.wake_up(h, true);
+        }
+    }
+
     /// One step, then the watchdogs (nothing while [`World::paused`]).
     pub fn step(&mut self) -> Result<(), Watchdog> {
         if self.paused {
             return Ok(());
+        }
+        if self.sleep {
+            self.wake_before_impact();
         }
         self.world.step();
         self.time += self.settings.dt;
@@ -581,6 +640,11 @@ impl World {
             Some(p) => p,
             None => crate::geom::mat_of(self.world.bodies[self.bodies[id].handle].position()),
         }
+    }
+
+    /// Whether body `id` is asleep (rapier's islands; only with [`World::sleep`]).
+    pub fn is_sleeping(&self, id: usize) -> bool {
+        self.bodies[id].removed.is_none() && self.world.bodies[self.bodies[id].handle].is_sleeping()
     }
 
     /// The linear speed of body `id`.
