@@ -173,3 +173,80 @@ fn non_finite_and_out_of_range_scene_values_are_refused_by_place() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// A two-finger gripper written in millimetres (`length_unit: 1000.0`).
+const MM_GRIPPER: &str = r#"(name: "mm_gripper", length_unit: 1000.0,
+  palm: [(shape: Box(size: (40.0, 120.0, 10.0)), pose: (xyz: (0.0, 0.0, -5.0)))],
+  fingers: [
+    (name: "left", base: (xyz: (0.0, 50.0, 10.0), rpy: (1.5708, 0.0, 0.0)),
+     joints: [(a: 0.0, alpha: 0.0, kind: Prismatic, limits: (0.0, 60.0), geometry: [(shape: Sphere(radius: 5.0, segments: 12))])]),
+    (name: "right", base: (xyz: (0.0, -50.0, 10.0), rpy: (-1.5708, 0.0, 0.0)),
+     joints: [(a: 0.0, alpha: 0.0, kind: Prismatic, limits: (0.0, 60.0), geometry: [(shape: Sphere(radius: 5.0, segments: 12))])]),
+  ])"#;
+
+/// A scene around `MM_GRIPPER` with `world` settings and `drive`.
+fn mm_scene(world: &str, drive: &str) -> String {
+    format!(
+        r#"(name: "mm", world: (duration: 0.05, gravity: (0.0, 0.0, -9810.0){world}),
+  bodies: [(name: "floor", shape: Box(size: (400.0, 400.0, 20.0)), kind: Static, pose: (xyz: (0.0, 0.0, -10.0)))],
+  hand: (file: "mm_gripper.ron", palm: (xyz: (0.0, 0.0, 200.0), rpy: (3.1416, 0.0, 0.0)), drive: {drive}),
+  camera: (eye: (600.0, -600.0, 400.0), target: (0.0, 0.0, 0.0)))"#
+    )
+}
+
+#[test]
+fn a_scene_without_a_length_unit_takes_its_hands() {
+    let d = common::fresh_dir("scene-units");
+    common::write(&d, "mm_gripper.ron", MM_GRIPPER);
+    let load = |name: &str, text: &str| {
+        let f = common::write(&d, name, text);
+        grasplab::scene::Scene::load(std::path::Path::new(&f)).unwrap()
+    };
+    // Left out: the hand file's millimetres, for the world and the servos.
+    let s = load("left_out.ron", &mm_scene("", "actuated"));
+    assert_eq!(s.spec.world.length_unit, Some(1000.0));
+    assert_eq!(
+        s.spec.hand.as_ref().unwrap().actuators.length_unit,
+        Some(1000.0)
+    );
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    // Given and different: kept, and a warning names the hand file and both units.
+    let s = load("given.ron", &mm_scene(", length_unit: 100.0", "kinematic"));
+    assert_eq!(s.spec.world.length_unit, Some(100.0));
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    let w = &s.warnings[0];
+    assert!(
+        w.contains("mm_gripper.ron") && w.contains("1000") && w.contains("world.length_unit 100"),
+        "{w}"
+    );
+    // No hand: centimetres, as before.
+    let f = common::write(
+        &d,
+        "no_hand.ron",
+        r#"(name: "n", world: (duration: 0.05), bodies: [(name: "b", shape: Box(size: (1.0, 1.0, 1.0)), kind: Static)], camera: (eye: (10.0, 10.0, 10.0), target: (0.0, 0.0, 0.0)))"#,
+    );
+    let s = grasplab::scene::Scene::load(std::path::Path::new(&f)).unwrap();
+    assert_eq!(s.spec.world.length_unit, Some(100.0));
+    // The run is in the filled-in unit: the states file says so.
+    let states = d.join("states.jsonl");
+    let (code, out, err) = simrun(&[
+        "run",
+        d.join("left_out.ron").to_str().unwrap(),
+        "--no-render",
+        "-q",
+        "--out",
+        d.join("out").to_str().unwrap(),
+        "--states",
+        states.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let header: serde_json::Value = serde_json::from_str(
+        std::fs::read_to_string(&states)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(header["length_unit"], 1000.0);
+}

@@ -46,7 +46,13 @@ impl Drive {
 #[serde(deny_unknown_fields, default)]
 pub struct Actuators {
     /// World length units per metre (100: centimetres, the thesis scenes').
-    pub length_unit: f64,
+    /// Left out: the world's unit (a scene's `world.length_unit`; the
+    /// protocol's for validation), else 100.
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        with = "crate::util::plain_some"
+    )]
+    pub length_unit: Option<f64>,
     /// World mass units per kilogram (1000: grams; with centimetres a
     /// density of 1 is water's).
     pub mass_unit: f64,
@@ -70,7 +76,7 @@ pub struct Actuators {
 impl Default for Actuators {
     fn default() -> Self {
         Actuators {
-            length_unit: 100.0,
+            length_unit: None,
             mass_unit: 1000.0,
             default_effort: 1.0,
             effort_scale: 1.0,
@@ -84,10 +90,15 @@ impl Default for Actuators {
 }
 
 impl Actuators {
+    /// World length units per metre: the given `length_unit`, else 100.
+    pub fn unit(&self) -> f64 {
+        self.length_unit.unwrap_or(100.0)
+    }
+
     /// Checks every value; the error names the field.
     pub fn check(&self) -> Result<(), crate::error::FieldError> {
         for (n, v, zero_ok) in [
-            ("length_unit", self.length_unit, false),
+            ("length_unit", self.unit(), false),
             ("mass_unit", self.mass_unit, false),
             ("default_effort", self.default_effort, false),
             ("effort_scale", self.effort_scale, false),
@@ -115,7 +126,7 @@ impl Actuators {
     /// stiffness = effort ÷ saturation error; damping = stiffness ×
     /// `servo_damping_time`.
     pub fn servos(&self, hand: &Hand) -> Vec<Vec<Servo>> {
-        let (u, m) = (self.length_unit, self.mass_unit);
+        let (u, m) = (self.unit(), self.mass_unit);
         hand.fingers
             .iter()
             .map(|fin| {

@@ -113,10 +113,21 @@ impl Scene {
             }
             None => None,
         };
+        // Units travel with the hand: a scene that leaves `world.length_unit`
+        // out is in its hand's unit (centimetres without a hand), and its
+        // actuators in the world's.
+        let mut spec = spec;
+        let world_unit = *spec
+            .world
+            .length_unit
+            .get_or_insert(hand.as_ref().map_or(100.0, |h| h.length_unit));
+        if let Some(hs) = &mut spec.hand {
+            hs.actuators.length_unit.get_or_insert(world_unit);
+        }
         if let (Some(h), Some(hs)) = (&hand, &spec.hand) {
-            // The scene is in its own units: a hand file in another unit is
-            // simulated at the wrong size and strength.
-            let (w, a) = (spec.world.length_unit, hs.actuators.length_unit);
+            // A unit given in the scene that is not the hand file's: the hand
+            // is simulated at the wrong size and strength.
+            let (w, a) = (world_unit, hs.actuators.unit());
             if h.length_unit != w
                 || (hs.drive == crate::physics::hand::Drive::Actuated && h.length_unit != a)
             {
@@ -170,7 +181,7 @@ fn check_ranges(file: &str, s: &TaskScene) -> Result<(), LoadError> {
     if (0..3).any(|k| w.bounds.0[k] >= w.bounds.1[k]) {
         return bad("world.bounds", "each minimum must be below its maximum");
     }
-    if !(w.length_unit > 0.0) {
+    if !w.length_unit.is_none_or(|u| u > 0.0) {
         return bad("world.length_unit", "must be > 0 (length units per metre)");
     }
     if !(w.max_speed > 0.0) {

@@ -84,7 +84,7 @@ pub fn build_world(scene: &Scene) -> Result<(World, Vec<DrawItem>), LoadError> {
         max_speed: w.max_speed,
         contact_recycling: w.contact_recycling,
         warmstart: w.warmstart,
-        length_unit: w.length_unit,
+        length_unit: w.unit(),
     });
     world.sleep = w.sleep;
     let mut items = Vec::with_capacity(scene.bodies.len());
@@ -149,7 +149,7 @@ pub fn add_hand(
             world.set_contact_softness(60.0, 10.0);
             let a = &spec.actuators;
             // Rows without collision pieces: a 5 mm ball of the hand's density.
-            let r = 0.005 * a.length_unit;
+            let r = 0.005 * a.unit();
             let m = material.density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
             SimHand::add_actuated(
                 world,
@@ -474,7 +474,7 @@ pub fn run_grasps(
         let every = opts.states_every.unwrap_or(out.every).max(1);
         let rec = crate::physics::states::States::new(crate::physics::states::StatesHeader {
             source: s.name.clone(),
-            length_unit: w.length_unit,
+            length_unit: w.unit(),
             dt: w.dt,
             every,
             gravity: w.gravity,

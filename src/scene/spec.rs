@@ -81,17 +81,28 @@ pub struct WorldSpec {
     /// Warm-start coefficient (default 1).
     #[serde(default = "d_warm")]
     pub warmstart: f64,
-    /// Length units per metre (default 100: centimetres); rapier's contact
-    /// tolerances are set to the same physical values in any unit.
-    #[serde(default = "d_world_unit")]
-    pub length_unit: f64,
+    /// Length units per metre; rapier's contact tolerances are set to the
+    /// same physical values in any unit. Left out: the hand file's unit
+    /// ([`crate::model::Hand::length_unit`]: a RON hand's `length_unit`, 1 for
+    /// URDF and MJCF) when the scene has a hand, else 100 (centimetres);
+    /// [`crate::scene::Scene::load`] fills it in.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "crate::util::plain_some"
+    )]
+    pub length_unit: Option<f64>,
+}
+
+impl WorldSpec {
+    /// Length units per metre: the given or filled-in `length_unit`, else 100.
+    pub fn unit(&self) -> f64 {
+        self.length_unit.unwrap_or(100.0)
+    }
 }
 
 fn d_warm() -> f64 {
     1.0
-}
-fn d_world_unit() -> f64 {
-    100.0
 }
 
 /// One body.

@@ -181,7 +181,7 @@ impl Protocol {
     /// The protocol's actuator settings (masses in kg: densities are kg/m³).
     pub fn actuators(&self) -> Actuators {
         Actuators {
-            length_unit: self.unit(),
+            length_unit: Some(self.unit()),
             mass_unit: 1.0,
             default_effort: self.default_effort,
             effort_scale: self.effort_scale,
