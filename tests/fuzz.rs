@@ -1,6 +1,6 @@
 //! Property tests standing in for fuzzing (cargo-fuzz needs a nightly
 //! toolchain, which this project's machines do not have): every reader of
-//! outside input — the contacts JSON, hand RON, scene RON, STL/OBJ meshes,
+//! outside input — the contacts JSON, hand RON, scene RON, STL/OBJ/COLLADA meshes,
 //! URDF and MJCF — gets a saved seed corpus (`tests/fuzz_corpus/<target>/`) and a fixed
 //! number of seeded mutations of each seed (byte flips, deletions,
 //! duplications, splices of hostile tokens such as `NaN`, `1e308`, `-0`, `)`).
@@ -216,7 +216,7 @@ fn scene_ron_reader() {
 }
 
 #[test]
-fn stl_and_obj_readers() {
+fn stl_obj_and_collada_readers() {
     fuzz(
         "mesh",
         4,

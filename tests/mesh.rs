@@ -209,3 +209,181 @@ fn bad_files_name_the_file_and_place() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A unit cube's 8 corners and 6 outward quads (corner indices).
+const CUBE_CORNERS: [[f64; 3]; 8] = [
+    [0.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [1.0, 1.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [1.0, 0.0, 1.0],
+    [1.0, 1.0, 1.0],
+    [0.0, 1.0, 1.0],
+];
+const CUBE_QUADS: [[u32; 4]; 6] = [
+    [0, 3, 2, 1],
+    [4, 5, 6, 7],
+    [0, 1, 5, 4],
+    [1, 2, 6, 5],
+    [2, 3, 7, 6],
+    [3, 0, 4, 7],
+];
+
+/// A COLLADA document: `unit` metres per unit, `geometry` the `<mesh>`
+/// primitives, `scene` the visual scene's nodes (`#cube` is the geometry).
+fn dae(unit: f64, primitives: &str, scene: &str) -> String {
+    let floats: Vec<String> = CUBE_CORNERS
+        .iter()
+        .flatten()
+        .map(|v| format!("{v}"))
+        .collect();
+    format!(
+        r##"<?xml version="1.0" encoding="UTF-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><created>Mon Dec 3 16:35:50 2018 GMT</created><unit meter="{unit}" name="u"/><up_axis>Y_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="cube" name="cube"><mesh>
+      <source id="cube-pos">
+        <float_array id="cube-pos-array" count="24">{}</float_array>
+        <technique_common><accessor source="#cube-pos-array" count="8" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common>
+      </source>
+      <source id="cube-nrm">
+        <float_array id="cube-nrm-array" count="3">0 0 1</float_array>
+        <technique_common><accessor source="#cube-nrm-array" count="1" stride="3"/></technique_common>
+      </source>
+      <vertices id="cube-vtx"><input semantic="POSITION" source="#cube-pos"/></vertices>
+      {primitives}
+    </mesh></geometry>
+  </library_geometries>
+  <library_nodes><node id="shared"><translate>0 0 5</translate><instance_geometry url="#cube"/></node></library_nodes>
+  <library_visual_scenes><visual_scene id="vs">{scene}</visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#vs"/></scene>
+</COLLADA>
+"##,
+        floats.join(" ")
+    )
+}
+
+/// The cube as `<polylist>` quads with a NORMAL input beside VERTEX
+/// (index tuples of 2).
+fn cube_polylist() -> String {
+    let p: Vec<String> = CUBE_QUADS
+        .iter()
+        .flatten()
+        .map(|k| format!("{k} 0"))
+        .collect();
+    format!(
+        r##"<polylist count="6"><input semantic="VERTEX" source="#cube-vtx" offset="0"/><input semantic="NORMAL" source="#cube-nrm" offset="1"/>
+        <vcount>4 4 4 4 4 4</vcount><p>{}</p></polylist>"##,
+        p.join(" ")
+    )
+}
+
+fn write_dae(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("grasplab-dae-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join(name);
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+#[test]
+fn collada_meshes_are_placed_by_their_nodes_in_metres() {
+    // A 1 cm cube (unit 0.01 m) under a node that scales, turns and moves it.
+    let node = r##"<node id="n"><translate>1 2 3</translate><rotate>0 0 1 90</rotate><scale>2 1 1</scale>
+        <instance_geometry url="#cube"/></node>"##;
+    let f = write_dae("placed.dae", &dae(0.01, &cube_polylist(), node));
+    let m = TriMesh::load(&f, 1.0).unwrap();
+    assert_eq!(m.triangles.len(), 12);
+    assert!(m.is_closed());
+    // Volume: 2 cm³ in m³, outward.
+    assert!(
+        (m.signed_volume() - 2e-6).abs() < 1e-15,
+        "{}",
+        m.signed_volume()
+    );
+    // Each corner by hand: scale x by 2, turn 90° about z ((x, y) → (−y, x)), move, × 0.01.
+    for (v, c) in m.vertices.iter().zip(CUBE_CORNERS) {
+        let want = [
+            (1.0 - c[1]) * 0.01,
+            (2.0 + 2.0 * c[0]) * 0.01,
+            (3.0 + c[2]) * 0.01,
+        ];
+        for k in 0..3 {
+            assert!((v[k] - want[k]).abs() < 1e-12, "{v:?} vs {want:?}");
+        }
+    }
+    // The same cube as <triangles>, a <matrix> node and an instance_node
+    // used twice: two cubes, the shared one 5 units up.
+    let tri: Vec<String> = CUBE_QUADS
+        .iter()
+        .flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]])
+        .map(|k| format!("{k} 0"))
+        .collect();
+    let tris = format!(
+        r##"<triangles count="12"><input semantic="VERTEX" source="#cube-vtx" offset="0"/><input semantic="NORMAL" source="#cube-nrm" offset="1"/><p>{}</p></triangles>"##,
+        tri.join(" ")
+    );
+    let nodes = r##"<node><matrix>1 0 0 10  0 1 0 0  0 0 1 0  0 0 0 1</matrix><instance_node url="#shared"/></node>
+        <node><instance_node url="#shared"/></node>"##;
+    let f = write_dae("twice.dae", &dae(1.0, &tris, nodes));
+    let m = TriMesh::load(&f, 2.0).unwrap();
+    assert_eq!(m.triangles.len(), 24);
+    assert!((m.signed_volume() - 2.0 * 8.0).abs() < 1e-9);
+    let (lo, hi) = m.bbox();
+    assert_eq!(lo, [0.0, 0.0, 10.0]);
+    assert_eq!(hi, [22.0, 2.0, 12.0]);
+}
+
+#[test]
+fn bad_collada_files_name_the_line() {
+    let cases = [
+        (
+            "range.dae",
+            dae(
+                1.0,
+                r##"<triangles count="1"><input semantic="VERTEX" source="#cube-vtx" offset="0"/>
+<p>0 1 9</p></triangles>"##,
+                r##"<node><instance_geometry url="#cube"/></node>"##,
+            ),
+            ":18: cannot read COLLADA: <p>: vertex index 9 out of range (8 positions)",
+        ),
+        (
+            "lookat.dae",
+            dae(
+                1.0,
+                &cube_polylist(),
+                r##"<node><lookat>0 0 0 1 0 0 0 0 1</lookat><instance_geometry url="#cube"/></node>"##,
+            ),
+            ":22: cannot read COLLADA: <lookat> transforms are not supported",
+        ),
+        (
+            "url.dae",
+            dae(
+                1.0,
+                &cube_polylist(),
+                r##"<node><instance_geometry url="#nope"/></node>"##,
+            ),
+            ":22: cannot read COLLADA: no <geometry> with id \"nope\"",
+        ),
+        (
+            "xml.dae",
+            "<COLLADA>\n<asset>\n</COLLADA>\n".to_string(),
+            ":3: cannot read COLLADA:",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let f = write_dae(name, &text);
+        match TriMesh::load(&f, 1.0) {
+            Err(e @ MeshError::Parse { .. }) => {
+                let msg = e.to_string();
+                assert!(msg.starts_with(&f.display().to_string()), "{msg}");
+                assert!(msg.contains(want), "{name}: {msg}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}

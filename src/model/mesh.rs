@@ -32,6 +32,18 @@ pub enum MeshError {
         /// Reason.
         msg: String,
     },
+    /// A text mesh format (COLLADA) that does not parse, at a line.
+    #[error("{file}:{line}: cannot read {format}: {msg}")]
+    Parse {
+        /// File name.
+        file: String,
+        /// The format.
+        format: &'static str,
+        /// One-based line.
+        line: u32,
+        /// Reason.
+        msg: String,
+    },
     /// A vertex coordinate is NaN or infinite.
     #[error("{file}: triangle {triangle} has a non-finite vertex")]
     NonFinite {
@@ -258,8 +270,10 @@ impl TriMesh {
         Ok(mesh)
     }
 
-    /// Loads a mesh by extension: `.stl` (binary or ASCII) or `.obj` (all
-    /// objects of the file merged, polygons triangulated), scaled by `scale`.
+    /// Loads a mesh by extension: `.stl` (binary or ASCII), `.obj` (all
+    /// objects of the file merged, polygons triangulated) or COLLADA `.dae`
+    /// (the visual scene's instanced meshes placed by their nodes, in metres
+    /// by its `<unit>`: [`super::collada`]), scaled by `scale`.
     pub fn load(path: &Path, scale: f64) -> Result<Self, MeshError> {
         let ext = path
             .extension()
@@ -268,9 +282,10 @@ impl TriMesh {
         let mut m = match ext.as_str() {
             "stl" => Self::load_stl(path, scale),
             "obj" => Self::load_obj(path, scale),
+            "dae" => super::collada::load(path, scale),
             _ => Err(MeshError::Read {
                 file: path.display().to_string(),
-                msg: format!("unknown mesh extension {ext:?} (expected .stl or .obj)"),
+                msg: format!("unknown mesh extension {ext:?} (expected .stl, .obj or .dae)"),
             }),
         }?;
         m.orient_outward();

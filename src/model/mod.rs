@@ -4,6 +4,7 @@
 //! MJCF ([`hand`], [`urdf`], [`mjcf`]) and the generators of the thesis hands and objects
 //! ([`generate`]).
 
+pub mod collada;
 pub mod generate;
 pub mod hand;
 pub mod kinematics;
