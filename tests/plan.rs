@@ -849,3 +849,85 @@ fn a_given_palm_axis_is_the_approach_axis() {
     };
     assert!(zero.check().unwrap_err().to_string().contains("palm_axis"));
 }
+
+/// A two-jaw parallel gripper in metres: the right jaw's slide mimics the
+/// left's (a cross-finger coupling), each jaw a 1 × 2 × 4 cm box, 10 cm apart
+/// when open.
+const PARALLEL_GRIPPER: &str = r#"<robot name="parallel">
+  <link name="base"><collision><origin xyz="0 0 0.005"/><geometry><box size="0.12 0.03 0.01"/></geometry></collision></link>
+  <link name="left"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.01 0.02 0.04"/></geometry></collision></link>
+  <link name="right"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.01 0.02 0.04"/></geometry></collision></link>
+  <joint name="left_slide" type="prismatic">
+    <parent link="base"/><child link="left"/><origin xyz="-0.05 0 0.01"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="0.045" effort="20" velocity="1"/>
+  </joint>
+  <joint name="right_slide" type="prismatic">
+    <parent link="base"/><child link="right"/><origin xyz="0.05 0 0.01" rpy="0 0 3.141592653589793"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="0.045" effort="20" velocity="1"/>
+    <mimic joint="left_slide"/>
+  </joint>
+</robot>
+"#;
+
+#[test]
+fn a_parallel_gripper_closes_both_jaws_through_its_coupling_and_its_grasps_hold() {
+    let d = tmp("parallel");
+    let hand = write(&d, "parallel.urdf", PARALLEL_GRIPPER);
+    let out = d.join("plan.json");
+    // Physics in the loop (the default protocol at the hand's metres).
+    let o = out.display().to_string();
+    let (code, stdout, stderr) = simrun(&[
+        "plan",
+        "--hand",
+        &hand,
+        "--object",
+        "objects/sphere.stl",
+        "--scale",
+        "0.005",
+        "--grasps",
+        "3",
+        "--attempts",
+        "32",
+        "--json",
+        &o,
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let grasps = v["grasps"].as_array().unwrap();
+    assert!(grasps.len() >= 3, "{} grasps: {stderr}", grasps.len());
+    assert_eq!(v["validation"]["returned"], grasps.len());
+    for g in grasps {
+        // The follower jaw is where the coupling puts it, and both jaws touch.
+        let (l, r) = (&g["joints"]["left"][0], &g["joints"]["right"][0]);
+        assert_eq!(l, r, "{g}");
+        let fingers: Vec<&str> = g["fingers_used"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().unwrap())
+            .collect();
+        assert!(
+            fingers.contains(&"left") && fingers.contains(&"right"),
+            "{fingers:?}"
+        );
+        assert_eq!(g["force_closure"], true);
+    }
+    // The same grasps pass `simrun validate` on their own.
+    let vj = d.join("validate.json").display().to_string();
+    let (code, stdout, stderr) = simrun(&[
+        "validate",
+        "--hand",
+        &hand,
+        "--object",
+        "objects/sphere.stl",
+        "--scale",
+        "0.005",
+        "--grasps",
+        &o,
+        "--json",
+        &vj,
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&vj).unwrap()).unwrap();
+    assert_eq!(r["success_rate"], 1.0, "{r}");
+}

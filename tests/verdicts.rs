@@ -196,11 +196,17 @@ fn a_pinch_at_zero_friction_drops_the_block() {
 fn a_squeeze_below_the_derived_grip_drops_the_block() {
     let dir = tmp("grip");
     // The tower's squeeze comes from the grip its grasp needs (safety 1);
-    // 0.4 of that force is not enough to carry the block: `held` fails.
+    // 0.3 of that squeeze is not enough to carry the block: `held` fails.
+    // (The grip rapier's contacts make grows steeply with the squeeze:
+    // measured on this carry, safety 0.3 presses 0.81e6 in all, μ times that
+    // far below the block's weight, and the block drops; safety 0.4 presses
+    // 11.5e6 and holds — with sleeping bodies woken before they are touched.
+    // Before that wake-up, 0.4 dropped it: the sleeping block lost its floor
+    // support in the step the fingers first touched it.)
     let t = edit(
         &one_block_tower(0.5),
         "grip: Some((safety: 1.0,",
-        "grip: Some((safety: 0.4,",
+        "grip: Some((safety: 0.3,",
     );
     let (code, r, err) = run(&dir, "weak", &t);
     assert_eq!(code, 1, "{err}");
@@ -208,6 +214,16 @@ fn a_squeeze_below_the_derived_grip_drops_the_block() {
     assert!(sq["value"].as_f64().unwrap() < 0.1, "{sq}");
     let held = check(&r, "held");
     assert_eq!(held["passed"], false, "{held}");
+    // Why: friction from the grip it makes cannot carry the weight.
+    let carry = &r["carries"][0];
+    let grip: f64 = carry["grip"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g[1].as_f64().unwrap())
+        .sum();
+    let weight = carry["weight"].as_f64().unwrap();
+    assert!(0.5 * grip < weight, "grip {grip}, weight {weight}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -71,6 +71,15 @@ pub struct SearchOptions {
     pub sweep: SweepOptions,
     /// Contacts are reported for links within this distance of the object.
     pub contact_distance: f64,
+    /// The same for the links of a finger that follows another through a
+    /// cross-finger coupling (a parallel gripper's second jaw), at the
+    /// candidate its leader's sweep found: the leader stops at its own touch,
+    /// where a jaw the coupling moves is touching only if the object sits
+    /// exactly between them, and a real gripper closes on until both touch
+    /// (the object slides; validation's closing overshoot does the same).
+    /// Default 0.3 length units (3 mm in the thesis hands' centimetres; the
+    /// planner scales it with the hand like `contact_distance`).
+    pub follower_gap: f64,
 }
 
 impl Default for SearchOptions {
@@ -78,6 +87,7 @@ impl Default for SearchOptions {
         Self {
             sweep: SweepOptions::default(),
             contact_distance: 1e-3,
+            follower_gap: 0.3,
         }
     }
 }

@@ -77,6 +77,51 @@ struct State<'a> {
     sets: Vec<WrenchSet>,
     contacts: Vec<GraspContact>,
     s: f64,
+    /// Per finger, the fingers that follow it (see [`followers`]).
+    followers: Vec<Vec<usize>>,
+    /// Per finger, the finger it follows.
+    leader: Vec<Option<usize>>,
+}
+
+/// Fingers whose every actuated joint copies a joint of one other finger
+/// (URDF `<mimic>` across fingers: a parallel gripper's second jaw, the
+/// Robotiq 2F-85's three coupled chains): `(followers per finger, leader per
+/// finger)`. A follower is not searched: it moves with its leader — placed
+/// at the coupled values whenever the leader is, its contacts joining the
+/// leader's candidates, a candidate that drives it into the object or an
+/// obstacle dropped — and it is no obstacle to its leader or to the
+/// leader's other followers (one mechanism: such chains overlap at their
+/// shared pins). Hands without cross-finger couplings have no followers.
+fn followers(hand: &Hand) -> (Vec<Vec<usize>>, Vec<Option<usize>>) {
+    let n = hand.fingers.len();
+    let mut leader = vec![None; n];
+    for (g, fin) in hand.fingers.iter().enumerate() {
+        let cs: Vec<_> = hand.couplings.iter().filter(|c| c.finger == g).collect();
+        let all = fin.dof() > 0
+            && (0..fin.dof()).all(|j| cs.iter().any(|c| c.joint == j))
+            && cs
+                .iter()
+                .all(|c| c.leader_finger == cs[0].leader_finger && c.leader_finger != g);
+        if all {
+            leader[g] = Some(cs[0].leader_finger);
+        }
+    }
+    // A leader that itself follows (a chain of followers) is left alone.
+    let chained: Vec<bool> = (0..n)
+        .map(|g| leader[g].is_some_and(|l| leader[l].is_some()))
+        .collect();
+    for g in 0..n {
+        if chained[g] {
+            leader[g] = None;
+        }
+    }
+    let mut followers = vec![Vec::new(); n];
+    for (g, l) in leader.iter().enumerate() {
+        if let Some(l) = l {
+            followers[*l].push(g);
+        }
+    }
+    (followers, leader)
 }
 
 impl State<'_> {
@@ -95,8 +140,27 @@ impl State<'_> {
             .collect()
     }
 
-    /// Puts finger `f` into the environment at `q` (replacing where it was).
+    /// The joint values of follower `g` when its leader is at `q`.
+    fn coupled(&self, g: usize, q: &[f64]) -> Vec<f64> {
+        let hand = self.input.hand;
+        let mut v = self.start(g);
+        for c in hand.couplings.iter().filter(|c| c.finger == g) {
+            v[c.joint] = c.value(q[c.leader_joint]);
+        }
+        v
+    }
+
+    /// Puts finger `f` into the environment at `q` (replacing where it
+    /// was), and its followers at the coupled values.
     fn place(&mut self, f: usize, q: &[f64]) {
+        for g in self.followers[f].clone() {
+            let qg = self.coupled(g, q);
+            self.place_one(g, &qg);
+        }
+        self.place_one(f, q);
+    }
+
+    fn place_one(&mut self, f: usize, q: &[f64]) {
         self.env.remove_owned(f);
         let frames = self.input.hand.fingers[f].frames(&self.input.palm, q);
         for (b, fr) in self.bodies[f].iter().zip(&frames) {
@@ -106,7 +170,10 @@ impl State<'_> {
 
     fn search(&mut self, f: usize) -> (Vec<Candidate>, SearchStats) {
         self.env.remove_owned(f);
-        recursive_ccd_search(
+        for g in self.followers[f].clone() {
+            self.env.remove_owned(g);
+        }
+        let (mut cands, stats) = recursive_ccd_search(
             &self.input.hand.fingers[f],
             &self.bodies[f],
             &self.input.palm,
@@ -114,7 +181,96 @@ impl State<'_> {
             self.target,
             &self.env,
             &self.input.search,
-        )
+        );
+        if !self.followers[f].is_empty() {
+            cands = self.with_followers(f, cands);
+        }
+        (cands, stats)
+    }
+
+    /// Whether the followers of `f` are free of the object and the obstacles
+    /// (not of their own mechanism) with `f` at `q`.
+    fn followers_free(&self, f: usize, q: &[f64], free: &Environment) -> bool {
+        self.followers[f].iter().all(|&g| {
+            let fin = &self.input.hand.fingers[g];
+            let frames = fin.frames(&self.input.palm, &self.coupled(g, q));
+            self.bodies[g]
+                .iter()
+                .zip(&frames)
+                .enumerate()
+                .all(|(k, (b, fr))| {
+                    let p = pose_of(fr);
+                    let env = if k < fin.palm_rows { free } else { &self.env };
+                    b.is_empty() || !(self.target.intersects(b, &p) || env.intersects(b, &p))
+                })
+        })
+    }
+
+    /// The candidates of leader `f` with its followers moving along: kept
+    /// where the followers are free; where a follower would be inside the
+    /// object (it touched first), the whole mechanism is backed off along
+    /// the straight path from the open posture to the candidate until the
+    /// follower is just free (bisection, 40 halvings; the path's start must be
+    /// free), the leader's contacts then those within `follower_gap`. The
+    /// followers' own contacts join in [`State::group`].
+    fn with_followers(&self, f: usize, cands: Vec<Candidate>) -> Vec<Candidate> {
+        let free = self.env.without(PALM);
+        let fin = &self.input.hand.fingers[f];
+        let start = self.start(f);
+        let at = |u: f64, q: &[f64]| -> Vec<f64> {
+            start.iter().zip(q).map(|(a, b)| a + u * (b - a)).collect()
+        };
+        let leader_free = |q: &[f64]| {
+            let frames = fin.frames(&self.input.palm, q);
+            self.bodies[f]
+                .iter()
+                .zip(&frames)
+                .enumerate()
+                .all(|(k, (b, fr))| {
+                    let p = pose_of(fr);
+                    let env = if k < fin.palm_rows { &free } else { &self.env };
+                    b.is_empty() || !(self.target.intersects(b, &p) || env.intersects(b, &p))
+                })
+        };
+        let mut out: Vec<Candidate> = Vec::new();
+        for c in cands {
+            let c = if self.followers_free(f, &c.q, &free) {
+                c
+            } else {
+                if !self.followers_free(f, &start, &free) {
+                    continue;
+                }
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if self.followers_free(f, &at(mid, &c.q), &free) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let q = at(lo, &c.q);
+                if !leader_free(&q) {
+                    continue;
+                }
+                let contacts = crate::collision::search::finger_contacts(
+                    fin,
+                    &self.bodies[f],
+                    &self.input.palm,
+                    &q,
+                    self.target,
+                    self.input
+                        .search
+                        .follower_gap
+                        .max(self.input.search.contact_distance),
+                );
+                Candidate { q, contacts }
+            };
+            if !out.iter().any(|o| o.q == c.q) {
+                out.push(c);
+            }
+        }
+        out
     }
 
     /// Why a finger has no candidates: its start posture already overlaps the
@@ -176,6 +332,15 @@ impl State<'_> {
         Some((cands, groups, gsets))
     }
 
+    /// Records finger `f`'s followers at the values coupled to its `q` (added
+    /// in `stage` with their leader).
+    fn follow(&self, f: usize, q: &[f64], stage: u32, fingers: &mut [FingerOutcome]) {
+        for &g in &self.followers[f] {
+            fingers[g].stage = stage;
+            fingers[g].joints = Some(self.coupled(g, q));
+        }
+    }
+
     /// The profile-start joint values of finger `f`.
     fn start(&self, f: usize) -> Vec<f64> {
         self.input.profiles[f].iter().map(|p| p.start).collect()
@@ -223,15 +388,37 @@ impl State<'_> {
         Ok(())
     }
 
+    /// The contact group of candidate `c` of finger `f`: its own contacts,
+    /// then its followers' at the coupled values.
     fn group(&self, f: usize, c: &Candidate) -> Vec<GraspContact> {
-        c.contacts
+        let mut out: Vec<GraspContact> = c
+            .contacts
             .iter()
             .map(|fc| GraspContact {
                 source: Source::Finger(f, fc.link),
                 p: fc.p,
                 n: fc.n,
             })
-            .collect()
+            .collect();
+        for &g in &self.followers[f] {
+            let contacts = crate::collision::search::finger_contacts(
+                &self.input.hand.fingers[g],
+                &self.bodies[g],
+                &self.input.palm,
+                &self.coupled(g, &c.q),
+                self.target,
+                self.input
+                    .search
+                    .follower_gap
+                    .max(self.input.search.contact_distance),
+            );
+            out.extend(contacts.iter().map(|fc| GraspContact {
+                source: Source::Finger(g, fc.link),
+                p: fc.p,
+                n: fc.n,
+            }));
+        }
+        out
     }
 }
 
@@ -337,6 +524,7 @@ pub(crate) fn run_stages(
         .map(|v| crate::geom::norm(*v))
         .fold(0.0, f64::max);
     let s = input.torque_scale.resolve(max_radius);
+    let (followers, leader) = followers(hand);
     let mut st = State {
         input,
         target,
@@ -345,6 +533,8 @@ pub(crate) fn run_stages(
         sets: Vec::new(),
         contacts: Vec::new(),
         s,
+        followers,
+        leader,
     };
     let mut fingers: Vec<FingerOutcome> = (0..n)
         .map(|_| FingerOutcome {
@@ -379,9 +569,17 @@ pub(crate) fn run_stages(
     }
     // Fingers not searched yet stand at their profile starts and are obstacles
     // too (docs/synthesis.md); a finger leaves the environment while it is searched.
+    // (A follower stands where its leader's start puts it.)
     for f in 0..n {
-        let start = st.start(f);
-        st.place(f, &start);
+        if st.leader[f].is_none() {
+            let start = st.start(f);
+            st.place(f, &start);
+        }
+    }
+    for f in 0..n {
+        if let Some(l) = st.leader[f] {
+            fingers[f].note = format!("follows finger {:?}", hand.fingers[l].name);
+        }
     }
     let mut searched = 0;
     let mut next = 0;
@@ -393,6 +591,9 @@ pub(crate) fn run_stages(
     while !closed && next < input.order.len() {
         let f = input.order[next];
         next += 1;
+        if st.leader[f].is_some() {
+            continue;
+        }
         searched += 1;
         let Some((cands, groups, gsets)) = st.search_finger(f, 1, &mut r1, &mut fingers[f]) else {
             continue;
@@ -411,6 +612,7 @@ pub(crate) fn run_stages(
             &mut r1,
             &mut fingers[f],
         );
+        st.follow(f, &cands[i].q, 1, &mut fingers);
         r1.quality_evaluations += 1;
         closed = select::fc_counted(&select::points(&st.sets), &mut r1).force_closure;
     }
@@ -448,6 +650,9 @@ pub(crate) fn run_stages(
         while next < input.order.len() {
             let f = input.order[next];
             next += 1;
+            if st.leader[f].is_some() {
+                continue;
+            }
             searched += 1;
             let Some((cands, groups, gsets)) = st.search_finger(f, 2, &mut r2, &mut fingers[f])
             else {
@@ -467,6 +672,7 @@ pub(crate) fn run_stages(
                 &mut r2,
                 &mut fingers[f],
             );
+            st.follow(f, &cands[i].q, 2, &mut fingers);
         }
         st.finish(&mut r2, t2, searched)?;
         stages.push(r2);

@@ -92,7 +92,12 @@ pub fn joint_vectors(
             });
         }
         for (k, (x, l)) in v.iter().zip(fin.limits()).enumerate() {
-            if !(x.is_finite() && *x >= l.0 - 1e-9 && *x <= l.1 + 1e-9) {
+            // A joint copied from another finger's (a cross-finger coupling)
+            // takes its leader's value whatever is given, unclamped, as the
+            // physics applies it: only its finiteness is checked.
+            let coupled = hand.couplings.iter().any(|c| c.finger == f && c.joint == k);
+            let inside = *x >= l.0 - 1e-9 && *x <= l.1 + 1e-9;
+            if !(x.is_finite() && (inside || coupled)) {
                 return Err(Refusal::OutsideLimits {
                     what,
                     name: name.clone(),

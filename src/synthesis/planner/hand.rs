@@ -175,6 +175,7 @@ pub fn length_scale(e: f64) -> f64 {
 pub fn scaled_search(f: f64) -> SearchOptions {
     let mut o = SearchOptions::default();
     o.contact_distance *= f;
+    o.follower_gap *= f;
     o.sweep.touch *= f;
     o
 }
