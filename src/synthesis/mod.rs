@@ -92,7 +92,7 @@ struct State<'a> {
 /// obstacle dropped — and it is no obstacle to its leader or to the
 /// leader's other followers (one mechanism: such chains overlap at their
 /// shared pins). Hands without cross-finger couplings have no followers.
-fn followers(hand: &Hand) -> (Vec<Vec<usize>>, Vec<Option<usize>>) {
+pub(crate) fn followers(hand: &Hand) -> (Vec<Vec<usize>>, Vec<Option<usize>>) {
     let n = hand.fingers.len();
     let mut leader = vec![None; n];
     for (g, fin) in hand.fingers.iter().enumerate() {

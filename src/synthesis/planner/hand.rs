@@ -182,8 +182,10 @@ pub fn scaled_search(f: f64) -> SearchOptions {
 
 /// The open posture: the hand's profiles, with each finger whose start
 /// posture overlaps the palm or another finger's start posture (rows attached
-/// to the palm excepted) restarted at its opening limits (each joint at the
-/// limit away from its profile's end). Returns the profiles and the fingers changed.
+/// to the palm excepted; fingers of one coupled mechanism — a leader and the
+/// fingers that follow it — are not tested against each other) restarted at
+/// its opening limits (each joint at the limit away from its profile's end).
+/// Returns the profiles and the fingers changed.
 pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
     let mut profiles: Vec<Vec<JointProfile>> =
         hand.fingers.iter().map(|f| f.profiles.clone()).collect();
@@ -193,12 +195,14 @@ pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
         .map(crate::collision::search::finger_bodies)
         .collect();
     let palm = ConvexBody::from_geometry(&hand.palm);
+    let (_, leader) = crate::synthesis::followers(hand);
+    let root = |f: usize| leader[f].unwrap_or(f);
     let overlaps = |profiles: &[Vec<JointProfile>], f: usize| -> bool {
         let mut palm_env = Environment::default();
         palm_env.push(pose_of(&IDENTITY), palm.clone());
         let mut others = Environment::default();
         for (g, fin) in hand.fingers.iter().enumerate() {
-            if g == f {
+            if g == f || root(g) == root(f) {
                 continue;
             }
             let q: Vec<f64> = profiles[g].iter().map(|p| p.start).collect();
