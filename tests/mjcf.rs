@@ -404,3 +404,27 @@ fn urdf_hands_take_root_and_palm_too() {
     .unwrap();
     assert_eq!(same.fingers, h.fingers);
 }
+
+#[test]
+fn a_tendon_held_to_a_narrow_range_couples_its_joints_at_the_middle() {
+    let h = load("tendon_range.xml");
+    // ff: 0.00705 ff_mid − 0.00805 ff_dist ∈ [−0.001, 0.001] (0.25 rad of
+    // play): ff_dist = (0.00705 / 0.00805) ff_mid, a mimic inside the finger.
+    let ff = finger(&h, "ff");
+    assert_eq!(ff.chain.dof(), 1);
+    let all = ff.chain.expand(&[0.8]);
+    assert!((all[1] - 0.8 * 0.00705 / 0.00805).abs() < 1e-15, "{all:?}");
+    // mf: a range of ±0.02 (5 rad of play) is a limit, not a coupling: both
+    // joints stay free, and the tendon is counted as unused.
+    let mf = finger(&h, "mf");
+    assert_eq!(mf.chain.dof(), 2);
+    let w = h.warnings.join("\n");
+    assert!(
+        w.contains("\"ff_cpl\"") && w.contains("couples \"ff_dist\" to \"ff_mid\""),
+        "{w}"
+    );
+    assert!(
+        w.contains("1 fixed tendon(s)") && w.contains("\"mf_lim\""),
+        "{w}"
+    );
+}

@@ -32,7 +32,12 @@
 //!   a two-joint `<fixed>` tendon under `<equality tendon>` (one tendon, length
 //!   c0) makes its second joint follow the first; a two-joint fixed tendon
 //!   with no equality (a tendon an actuator pulls, as in the Shadow hand's
-//!   distal joints) shares its length equally: `c2 · q2 = c1 · q1`. Other
+//!   distal joints) shares its length equally: `c2 · q2 = c1 · q1`; a
+//!   two-joint fixed tendon held to a narrow `range` (the gymnasium Shadow's
+//!   distal couplings: `limited` with a range that leaves the second joint
+//!   at most [`NARROW_TENDON_PLAY`] of play) is held at the range's middle —
+//!   read from the XML with `roxmltree`, as mjcf-rs keeps no tendon range;
+//!   class defaults for tendons are not applied there. Other
 //!   equalities (connect, weld, polynomials) are errors naming the element.
 //! - Search profiles: from 0 (clamped into the limits) to the upper limit in
 //!   8 steps, as for URDF.
@@ -421,6 +426,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
     // <worldbody> or a <body>: the includes are inlined here first.
     let mut stack = Vec::new();
     let expanded = expand_includes(path, dir, &mut stack)?;
+    let ranges = tendon_ranges(&expanded);
     let model = Model::from_str(&expanded, dir).map_err(|e| {
         // Positions in the file as written where the parser gives them.
         let e = Model::from_file(path)
@@ -925,6 +931,37 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
         let place = format!("tendon {name:?}{}", cx.lines.at("fixed", "name", &name));
         let terms: Vec<&mjcf_rs::tendon::TendonJoint> =
             t.joints.iter().filter(|j| j.coef != 0.0).collect();
+        if terms.len() == 2 && !pulled(&t.name) {
+            // A tendon held to a narrow range: a coupling at its middle,
+            // c_a (q_a − ref_a) + c_b (q_b − ref_b) = m.
+            let range = t
+                .name
+                .as_ref()
+                .and_then(|n| ranges.named.get(n))
+                .or_else(|| ranges.ordered.get(ti))
+                .copied()
+                .flatten();
+            let (ja, ca, jb, cb) = (
+                &terms[0].joint,
+                terms[0].coef,
+                &terms[1].joint,
+                terms[1].coef,
+            );
+            if let Some((lo, hi)) = range {
+                let play = (hi - lo).abs() / cb.abs();
+                if play <= NARROW_TENDON_PLAY {
+                    let m = 0.5 * (lo + hi);
+                    let (ra, rb) = (ref_of(ja), ref_of(jb));
+                    let poly = [rb + (m + ca * ra) / cb, -ca / cb, 0.0, 0.0, 0.0];
+                    couple(&cx, jb, ja, poly, place.clone(), &mut pending)?;
+                    cx.warnings.push(format!(
+                        "{file}: {place}: a range of {lo}..{hi} couples {jb:?} to {ja:?} at its middle (±{:.3} rad of play not modelled)",
+                        0.5 * play
+                    ));
+                    continue;
+                }
+            }
+        }
         if terms.len() < 2 || !pulled(&t.name) {
             unused.push(format!("{name:?}"));
             continue;
@@ -940,7 +977,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
     }
     if !unused.is_empty() {
         cx.warnings.push(format!(
-            "{file}: tendon: {} fixed tendon(s) neither pulled by an actuator nor held by an equality couple no joints (tendon range limits are not read): {}",
+            "{file}: tendon: {} fixed tendon(s) neither pulled by an actuator, held by an equality nor limited to a narrow range couple no joints: {}",
             unused.len(),
             unused.join(", ")
         ));
@@ -1253,6 +1290,54 @@ fn excludes(
             outside.join(", ")
         ));
     }
+}
+
+/// A two-joint fixed tendon limited to a range that leaves its second joint
+/// at most this much play (rad, for unit coefficients: range width ÷ |c₂|)
+/// is a coupling held at the range's middle (the gymnasium Shadow's distal
+/// tendons: 0.002 ÷ 0.00805 = 0.25 rad).
+pub const NARROW_TENDON_PLAY: f64 = 0.35;
+
+/// `range` of the `<fixed>` tendons of `text` (include-expanded), by name
+/// and in document order: `Some((lo, hi))` where the tendon is limited
+/// (`limited="true"`, or a range with `limited` left out or `auto`).
+struct TendonRanges {
+    named: std::collections::HashMap<String, Option<(f64, f64)>>,
+    ordered: Vec<Option<(f64, f64)>>,
+}
+
+fn tendon_ranges(text: &str) -> TendonRanges {
+    let mut out = TendonRanges {
+        named: std::collections::HashMap::new(),
+        ordered: Vec::new(),
+    };
+    let Ok(doc) = roxmltree::Document::parse(text) else {
+        return out;
+    };
+    for n in doc.descendants().filter(|n| {
+        n.tag_name().name() == "fixed"
+            && n.parent_element()
+                .is_some_and(|p| p.tag_name().name() == "tendon")
+    }) {
+        let range = n.attribute("range").and_then(|r| {
+            let v: Vec<f64> = r
+                .split_ascii_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .collect();
+            (v.len() == 2 && v.iter().all(|x| x.is_finite())).then(|| (v[0], v[1]))
+        });
+        let limited = match n.attribute("limited") {
+            Some("true") => true,
+            None | Some("auto") => range.is_some(),
+            _ => false,
+        };
+        let r = range.filter(|_| limited);
+        if let Some(name) = n.attribute("name") {
+            out.named.insert(name.to_string(), r);
+        }
+        out.ordered.push(r);
+    }
+    out
 }
 
 /// The text of the MJCF file at `path` with every `<include file="…"/>`
