@@ -408,8 +408,9 @@ fn urdf_hands_take_root_and_palm_too() {
 #[test]
 fn a_tendon_held_to_a_narrow_range_couples_its_joints_at_the_middle() {
     let h = load("tendon_range.xml");
-    // ff: 0.00705 ff_mid − 0.00805 ff_dist ∈ [−0.001, 0.001] (0.25 rad of
-    // play): ff_dist = (0.00705 / 0.00805) ff_mid, a mimic inside the finger.
+    // ff: −0.00805 ff_dist + 0.00705 ff_mid ∈ [−0.001, 0.001] (0.25 rad of
+    // play; the distal joint listed first, as in Shadow): ff_dist =
+    // (0.00705 / 0.00805) ff_mid, a mimic of the earlier joint of the finger.
     let ff = finger(&h, "ff");
     assert_eq!(ff.chain.dof(), 1);
     let all = ff.chain.expand(&[0.8]);

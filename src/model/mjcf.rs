@@ -941,12 +941,20 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
                 .or_else(|| ranges.ordered.get(ti))
                 .copied()
                 .flatten();
-            let (ja, ca, jb, cb) = (
+            let (mut ja, mut ca, mut jb, mut cb) = (
                 &terms[0].joint,
                 terms[0].coef,
                 &terms[1].joint,
                 terms[1].coef,
             );
+            // The joint nearer the base leads (a mimic follows an earlier
+            // row of its finger; Shadow lists the distal joint first).
+            if let (Some((fa, rowa)), Some((fb, rowb))) = (locate(ja), locate(jb)) {
+                if fa == fb && rowb < rowa {
+                    std::mem::swap(&mut ja, &mut jb);
+                    std::mem::swap(&mut ca, &mut cb);
+                }
+            }
             if let Some((lo, hi)) = range {
                 let play = (hi - lo).abs() / cb.abs();
                 if play <= NARROW_TENDON_PLAY {
@@ -1295,7 +1303,7 @@ fn excludes(
 /// A two-joint fixed tendon limited to a range that leaves its second joint
 /// at most this much play (rad, for unit coefficients: range width ÷ |c₂|)
 /// is a coupling held at the range's middle (the gymnasium Shadow's distal
-/// tendons: 0.002 ÷ 0.00805 = 0.25 rad).
+/// tendons: 0.002 ÷ 0.00705 = 0.28 rad for the distal joint).
 pub const NARROW_TENDON_PLAY: f64 = 0.35;
 
 /// `range` of the `<fixed>` tendons of `text` (include-expanded), by name
