@@ -198,11 +198,10 @@ fn a_squeeze_below_the_derived_grip_drops_the_block() {
     // The tower's squeeze comes from the grip its grasp needs (safety 1);
     // 0.3 of that squeeze is not enough to carry the block: `held` fails.
     // (The grip rapier's contacts make grows steeply with the squeeze:
-    // measured on this carry, safety 0.3 presses 0.81e6 in all, μ times that
-    // far below the block's weight, and the block drops; safety 0.4 presses
-    // 11.5e6 and holds — with sleeping bodies woken before they are touched.
-    // Before that wake-up, 0.4 dropped it: the sleeping block lost its floor
-    // support in the step the fingers first touched it.)
+    // measured on this carry, safety 0.3 presses 1.1e6 in all, μ times that
+    // below the block's weight, and the block drops; 0.4 presses 11–13e6 and
+    // sits at the edge — it held or dropped as the rule waking sleeping
+    // bodies before they are touched changed, so the control uses 0.3.)
     let t = edit(
         &one_block_tower(0.5),
         "grip: Some((safety: 1.0,",

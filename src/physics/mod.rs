@@ -542,34 +542,83 @@ impl World {
     /// unsupported), which also keeps one woken island from waking the next. Handles are woken in index order (deterministic).
     fn wake_before_impact(&mut self) {
         let w = &self.world;
-        let any_sleeping = self.bodies.iter().any(|b| {
-            b.kind == BodyKind::Dynamic && b.removed.is_none() && w.bodies[b.handle].is_sleeping()
-        });
-        if !any_sleeping {
+        // Sleeping bodies with the union of their colliders' AABBs.
+        let mut sleeping: Vec<(RigidBodyHandle, Aabb)> = Vec::new();
+        for b in &self.bodies {
+            if b.kind != BodyKind::Dynamic || b.removed.is_some() {
+                continue;
+            }
+            let rb = &w.bodies[b.handle];
+            if !rb.is_sleeping() {
+                continue;
+            }
+            let mut cs = rb
+                .colliders()
+                .iter()
+                .map(|c| w.colliders[*c].compute_aabb());
+            if let Some(first) = cs.next() {
+                sleeping.push((b.handle, cs.fold(first, |a, c| a.merged(&c))));
+            }
+        }
+        if sleeping.is_empty() {
             return;
         }
         let params = &w.integration_parameters;
         let dt = params.dt;
         let margin = params.prediction_distance();
+        // Few sleeping bodies: their AABBs tested directly; many: the broad
+        // phase's BVH. Either way a candidate is woken only when one of its
+        // colliders is within reach (parry distance), not for an AABB
+        // overlap (measured on the tower: AABB overlaps alone woke blocks the
+        // hand passed near and cost rapier 10 % more work).
+        let use_bvh = sleeping.len() > 32;
         let mut wake = Vec::new();
         for (h, rb) in w.active_bodies() {
             if !rb.is_dynamic_or_kinematic() {
                 continue;
             }
+            let (v, om) = (rb.linvel().length(), rb.angvel().length());
+            if (v + om) * dt == 0.0 {
+                continue;
+            }
             let com = rb.center_of_mass();
             for ch in rb.colliders() {
-                let aabb = w.colliders[*ch].compute_aabb();
+                let co = &w.colliders[*ch];
+                let aabb = co.compute_aabb();
                 let extent = (aabb.center() - com).length() + aabb.half_extents().length();
-                let reach = (rb.linvel().length() + rb.angvel().length() * extent) * dt;
+                let reach = (v + om * extent) * dt;
                 if reach <= margin {
                     continue;
                 }
                 let swept = aabb.loosened(reach + margin);
-                for (_, co) in w.intersect_aabb_conservative(swept, QueryFilter::default()) {
-                    if let Some(p) = co.parent() {
-                        let other = &w.bodies[p];
-                        if p != h && other.is_dynamic() && other.is_sleeping() {
-                            wake.push(p);
+                let near = |other: &Collider| {
+                    parry3d_f64::query::distance(
+                        co.position(),
+                        co.shape(),
+                        other.position(),
+                        other.shape(),
+                    )
+                    .is_ok_and(|d| d.distance <= reach + margin)
+                };
+                if use_bvh {
+                    for (_, other) in w.intersect_aabb_conservative(swept, QueryFilter::default()) {
+                        if let Some(p) = other.parent() {
+                            let ob = &w.bodies[p];
+                            if p != h && ob.is_dynamic() && ob.is_sleeping() && near(other) {
+                                wake.push(p);
+                            }
+                        }
+                    }
+                } else {
+                    for (p, sa) in &sleeping {
+                        if *p != h
+                            && swept.intersects(sa)
+                            && w.bodies[*p]
+                                .colliders()
+                                .iter()
+                                .any(|c| near(&w.colliders[*c]))
+                        {
+                            wake.push(*p);
                         }
                     }
                 }
