@@ -539,7 +539,8 @@ impl World {
     /// from its centre of mass; a body that moves less than rapier's
     /// speculative-contact margin in a step wakes nothing (rapier's own wake-up
     /// covers it: such a touch can push a sleeping body at most half that far
-    /// unsupported), which also keeps one woken island from waking the next. Handles are woken in index order (deterministic).
+    /// unsupported), which also keeps one woken island from waking the next.
+    /// Handles are woken in index order (deterministic).
     fn wake_before_impact(&mut self) {
         let w = &self.world;
         // Sleeping bodies with the union of their colliders' AABBs.
