@@ -191,19 +191,25 @@ impl State<'_> {
     /// Whether the followers of `f` are free of the object and the obstacles
     /// (not of their own mechanism) with `f` at `q`.
     fn followers_free(&self, f: usize, q: &[f64], free: &Environment) -> bool {
-        self.followers[f].iter().all(|&g| {
-            let fin = &self.input.hand.fingers[g];
-            let frames = fin.frames(&self.input.palm, &self.coupled(g, q));
-            self.bodies[g]
-                .iter()
-                .zip(&frames)
-                .enumerate()
-                .all(|(k, (b, fr))| {
-                    let p = pose_of(fr);
-                    let env = if k < fin.palm_rows { free } else { &self.env };
-                    b.is_empty() || !(self.target.intersects(b, &p) || env.intersects(b, &p))
-                })
-        })
+        self.followers[f]
+            .iter()
+            .all(|&g| self.finger_free(g, &self.coupled(g, q), free))
+    }
+
+    /// Whether finger `f` at `q` is free of the object and the obstacles
+    /// (`free`: the obstacles without the palm, for its palm rows).
+    fn finger_free(&self, f: usize, q: &[f64], free: &Environment) -> bool {
+        let fin = &self.input.hand.fingers[f];
+        let frames = fin.frames(&self.input.palm, q);
+        self.bodies[f]
+            .iter()
+            .zip(&frames)
+            .enumerate()
+            .all(|(k, (b, fr))| {
+                let p = pose_of(fr);
+                let env = if k < fin.palm_rows { free } else { &self.env };
+                b.is_empty() || !(self.target.intersects(b, &p) || env.intersects(b, &p))
+            })
     }
 
     /// The candidates of leader `f` with its followers moving along: kept
@@ -219,18 +225,6 @@ impl State<'_> {
         let start = self.start(f);
         let at = |u: f64, q: &[f64]| -> Vec<f64> {
             start.iter().zip(q).map(|(a, b)| a + u * (b - a)).collect()
-        };
-        let leader_free = |q: &[f64]| {
-            let frames = fin.frames(&self.input.palm, q);
-            self.bodies[f]
-                .iter()
-                .zip(&frames)
-                .enumerate()
-                .all(|(k, (b, fr))| {
-                    let p = pose_of(fr);
-                    let env = if k < fin.palm_rows { &free } else { &self.env };
-                    b.is_empty() || !(self.target.intersects(b, &p) || env.intersects(b, &p))
-                })
         };
         let mut out: Vec<Candidate> = Vec::new();
         for c in cands {
@@ -250,7 +244,7 @@ impl State<'_> {
                     }
                 }
                 let q = at(lo, &c.q);
-                if !leader_free(&q) {
+                if !self.finger_free(f, &q, &free) {
                     continue;
                 }
                 let contacts = crate::collision::search::finger_contacts(
