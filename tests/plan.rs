@@ -149,6 +149,69 @@ fn no_link_of_a_planned_grasp_is_inside_the_object() {
     }
 }
 
+/// A finger candidate whose own closing (joints straight from the open
+/// posture, as the validation closes) would hit the object is passed over
+/// for the next one the selection prefers, so more attempts end in a grasp
+/// whose closing is clear than when blocked grasps are merely rejected
+/// (Rowdy × sphere, 16 attempts; with the CLI's contact model 7 distinct
+/// grasps were kept before, 16 now). Every kept grasp's closing is
+/// re-checked here at 64 samples.
+#[test]
+fn finger_candidates_with_a_blocked_closing_are_passed_over() {
+    let hand = Hand::load(Path::new("hands/rowdy.ron"), None).unwrap();
+    let object = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    let settings = PlanSettings {
+        attempts: 16,
+        grasps: 16,
+        ..Default::default()
+    };
+    let r = planner(&hand, &object, settings.clone()).run(2).unwrap();
+    assert_eq!(r.closing_rejected, 0, "{:?}", r.closing_hits);
+    assert!(r.closing_blocked_candidates > 0, "the filter never acted");
+    let target = Target::new(&object, &IDENTITY).unwrap();
+    for g in &r.grasps {
+        let palm = *g.palm;
+        for f in &hand.fingers {
+            if !g.fingers_used.contains(&f.name) {
+                continue;
+            }
+            let (open, q) = (&r.open_posture[&f.name], &g.joints[&f.name]);
+            for k in 1..64 {
+                let u = k as f64 / 64.0;
+                let at: Vec<f64> = open.iter().zip(q).map(|(a, b)| a + u * (b - a)).collect();
+                for (l, (fr, geo)) in f.frames(&palm, &at).iter().zip(&f.links).enumerate() {
+                    let b = ConvexBody::from_geometry(geo);
+                    assert!(
+                        b.is_empty() || !target.intersects(&b, &pose_of(fr)),
+                        "rank {:?}: {} link {l} hits the object at {u} of its closing",
+                        g.rank,
+                        f.name
+                    );
+                }
+            }
+        }
+    }
+    // Without the requirement nothing is passed over (the thesis's search);
+    // its grasps whose closing is clear are what rejecting alone would keep.
+    let off = PlanSettings {
+        clear_closing: false,
+        ..settings
+    };
+    let all = planner(&hand, &object, off).run(2).unwrap();
+    assert_eq!(all.closing_blocked_candidates, 0);
+    let clear = all
+        .grasps
+        .iter()
+        .filter(|g| g.closing_clear == Some(true))
+        .count();
+    assert!(
+        r.grasps.len() > clear,
+        "{} kept, {clear} of {} clear without passing over",
+        r.grasps.len(),
+        all.grasps.len()
+    );
+}
+
 #[test]
 fn results_do_not_depend_on_threads_and_a_budget_run_is_a_reproducible_prefix() {
     let d = tmp("threads");

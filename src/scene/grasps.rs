@@ -169,6 +169,7 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<StoredGrasp>, 
             search: Default::default(),
             volume: false,
             obstacles,
+            clear_closing: false,
         };
         let (grasp, planned) = match auto {
             Some((g, rep)) => (g, Some(rep)),

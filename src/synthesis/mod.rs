@@ -67,6 +67,15 @@ pub struct PlanInput<'a> {
     /// Extra obstacles at world poses (e.g. the floor under the object): no
     /// link may touch them, and they give no contacts.
     pub obstacles: Vec<(Mat4, LinkGeometry)>,
+    /// Keep only finger candidates whose own closing motion is clear: the
+    /// joints interpolated linearly from the profile starts to the
+    /// candidate (followers along theirs), tested as [`GraspResult::closing_hit`]
+    /// tests the grasp, against the object, the palm and the obstacles. The
+    /// search reaches a candidate moving one joint after another, a hand (and
+    /// the validation) closes all joints at once; `simrun plan` sets it (it
+    /// rejects grasps with a blocked closing), the thesis's experiments do
+    /// not (the thesis has no such test).
+    pub clear_closing: bool,
 }
 
 struct State<'a> {
@@ -81,6 +90,9 @@ struct State<'a> {
     followers: Vec<Vec<usize>>,
     /// Per finger, the finger it follows.
     leader: Vec<Option<usize>>,
+    /// The palm and the obstacles (no fingers), and the same without the
+    /// palm: what a closing motion is tested against.
+    fixed: (Environment, Environment),
 }
 
 /// Fingers whose every actuated joint copies a joint of one other finger
@@ -124,6 +136,15 @@ pub(crate) fn followers(hand: &Hand) -> (Vec<Vec<usize>>, Vec<Option<usize>>) {
     (followers, leader)
 }
 
+/// Follower `g`'s joint values `start` with its coupled joints set from its
+/// leader's values `q` (radians or length units, as the joints are).
+fn coupled_values(hand: &Hand, mut start: Vec<f64>, g: usize, q: &[f64]) -> Vec<f64> {
+    for c in hand.couplings.iter().filter(|c| c.finger == g) {
+        start[c.joint] = c.value(q[c.leader_joint]);
+    }
+    start
+}
+
 impl State<'_> {
     fn wrench_sets(&self, cs: &[GraspContact]) -> Vec<WrenchSet> {
         cs.iter()
@@ -142,12 +163,7 @@ impl State<'_> {
 
     /// The joint values of follower `g` when its leader is at `q`.
     fn coupled(&self, g: usize, q: &[f64]) -> Vec<f64> {
-        let hand = self.input.hand;
-        let mut v = self.start(g);
-        for c in hand.couplings.iter().filter(|c| c.finger == g) {
-            v[c.joint] = c.value(q[c.leader_joint]);
-        }
-        v
+        coupled_values(self.input.hand, self.start(g), g, q)
     }
 
     /// Puts finger `f` into the environment at `q` (replacing where it
@@ -340,6 +356,90 @@ impl State<'_> {
         self.input.profiles[f].iter().map(|p| p.start).collect()
     }
 
+    /// The first link of finger `f` that hits the object (`"object"`) or
+    /// the palm or an obstacle at fraction `u` of its closing: its joints
+    /// interpolated linearly from the profile starts to `q`.
+    fn closing_hit_at(&self, f: usize, q: &[f64], u: f64) -> Option<(usize, &'static str)> {
+        let fin = &self.input.hand.fingers[f];
+        let at: Vec<f64> = self
+            .start(f)
+            .iter()
+            .zip(q)
+            .map(|(a, b)| a + u * (b - a))
+            .collect();
+        let frames = fin.frames(&self.input.palm, &at);
+        for (l, (b, fr)) in self.bodies[f].iter().zip(&frames).enumerate() {
+            let pose = pose_of(fr);
+            let env = if l < fin.palm_rows {
+                &self.fixed.0
+            } else {
+                &self.fixed.1
+            };
+            if self.target.intersects(b, &pose) {
+                return Some((l, "object"));
+            }
+            if env.intersects(b, &pose) {
+                return Some((l, "palm or obstacle"));
+            }
+        }
+        None
+    }
+
+    /// The candidate `pick` chooses among finger `f`'s; with
+    /// [`PlanInput::clear_closing`], one whose closing motion is blocked
+    /// ([`Self::closing_clear`]) is dropped (counted in the report's
+    /// `closing_blocked`) and the choice made again among the rest — the
+    /// choice the selection makes among the clear candidates, testing only
+    /// those it picks.
+    #[allow(clippy::type_complexity)]
+    fn pick_clear(
+        &self,
+        f: usize,
+        (cands, groups, gsets): &mut (Vec<Candidate>, Vec<Vec<GraspContact>>, Vec<Vec<WrenchSet>>),
+        report: &mut StageReport,
+        outcome: &mut FingerOutcome,
+        pick: impl Fn(&[Vec<WrenchSet>], &mut StageReport) -> Result<Option<usize>, PlanError>,
+    ) -> Result<Option<usize>, PlanError> {
+        let mut blocked = 0;
+        loop {
+            let Some(i) = pick(gsets, report)? else {
+                if blocked > 0 {
+                    outcome.note = format!(
+                        "no candidate with a clear closing path chosen ({blocked} blocked)"
+                    );
+                }
+                return Ok(None);
+            };
+            if !self.input.clear_closing || self.closing_clear(f, &cands[i].q) {
+                return Ok(Some(i));
+            }
+            blocked += 1;
+            report.closing_blocked += 1;
+            cands.remove(i);
+            groups.remove(i);
+            gsets.remove(i);
+            if cands.is_empty() {
+                outcome.note = format!("every candidate's closing path is blocked ({blocked})");
+                return Ok(None);
+            }
+        }
+    }
+
+    /// Whether the closing of finger `f` to `q` and its followers' to their
+    /// coupled values is clear at every sample [`closing_path_hit`] tests.
+    fn closing_clear(&self, f: usize, q: &[f64]) -> bool {
+        let mut moving = vec![(f, q.to_vec())];
+        for &g in &self.followers[f] {
+            moving.push((g, self.coupled(g, q)));
+        }
+        (1..CLOSING_SAMPLES).all(|k| {
+            let u = k as f64 / CLOSING_SAMPLES as f64;
+            moving
+                .iter()
+                .all(|(g, qg)| self.closing_hit_at(*g, qg, u).is_none())
+        })
+    }
+
     /// Adds candidate `c` of finger `f` (its contacts and wrench sets) to the grasp
     /// and places the finger there.
     fn add(
@@ -430,43 +530,16 @@ fn closing_path_hit(
     final_joints: &[Vec<f64>],
 ) -> Option<ClosingHit> {
     let hand = st.input.hand;
-    let mut fixed = Environment::default();
-    for ((pose, body), owner) in st.env.bodies.iter().zip(&st.env.owners) {
-        if owner.is_none() || *owner == Some(PALM) {
-            fixed.push_owned(*pose, body.clone(), *owner);
-        }
-    }
-    let fixed_free = fixed.without(PALM);
     for k in 1..CLOSING_SAMPLES {
         let u = k as f64 / CLOSING_SAMPLES as f64;
         for (f, fin) in hand.fingers.iter().enumerate() {
             if fingers[f].joints.is_none() {
                 continue;
             }
-            let open = st.start(f);
-            let q: Vec<f64> = open
-                .iter()
-                .zip(&final_joints[f])
-                .map(|(a, b)| a + u * (b - a))
-                .collect();
-            let frames = fin.frames(&st.input.palm, &q);
-            for (l, (b, fr)) in st.bodies[f].iter().zip(&frames).enumerate() {
-                let pose = pose_of(fr);
-                let env = if l < fin.palm_rows {
-                    &fixed_free
-                } else {
-                    &fixed
-                };
-                let with = if st.target.intersects(b, &pose) {
-                    "object"
-                } else if env.intersects(b, &pose) {
-                    "palm or obstacle"
-                } else {
-                    continue;
-                };
+            if let Some((link, with)) = st.closing_hit_at(f, &final_joints[f], u) {
                 return Some(ClosingHit {
                     finger: fin.name.clone(),
-                    link: l,
+                    link,
                     at: u,
                     with,
                 });
@@ -529,6 +602,7 @@ pub(crate) fn run_stages(
         s,
         followers,
         leader,
+        fixed: Default::default(),
     };
     let mut fingers: Vec<FingerOutcome> = (0..n)
         .map(|_| FingerOutcome {
@@ -561,6 +635,11 @@ pub(crate) fn run_stages(
     for (pose, g) in &input.obstacles {
         st.env.push(pose_of(pose), ConvexBody::from_geometry(g));
     }
+    let mut fixed = Environment::default();
+    for ((pose, body), owner) in st.env.bodies.iter().zip(&st.env.owners) {
+        fixed.push_owned(*pose, body.clone(), *owner);
+    }
+    st.fixed = (fixed.without(PALM), fixed);
     // Fingers not searched yet stand at their profile starts and are obstacles
     // too (docs/synthesis.md); a finger leaves the environment while it is searched.
     // (A follower stands where its leader's start puts it.)
@@ -589,15 +668,18 @@ pub(crate) fn run_stages(
             continue;
         }
         searched += 1;
-        let Some((cands, groups, gsets)) = st.search_finger(f, 1, &mut r1, &mut fingers[f]) else {
+        let Some(mut found) = st.search_finger(f, 1, &mut r1, &mut fingers[f]) else {
             continue;
         };
-        let chosen = select::stage1(&st.sets, &gsets, &mut r1)?;
+        let chosen = st.pick_clear(f, &mut found, &mut r1, &mut fingers[f], |g, r| {
+            select::stage1(&st.sets, g, r)
+        })?;
         let Some(i) = chosen else {
             let start = st.start(f);
             st.place(f, &start);
             continue;
         };
+        let (cands, groups, gsets) = found;
         st.add(
             f,
             &cands[i],
@@ -648,16 +730,21 @@ pub(crate) fn run_stages(
                 continue;
             }
             searched += 1;
-            let Some((cands, groups, gsets)) = st.search_finger(f, 2, &mut r2, &mut fingers[f])
-            else {
+            let Some(mut found) = st.search_finger(f, 2, &mut r2, &mut fingers[f]) else {
                 continue;
             };
-            let Some(i) = select::stage2(&st.sets, &gsets, &mut r2)? else {
-                fingers[f].note = "no candidate reaches beyond the nearest facet of W".into();
+            let chosen = st.pick_clear(f, &mut found, &mut r2, &mut fingers[f], |g, r| {
+                select::stage2(&st.sets, g, r)
+            })?;
+            let Some(i) = chosen else {
+                if fingers[f].note.is_empty() {
+                    fingers[f].note = "no candidate reaches beyond the nearest facet of W".into();
+                }
                 let start = st.start(f);
                 st.place(f, &start);
                 continue;
             };
+            let (cands, groups, gsets) = found;
             st.add(
                 f,
                 &cands[i],

@@ -47,6 +47,10 @@ pub struct StageReport {
     pub ccd_iterations: u64,
     /// Finger configuration candidates considered.
     pub candidates: u64,
+    /// Candidates dropped before selection because their closing motion
+    /// hits the object, the palm or an obstacle
+    /// ([`PlanInput::clear_closing`](super::PlanInput::clear_closing)).
+    pub closing_blocked: u64,
     /// Hull constructions (T in stage 1, nearest facets of W in stage 2).
     pub hull_evaluations: u64,
     /// Quality / force-closure evaluations (exact FC checks and ε).

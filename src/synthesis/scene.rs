@@ -237,6 +237,7 @@ impl LoadedScene {
             search: SearchOptions::default(),
             volume,
             obstacles: self.scene.floor.map(floor_obstacle).into_iter().collect(),
+            clear_closing: false,
         };
         plan(&input)
     }

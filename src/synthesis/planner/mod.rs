@@ -213,6 +213,7 @@ struct Admitted {
     inside_rejected: usize,
     closing_hits: BTreeMap<String, usize>,
     first_grasp_s: Option<f64>,
+    closing_blocked_candidates: u64,
 }
 
 /// The admission stage: an attempt is admitted when its palm was placed, it
@@ -226,6 +227,7 @@ fn admit(attempts: &[Attempt], clear_closing: bool) -> Admitted {
             a.unplaced += 1;
             continue;
         };
+        a.closing_blocked_candidates += r.stages.iter().map(|s| s.closing_blocked).sum::<u64>();
         let Some(last) = r.stages.last() else {
             continue;
         };
@@ -411,6 +413,7 @@ impl Planner<'_> {
                         search: prep.search,
                         volume: false,
                         obstacles: self.obstacles.clone(),
+                        clear_closing: set.clear_closing,
                     };
                     Some(run_stages(&input, target, set.improve)?)
                 }
@@ -513,6 +516,7 @@ impl Planner<'_> {
                 + admitted.inside_rejected,
             unplaced_attempts: admitted.unplaced,
             closing_rejected: admitted.closing_rejected,
+            closing_blocked_candidates: admitted.closing_blocked_candidates,
             inside_rejected: admitted.inside_rejected,
             closing_hits: admitted.closing_hits,
             first_grasp_s: admitted.first_grasp_s,

@@ -31,8 +31,14 @@ pub struct PlanReport {
     /// Attempts whose palm could not be placed (line missed the object or
     /// the palm met an obstacle first).
     pub unplaced_attempts: usize,
-    /// Force-closure attempts dropped because their closing path collides.
+    /// Force-closure attempts dropped because their closing path collides
+    /// (0 with `clear_closing`: the search drops such candidates first).
     pub closing_rejected: usize,
+    /// Finger candidates the selection chose and dropped, over all attempts,
+    /// because their own closing motion (joints interpolated linearly from
+    /// the open posture) hits the object, the palm or an obstacle; the
+    /// selection then chose among the rest (docs/plan.md).
+    pub closing_blocked_candidates: u64,
     /// Force-closure attempts dropped because a link — often of a finger the
     /// grasp does not use, left at its open posture — is inside the object
     /// or an obstacle at the grasp.

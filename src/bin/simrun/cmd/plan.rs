@@ -193,7 +193,7 @@ pub fn run(
         report.time_s += report.validation.as_ref().map_or(0.0, |c| c.time_s);
     }
     println!(
-        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps {} (best ε {}), {} palms not placed, {} closing paths blocked, {} with a link inside",
+        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps {} (best ε {}), {} palms not placed, {} closing paths blocked ({} blocked finger candidates passed over), {} with a link inside",
         report.attempts,
         if report.stopped_by_budget {
             format!(" of {} (time budget)", report.attempts_requested)
@@ -213,6 +213,7 @@ pub fn run(
             .unwrap_or_else(|| "–".into()),
         report.unplaced_attempts,
         report.closing_rejected,
+        report.closing_blocked_candidates,
         report.inside_rejected,
     );
     write_json(json, &report)?;
