@@ -175,7 +175,12 @@ fn finger_candidates_with_a_blocked_closing_are_passed_over() {
             if !g.fingers_used.contains(&f.name) {
                 continue;
             }
-            let (open, q) = (&r.open_posture[&f.name], &g.joints[&f.name]);
+            // The closing starts at the grasp's pregrasp where it has one.
+            let open = match &g.pregrasp {
+                Some(pre) => &pre[&f.name],
+                None => &r.open_posture[&f.name],
+            };
+            let q = &g.joints[&f.name];
             for k in 1..64 {
                 let u = k as f64 / 64.0;
                 let at: Vec<f64> = open.iter().zip(q).map(|(a, b)| a + u * (b - a)).collect();
@@ -210,6 +215,61 @@ fn finger_candidates_with_a_blocked_closing_are_passed_over() {
         r.grasps.len(),
         all.grasps.len()
     );
+}
+
+/// Rowdy's fingers stand out flat beside the palm; where the palm touches
+/// the sphere the thumb's open posture is inside it, the thumb cannot move
+/// and the attempt used to be rejected ("thumb link 1 inside at the grasp").
+/// Such a finger now restarts at its opening limits when that posture is
+/// clear, and the grasp records it as its `pregrasp`.
+#[test]
+fn an_open_finger_inside_the_object_restarts_at_its_opening_limits() {
+    let hand = Hand::load(Path::new("hands/rowdy.ron"), None).unwrap();
+    let object = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    let settings = PlanSettings {
+        attempts: 16,
+        grasps: 16,
+        ..Default::default()
+    };
+    let off = PlanSettings {
+        open_inside: false,
+        ..settings.clone()
+    };
+    let before = planner(&hand, &object, off).run(2).unwrap();
+    let r = planner(&hand, &object, settings).run(2).unwrap();
+    assert!(before.inside_rejected > 0 && before.opened_inside.is_empty());
+    assert!(before.grasps.iter().all(|g| g.pregrasp.is_none()));
+    assert!(
+        r.inside_rejected < before.inside_rejected,
+        "{} inside, {} without opening",
+        r.inside_rejected,
+        before.inside_rejected
+    );
+    assert!(r.grasps.len() > before.grasps.len());
+    let opened: usize = r.opened_inside.values().sum();
+    assert!(opened > 0);
+    let target = Target::new(&object, &IDENTITY).unwrap();
+    let mut with_pregrasp = 0;
+    for g in &r.grasps {
+        let Some(pre) = &g.pregrasp else { continue };
+        with_pregrasp += 1;
+        let palm = *g.palm;
+        for f in &hand.fingers {
+            let q = &pre[&f.name];
+            if *q == r.open_posture[&f.name] {
+                continue;
+            }
+            // Each joint at the limit away from its profile's end.
+            for ((v, p), l) in q.iter().zip(&f.profiles).zip(f.limits()) {
+                assert_eq!(*v, if p.end >= p.start { l.0 } else { l.1 });
+            }
+            for (fr, geo) in f.frames(&palm, q).iter().zip(&f.links) {
+                let b = ConvexBody::from_geometry(geo);
+                assert!(b.is_empty() || !target.intersects(&b, &pose_of(fr)));
+            }
+        }
+    }
+    assert!(with_pregrasp > 0);
 }
 
 #[test]

@@ -151,7 +151,16 @@ pub fn synthesize_on(scene: &Scene, threads: usize) -> Result<Vec<StoredGrasp>, 
                         ),
                     ));
                 };
-                let (order, profiles) = (rep.order.clone(), rep.profiles.clone());
+                let (order, mut profiles) = (rep.order.clone(), rep.profiles.clone());
+                // A finger the planner restarted at its opening limits (its
+                // open posture was inside the object) closes from there.
+                if let Some(pre) = &g.pregrasp {
+                    for (f, ps) in hand.fingers.iter().zip(profiles.iter_mut()) {
+                        for (p, v) in ps.iter_mut().zip(&pre[&f.name]) {
+                            p.start = *v;
+                        }
+                    }
+                }
                 let g = g.clone();
                 (*g.palm, order, profiles, Some((g, rep)))
             }

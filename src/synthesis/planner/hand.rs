@@ -3,10 +3,10 @@
 //! and the decade tolerance scale, and the automatic open posture.
 
 use crate::collision::search::SearchOptions;
-use crate::collision::{ConvexBody, Environment, Obstacle};
+use crate::collision::{ConvexBody, Environment, Obstacle, Target};
 use crate::geom::{dot, norm, normalize, pose_of};
 use crate::model::hand::{Hand, JointProfile};
-use crate::model::kinematics::{origin, IDENTITY};
+use crate::model::kinematics::{origin, Mat4, IDENTITY};
 
 /// The palm-frame axis along which the hand grasps: of ±x, ±y, ±z the one
 /// closest to the direction from the palm's centre to the mean fingertip
@@ -189,24 +189,65 @@ pub fn scaled_search(f: f64) -> SearchOptions {
 pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
     let mut profiles: Vec<Vec<JointProfile>> =
         hand.fingers.iter().map(|f| f.profiles.clone()).collect();
-    let bodies: Vec<Vec<ConvexBody>> = hand
-        .fingers
-        .iter()
-        .map(crate::collision::search::finger_bodies)
-        .collect();
-    let palm = ConvexBody::from_geometry(&hand.palm);
-    let (_, leader) = crate::synthesis::followers(hand);
-    let root = |f: usize| leader[f].unwrap_or(f);
-    let overlaps = |profiles: &[Vec<JointProfile>], f: usize| -> bool {
+    let starts = StartCheck::new(hand);
+    let mut changed = Vec::new();
+    for f in 0..hand.fingers.len() {
+        if !starts.overlaps(&profiles, f) {
+            continue;
+        }
+        open_at_limits(hand, &mut profiles[f], f);
+        changed.push(f);
+    }
+    (profiles, changed)
+}
+
+/// Finger `f`'s profiles restarted at its opening limits: each joint at the
+/// limit away from its profile's end.
+fn open_at_limits(hand: &Hand, profiles: &mut [JointProfile], f: usize) {
+    for (p, l) in profiles.iter_mut().zip(hand.fingers[f].limits()) {
+        p.start = if p.end >= p.start { l.0 } else { l.1 };
+    }
+}
+
+/// The hand's collision bodies for testing start postures against each
+/// other (palm frame) and against the object.
+pub(super) struct StartCheck<'a> {
+    hand: &'a Hand,
+    bodies: Vec<Vec<ConvexBody>>,
+    palm: ConvexBody,
+    /// The finger each finger follows (cross-finger couplings).
+    leader: Vec<Option<usize>>,
+}
+
+impl<'a> StartCheck<'a> {
+    pub(super) fn new(hand: &'a Hand) -> Self {
+        StartCheck {
+            hand,
+            bodies: hand
+                .fingers
+                .iter()
+                .map(crate::collision::search::finger_bodies)
+                .collect(),
+            palm: ConvexBody::from_geometry(&hand.palm),
+            leader: crate::synthesis::followers(hand).1,
+        }
+    }
+
+    /// Whether finger `f` at its profile starts overlaps the palm (rows
+    /// attached to it excepted) or another finger at its starts (fingers of
+    /// one coupled mechanism excepted).
+    fn overlaps(&self, profiles: &[Vec<JointProfile>], f: usize) -> bool {
+        let hand = self.hand;
+        let root = |f: usize| self.leader[f].unwrap_or(f);
         let mut palm_env = Environment::default();
-        palm_env.push(pose_of(&IDENTITY), palm.clone());
+        palm_env.push(pose_of(&IDENTITY), self.palm.clone());
         let mut others = Environment::default();
         for (g, fin) in hand.fingers.iter().enumerate() {
             if g == f || root(g) == root(f) {
                 continue;
             }
             let q: Vec<f64> = profiles[g].iter().map(|p| p.start).collect();
-            for (b, fr) in bodies[g].iter().zip(fin.frames(&IDENTITY, &q)) {
+            for (b, fr) in self.bodies[g].iter().zip(fin.frames(&IDENTITY, &q)) {
                 others.push(pose_of(&fr), b.clone());
             }
         }
@@ -214,7 +255,7 @@ pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
         let q: Vec<f64> = profiles[f].iter().map(|p| p.start).collect();
         fin.frames(&IDENTITY, &q)
             .iter()
-            .zip(&bodies[f])
+            .zip(&self.bodies[f])
             .enumerate()
             .any(|(k, (fr, b))| {
                 let p = pose_of(fr);
@@ -222,16 +263,53 @@ pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
                     && ((k >= fin.palm_rows && palm_env.intersects(b, &p))
                         || others.intersects(b, &p))
             })
-    };
-    let mut changed = Vec::new();
-    for f in 0..hand.fingers.len() {
-        if !overlaps(&profiles, f) {
-            continue;
-        }
-        for (p, l) in profiles[f].iter_mut().zip(hand.fingers[f].limits()) {
-            p.start = if p.end >= p.start { l.0 } else { l.1 };
-        }
-        changed.push(f);
     }
-    (profiles, changed)
+
+    /// Whether a link of finger `f` at its profile starts overlaps the
+    /// object (`target`, object frame) with the palm at `palm`.
+    fn inside(
+        &self,
+        profiles: &[Vec<JointProfile>],
+        f: usize,
+        palm: &Mat4,
+        target: &Target,
+    ) -> bool {
+        let q: Vec<f64> = profiles[f].iter().map(|p| p.start).collect();
+        self.hand.fingers[f]
+            .frames(palm, &q)
+            .iter()
+            .zip(&self.bodies[f])
+            .any(|(fr, b)| !b.is_empty() && target.intersects(b, &pose_of(fr)))
+    }
+
+    /// One attempt's open posture: each finger (not one that follows
+    /// another) whose start posture at the placed `palm` overlaps the object
+    /// — it could not move, and left there it is inside the object at the
+    /// grasp — restarted at its opening limits where that posture is clear
+    /// of the object, the palm and the other fingers. Returns the fingers
+    /// changed; the grasp then closes from this posture (`pregrasp`).
+    pub(super) fn open_clear_of(
+        &self,
+        profiles: &mut [Vec<JointProfile>],
+        palm: &Mat4,
+        target: &Target,
+    ) -> Vec<usize> {
+        let mut changed = Vec::new();
+        for f in 0..self.hand.fingers.len() {
+            if self.leader[f].is_some() || !self.inside(profiles, f, palm, target) {
+                continue;
+            }
+            let before = profiles[f].clone();
+            open_at_limits(self.hand, &mut profiles[f], f);
+            if profiles[f] == before
+                || self.inside(profiles, f, palm, target)
+                || self.overlaps(profiles, f)
+            {
+                profiles[f] = before;
+                continue;
+            }
+            changed.push(f);
+        }
+        changed
+    }
 }

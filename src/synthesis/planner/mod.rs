@@ -189,6 +189,12 @@ struct Attempt {
     /// A link (of a used or an unused finger) inside the object or an
     /// obstacle at the final posture: `"FINGER link L"`.
     inside: Option<String>,
+    /// The posture this attempt's fingers started from, per finger, when it
+    /// is not the hand file's (`Grasp::pregrasp`).
+    pregrasp: Option<BTreeMap<String, Vec<f64>>>,
+    /// Fingers restarted at their opening limits because their open
+    /// posture was inside the object at this palm.
+    opened: Vec<usize>,
     palm: Option<Mat4>,
     result: Option<GraspResult>,
     time_s: f64,
@@ -214,6 +220,7 @@ struct Admitted {
     closing_hits: BTreeMap<String, usize>,
     first_grasp_s: Option<f64>,
     closing_blocked_candidates: u64,
+    opened: BTreeMap<usize, usize>,
 }
 
 /// The admission stage: an attempt is admitted when its palm was placed, it
@@ -228,6 +235,9 @@ fn admit(attempts: &[Attempt], clear_closing: bool) -> Admitted {
             continue;
         };
         a.closing_blocked_candidates += r.stages.iter().map(|s| s.closing_blocked).sum::<u64>();
+        for &f in &at.opened {
+            *a.opened.entry(f).or_insert(0) += 1;
+        }
         let Some(last) = r.stages.last() else {
             continue;
         };
@@ -367,6 +377,8 @@ impl Planner<'_> {
     ) -> Result<Attempts, PlanError> {
         let set = &self.settings;
         let palm_body = ConvexBody::from_geometry(&self.hand.palm);
+        let starts = hand::StartCheck::new(self.hand);
+        let file_starts = self.hand.profile_starts();
         let stopped = AtomicBool::new(false);
         let go_on = || match set.time_budget_s {
             Some(b) if t0.elapsed().as_secs_f64() >= b => {
@@ -397,6 +409,23 @@ impl Planner<'_> {
                 f: prep.f,
             };
             let palm = placement.palm(&approach);
+            let mut profiles = prep.profiles.clone();
+            let opened = match (&palm, set.open_inside) {
+                (Some(p), true) => starts.open_clear_of(&mut profiles, p, target),
+                _ => Vec::new(),
+            };
+            let now: Vec<Vec<f64>> = profiles
+                .iter()
+                .map(|ps| ps.iter().map(|p| p.start).collect())
+                .collect();
+            let pregrasp = (now != file_starts).then(|| {
+                self.hand
+                    .fingers
+                    .iter()
+                    .zip(now)
+                    .map(|(f, q)| (f.name.clone(), q))
+                    .collect()
+            });
             let result = match palm {
                 None => None,
                 Some(palm) => {
@@ -406,7 +435,7 @@ impl Planner<'_> {
                         object_pose: IDENTITY,
                         palm,
                         order: prep.order.clone(),
-                        profiles: prep.profiles.clone(),
+                        profiles,
                         spec: self.spec,
                         mu: self.mu,
                         torque_scale: self.torque_scale,
@@ -426,6 +455,8 @@ impl Planner<'_> {
             };
             Ok(Attempt {
                 inside,
+                pregrasp,
+                opened,
                 palm,
                 result,
                 time_s: ta.elapsed().as_secs_f64(),
@@ -497,6 +528,7 @@ impl Planner<'_> {
                     epsilon: Some(eps),
                     time_s: Some(a.time_s),
                     approach: Some(a.approach.clone()),
+                    pregrasp: a.pregrasp.clone(),
                     ..Grasp::from_result(hand, palm, r, self.spec, self.mu)
                 }
             })
@@ -517,6 +549,11 @@ impl Planner<'_> {
             unplaced_attempts: admitted.unplaced,
             closing_rejected: admitted.closing_rejected,
             closing_blocked_candidates: admitted.closing_blocked_candidates,
+            opened_inside: admitted
+                .opened
+                .iter()
+                .map(|(&f, &n)| (hand.fingers[f].name.clone(), n))
+                .collect(),
             inside_rejected: admitted.inside_rejected,
             closing_hits: admitted.closing_hits,
             first_grasp_s: admitted.first_grasp_s,

@@ -39,6 +39,10 @@ pub struct PlanReport {
     /// the open posture) hits the object, the palm or an obstacle; the
     /// selection then chose among the rest (docs/plan.md).
     pub closing_blocked_candidates: u64,
+    /// Per finger, the attempts (with a placed palm) that restarted it at
+    /// its opening limits because its open posture was inside the object
+    /// (`PlanSettings::open_inside`; those grasps carry `pregrasp`).
+    pub opened_inside: BTreeMap<String, usize>,
     /// Force-closure attempts dropped because a link — often of a finger the
     /// grasp does not use, left at its open posture — is inside the object
     /// or an obstacle at the grasp.

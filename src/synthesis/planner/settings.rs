@@ -30,6 +30,12 @@ pub struct PlanSettings {
     /// Keep only grasps whose closing motion (joints interpolated from the
     /// open posture) stays clear of the object and obstacles.
     pub clear_closing: bool,
+    /// Restart a finger whose open posture is inside the object at a placed
+    /// palm at its opening limits (each joint at the limit away from its
+    /// profile's end) when that posture is clear: left inside, the finger
+    /// cannot move and the attempt is rejected; the grasp then records the
+    /// posture its closing starts from (`pregrasp`).
+    pub open_inside: bool,
     /// Run stage 2 (improve ε) after force closure.
     pub improve: bool,
     /// Steps of every joint profile (default: the hand's). The search makes
@@ -73,6 +79,7 @@ impl Default for PlanSettings {
             min_distance: None,
             min_angle_deg: 15.0,
             clear_closing: true,
+            open_inside: true,
             improve: true,
             steps: None,
             approach_cone: None,
