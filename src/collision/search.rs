@@ -62,6 +62,9 @@ pub struct SearchStats {
     pub candidates: u64,
     /// Sweeps that stopped at their iteration cap (counted as collision free).
     pub unconverged: u64,
+    /// Joint subtrees skipped because none of their links can reach the
+    /// object from where the joint stands.
+    pub pruned: u64,
 }
 
 /// Search settings.
@@ -134,6 +137,10 @@ struct Search<'a> {
     free: Environment,
     opts: &'a SearchOptions,
     act: Vec<usize>,
+    /// Per actuated joint `j`, a bound on how far any point of the links
+    /// from row `act[j]` on can be from that joint's axis point, for any
+    /// joint values ([`subtree_reach`]).
+    reach: Vec<f64>,
     out: Vec<Candidate>,
     stats: SearchStats,
 }
@@ -147,6 +154,14 @@ impl Search<'_> {
         let (start, end) = (self.profiles[j].start, self.profiles[j].end);
         let frames = self.finger.frames(self.palm, q);
         let (point, axis) = self.finger.chain.joint_axis(self.palm, q, ji);
+        // Candidates come only from sweeps that touch the object: when no
+        // link this joint and the later ones move can reach it, whatever
+        // their values, the whole subtree of sweeps is skipped (the same
+        // candidates, fewer sweeps).
+        if self.out_of_reach(j, point) {
+            self.stats.pruned += 1;
+            return;
+        }
         // The link group: up to the next actuated joint whose axis point differs.
         let group_end = self.group_end(j, q);
         let moving: Vec<(&ConvexBody, _)> = (ji..group_end)
@@ -226,6 +241,24 @@ impl Search<'_> {
 }
 
 impl Search<'_> {
+    /// Whether the object lies beyond the reach of joint `j`'s subtree from
+    /// its axis point `point` (world): the point's distance to the mesh
+    /// exceeds the bound by more than the contact distance.
+    fn out_of_reach(&self, j: usize, point: [f64; 3]) -> bool {
+        use parry3d_f64::query::PointQuery;
+        let r = self.reach[j] + self.opts.contact_distance + self.opts.sweep.touch;
+        if !r.is_finite() {
+            return false;
+        }
+        let p = crate::geom::v3(point);
+        let t = self.target;
+        if (p - crate::geom::v3(t.center)).length() - t.radius > r {
+            return true;
+        }
+        let proj = t.shape.project_point(&t.pose, p, false);
+        (proj.point - p).length() > r
+    }
+
     /// The rows of the group `ji..group_end` when some of them follow `ji`
     /// through a coupling (mimic) and every joint that moves with it is
     /// revolute: `(row, bound on the rate of its joint per unit of the leader's over the leader's limits)` for the
@@ -377,6 +410,11 @@ pub fn recursive_ccd_search(
     opts: &SearchOptions,
 ) -> (Vec<Candidate>, SearchStats) {
     let act = finger.chain.actuated();
+    let start: Vec<f64> = profiles.iter().map(|p| p.start).collect();
+    let reach = act
+        .iter()
+        .map(|&i| subtree_reach(finger, bodies, palm, &start, i))
+        .collect();
     let mut s = Search {
         finger,
         bodies,
@@ -391,6 +429,7 @@ pub fn recursive_ccd_search(
         },
         opts,
         act,
+        reach,
         out: Vec::new(),
         stats: SearchStats::default(),
     };
@@ -402,11 +441,104 @@ pub fn recursive_ccd_search(
     (s.out, s.stats)
 }
 
+/// A bound on the distance from row `i`'s joint axis point to any point of
+/// the links from row `i` on, for any joint values: the longest chain from
+/// that point through the later rows' axis points to a link's bounding
+/// sphere. Every piece of the chain is rigid (an axis point is fixed in the
+/// frames on both sides of its joint, a link in its own frame), so the
+/// lengths measured at `q` hold everywhere; a prismatic row changes them
+/// (infinite: no bound).
+fn subtree_reach(finger: &Finger, bodies: &[ConvexBody], palm: &Mat4, q: &[f64], i: usize) -> f64 {
+    let chain = &finger.chain;
+    if chain.joints[i..]
+        .iter()
+        .any(|j| j.kind == JointKind::Prismatic)
+    {
+        return f64::INFINITY;
+    }
+    let frames = finger.frames(palm, q);
+    let mut reach: f64 = 0.0;
+    let mut along = 0.0;
+    let mut prev = chain.joint_axis(palm, q, i).0;
+    for k in i..bodies.len() {
+        let p = chain.joint_axis(palm, q, k).0;
+        along += norm(sub(p, prev));
+        prev = p;
+        let b = &bodies[k];
+        if b.is_empty() {
+            continue;
+        }
+        let c = crate::geom::a3(b.world_center(&pose_of(&frames[k])));
+        reach = reach.max(along + norm(sub(c, p)) + b.radius);
+    }
+    reach
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::hand::Hand;
     use std::path::Path;
+
+    #[test]
+    fn a_subtree_reach_bounds_its_links_at_any_joint_values() {
+        let palm = crate::model::kinematics::IDENTITY;
+        let mut rng = crate::util::SplitMix64::new(7);
+        let mut checked = 0;
+        for file in [
+            "hands/rowdy.ron",
+            "hands/prototype1.ron",
+            "hands/three_finger.ron",
+            "hands/robot16/robot16.xml",
+        ] {
+            let hand = Hand::load(Path::new(file), Some(Path::new("hands/robot16"))).unwrap();
+            for f in &hand.fingers {
+                let bodies = finger_bodies(f);
+                let act = f.chain.actuated();
+                let start: Vec<f64> = f.profiles.iter().map(|p| p.start).collect();
+                for (j, &ji) in act.iter().enumerate() {
+                    let reach = subtree_reach(f, &bodies, &palm, &start, ji);
+                    assert!(reach.is_finite() && reach > 0.0, "{file} {}", f.name);
+                    let mut farthest: f64 = 0.0;
+                    for _ in 0..200 {
+                        // Any values within the limits (the earlier joints too:
+                        // the bound is about the subtree's own geometry).
+                        let q: Vec<f64> = act
+                            .iter()
+                            .map(|&k| {
+                                let (lo, hi) = f.chain.joints[k].limits;
+                                lo + (hi - lo) * rng.next_f64()
+                            })
+                            .collect();
+                        let p = f.chain.joint_axis(&palm, &q, ji).0;
+                        let frames = f.frames(&palm, &q);
+                        for k in ji..bodies.len() {
+                            let b = &bodies[k];
+                            if b.is_empty() {
+                                continue;
+                            }
+                            let c = crate::geom::a3(b.world_center(&pose_of(&frames[k])));
+                            let d = norm(sub(c, p)) + b.radius;
+                            assert!(
+                                d <= reach * (1.0 + 1e-9),
+                                "{file} {} joint {j}: link {k} at {d} > {reach}",
+                                f.name
+                            );
+                            farthest = farthest.max(d);
+                        }
+                    }
+                    // Not a vacuous bound: a chain that straightens reaches most of it.
+                    assert!(
+                        farthest > 0.5 * reach,
+                        "{file} {} joint {j}: {farthest} of {reach}",
+                        f.name
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 40, "{checked}");
+    }
 
     #[test]
     fn the_coupled_speed_bound_holds_along_the_motion() {
