@@ -928,6 +928,57 @@ fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
     assert!(alone["grasps"][0].get("robustness").is_none());
 }
 
+/// The plan file re-validates to the planner's own verdicts, grasp by
+/// grasp: physics in the loop validates the palm as written (`{xyz, rpy}`
+/// rebuilt), not the planner's matrix, which differs in the last bit. With
+/// the planner's matrix, 2 of Rowdy's 21 rook grasps that held in the loop
+/// failed the −z push when the file was validated.
+#[test]
+fn a_plan_file_revalidates_to_the_planners_verdicts() {
+    let d = tmp("revalidate");
+    let out = d.join("p.json");
+    let args = ["--hand", "hands/rowdy.ron", "--object", "objects/rook.stl"];
+    let mut a = vec!["plan"];
+    a.extend_from_slice(&args);
+    a.extend_from_slice(&[
+        "--attempts",
+        "64",
+        "--grasps",
+        "64",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    let (code, stdout, err) = simrun(&a);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let n = r["grasps"].as_array().unwrap().len();
+    assert!(n >= 15, "{n} grasps held");
+    let vout = d.join("v.json");
+    let mut v = vec!["validate"];
+    v.extend_from_slice(&args);
+    v.extend_from_slice(&[
+        "--grasps",
+        out.to_str().unwrap(),
+        "--json",
+        vout.to_str().unwrap(),
+    ]);
+    let (code, _, verr) = simrun(&v);
+    assert_eq!(code, 0, "{verr}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&vout).unwrap()).unwrap();
+    let failed: Vec<usize> = v["grasps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| g["success"] != true)
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "ranks {failed:?} of {n} fail when the file is validated"
+    );
+}
+
 #[test]
 fn a_given_palm_axis_is_the_approach_axis() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

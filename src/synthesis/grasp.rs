@@ -64,6 +64,18 @@ impl PalmPose {
         PalmPose { m, read_as: None }
     }
 
+    /// The pose `m` as it is written: the matrix rebuilt from `m`'s
+    /// `{xyz, rpy}`, so that a reader of the file gets this very matrix
+    /// (roll-pitch-yaw → matrix is not exact in the last bit, and physics
+    /// can turn a last-bit difference into another verdict).
+    pub fn as_written(m: Mat4) -> Self {
+        let p = Pose::from_matrix(&m);
+        PalmPose {
+            m: p.matrix(),
+            read_as: Some(p),
+        }
+    }
+
     /// The 4×4 matrix.
     pub fn matrix(&self) -> Mat4 {
         self.m

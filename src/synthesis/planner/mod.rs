@@ -529,6 +529,9 @@ impl Planner<'_> {
                     time_s: Some(a.time_s),
                     approach: Some(a.approach.clone()),
                     pregrasp: a.pregrasp.clone(),
+                    // The palm as the file gives it to `simrun validate`:
+                    // physics in the loop then validates the written grasp.
+                    palm: crate::synthesis::PalmPose::as_written(palm),
                     ..Grasp::from_result(hand, palm, r, self.spec, self.mu)
                 }
             })
