@@ -15,6 +15,23 @@ use grasplab::synthesis::planner::{self, PlanSettings, Planner};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
+/// The first link of finger `f` at joint values `q` (palm at `palm`, object
+/// frame) that overlaps the object, if any.
+fn link_in_object(
+    f: &grasplab::model::hand::Finger,
+    palm: &grasplab::model::kinematics::Mat4,
+    q: &[f64],
+    target: &Target,
+) -> Option<usize> {
+    f.frames(palm, q)
+        .iter()
+        .zip(&f.links)
+        .position(|(fr, geo)| {
+            let b = ConvexBody::from_geometry(geo);
+            !b.is_empty() && target.intersects(&b, &pose_of(fr))
+        })
+}
+
 fn tmp(name: &str) -> PathBuf {
     common::fresh_dir(&format!("plan-{name}"))
 }
@@ -135,16 +152,12 @@ fn no_link_of_a_planned_grasp_is_inside_the_object() {
         let pb = ConvexBody::from_geometry(&hand.palm);
         assert!(!target.intersects(&pb, &pose_of(&palm)), "palm inside");
         for f in &hand.fingers {
-            let q = &g.joints[&f.name];
-            for (k, (fr, l)) in f.frames(&palm, q).iter().zip(&f.links).enumerate() {
-                let b = ConvexBody::from_geometry(l);
-                assert!(
-                    b.is_empty() || !target.intersects(&b, &pose_of(fr)),
-                    "rank {:?}: {} link {k} inside the object",
-                    g.rank,
-                    f.name
-                );
-            }
+            let k = link_in_object(f, &palm, &g.joints[&f.name], &target);
+            assert_eq!(
+                k, None,
+                "rank {:?}: {} link inside the object",
+                g.rank, f.name
+            );
         }
     }
 }
@@ -184,15 +197,12 @@ fn finger_candidates_with_a_blocked_closing_are_passed_over() {
             for k in 1..64 {
                 let u = k as f64 / 64.0;
                 let at: Vec<f64> = open.iter().zip(q).map(|(a, b)| a + u * (b - a)).collect();
-                for (l, (fr, geo)) in f.frames(&palm, &at).iter().zip(&f.links).enumerate() {
-                    let b = ConvexBody::from_geometry(geo);
-                    assert!(
-                        b.is_empty() || !target.intersects(&b, &pose_of(fr)),
-                        "rank {:?}: {} link {l} hits the object at {u} of its closing",
-                        g.rank,
-                        f.name
-                    );
-                }
+                let l = link_in_object(f, &palm, &at, &target);
+                assert_eq!(
+                    l, None,
+                    "rank {:?}: {} link hits the object at {u} of its closing",
+                    g.rank, f.name
+                );
             }
         }
     }
@@ -263,10 +273,7 @@ fn an_open_finger_inside_the_object_restarts_at_its_opening_limits() {
             for ((v, p), l) in q.iter().zip(&f.profiles).zip(f.limits()) {
                 assert_eq!(*v, if p.end >= p.start { l.0 } else { l.1 });
             }
-            for (fr, geo) in f.frames(&palm, q).iter().zip(&f.links) {
-                let b = ConvexBody::from_geometry(geo);
-                assert!(b.is_empty() || !target.intersects(&b, &pose_of(fr)));
-            }
+            assert_eq!(link_in_object(f, &palm, q, &target), None, "{}", f.name);
         }
     }
     assert!(with_pregrasp > 0);

@@ -265,6 +265,22 @@ impl<'a> StartCheck<'a> {
             })
     }
 
+    /// The first link of finger `f` at joint values `q` (palm at `palm`)
+    /// for which `hits` holds, links without geometry skipped.
+    pub(super) fn first_link(
+        &self,
+        f: usize,
+        palm: &Mat4,
+        q: &[f64],
+        hits: impl Fn(&ConvexBody, &parry3d_f64::math::Pose) -> bool,
+    ) -> Option<usize> {
+        self.hand.fingers[f]
+            .frames(palm, q)
+            .iter()
+            .zip(&self.bodies[f])
+            .position(|(fr, b)| !b.is_empty() && hits(b, &pose_of(fr)))
+    }
+
     /// Whether a link of finger `f` at its profile starts overlaps the
     /// object (`target`, object frame) with the palm at `palm`.
     fn inside(
@@ -275,11 +291,8 @@ impl<'a> StartCheck<'a> {
         target: &Target,
     ) -> bool {
         let q: Vec<f64> = profiles[f].iter().map(|p| p.start).collect();
-        self.hand.fingers[f]
-            .frames(palm, &q)
-            .iter()
-            .zip(&self.bodies[f])
-            .any(|(fr, b)| !b.is_empty() && target.intersects(b, &pose_of(fr)))
+        self.first_link(f, palm, &q, |b, p| target.intersects(b, p))
+            .is_some()
     }
 
     /// One attempt's open posture: each finger (not one that follows

@@ -449,7 +449,7 @@ impl Planner<'_> {
             };
             let inside = match (&result, palm) {
                 (Some(r), Some(palm)) => {
-                    self.link_inside(target, obstacles, &palm, &r.final_joints)
+                    self.link_inside(&starts, target, obstacles, &palm, &r.final_joints)
                 }
                 _ => None,
             };
@@ -476,31 +476,19 @@ impl Planner<'_> {
     /// their open posture unchecked).
     fn link_inside(
         &self,
+        starts: &hand::StartCheck,
         target: &Target,
         obstacles: &Environment,
         palm: &Mat4,
         joints: &[Vec<f64>],
     ) -> Option<String> {
-        for (f, fin) in self.hand.fingers.iter().enumerate() {
-            for (k, (fr, l)) in fin
-                .frames(palm, &joints[f])
-                .iter()
-                .zip(&fin.links)
-                .enumerate()
-            {
-                let b = ConvexBody::from_geometry(l);
-                if b.is_empty() {
-                    continue;
-                }
-                let p = pose_of(fr);
-                if target.intersects(&b, &p)
-                    || (!obstacles.is_empty() && obstacles.intersects(&b, &p))
-                {
-                    return Some(format!("{} link {k}", fin.name));
-                }
-            }
-        }
-        None
+        self.hand.fingers.iter().enumerate().find_map(|(f, fin)| {
+            starts
+                .first_link(f, palm, &joints[f], |b, p| {
+                    target.intersects(b, p) || (!obstacles.is_empty() && obstacles.intersects(b, p))
+                })
+                .map(|k| format!("{} link {k}", fin.name))
+        })
     }
 
     /// report: the last stage, with the kept attempts `(index, ε)` as
