@@ -206,3 +206,77 @@ fn a_fork_steps_bit_identically_to_its_original() {
     }
     assert!(w.pose(ids[2])[2][3] < 13.0, "the top rook fell");
 }
+
+/// The validation holds the proxy within the squeeze as well as 1 % of the
+/// object's size: the 22 cm rabbit's 1 % (2.2 mm) is cut to the 1 mm
+/// squeeze, the proxy built is within it and the report says so; with the
+/// cap off the bound is 1 % again and the proxy lies farther off than the
+/// squeeze. The outcome: the Three Finger hand's planned rabbit grasps that
+/// hold on the exact mesh hold on the capped proxy, where the uncapped one
+/// (fingers pressing 1 mm into a surface up to 2 mm away) drops them.
+#[test]
+fn the_proxy_stays_within_the_squeeze() {
+    use grasplab::synthesis::planner::{PlanSettings, Planner};
+    use grasplab::validate::{validate_all, Protocol, Validator};
+    let hand =
+        grasplab::model::hand::Hand::load(Path::new("hands/three_finger.ron"), None).unwrap();
+    let rabbit = TriMesh::load(Path::new("objects/rabbit.stl"), 1.0).unwrap();
+    let size = grasplab::physics::proxy::size_of(&rabbit);
+    assert!(size > 20.0, "{size}");
+    // Centimetres: the 1 mm squeeze is 0.1 units.
+    let capped = Validator::new(&hand, &rabbit);
+    let p = &capped.proxy;
+    assert_eq!(p.kind, ProxyKind::Mesh, "{p:?}");
+    assert!((p.bound - 0.1).abs() < 1e-12, "{}", p.bound);
+    assert!(p.deviation <= p.bound, "{} > {}", p.deviation, p.bound);
+    let report = grasplab::validate::proxy_report(p, 100.0);
+    assert!(
+        (report["bound"].as_f64().unwrap() - 0.001).abs() < 1e-12,
+        "{report}"
+    );
+    let open = Validator::new(&hand, &rabbit).protocol(Protocol {
+        proxy_squeeze_fraction: 0.0,
+        ..Default::default()
+    });
+    let q = &open.proxy;
+    assert!(
+        (q.bound - 0.01 * size).abs() < 1e-9,
+        "{} vs {size}",
+        q.bound
+    );
+    assert!(q.deviation > 0.1, "{q:?}");
+    let exact = Validator::new(&hand, &rabbit).protocol(Protocol {
+        exact_geometry: true,
+        ..Default::default()
+    });
+
+    let plan = Planner::new(&hand, &rabbit)
+        .settings(PlanSettings {
+            attempts: 64,
+            grasps: 64,
+            ..Default::default()
+        })
+        .run(2)
+        .unwrap();
+    let grasps = plan.grasps;
+    assert!(grasps.len() >= 10, "{} grasps", grasps.len());
+    let held = |v: &Validator| -> Vec<bool> {
+        validate_all(v, &grasps, 2)
+            .iter()
+            .map(|o| o.success)
+            .collect()
+    };
+    let (on_exact, on_capped, on_open) = (held(&exact), held(&capped), held(&open));
+    let count = |h: &[bool]| h.iter().filter(|&&x| x).count();
+    let both = on_exact
+        .iter()
+        .zip(&on_capped)
+        .filter(|(a, b)| **a && **b)
+        .count();
+    assert!(count(&on_exact) >= 3, "exact {on_exact:?}");
+    assert!(both >= 3, "exact {on_exact:?} capped {on_capped:?}");
+    assert!(
+        count(&on_open) < both,
+        "uncapped {on_open:?} capped {on_capped:?}"
+    );
+}

@@ -27,8 +27,10 @@
 //! - **exact**: the triangle mesh itself (the `--exact` switch, a mesh that
 //!   cannot be simplified within the bound).
 //!
-//! Lengths in the mesh's units (scene units); the bound is `tolerance` × the
-//! object's size (the largest side of its axis-aligned bounding box).
+//! Lengths in the mesh's units (scene units); the bound is given
+//! ([`Proxy::within`]) or `tolerance` × the object's size (the largest side
+//! of its axis-aligned bounding box, [`Proxy::of`]); the validation holds it
+//! within the squeeze too ([`crate::validate::Protocol::proxy_bound`]).
 //! Mass properties are not the proxy's: the object keeps its convex hull's
 //! (see [`World::add_trimesh`](super::World::add_trimesh)), whatever stands
 //! in for its surface.
@@ -93,6 +95,13 @@ impl Proxy {
     /// The exact mesh, for `reason`.
     pub fn exact(mesh: &TriMesh, tolerance: f64, reason: &str) -> Proxy {
         let size = size_of(mesh);
+        Proxy::exact_within(mesh, tolerance * size, reason)
+    }
+
+    /// The exact mesh, for `reason`, with `bound` (the mesh's units) as the
+    /// bound a proxy would have had to meet.
+    pub fn exact_within(mesh: &TriMesh, bound: f64, reason: &str) -> Proxy {
+        let size = size_of(mesh);
         Proxy {
             kind: ProxyKind::Exact,
             pieces: Vec::new(),
@@ -101,7 +110,7 @@ impl Proxy {
             triangles: 0,
             mesh: None,
             deviation: 0.0,
-            bound: tolerance * size,
+            bound,
             size,
             reason: Some(reason.to_string()),
         }
@@ -110,13 +119,18 @@ impl Proxy {
     /// The proxy of `mesh` within `tolerance` × its size (see the module
     /// documentation for the kinds and how each deviation is known).
     pub fn of(mesh: &TriMesh, tolerance: f64) -> Proxy {
+        Proxy::within(mesh, tolerance * size_of(mesh))
+    }
+
+    /// The proxy of `mesh` within `bound` (the mesh's units; see the module
+    /// documentation for the kinds and how each deviation is known).
+    pub fn within(mesh: &TriMesh, bound: f64) -> Proxy {
         let size = size_of(mesh);
-        let bound = tolerance * size;
         if mesh.vertices.len() < 4 || !(bound > 0.0) {
-            return Proxy::exact(mesh, tolerance, "too few vertices or no size");
+            return Proxy::exact_within(mesh, bound, "too few vertices or no size");
         }
         let Some(surface) = parry_mesh(mesh) else {
-            return Proxy::exact(mesh, tolerance, "parry refused the mesh");
+            return Proxy::exact_within(mesh, bound, "parry refused the mesh");
         };
         let done = |kind, pieces: Vec<ConvexPiece>, deviation| {
             let vertices = pieces
@@ -167,7 +181,7 @@ impl Proxy {
                 };
                 return done(ProxyKind::Hull, vec![piece], dev);
             }
-            return Proxy::exact(mesh, tolerance, "the hull could not be simplified");
+            return Proxy::exact_within(mesh, bound, "the hull could not be simplified");
         }
         let mut target = bound;
         let mut last = f64::INFINITY;
@@ -193,9 +207,9 @@ impl Proxy {
             last = dev;
             target *= 0.5;
         }
-        Proxy::exact(
+        Proxy::exact_within(
             mesh,
-            tolerance,
+            bound,
             &format!("the simplified mesh deviates {last:.4} (> bound {bound:.4}) from the mesh"),
         )
     }

@@ -90,7 +90,8 @@ pub struct Validator<'a> {
     /// states runs every direction to the end of its push (no early verdict).
     pub states_every: usize,
     /// What stands in for the object's surface in the simulation (from the
-    /// protocol's `exact_geometry` and `proxy_tolerance`; set with it).
+    /// protocol's `exact_geometry`, `proxy_tolerance` and
+    /// `proxy_squeeze_fraction`; set with it).
     pub proxy: Proxy,
     /// The object's colliders, built on first use and shared by every world.
     shapes: ObjectShapes,
@@ -115,7 +116,7 @@ impl<'a> Validator<'a> {
             drive: Drive::Kinematic,
             frames_per_test: 0,
             states_every: 0,
-            proxy: proxy_for(object, &Protocol::default()),
+            proxy: proxy_for(object, &Protocol::default().for_hand_unit(hand.length_unit)),
             shapes: ObjectShapes::default(),
         }
     }
@@ -124,10 +125,11 @@ impl<'a> Validator<'a> {
     /// a `length_unit` left out is the hand's ([`Hand::length_unit`]).
     pub fn protocol(mut self, p: Protocol) -> Self {
         let p = p.for_hand_unit(self.hand.length_unit);
-        if (p.exact_geometry, p.proxy_tolerance, p.proxy_min_triangles)
+        let size = crate::physics::proxy::size_of(self.object);
+        if (p.exact_geometry, p.proxy_bound(size), p.proxy_min_triangles)
             != (
                 self.protocol.exact_geometry,
-                self.protocol.proxy_tolerance,
+                self.protocol.proxy_bound(size),
                 self.protocol.proxy_min_triangles,
             )
         {
@@ -370,12 +372,13 @@ pub fn proxy_report(px: &Proxy, length_unit: f64) -> serde_json::Value {
 
 /// The object's physics proxy under protocol `p`.
 fn proxy_for(object: &TriMesh, p: &Protocol) -> Proxy {
+    let bound = p.proxy_bound(crate::physics::proxy::size_of(object));
     if p.exact_geometry {
-        Proxy::exact(object, p.proxy_tolerance, "exact geometry asked for")
+        Proxy::exact_within(object, bound, "exact geometry asked for")
     } else if object.triangles.len() < p.proxy_min_triangles {
-        Proxy::exact(
+        Proxy::exact_within(
             object,
-            p.proxy_tolerance,
+            bound,
             &format!(
                 "{} triangles, fewer than proxy_min_triangles ({}): the mesh is as cheap",
                 object.triangles.len(),
@@ -383,7 +386,7 @@ fn proxy_for(object: &TriMesh, p: &Protocol) -> Proxy {
             ),
         )
     } else {
-        Proxy::of(object, p.proxy_tolerance)
+        Proxy::within(object, bound)
     }
 }
 

@@ -96,6 +96,13 @@ pub struct Protocol {
     /// The proxy may deviate from the mesh by this fraction of the object's
     /// size (the largest side of its bounding box); over it, the mesh itself.
     pub proxy_tolerance: f64,
+    /// The proxy's deviation is also held within this fraction of `squeeze`
+    /// (0: no such cap): a finger pressed `squeeze` into a bulge of the mesh
+    /// must still touch the proxy (measured: the 22 cm rabbit's 1 % proxy,
+    /// 2.0 mm off, held none of 15 Three Finger grasps of which the mesh
+    /// holds 4; held to the 1 mm squeeze, 0.9 mm off, the same 4 —
+    /// BENCHMARKS.md).
+    pub proxy_squeeze_fraction: f64,
     /// Meshes with fewer triangles are simulated as they are: their contacts
     /// cost little, and a proxy would only change them (measured: a 12-
     /// triangle box as its 8-vertex hull let actuated pads press 18 % over
@@ -155,6 +162,7 @@ impl Default for Protocol {
             rest_fraction: 0.5,
             exact_geometry: false,
             proxy_tolerance: 0.01,
+            proxy_squeeze_fraction: 1.0,
             proxy_min_triangles: 256,
             recycle_distance: 0.0001,
             noise_trials: 0,
@@ -176,6 +184,20 @@ impl Protocol {
     pub fn for_hand_unit(mut self, hand_unit: f64) -> Self {
         self.length_unit.get_or_insert(hand_unit);
         self
+    }
+
+    /// The largest deviation the object's physics proxy may have, in the
+    /// protocol's length units: `proxy_tolerance` × `size` (the object's
+    /// largest bounding-box side, length units), held within
+    /// `proxy_squeeze_fraction` × `squeeze` where that is set and > 0.
+    pub fn proxy_bound(&self, size: f64) -> f64 {
+        let b = self.proxy_tolerance * size;
+        let cap = self.proxy_squeeze_fraction * self.squeeze * self.unit();
+        if cap > 0.0 {
+            b.min(cap)
+        } else {
+            b
+        }
     }
 
     /// The protocol's actuator settings (masses in kg: densities are kg/m³).
@@ -228,6 +250,7 @@ impl Protocol {
             ("rest_window", self.rest_window),
             ("rest_after", self.rest_after),
             ("recycle_distance", self.recycle_distance),
+            ("proxy_squeeze_fraction", self.proxy_squeeze_fraction),
             ("noise_translation", self.noise_translation),
             ("noise_rotation_deg", self.noise_rotation_deg),
         ] {
