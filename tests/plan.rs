@@ -345,7 +345,7 @@ fn finger_order_rule_puts_the_opposing_thumb_first() {
         let h = Hand::load(Path::new(file), None).unwrap();
         let (profiles, replaced) = planner::open_profiles(&h);
         assert!(replaced.is_empty(), "{file}: thesis hands start open");
-        let order = planner::auto_order(&h, &profiles);
+        let order = planner::auto_order(&h, &profiles, planner::approach_axis(&h));
         assert_eq!(h.fingers[order[0]].name, first, "{file}");
         let mut sorted = order.clone();
         sorted.sort();
@@ -357,8 +357,34 @@ fn finger_order_rule_puts_the_opposing_thumb_first() {
     assert_eq!(planner::approach_axis(&h), [1.0, 0.0, 0.0]);
     let (profiles, _) = planner::open_profiles(&h);
     assert_eq!(
-        h.fingers[planner::auto_order(&h, &profiles)[0]].name,
+        h.fingers[planner::auto_order(&h, &profiles, [1.0, 0.0, 0.0])[0]].name,
         "thumb_base"
+    );
+    // The order follows the axis the planner uses: the closing directions
+    // are projected onto the palm plane of a given `palm_axis` too (before,
+    // always onto the inferred one's), and the run reports that order.
+    let h = Hand::load(Path::new("hands/three_finger.ron"), None).unwrap();
+    let (profiles, _) = planner::open_profiles(&h);
+    let object = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    let names =
+        |o: Vec<usize>| -> Vec<String> { o.iter().map(|&i| h.fingers[i].name.clone()).collect() };
+    for axis in [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]] {
+        let r = Planner::new(&h, &object)
+            .settings(PlanSettings {
+                attempts: 1,
+                palm_axis: Some(axis),
+                ..Default::default()
+            })
+            .run(1)
+            .unwrap();
+        assert_eq!(
+            r.search_order,
+            names(planner::auto_order(&h, &profiles, axis))
+        );
+    }
+    assert_ne!(
+        planner::auto_order(&h, &profiles, [0.0, 0.0, 1.0]),
+        planner::auto_order(&h, &profiles, [1.0, 0.0, 0.0])
     );
 }
 

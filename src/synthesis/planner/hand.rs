@@ -85,13 +85,14 @@ fn closing_directions(
 }
 
 /// The automatic finger search order (module docs: the finger most opposed to
-/// the others first, then by opposition to it).
-pub fn auto_order(hand: &Hand, profiles: &[Vec<JointProfile>]) -> Vec<usize> {
+/// the others first, then by opposition to it), the closing directions taken
+/// in the plane normal to `axis`, the palm-frame approach axis the planner
+/// uses (given, or [`approach_axis`]).
+pub fn auto_order(hand: &Hand, profiles: &[Vec<JointProfile>], axis: [f64; 3]) -> Vec<usize> {
     let n = hand.fingers.len();
     if n <= 1 {
         return (0..n).collect();
     }
-    let axis = approach_axis(hand);
     let d = closing_directions(hand, profiles, axis);
     let opposition = |f: usize| {
         let mut m = [0.0; 3];

@@ -20,7 +20,8 @@
 //!
 //! **Finger order** ([`auto_order`]): each finger's closing direction is its
 //! fingertip's travel from the profile start to the profile end, in the palm
-//! frame, projected onto the palm plane. First comes the finger most opposed
+//! frame, projected onto the palm plane (normal to the approach axis used,
+//! given or inferred). First comes the finger most opposed
 //! to the mean closing direction of the others (Rowdy's thumb, Prototype1's
 //! thumb); then the others by how much they oppose that first finger (most
 //! first), ties in hand order.
@@ -307,13 +308,15 @@ impl Planner<'_> {
                 p.steps = n;
             }
         }
-        let order = auto_order(hand, &profiles);
-        let extent = hand_extent(hand, &profiles);
-        let f = length_scale(extent);
         let axis = match set.palm_axis {
             Some(a) => crate::geom::normalize(a),
             None => approach_axis(hand),
         };
+        // The order's closing directions lie in the palm plane of the axis
+        // used (a given `palm_axis` too: before, always the inferred one).
+        let order = auto_order(hand, &profiles, axis);
+        let extent = hand_extent(hand, &profiles);
+        let f = length_scale(extent);
         let aim = hand::aim_point(hand, axis);
         let radius = object_radius(self.object);
         let mut warnings: Vec<String> = size_warning(hand, extent, radius)
