@@ -282,6 +282,25 @@ fn contype_conaffinity_bitmasks_that_never_meet_keep_the_fingers_off_the_palm_te
         "{:?}",
         h.warnings
     );
+    // The thumb: its base's (1, 1) marker box sits on the palm, its parent
+    // (MuJoCo filters parent and child), its middle never meets the palm,
+    // its tip is paired with it: two rows skip the palm (before: one, the
+    // base's box taken to collide).
+    assert_eq!(finger(&h, "th").palm_rows, 2);
+    assert!(
+        h.warnings
+            .iter()
+            .any(|w| w.contains("\"th\" (2 of 3 rows)")),
+        "{:?}",
+        h.warnings
+    );
+    // Its tip's range lies below 0: its search profile closes downwards
+    // (URDF and MJCF give no closing direction; towards the upper limit, 0,
+    // it would not move).
+    let th = finger(&h, "th");
+    let p = th.profiles[2];
+    assert_eq!((p.start, p.end), (0.0, -1.5));
+    assert_eq!((th.profiles[0].start, th.profiles[0].end), (0.0, 1.5));
     // Default masks (1, 1) collide: the parent–child rule alone.
     assert_eq!(finger(&load("scenery.xml"), "left").palm_rows, 1);
 }

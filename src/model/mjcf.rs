@@ -39,8 +39,8 @@
 //!   read from the XML with `roxmltree`, as mjcf-rs keeps no tendon range;
 //!   class defaults for tendons are not applied there. Other
 //!   equalities (connect, weld, polynomials) are errors naming the element.
-//! - Search profiles: from 0 (clamped into the limits) to the upper limit in
-//!   8 steps, as for URDF.
+//! - Search profiles: from 0 (clamped into the limits) to the limit farther
+//!   from 0 (the upper one on a tie) in 8 steps, as for URDF.
 
 use crate::error::LoadError;
 use crate::model::hand::{default_palm_rows, Finger, Hand, LoadOptions};
@@ -1457,12 +1457,39 @@ fn masks(m: &Model, b: usize, children: &[Vec<usize>], jointed: &[bool]) -> (u32
     out
 }
 
-/// MuJoCo's bitmask filter between the palm and the fingers: two geoms
-/// collide only when `contype` of one and `conaffinity` of the other share
-/// a bit. A finger's first rows that can never collide with the palm that
-/// way (all of them, in hands whose geoms are `contype 1 conaffinity 0`, as
-/// gymnasium's Shadow hand) skip the palm in the search, as
-/// [`Finger::palm_rows`] does; reported when it changes a finger.
+/// The names of the geoms of body `b` and of the jointless bodies below it.
+fn weld_geom_names<'m>(
+    m: &'m Model,
+    b: usize,
+    children: &[Vec<usize>],
+    jointed: &[bool],
+    out: &mut Vec<&'m str>,
+) {
+    out.extend(
+        m.bodies[b]
+            .body
+            .geoms
+            .iter()
+            .filter_map(|g| g.name.as_deref()),
+    );
+    for &c in &children[b] {
+        if !jointed[c] {
+            weld_geom_names(m, c, children, jointed, out);
+        }
+    }
+}
+
+/// MuJoCo's filters between the palm and the fingers: two geoms collide
+/// only when `contype` of one and `conaffinity` of the other share a bit,
+/// never when their bodies are parent and child (MuJoCo's default
+/// `filterparent`: a finger's first body on the palm, the bodies welded to
+/// either counted with them), and always when a `<contact><pair>` names
+/// them. A finger's first rows that can never collide with the palm (all
+/// of them, in hands whose geoms are `contype 1 conaffinity 0`, as
+/// gymnasium's Shadow hand; its thumb's first four, whose base carries a
+/// default-class marker box on the palm and whose tip is paired with the
+/// palm) skip the palm in the search, as [`Finger::palm_rows`] does;
+/// reported when it changes a finger.
 fn bitmask_filter(
     cx: &mut Ctx,
     fingers: &mut [Finger],
@@ -1479,21 +1506,48 @@ fn bitmask_filter(
         }
     }
     let (pt, pa) = masks(m, palm, &children, jointed);
-    // Per finger and row: the masks of the bodies that row carries.
-    let mut rows: Vec<Vec<(u32, u32)>> = fingers
+    // The palm's weld: the palm and the jointless bodies below it.
+    let mut palm_weld = vec![false; n];
+    let mut stack = vec![palm];
+    while let Some(b) = stack.pop() {
+        palm_weld[b] = true;
+        stack.extend(children[b].iter().filter(|&&c| !jointed[c]));
+    }
+    let mut palm_geoms = Vec::new();
+    weld_geom_names(m, palm, &children, jointed, &mut palm_geoms);
+    let paired: Vec<&str> = m
+        .contact
+        .pairs
         .iter()
-        .map(|f| vec![(0, 0); f.chain.joints.len()])
+        .filter_map(|p| {
+            if palm_geoms.contains(&p.geom1.as_str()) {
+                Some(p.geom2.as_str())
+            } else if palm_geoms.contains(&p.geom2.as_str()) {
+                Some(p.geom1.as_str())
+            } else {
+                None
+            }
+        })
+        .collect();
+    // Per finger and row: whether that row's bodies can collide with the palm.
+    let mut rows: Vec<Vec<bool>> = fingers
+        .iter()
+        .map(|f| vec![false; f.chain.joints.len()])
         .collect();
     for (b, fr) in body_row.iter().enumerate() {
         if let Some((f, r)) = *fr {
             let (t, a) = masks(m, b, &children, jointed);
-            rows[f][r] = (rows[f][r].0 | t, rows[f][r].1 | a);
+            let parent_is_palm = m.bodies[b].parent.is_some_and(|p| palm_weld[p]);
+            let mut names = Vec::new();
+            weld_geom_names(m, b, &children, jointed, &mut names);
+            let pair = names.iter().any(|g| paired.contains(g));
+            let bits = (t & pa) != 0 || (pt & a) != 0;
+            rows[f][r] |= pair || (bits && !parent_is_palm);
         }
     }
     let mut changed = Vec::new();
     for (f, fin) in fingers.iter_mut().enumerate() {
-        let never = |&(t, a): &(u32, u32)| (t & pa) == 0 && (pt & a) == 0;
-        let k = rows[f].iter().take_while(|r| never(r)).count();
+        let k = rows[f].iter().take_while(|&&c| !c).count();
         if k > fin.palm_rows {
             changed.push(format!("{:?} ({} of {} rows)", fin.name, k, rows[f].len()));
             fin.palm_rows = k;

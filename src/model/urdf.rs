@@ -642,7 +642,11 @@ pub(crate) fn resolve_mimics(
 }
 
 /// The default search profile of every actuated joint: from 0 (clamped into
-/// the limits) to the upper limit in 8 steps.
+/// the limits) to the limit farther from 0 (the upper one on a tie) in 8
+/// steps. URDF and MJCF say nothing of which way a joint closes; a range that
+/// lies mostly below 0 is taken to close downwards (the gymnasium Shadow's
+/// thumb tip flexes over −90°..0°: towards the upper limit it would never
+/// move).
 pub(crate) fn default_profiles(fingers: &mut [Finger]) {
     for f in fingers.iter_mut() {
         let acts = f.chain.actuated();
@@ -652,7 +656,7 @@ pub(crate) fn default_profiles(fingers: &mut [Finger]) {
                 let l = f.chain.joints[i].limits;
                 JointProfile {
                     start: 0f64.clamp(l.0, l.1),
-                    end: l.1,
+                    end: if -l.0 > l.1 { l.0 } else { l.1 },
                     steps: 8,
                 }
             })

@@ -203,10 +203,16 @@ pub fn open_profiles(hand: &Hand) -> (Vec<Vec<JointProfile>>, Vec<usize>) {
 }
 
 /// Finger `f`'s profiles restarted at its opening limits: each joint at the
-/// limit away from its profile's end.
+/// limit away from its profile's end; a joint whose profile does not move
+/// (start = end) stays where it is (before, it went to its lower limit and
+/// then swept its whole range).
 fn open_at_limits(hand: &Hand, profiles: &mut [JointProfile], f: usize) {
     for (p, l) in profiles.iter_mut().zip(hand.fingers[f].limits()) {
-        p.start = if p.end >= p.start { l.0 } else { l.1 };
+        if p.end > p.start {
+            p.start = l.0;
+        } else if p.end < p.start {
+            p.start = l.1;
+        }
     }
 }
 
@@ -325,5 +331,38 @@ impl<'a> StartCheck<'a> {
             changed.push(f);
         }
         changed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Restarting at the opening limits moves each joint to the limit away
+    /// from its profile's end, and leaves a joint whose profile does not
+    /// move where it is.
+    #[test]
+    fn opening_limits_leave_a_joint_that_does_not_move() {
+        let hand = Hand::load(std::path::Path::new("hands/three_finger.ron"), None).unwrap();
+        let lims = hand.fingers[0].limits();
+        assert!(lims.len() >= 2);
+        let mut p = hand.fingers[0].profiles.clone();
+        let mid = 0.5 * (lims[0].0 + lims[0].1);
+        p[0] = JointProfile {
+            start: mid,
+            end: mid,
+            steps: 4,
+        };
+        p[1] = JointProfile {
+            start: lims[1].1,
+            end: lims[1].0,
+            steps: 4,
+        };
+        open_at_limits(&hand, &mut p, 0);
+        assert_eq!(p[0].start, mid, "a still joint stays");
+        assert_eq!(
+            p[1].start, lims[1].1,
+            "closing downwards: opens at the upper limit"
+        );
     }
 }
