@@ -19,7 +19,7 @@ stiff position servos") except the joints a kept <equality joint> couples to
 another (the coupling drives them), joints not named by the grasp held at 0
 (the wrist); implicitfast integrator, joint armature, gravity off, every geom's
 sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
-frame is the hand's palm frame (the forearm is fixed at the origin). The
+frame (`palm_body`, default "palm") is the hand's palm frame. The
 object: a free body with the mesh geom at `density` (MuJoCo collides a mesh
 as its convex hull). Per grasp: reset, object at object_in_palm, joints at
 the pre-grasp; the servo targets follow the smoothstep closing from the
@@ -145,7 +145,11 @@ def main():
     t0 = time.perf_counter()
     for g in job["grasps"]:
         mujoco.mj_resetData(model, d)
-        t = np.array(g["object_in_palm"], dtype=float)
+        # The object at object_in_palm in the palm body's frame (the palm
+        # does not move with the fingers; a hand mounted away from the
+        # origin, as gymnasium's Shadow, is placed where it is).
+        mujoco.mj_forward(model, d)
+        t = pose_of(model, d, palm) @ np.array(g["object_in_palm"], dtype=float)
         q = np.zeros(4)
         mujoco.mju_mat2Quat(q, t[:3, :3].reshape(9).copy())
         d.qpos[obj_q : obj_q + 3] = t[:3, 3]
