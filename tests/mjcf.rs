@@ -448,3 +448,54 @@ fn a_tendon_held_to_a_narrow_range_couples_its_joints_at_the_middle() {
         "{w}"
     );
 }
+
+/// An open mesh warns that it collides as its convex hull only where it
+/// collides: as a visual geom (contype and conaffinity 0) beside a capsule
+/// it is only drawn and says nothing; as a body's only geom it is that
+/// body's collision shape and is reported, naming the geom.
+#[test]
+fn open_visual_meshes_do_not_warn_of_collisions() {
+    let d = common::fresh_dir("mjcf-open-visual");
+    // A tetrahedron without its base: 3 triangles, open.
+    let open = grasplab::model::TriMesh {
+        vertices: vec![
+            [0.0, 0.0, 0.0],
+            [0.01, 0.0, 0.0],
+            [0.0, 0.01, 0.0],
+            [0.0, 0.0, 0.01],
+        ],
+        triangles: vec![[0, 1, 3], [1, 2, 3], [2, 0, 3]],
+    };
+    assert!(!open.is_closed());
+    open.write_stl(&d.join("open.stl")).unwrap();
+    let xml = write(
+        &d,
+        "hand.xml",
+        r#"<mujoco model="open">
+  <compiler angle="radian"/>
+  <asset><mesh name="open" file="open.stl"/></asset>
+  <worldbody>
+    <body name="palm">
+      <geom type="box" size="0.02 0.02 0.005"/>
+      <body name="a" pos="0.01 0 0.01">
+        <joint name="a" axis="0 1 0" range="0 1"/>
+        <geom name="a_visual" type="mesh" mesh="open" contype="0" conaffinity="0"/>
+        <geom name="a_capsule" type="capsule" fromto="0 0 0 0 0 0.03" size="0.005"/>
+        <body name="b" pos="0 0 0.03">
+          <joint name="b" axis="0 1 0" range="0 1"/>
+          <geom name="b_mesh" type="mesh" mesh="open"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>"#,
+    );
+    let h = Hand::load(Path::new(&xml), None).unwrap();
+    let hull: Vec<&String> = h
+        .warnings
+        .iter()
+        .filter(|w| w.contains("it collides as its convex hull"))
+        .collect();
+    assert_eq!(hull.len(), 1, "{:?}", h.warnings);
+    assert!(hull[0].contains("b_mesh"), "{}", hull[0]);
+}

@@ -269,6 +269,7 @@ impl Ctx<'_> {
         b: usize,
         gi: usize,
         g: &Geom,
+        role: GeomRole,
     ) -> Result<(Mat4, ConvexShape, TriMesh), LoadError> {
         let place = match &g.name {
             Some(n) => format!(
@@ -364,8 +365,16 @@ impl Ctx<'_> {
             }
         };
         let (c, m, w) = compile_scaled(&shape, scale).map_err(|e| self.err(&place, e))?;
+        // A visual geom is only drawn: what its mesh would do in a collision
+        // is no news (gymnasium's Shadow warned of every open visual mesh);
+        // a geom read again as its body's visual was reported the first time.
         self.warnings.extend(
             w.into_iter()
+                .filter(|w| match role {
+                    GeomRole::Collision => true,
+                    GeomRole::Visual => !w.contains("it collides as its convex hull"),
+                    GeomRole::Again => false,
+                })
                 .map(|w| format!("{}: {place}: {w}", self.file)),
         );
         Ok((pose, c, m))
@@ -395,14 +404,19 @@ impl Ctx<'_> {
         };
         let geoms = body.geoms.clone();
         for &i in &col {
-            let (p, c, _) = self.geom(b, i, &geoms[i])?;
+            let (p, c, _) = self.geom(b, i, &geoms[i], GeomRole::Collision)?;
             out.collision.push(ConvexPiece {
                 pose: mul(t, &p),
                 shape: c,
             });
         }
         for &i in &vis {
-            let (p, _, mut m) = self.geom(b, i, &geoms[i])?;
+            let role = if col.contains(&i) {
+                GeomRole::Again
+            } else {
+                GeomRole::Visual
+            };
+            let (p, _, mut m) = self.geom(b, i, &geoms[i], role)?;
             m.transform(&mul(t, &p));
             out.mesh.append(&m);
         }
@@ -414,6 +428,17 @@ impl Ctx<'_> {
         }
         Ok(())
     }
+}
+
+/// Why a geom is read (which of its warnings to give).
+#[derive(Clone, Copy)]
+enum GeomRole {
+    /// Its body's collision geometry.
+    Collision,
+    /// Only drawn.
+    Visual,
+    /// Drawn, and read before as collision geometry.
+    Again,
 }
 
 /// Compiles an MJCF file into a [`Hand`] (see the module docs); errors name
