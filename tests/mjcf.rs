@@ -308,6 +308,36 @@ fn contype_conaffinity_bitmasks_that_never_meet_keep_the_fingers_off_the_palm_te
 #[test]
 fn actuators_rate_their_joints_and_the_rest_are_reported() {
     let h = load("actuators.xml");
+    // Position-servo gains kept on their joints (MuJoCo's kp·gear², kv·gear²,
+    // a general servo's gain and −biasprm[2]); other kinds carry none.
+    let gains = |f: &str| finger(&h, f).chain.joints[0].servo_gains;
+    assert_eq!(gains("p"), Some((10.0, 0.0)), "position kp, kv 0");
+    assert_eq!(gains("s"), Some((5.0, 0.1)), "general servo");
+    assert_eq!(gains("m"), None, "motor");
+    assert_eq!(gains("i"), None, "intvelocity: not a position servo");
+    // The actuated drive uses them only when asked, the effort limit kept.
+    let mut a = grasplab::physics::hand::Actuators {
+        length_unit: Some(1.0),
+        mass_unit: 1.0,
+        ..Default::default()
+    };
+    let row = |a: &grasplab::physics::hand::Actuators, f: &str| {
+        let i = h.fingers.iter().position(|x| x.name == f).unwrap();
+        a.servos(&h)[i][0]
+    };
+    let p = row(&a, "p");
+    assert!((p.stiffness - 0.7 / 0.004).abs() < 1e-9, "{p:?}");
+    assert!((p.damping - p.stiffness * 0.02).abs() < 1e-9, "{p:?}");
+    a.file_servo_gains = true;
+    let p = row(&a, "p");
+    assert_eq!((p.stiffness, p.damping, p.max_force), (10.0, 0.0, 0.7));
+    let s = row(&a, "s");
+    assert_eq!((s.stiffness, s.damping, s.max_force), (5.0, 0.1, 0.4));
+    let m = row(&a, "m");
+    assert!(
+        (m.stiffness - 1.0 / 0.004).abs() < 1e-9,
+        "no file gains: {m:?}"
+    );
     let effort = |f: &str, row: usize| finger(&h, f).chain.joints[row].effort;
     assert_eq!(effort("p", 0), Some(0.7), "position: forcerange");
     assert_eq!(effort("m", 0), Some(1.0), "motor: |ctrl| 2 × gear 0.5");

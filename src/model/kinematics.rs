@@ -195,6 +195,13 @@ pub struct Joint {
     /// `<limit effort>`, MJCF actuator `forcerange` (or `ctrlrange` of a
     /// `<motor>`) × gear, or a hand file's `effort`. `None`: not rated.
     pub effort: Option<f64>,
+    /// The gains of the position servo the file puts on the joint, SI units
+    /// per unit of the joint's coordinate (MJCF `<position kp kv>` or a
+    /// `<general>` servo's gain and bias, × gear²; the joint's own `damping`
+    /// added to the servo's): `(stiffness N·m/rad,
+    /// damping N·m·s/rad)` for revolute joints, N/m and N·s/m prismatic.
+    /// Used by the actuated drive only with `file_servo_gains`.
+    pub servo_gains: Option<(f64, f64)>,
 }
 
 impl From<&DhRow> for Joint {
@@ -220,6 +227,7 @@ impl From<&DhRow> for Joint {
             limits: r.limits,
             mimic: None,
             effort: None,
+            servo_gains: None,
         }
     }
 }

@@ -636,7 +636,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
             palm
         }
     };
-    let (efforts, w) = actuator_efforts(&model, &file, &cx.lines);
+    let (efforts, gains, w) = actuator_efforts(&model, &file, &cx.lines);
     cx.warnings.extend(w);
     // The palm is the hand's frame: the bodies above it do not matter.
     let mut palm_geo = LinkGeometry::default();
@@ -667,6 +667,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
                     limits: (0.0, 0.0),
                     mimic: None,
                     effort: None,
+                    servo_gains: None,
                 });
                 names.push(format!("{bname}/fixed"));
                 links.push(LinkGeometry::default());
@@ -728,6 +729,11 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
                     limits,
                     mimic: None,
                     effort: efforts.get(&jname).copied(),
+                    // The joint's own damping adds to the servo's (MuJoCo
+                    // applies both).
+                    servo_gains: gains
+                        .get(&jname)
+                        .map(|&(kp, kv)| (kp, kv + j.damping.max(0.0))),
                 });
                 joint_place.push((jname.clone(), fingers.len(), joints.len() - 1));
                 names.push(jname);
@@ -1122,15 +1128,24 @@ fn is_serial(children: &[Vec<usize>], jointed: &[bool], mut b: usize) -> bool {
 /// force × |gear| (× |coef| of each joint of a tendon transmission); several
 /// actuators on one joint: the largest. Velocity servos, dampers, muscles,
 /// cylinders, adhesion and site transmissions are reported, not mapped. The
-/// servos' gains (`kp`, `kv`, `gainprm`) are not used: the actuated drive
-/// sets its stiffness from the effort and the protocol's `saturation_angle`.
+/// servos' gains of a joint transmission (`<position>` `kp`, `kv`; a
+/// `<general>` servo's `gainprm[0]` and `−biasprm[2]`; × gear²) are kept on
+/// the joint; the actuated drive uses them only with the protocol's
+/// `file_servo_gains` (by default it sets its stiffness from the effort and
+/// `saturation_angle`).
+#[allow(clippy::type_complexity)]
 fn actuator_efforts(
     model: &Model,
     file: &str,
     lines: &Lines,
-) -> (std::collections::HashMap<String, f64>, Vec<String>) {
+) -> (
+    std::collections::HashMap<String, f64>,
+    std::collections::HashMap<String, (f64, f64)>,
+    Vec<String>,
+) {
     use mjcf_rs::extras::ActuatorKind as K;
     let mut efforts: std::collections::HashMap<String, f64> = Default::default();
+    let mut gain_of: std::collections::HashMap<String, (f64, f64)> = Default::default();
     let mut unmapped: Vec<String> = Vec::new();
     let mut unrated: Vec<String> = Vec::new();
     let mut gains = 0;
@@ -1178,6 +1193,25 @@ fn actuator_efforts(
             _ => None,
         };
         gains += usize::from(servo);
+        // Position-servo gains on a joint transmission: τ = g·(kp·(ctrl −
+        // g·q) − kv·g·q̇), so the joint sees kp·g² and kv·g².
+        if let (Some(j), true) = (
+            &a.joint,
+            matches!(a.kind, K::Position) || (a.kind == K::General && bias_affine),
+        ) {
+            let (kp, kv) = if a.kind == K::Position {
+                (a.kp.unwrap_or(1.0), a.kv.unwrap_or(0.0))
+            } else {
+                (
+                    a.gainprm.first().copied().unwrap_or(1.0),
+                    -a.biasprm.get(2).copied().unwrap_or(0.0),
+                )
+            };
+            let g2 = g * g;
+            if kp.is_finite() && kp > 0.0 && kv.is_finite() && kv >= 0.0 {
+                gain_of.insert(j.clone(), (kp * g2, kv * g2));
+            }
+        }
         let Some(force) = force.filter(|f| f.is_finite() && *f > 0.0) else {
             unrated.push(label);
             continue;
@@ -1207,10 +1241,10 @@ fn actuator_efforts(
     }
     if gains > 0 {
         warnings.push(format!(
-            "{file}: actuator: {gains} servo(s): their gains (kp, kv, gainprm/biasprm) are not used; the actuated drive's servos reach their effort at the protocol's saturation_angle"
+            "{file}: actuator: {gains} servo(s): their gains (kp, kv, gainprm/biasprm) are used only with the protocol's file_servo_gains; by default the actuated drive's servos reach their effort at the protocol's saturation_angle"
         ));
     }
-    (efforts, warnings)
+    (efforts, gain_of, warnings)
 }
 
 /// The MJCF element name of an actuator kind (for line numbers).

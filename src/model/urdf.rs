@@ -480,6 +480,7 @@ pub fn hand_from_urdf(
                     && j.limit.effort.is_finite()
                     && j.limit.effort > 0.0)
                     .then_some(j.limit.effort),
+                servo_gains: None,
             });
             names.push(j.name.clone());
             let child = links[j.child.link.as_str()];

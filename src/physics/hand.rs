@@ -71,6 +71,13 @@ pub struct Actuators {
     pub armature: f64,
     /// The same for prismatic joints, kg.
     pub armature_prismatic: f64,
+    /// Joints whose file gives their servo's gains (MJCF `<position kp
+    /// kv>`: [`Joint::servo_gains`]) use them as stiffness and damping
+    /// instead of effort ÷ saturation error (the effort limit still
+    /// applies).
+    ///
+    /// [`Joint::servo_gains`]: crate::model::kinematics::Joint::servo_gains
+    pub file_servo_gains: bool,
 }
 
 impl Default for Actuators {
@@ -85,6 +92,7 @@ impl Default for Actuators {
             servo_damping_time: 0.02,
             armature: 0.01,
             armature_prismatic: 0.01,
+            file_servo_gains: false,
         }
     }
 }
@@ -124,7 +132,8 @@ impl Actuators {
     /// mass·length²/s², force mass·length/s²): the joint's rated effort
     /// (its own, its mimic leader's, or `default_effort`) × `effort_scale`;
     /// stiffness = effort ÷ saturation error; damping = stiffness ×
-    /// `servo_damping_time`.
+    /// `servo_damping_time` (with `file_servo_gains`, a joint's file gains
+    /// instead).
     pub fn servos(&self, hand: &Hand) -> Vec<Vec<Servo>> {
         let (u, m) = (self.unit(), self.mass_unit);
         hand.fingers
@@ -152,10 +161,22 @@ impl Actuators {
                             JointKind::Fixed => (0.0, 1.0, 0.0),
                         };
                         let stiffness = max_force / sat;
+                        let damping = stiffness * self.servo_damping_time;
+                        // The file's gains, SI per coordinate unit: torque
+                        // per radian scales as mass·length², force per
+                        // length as mass.
+                        let (stiffness, damping) = match (self.file_servo_gains, j.servo_gains) {
+                            (true, Some((kp, kv))) => match j.kind {
+                                JointKind::Revolute => (kp * m * u * u, kv * m * u * u),
+                                JointKind::Prismatic => (kp * m, kv * m),
+                                JointKind::Fixed => (stiffness, damping),
+                            },
+                            _ => (stiffness, damping),
+                        };
                         Servo {
                             max_force,
                             stiffness,
-                            damping: stiffness * self.servo_damping_time,
+                            damping,
                             armature,
                         }
                     })

@@ -69,6 +69,10 @@ pub struct Protocol {
     pub armature: f64,
     /// Actuated drive: the same for prismatic joints, kg.
     pub armature_prismatic: f64,
+    /// Actuated drive: joints whose hand file gives their servo's gains
+    /// (MJCF `<position kp kv>`) use them instead of reaching the effort at
+    /// `saturation_angle` (the effort limit still applies).
+    pub file_servo_gains: bool,
     /// Stop a direction once its verdict is known: failed as soon as the
     /// object moved past `max_translation` or turned past
     /// `max_rotation_deg` (certain: the largest motion only grows); held once
@@ -155,6 +159,7 @@ impl Default for Protocol {
             overshoot_length: 0.0005,
             armature: 0.01,
             armature_prismatic: 0.01,
+            file_servo_gains: false,
             decide_early: true,
             rest_window: 0.0,
             rest_after: 0.5,
@@ -212,6 +217,7 @@ impl Protocol {
             servo_damping_time: self.servo_damping_time,
             armature: self.armature,
             armature_prismatic: self.armature_prismatic,
+            file_servo_gains: self.file_servo_gains,
         }
     }
 
