@@ -374,51 +374,14 @@ fn peer(grasps_wanted: usize, reps: usize) {
         );
         // MuJoCo: the job file.
         let p = Protocol::default();
-        let mut js = Vec::new();
-        for g in &grasps {
-            let q = grasplab::validate::joint_vectors(&hand, &g.joints, "joints").unwrap();
-            let pre = match &g.pregrasp {
-                None => hand.profile_starts(),
-                Some(m) => grasplab::validate::joint_vectors(&hand, m, "pregrasp").unwrap(),
-            };
-            let closed = fast.closing_targets(&pre, &q);
-            let mut joints = serde_json::Map::new();
-            for (f, fin) in hand.fingers.iter().enumerate() {
-                for (k, &row) in fin.chain.actuated().iter().enumerate() {
-                    joints.insert(
-                        fin.joint_names[row].clone(),
-                        serde_json::json!([pre[f][k], closed[f][k]]),
-                    );
-                }
-            }
-            let inv = grasplab::model::kinematics::inverse(&g.palm);
-            js.push(serde_json::json!({"object_in_palm": inv, "joints": joints}));
-        }
+        let js = common::peer_job::grasp_jobs(&hand, &fast, &grasps);
         let mj = |early: bool, rest: bool| -> (Vec<bool>, f64) {
             let job = serde_json::json!({
                 "model": std::fs::canonicalize(c.mjcf).unwrap(),
                 "drop_equalities": c.drop_eq,
                 "mesh": std::fs::canonicalize(c.object).unwrap(),
                 "scale": c.scale,
-                "protocol": {
-                    "dt": p.dt,
-                    "close_steps": p.steps(p.close_time).max(1),
-                    "settle_steps": p.steps(p.settle),
-                    "push_steps": p.steps(p.duration),
-                    "acceleration": p.acceleration,
-                    "max_translation": p.max_translation,
-                    "max_rotation_deg": p.max_rotation_deg,
-                    "mu": p.mu,
-                    "density": p.density,
-                    "kp": 1000.0,
-                    "kv": 20.0,
-                    "armature": p.armature,
-                    "decide_early": early,
-                    "rest_window_steps": if rest { p.steps(0.1) } else { 0 },
-                    "rest_after_steps": p.steps(p.rest_after),
-                    "rest_margin": p.rest_margin,
-                    "rest_fraction": p.rest_fraction,
-                },
+                "protocol": common::peer_job::protocol_json(&p, early, rest),
                 "grasps": js,
             });
             let file =

@@ -1,5 +1,8 @@
 //! Helpers shared by the bench binaries.
 
+#[allow(dead_code)]
+pub mod peer_job;
+
 /// The median of `v` (mean of the two middle values for an even count).
 pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
