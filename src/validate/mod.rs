@@ -107,16 +107,17 @@ struct ObjectShapes {
 impl<'a> Validator<'a> {
     /// A validator for `hand` on `object` with the defaults (see [`Validator`]).
     pub fn new(hand: &'a Hand, object: &'a TriMesh) -> Self {
+        let protocol = Protocol::default().for_hand_unit(hand.length_unit);
         Validator {
             hand,
             object,
-            protocol: Protocol::default().for_hand_unit(hand.length_unit),
+            proxy: proxy_for(object, &protocol),
+            protocol,
             spec: hand.cone_spec(),
             convex: object.is_convex(),
             drive: Drive::Kinematic,
             frames_per_test: 0,
             states_every: 0,
-            proxy: proxy_for(object, &Protocol::default().for_hand_unit(hand.length_unit)),
             shapes: ObjectShapes::default(),
         }
     }
