@@ -389,6 +389,54 @@ fn finger_order_rule_puts_the_opposing_thumb_first() {
 }
 
 #[test]
+fn a_humanoid_palm_is_approached_from_its_front() {
+    // Fingers standing on the palm's top edge that curl over its front (the
+    // gymnasium Shadow's layout): at half closure the mean fingertip is
+    // higher above the palm's centre than in front of it, so the nearest
+    // direction to it is +z, yet it stands farther beyond the front face
+    // (-y) than beyond the top one.
+    let h = Hand::load(Path::new("tests/fixtures/mjcf/flat_palm.xml"), None).unwrap();
+    let (lo, hi) = h.palm.mesh.bbox();
+    let mut m = [0.0; 3];
+    for f in &h.fingers {
+        let q: Vec<f64> = f.profiles.iter().map(|p| 0.5 * (p.start + p.end)).collect();
+        let tip = grasplab::model::kinematics::origin(f.frames(&IDENTITY, &q).last().unwrap());
+        for k in 0..3 {
+            m[k] += (tip[k] - 0.5 * (lo[k] + hi[k])) / h.fingers.len() as f64;
+        }
+    }
+    assert!(m[2] > -m[1] && -m[1] > 0.0, "mean tip offset {m:?}");
+    assert!(-m[1] - 0.5 * (hi[1] - lo[1]) > m[2] - 0.5 * (hi[2] - lo[2]));
+    assert_eq!(planner::approach_axis(&h), [0.0, -1.0, 0.0]);
+    // Approached from the front the hand grasps a 4.8 cm ball; from +z
+    // (what the nearest-direction rule gave) it reaches no force closure.
+    let ball = TriMesh::load(Path::new("objects/sphere.stl"), 0.006).unwrap();
+    let settings = PlanSettings {
+        attempts: 8,
+        grasps: 4,
+        ..Default::default()
+    };
+    let front = Planner::new(&h, &ball)
+        .settings(settings.clone())
+        .run(2)
+        .unwrap();
+    assert!(
+        front.force_closure_attempts >= 6,
+        "{}",
+        front.force_closure_attempts
+    );
+    assert!(!front.grasps.is_empty());
+    let top = Planner::new(&h, &ball)
+        .settings(PlanSettings {
+            palm_axis: Some([0.0, 0.0, 1.0]),
+            ..settings
+        })
+        .run(2)
+        .unwrap();
+    assert_eq!(top.force_closure_attempts, 0);
+}
+
+#[test]
 fn tolerances_scale_by_decades_with_the_hand() {
     assert_eq!(planner::length_scale(24.5), 1.0);
     assert_eq!(planner::length_scale(45.0), 1.0);

@@ -9,15 +9,31 @@ use crate::model::hand::{Hand, JointProfile};
 use crate::model::kinematics::{origin, Mat4, IDENTITY};
 
 /// The palm-frame axis along which the hand grasps: of ±x, ±y, ±z the one
-/// closest to the direction from the palm's centre to the mean fingertip
-/// frame at half closure (every joint halfway along its profile; fully closed
-/// fingers curl back past the palm).
+/// along which the mean fingertip frame at half closure (every joint halfway
+/// along its profile; fully closed fingers curl back past the palm) stands
+/// farthest out beyond the face of the palm's bounding box — the palm's
+/// centre to the mean tip, projected on the axis, less the box's half extent
+/// along it (0 without palm geometry). The object is grasped where the
+/// fingertips are, in front of a palm face: for fingers standing up from a
+/// palm (the thesis hands) that is the face they stand on; for fingers that
+/// extend along the palm and curl over its front (a humanoid hand: the
+/// gymnasium Shadow, whose half-closed tips are 6.5 cm above the palm's
+/// centre but only 0.7 cm beyond its top face, and 3.6 cm in front of its
+/// 1.7 cm-thick front face) it is the palm's front. Measured on the thesis
+/// hands, robot16, Allegro and the Robotiq 2F-85, whose axes the plain
+/// nearest-direction rule gave too.
 pub fn approach_axis(hand: &Hand) -> [f64; 3] {
     let (lo, hi) = hand.palm.mesh.bbox();
-    let c = if hand.palm.mesh.vertices.is_empty() {
+    let empty = hand.palm.mesh.vertices.is_empty();
+    let c = if empty {
         [0.0; 3]
     } else {
         [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0)
+    };
+    let half = if empty {
+        [0.0; 3]
+    } else {
+        [0, 1, 2].map(|k| (hi[k] - lo[k]) / 2.0)
     };
     let mut m = [0.0; 3];
     for f in &hand.fingers {
@@ -38,9 +54,12 @@ pub fn approach_axis(hand: &Hand) -> [f64; 3] {
     if norm(m) < 1e-12 {
         return axes[0];
     }
+    let n = hand.fingers.len() as f64;
+    // How far the mean tip stands beyond the palm's face along `a`.
+    let beyond = |a: [f64; 3]| dot(a, m) / n - dot(a.map(f64::abs), half);
     let mut best = axes[0];
     for a in axes {
-        if dot(a, m) > dot(best, m) + 1e-12 {
+        if beyond(a) > beyond(best) + 1e-12 {
             best = a;
         }
     }

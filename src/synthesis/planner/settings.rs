@@ -50,9 +50,8 @@ pub struct PlanSettings {
     pub approach_cone: Option<ApproachCone>,
     /// The palm-frame direction the hand approaches along (its palm normal,
     /// need not be unit). Default: inferred ([`super::approach_axis`]: of
-    /// ±x, ±y, ±z the nearest to the mean fingertip at half closure), which
-    /// picks a wrong axis for hands whose long fingers still point away
-    /// from the palm at half closure (gymnasium's Shadow hand: `(0, -1, 0)`).
+    /// ±x, ±y, ±z the one along which the mean fingertip at half closure
+    /// stands farthest beyond the palm's bounding box).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub palm_axis: Option<[f64; 3]>,
 }
