@@ -215,7 +215,9 @@ pub enum Action {
     },
     /// Moves the palm to the stored grasp on `object` at its current pose:
     /// fingers open, over it at the current (or safe) height, down to
-    /// `clearance` above it, then slowly down.
+    /// `clearance` above it, then slowly down (for a grasp of the automatic
+    /// planner `clearance` back along its approach normal, and slowly in
+    /// along it).
     Approach {
         /// Stored grasp.
         grasp: String,

@@ -12,6 +12,15 @@ pub(crate) fn world_z(m: &Mat4, up: f64) -> Mat4 {
     r
 }
 
+/// `m` moved by `dist` along the unit world direction `d`.
+pub(crate) fn along(m: &Mat4, d: [f64; 3], dist: f64) -> Mat4 {
+    let mut r = *m;
+    for k in 0..3 {
+        r[k][3] += dist * d[k];
+    }
+    r
+}
+
 pub(crate) use crate::model::kinematics::rotation_angle as angle_of;
 
 /// `m` turned by rotation `r` about the point `c` (world): T(c) · r · T(−c) · m.

@@ -129,7 +129,7 @@ pub struct Controller {
     pub last_release: Option<(f64, Vec<Mat4>)>,
 }
 
-use super::motion::{angle_of, interp_palm, smooth, turned, world_z};
+use super::motion::{along, angle_of, interp_palm, smooth, turned, world_z};
 
 impl Controller {
     /// Expands `actions` (Synthesize entries already resolved into `grasps`;
@@ -523,13 +523,38 @@ impl Controller {
                         *self.grasps[g].grasp.palm
                     };
                     let p = mul(obj, &rel);
+                    // An automatically planned grasp was approached along the
+                    // inward normal of its surface sample: the hand backs off
+                    // from it along that normal (its pre-grasp), not straight
+                    // up — a palm tilted from the vertical, lowered straight
+                    // down with its fingers open, swings them sideways over
+                    // the object (measured: lowered straight down from the
+                    // clearance height, the Three Finger hand's open fingertip
+                    // knocked the example batch's sphere 0.44 cm and 8° aside,
+                    // and the grasp, following the object, then closed a
+                    // finger 0.59 cm into the pedestal; backed off along the
+                    // normal, 0.19 cm).
+                    let away = (!placing)
+                        .then(|| self.grasps[g].grasp.approach.as_ref())
+                        .flatten()
+                        .map(|a| {
+                            let w = [0, 1, 2]
+                                .map(|i| (0..3).map(|k| obj[i][k] * a.normal[k]).sum::<f64>());
+                            crate::geom::normalize(w)
+                        });
                     if up.is_nan() {
                         // Over the pose at the safe height (or the current one when higher).
-                        let mut r = p;
+                        let mut r = match away {
+                            Some(d) => along(&p, d, m.clearance),
+                            None => p,
+                        };
                         r[2][3] = m.safe_z.unwrap_or(f64::NEG_INFINITY).max(p0[2][3]);
                         r
                     } else {
-                        world_z(&p, up)
+                        match away {
+                            Some(d) => along(&p, d, up),
+                            None => world_z(&p, up),
+                        }
                     }
                 };
                 let p1 = match goal {
