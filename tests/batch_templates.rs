@@ -239,3 +239,127 @@ fn a_template_with_frames_writes_each_items_frames_beside_its_result() {
     assert_eq!(Some(frames), res["frames"].as_u64());
     assert_eq!(frames, res["steps"].as_u64().unwrap() / 120 + 1);
 }
+
+/// The palm's rotation's third column (its z axis) from an xyzw quaternion.
+fn z_axis(q: &[f64]) -> [f64; 3] {
+    let (x, y, z, w) = (q[0], q[1], q[2], q[3]);
+    [
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    ]
+}
+
+#[test]
+fn an_automatic_grasp_is_approached_along_its_normal() {
+    use grasplab::scene::template::{fill, Fill};
+    // The example batch's Rowdy × sphere item, run on its own with states.
+    let d = common::fresh_dir("batch-pregrasp");
+    let text = std::fs::read_to_string(repo("scenes/batch/pick_place_template.ron")).unwrap();
+    let spec: grasplab::scene::TaskScene = grasplab::error::parse_ron("t.ron", &text).unwrap();
+    let object = PathBuf::from(repo("objects/sphere.stl"));
+    let hand = PathBuf::from(repo("hands/rowdy.ron"));
+    let plan = grasplab::synthesis::planner::PlanSettings {
+        grasps: 5,
+        attempts: 64,
+        ..Default::default()
+    };
+    let item = Fill {
+        object: &object,
+        scale: 1.0,
+        hand: &hand,
+        package_root: None,
+        contact: None,
+        plan: &plan,
+        rest_z: Some(12.0),
+    };
+    let s = fill(&spec, "t.ron", "object", &item).unwrap();
+    let scene = write(&d, "scene.ron", &ron::ser::to_string(&s).unwrap());
+    let states = d.join("s.jsonl");
+    let out = d.join("out");
+    let (code, o, e) = simrun(&[
+        "run",
+        &scene,
+        "--no-render",
+        "--out",
+        out.to_str().unwrap(),
+        "--states",
+        states.to_str().unwrap(),
+        "--states-every",
+        "1",
+    ]);
+    assert!(code == 0 || code == 1, "{o}\n{e}");
+    let lines: Vec<Value> = std::fs::read_to_string(&states)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let obj = lines[0]["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|b| b == "object")
+        .unwrap();
+    let v3 = |v: &Value| -> [f64; 3] { [0, 1, 2].map(|k| v[k].as_f64().unwrap()) };
+    let samples = &lines[1..];
+    let palm: Vec<[f64; 3]> = samples.iter().map(|s| v3(&s["palm_position"])).collect();
+    // The grasp pose: where the palm first stands still after it has moved.
+    let mut moved = false;
+    let mut g = None;
+    for k in 0..palm.len() - 1 {
+        let step: f64 = (0..3).map(|i| (palm[k + 1][i] - palm[k][i]).powi(2)).sum();
+        if step > 1e-18 {
+            moved = true;
+        } else if moved {
+            g = Some(k);
+            break;
+        }
+    }
+    let g = g.expect("the palm reaches the grasp");
+    let q: Vec<f64> = samples[g]["palm_quaternion"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    // Rowdy approaches along its palm's +z: backing off is along −z.
+    let back = z_axis(&q).map(|v| -v);
+    let tilt = back[2].acos().to_degrees();
+    assert!(
+        tilt > 2.0,
+        "the grasp must be tilted for this test: {tilt}°"
+    );
+    // The last, slow leg (clearance 5): every palm position within it lies on
+    // the line through the grasp along the back-off direction — the
+    // pre-grasp is backed off along the normal, not straight up (straight
+    // up, the leg's start would lie 5 · sin(tilt) off that line).
+    let mut checked = 0;
+    for k in (0..g).rev() {
+        let dv: [f64; 3] = [0, 1, 2].map(|i| palm[k][i] - palm[g][i]);
+        let n = dv.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if n > 4.99 {
+            break;
+        }
+        let along: f64 = (0..3).map(|i| dv[i] * back[i]).sum();
+        let perp = (n * n - along * along).max(0.0).sqrt();
+        // Within 0.1° of the line (straight up it would be `tilt` off it).
+        assert!(
+            perp < 2e-3 * n + 1e-6,
+            "{perp} off the line at {n} from the grasp (tilt {tilt}°)"
+        );
+        checked += 1;
+    }
+    assert!(checked > 100, "{checked} samples in the last leg");
+    // The open hand comes in without touching the sphere before that leg.
+    let first_touch = samples
+        .iter()
+        .position(|s| {
+            s["contacts"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|c| c[1].as_u64() == Some(obj as u64))
+        })
+        .unwrap_or(samples.len());
+    assert!(first_touch > g - checked, "touched at sample {first_touch}");
+}
