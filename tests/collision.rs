@@ -229,3 +229,103 @@ fn conservative_advancement_agrees_with_dense_stepping_on_1000_sweeps() {
     assert!(counts.iter().all(|&c| c >= 50), "{counts:?}");
     eprintln!("flags (interference, free, toc) = {counts:?}, worst |ΔTOC| = {worst:e}");
 }
+
+#[test]
+fn a_large_link_hull_is_simplified_and_dilated_to_contain_it() {
+    use grasplab::collision::body::{planner_hull, HULL_SIMPLIFY_ABOVE, HULL_TOLERANCE};
+    use parry3d_f64::query::PointQuery;
+    // A rounded box's tessellation: 4 × 4 × 2 with corner radius 0.5, many
+    // hull vertices (as a raw link mesh has).
+    let mesh = grasplab::model::shape::rounded_box([4.0, 4.0, 2.0], 0.5, 12);
+    let pts = grasplab::model::shape::hull_vertices(&mesh.vertices);
+    assert!(pts.len() > HULL_SIMPLIFY_ABOVE, "{}", pts.len());
+    let (h, margin) = planner_hull(&pts);
+    assert!(h.len() < pts.len() / 2, "{} of {}", h.len(), pts.len());
+    let size = (4.0f64 * 4.0 + 4.0 * 4.0 + 2.0 * 2.0).sqrt();
+    assert!(
+        margin > 0.0 && margin <= HULL_TOLERANCE * size + 1e-12,
+        "{margin}"
+    );
+    // Every vertex of the link's hull lies within the margin of the
+    // simplified hull (so the dilated piece contains the link), and the
+    // margin is the exact largest such distance.
+    let core = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(
+        &h.iter()
+            .map(|p| parry3d_f64::math::Vector::new(p[0], p[1], p[2]))
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let worst = pts
+        .iter()
+        .map(|p| {
+            let v = parry3d_f64::math::Vector::new(p[0], p[1], p[2]);
+            core.project_local_point(v, true).point.distance(v)
+        })
+        .fold(0.0, f64::max);
+    assert!((worst - margin).abs() < 1e-12, "{worst} vs {margin}");
+    // The planner's piece is that core and margin: a point just outside the
+    // link's hull along a face normal is at the piece's surface within the
+    // margin, and distances to the object come out at most `margin` short.
+    let b = ConvexBody::from_geometry(&LinkGeometry {
+        collision: vec![ConvexPiece {
+            shape: ConvexShape::Hull {
+                points: pts.clone(),
+            },
+            pose: IDENTITY,
+        }],
+        mesh: TriMesh::default(),
+    });
+    assert_eq!(b.pieces.len(), 1);
+    assert!((b.pieces[0].margin - margin).abs() < 1e-15);
+    let sphere = TriMesh::load(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    let target = Target::new(&sphere, &IDENTITY).unwrap();
+    let exact_hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(
+        &pts.iter()
+            .map(|p| parry3d_f64::math::Vector::new(p[0], p[1], p[2]))
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let mut rng = SplitMix64::new(7);
+    let mut checked = 0;
+    for _ in 0..50 {
+        // Poses 0.2–3 units off the sphere (radius 4), turned at random.
+        let dir = loop {
+            let d = [0; 3].map(|_| 2.0 * rng.next_f64() - 1.0);
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            if n > 0.1 && n < 1.0 {
+                break d.map(|v| v / n);
+            }
+        };
+        let r = 4.0 + 3.0 + 0.2 + 2.8 * rng.next_f64();
+        let rot = parry3d_f64::math::Rotation::from_scaled_axis(parry3d_f64::math::Vector::new(
+            rng.next_f64(),
+            rng.next_f64(),
+            rng.next_f64(),
+        ));
+        let pose = Pose::from_parts(
+            parry3d_f64::math::Vector::new(r * dir[0], r * dir[1], r * dir[2]),
+            rot,
+        );
+        let exact =
+            parry3d_f64::query::distance(&pose, &exact_hull, &Pose::IDENTITY, &target.shape)
+                .unwrap()
+                .distance;
+        if exact > 3.0 {
+            continue;
+        }
+        let d = target.distance(&b, &pose, 10.0);
+        assert!(
+            d <= exact + 1e-9 && d >= exact - margin - 1e-9,
+            "planner {d}, exact {exact}, margin {margin}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 20, "{checked} poses within 3 of the sphere");
+    // Small hulls are kept as they are.
+    let small = grasplab::model::shape::hull_vertices(
+        &grasplab::model::shape::rounded_box([4.0, 4.0, 2.0], 0.5, 1).vertices,
+    );
+    if small.len() <= HULL_SIMPLIFY_ABOVE {
+        assert_eq!(planner_hull(&small), (small.clone(), 0.0));
+    }
+}

@@ -63,10 +63,60 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
         }
         TypedShape::Ball(b) => vec![([0.0; 3], b.radius)],
         _ => {
+            // Other shapes (hulls): their local bounding box covered as a
+            // cuboid's, offset to its centre (one bounding sphere prunes
+            // little for a long link: every triangle within it was tested).
             let bb = shape.compute_local_aabb();
             let c = (bb.mins + bb.maxs) / 2.0;
-            vec![([c.x, c.y, c.z], (bb.maxs - c).length())]
+            let h = [0, 1, 2].map(|k| (bb.maxs[k] - bb.mins[k]) / 2.0);
+            let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
+            let cross = (0..3)
+                .filter(|&i| i != a)
+                .map(|i| h[i] * h[i])
+                .sum::<f64>()
+                .sqrt();
+            along(a, h[a], cross)
+                .into_iter()
+                .map(|(o, r)| ([o[0] + c.x, o[1] + c.y, o[2] + c.z], r))
+                .collect()
         }
+    }
+}
+
+/// Hulls with more vertices than this are simplified for the planner.
+pub const HULL_SIMPLIFY_ABOVE: usize = 64;
+
+/// Largest deviation of a simplified hull, as a fraction of the diagonal of
+/// the hull's bounding box.
+pub const HULL_TOLERANCE: f64 = 0.005;
+
+/// The planner's view of a link hull: a hull of more than
+/// [`HULL_SIMPLIFY_ABOVE`] vertices (a raw link mesh: LEAP's have 130–627) is
+/// replaced by a simplified hull `H` of its vertices within [`HULL_TOLERANCE`]
+/// of the hull's size, dilated by the exact largest distance `δ` of the
+/// hull's vertices from `H` (the returned margin) — so the piece contains the
+/// link's hull and lies within `δ` outside it: the search never lets the real
+/// link into the object and finds its contacts up to `δ` early. Every GJK
+/// support query scans a hull's vertices (parry's `ConvexPolyhedron`), so
+/// the query cost falls with the vertex count. Physics and rendering keep
+/// the link's own hull; smaller hulls are used as they are (margin 0).
+pub fn planner_hull(points: &[[f64; 3]]) -> (Vec<[f64; 3]>, f64) {
+    if points.len() <= HULL_SIMPLIFY_ABOVE {
+        return (points.to_vec(), 0.0);
+    }
+    let (lo, hi) = points.iter().fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                [0, 1, 2].map(|k| lo[k].min(p[k])),
+                [0, 1, 2].map(|k| hi[k].max(p[k])),
+            )
+        },
+    );
+    let size = crate::geom::norm(crate::geom::sub(hi, lo));
+    match crate::model::shape::simplified_hull(points, HULL_TOLERANCE * size) {
+        Some((h, dev)) if h.len() < points.len() => (h, dev),
+        _ => (points.to_vec(), 0.0),
     }
 }
 
@@ -99,6 +149,8 @@ impl ConvexBody {
         let mut pieces = Vec::new();
         for p in &g.collision {
             let pose = pose_of(&p.pose);
+            // A simplified hull's dilated shape (see [`planner_hull`]).
+            let mut rounded: Option<SharedShape> = None;
             let (shape, pose, margin) = match &p.shape {
                 ConvexShape::Cuboid { half } => {
                     (SharedShape::cuboid(half[0], half[1], half[2]), pose, 0.0)
@@ -129,9 +181,15 @@ impl ConvexBody {
                     0.0,
                 ),
                 ConvexShape::Hull { points } => {
+                    let (points, margin) = planner_hull(points);
                     let pts: Vec<Vector> = points.iter().map(|p| v3(*p)).collect();
                     match SharedShape::convex_hull(&pts) {
-                        Some(s) => (s, pose, 0.0),
+                        Some(s) => {
+                            if margin > 0.0 {
+                                rounded = SharedShape::round_convex_hull(&pts, margin);
+                            }
+                            (s, pose, margin)
+                        }
                         None => continue,
                     }
                 }
@@ -145,7 +203,7 @@ impl ConvexBody {
                         half_length,
                         radius,
                     } => SharedShape::capsule_z(*half_length, *radius),
-                    _ => shape.clone(),
+                    _ => rounded.take().unwrap_or_else(|| shape.clone()),
                 }
             } else {
                 shape.clone()

@@ -372,6 +372,77 @@ pub fn hull_vertices(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
     }
 }
 
+/// The convex hull of a subset of `points`, grown by farthest-point
+/// insertion until every point lies within `bound` of it; with the exact
+/// largest distance, in the points' units (`None` when the points span no
+/// solid). Used for the physics proxy of a convex object and the planner's
+/// view of a link's hull. (Written here: parry simplifies no hull to a
+/// distance bound.)
+pub fn simplified_hull(points: &[[f64; 3]], bound: f64) -> Option<(Vec<[f64; 3]>, f64)> {
+    use crate::geom::v3;
+    use parry3d_f64::math::Vector;
+    use parry3d_f64::query::PointQuery;
+    use parry3d_f64::shape::ConvexPolyhedron;
+    // Start: the extreme points along the axes and the diagonals.
+    let dirs: [[f64; 3]; 14] = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+        [1.0, 1.0, 1.0],
+        [1.0, 1.0, -1.0],
+        [1.0, -1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, 1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+        [-1.0, -1.0, -1.0],
+    ];
+    let mut chosen: Vec<usize> = Vec::new();
+    for d in dirs {
+        let best = (0..points.len())
+            .max_by(|&a, &b| {
+                crate::geom::dot(points[a], d)
+                    .total_cmp(&crate::geom::dot(points[b], d))
+                    .then(b.cmp(&a))
+            })
+            .unwrap();
+        if !chosen.contains(&best) {
+            chosen.push(best);
+        }
+    }
+    // Each round adds the farthest point outside (by exact distance);
+    // points far inside are dropped from the candidates for good.
+    let mut candidates: Vec<usize> = (0..points.len()).collect();
+    for _ in 0..points.len() {
+        let pts: Vec<Vector> = chosen.iter().map(|&i| v3(points[i])).collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&pts)?;
+        let mut worst = (0.0, usize::MAX);
+        candidates.retain(|&i| {
+            let d = hull
+                .project_local_point(v3(points[i]), true)
+                .point
+                .distance(v3(points[i]));
+            if d > worst.0 || (d == worst.0 && i < worst.1 && d > 0.0) {
+                worst = (d, i);
+            }
+            d > 0.0
+        });
+        if worst.0 <= bound {
+            let out = hull
+                .points()
+                .iter()
+                .map(|p| [p.x, p.y, p.z])
+                .collect::<Vec<_>>();
+            return Some((out, worst.0));
+        }
+        chosen.push(worst.1);
+    }
+    None
+}
+
 /// Compiles pieces into a link's two views; `dir` resolves mesh files. Returns
 /// the geometry and warnings, each starting with the piece index (`[i]: …`).
 pub fn compile_pieces(

@@ -40,7 +40,7 @@ use crate::model::shape::{ConvexPiece, ConvexShape};
 use crate::model::TriMesh;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{ConvexPolyhedron, TriMeshFlags};
+use parry3d_f64::shape::TriMeshFlags;
 use serde::Serialize;
 
 /// What stands in for the object's surface.
@@ -174,7 +174,8 @@ impl Proxy {
                 };
                 return done(ProxyKind::Ball, vec![piece], 0.5 * (r_max - r_min));
             }
-            if let Some((points, dev)) = simplified_hull(&mesh.vertices, bound) {
+            if let Some((points, dev)) = crate::model::shape::simplified_hull(&mesh.vertices, bound)
+            {
                 let piece = ConvexPiece {
                     shape: ConvexShape::Hull { points },
                     pose: IDENTITY,
@@ -228,71 +229,6 @@ fn parry_mesh(mesh: &TriMesh) -> Option<parry3d_f64::shape::TriMesh> {
         TriMeshFlags::FIX_INTERNAL_EDGES | TriMeshFlags::ORIENTED,
     )
     .ok()
-}
-
-/// The convex hull of a subset of `points`, grown by farthest-point
-/// insertion until every point lies within `bound` of it; with the exact
-/// largest distance. (Written here: parry simplifies no hull to a distance
-/// bound.)
-fn simplified_hull(points: &[[f64; 3]], bound: f64) -> Option<(Vec<[f64; 3]>, f64)> {
-    // Start: the extreme points along the axes and the diagonals.
-    let dirs: [[f64; 3]; 14] = [
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-        [1.0, 1.0, 1.0],
-        [1.0, 1.0, -1.0],
-        [1.0, -1.0, 1.0],
-        [1.0, -1.0, -1.0],
-        [-1.0, 1.0, 1.0],
-        [-1.0, 1.0, -1.0],
-        [-1.0, -1.0, 1.0],
-        [-1.0, -1.0, -1.0],
-    ];
-    let mut chosen: Vec<usize> = Vec::new();
-    for d in dirs {
-        let best = (0..points.len())
-            .max_by(|&a, &b| {
-                crate::geom::dot(points[a], d)
-                    .total_cmp(&crate::geom::dot(points[b], d))
-                    .then(b.cmp(&a))
-            })
-            .unwrap();
-        if !chosen.contains(&best) {
-            chosen.push(best);
-        }
-    }
-    // Each round adds the farthest point outside (by exact distance);
-    // points far inside are dropped from the candidates for good.
-    let mut candidates: Vec<usize> = (0..points.len()).collect();
-    for _ in 0..points.len() {
-        let pts: Vec<Vector> = chosen.iter().map(|&i| v(points[i])).collect();
-        let hull = ConvexPolyhedron::from_convex_hull(&pts)?;
-        let mut worst = (0.0, usize::MAX);
-        candidates.retain(|&i| {
-            let d = hull
-                .project_local_point(v(points[i]), true)
-                .point
-                .distance(v(points[i]));
-            if d > worst.0 || (d == worst.0 && i < worst.1 && d > 0.0) {
-                worst = (d, i);
-            }
-            d > 0.0
-        });
-        if worst.0 <= bound {
-            let out = hull
-                .points()
-                .iter()
-                .map(|p| [p.x, p.y, p.z])
-                .collect::<Vec<_>>();
-            return Some((out, worst.0));
-        }
-        chosen.push(worst.1);
-    }
-    None
 }
 
 /// The mesh simplified by meshoptimizer's edge collapses (every vertex of
