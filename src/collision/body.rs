@@ -6,6 +6,7 @@ use crate::geom::{pose_of, v3};
 use crate::model::shape::{ConvexShape, LinkGeometry};
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::shape::SharedShape;
+use std::collections::HashMap;
 
 /// One convex piece: a core shape dilated by `margin` (a rounded box is a cuboid
 /// core with its border radius as margin, a capsule a segment with its radius).
@@ -62,10 +63,11 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
             along(2, half, half.max(1e-9) / 4.0)
         }
         TypedShape::Ball(b) => vec![([0.0; 3], b.radius)],
-        _ => {
-            // Other shapes (hulls): their local bounding box covered as a
-            // cuboid's, offset to its centre (one bounding sphere prunes
-            // little for a long link: every triangle within it was tested).
+        TypedShape::ConvexPolyhedron(_) => {
+            // A hull: its local bounding box covered as a cuboid's, offset
+            // to its centre (one bounding sphere pruned little for a long
+            // link: the LEAP's fingers tested every triangle within it;
+            // measured 1.18× faster planning there).
             let bb = shape.compute_local_aabb();
             let c = (bb.mins + bb.maxs) / 2.0;
             let h = [0, 1, 2].map(|k| (bb.maxs[k] - bb.mins[k]) / 2.0);
@@ -80,8 +82,16 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
                 .map(|(o, r)| ([o[0] + c.x, o[1] + c.y, o[2] + c.z], r))
                 .collect()
         }
+        _ => {
+            let bb = shape.compute_local_aabb();
+            let c = (bb.mins + bb.maxs) / 2.0;
+            vec![([c.x, c.y, c.z], (bb.maxs - c).length())]
+        }
     }
 }
+
+/// Simplified hulls by their points' bits.
+type HullMemo = HashMap<Vec<u64>, (Vec<[f64; 3]>, f64)>;
 
 /// Hulls with more vertices than this are simplified for the planner.
 pub const HULL_SIMPLIFY_ABOVE: usize = 64;
@@ -113,11 +123,36 @@ pub fn planner_hull(points: &[[f64; 3]]) -> (Vec<[f64; 3]>, f64) {
             )
         },
     );
-    let size = crate::geom::norm(crate::geom::sub(hi, lo));
-    match crate::model::shape::simplified_hull(points, HULL_TOLERANCE * size) {
-        Some((h, dev)) if h.len() < points.len() => (h, dev),
-        _ => (points.to_vec(), 0.0),
+    // Computed once per distinct hull (the planner builds its bodies for
+    // every attempt; a 627-vertex hull takes ≈ 60 ms to simplify).
+    static MEMO: std::sync::Mutex<Option<HullMemo>> = std::sync::Mutex::new(None);
+    let key: Vec<u64> = points.iter().flat_map(|p| p.map(f64::to_bits)).collect();
+    if let Some(hit) = MEMO
+        .lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .get(&key)
+    {
+        return hit.clone();
     }
+    let size = crate::geom::norm(crate::geom::sub(hi, lo));
+    // Worth its margin only when it halves the vertex count (queries on a
+    // dilated piece take distance tests where a plain one takes
+    // intersection tests: the gymnasium Shadow's four 226-vertex hulls,
+    // simplified to 147, planned 8 % slower).
+    let out = match crate::model::shape::simplified_hull_within(
+        points,
+        HULL_TOLERANCE * size,
+        points.len() / 2,
+    ) {
+        Some((h, dev)) if 2 * h.len() <= points.len() => (h, dev),
+        _ => (points.to_vec(), 0.0),
+    };
+    MEMO.lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .insert(key, out.clone());
+    out
 }
 
 /// A link's convex collision pieces in the link frame, with a bounding sphere.

@@ -379,6 +379,16 @@ pub fn hull_vertices(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
 /// view of a link's hull. (Written here: parry simplifies no hull to a
 /// distance bound.)
 pub fn simplified_hull(points: &[[f64; 3]], bound: f64) -> Option<(Vec<[f64; 3]>, f64)> {
+    simplified_hull_within(points, bound, usize::MAX)
+}
+
+/// [`simplified_hull`] giving up (`None`) once the hull would need more than
+/// `max_vertices` vertices.
+pub fn simplified_hull_within(
+    points: &[[f64; 3]],
+    bound: f64,
+    max_vertices: usize,
+) -> Option<(Vec<[f64; 3]>, f64)> {
     use crate::geom::v3;
     use parry3d_f64::math::Vector;
     use parry3d_f64::query::PointQuery;
@@ -439,6 +449,9 @@ pub fn simplified_hull(points: &[[f64; 3]], bound: f64) -> Option<(Vec<[f64; 3]>
             return Some((out, worst.0));
         }
         chosen.push(worst.1);
+        if chosen.len() > max_vertices {
+            return None;
+        }
     }
     None
 }
