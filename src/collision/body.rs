@@ -94,22 +94,27 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
 type HullMemo = HashMap<Vec<u64>, (Vec<[f64; 3]>, f64)>;
 
 /// Hulls with more vertices than this are simplified for the planner.
-pub const HULL_SIMPLIFY_ABOVE: usize = 64;
+pub const HULL_SIMPLIFY_ABOVE: usize = 400;
 
 /// Largest deviation of a simplified hull, as a fraction of the diagonal of
 /// the hull's bounding box.
 pub const HULL_TOLERANCE: f64 = 0.005;
 
 /// The planner's view of a link hull: a hull of more than
-/// [`HULL_SIMPLIFY_ABOVE`] vertices (a raw link mesh: LEAP's have 130–627) is
-/// replaced by a simplified hull `H` of its vertices within [`HULL_TOLERANCE`]
-/// of the hull's size, dilated by the exact largest distance `δ` of the
-/// hull's vertices from `H` (the returned margin) — so the piece contains the
-/// link's hull and lies within `δ` outside it: the search never lets the real
-/// link into the object and finds its contacts up to `δ` early. Every GJK
-/// support query scans a hull's vertices (parry's `ConvexPolyhedron`), so
-/// the query cost falls with the vertex count. Physics and rendering keep
-/// the link's own hull; smaller hulls are used as they are (margin 0).
+/// [`HULL_SIMPLIFY_ABOVE`] vertices (a raw link mesh: the LEAP's largest have
+/// 500 and 627, the Robotiq 2F-85's base 865) is replaced by a simplified hull
+/// `H` of its vertices within [`HULL_TOLERANCE`] of the hull's size, dilated
+/// by the exact largest distance `δ` of the hull's vertices from `H` (the
+/// returned margin) — so the piece contains the link's hull and lies within
+/// `δ` outside it: the search never lets the real link into the object and
+/// finds its contacts up to `δ` early. Every GJK support query scans a hull's
+/// vertices (parry's `ConvexPolyhedron`), so the query cost falls with the
+/// vertex count; a dilated piece, though, takes distance queries where a
+/// plain one takes intersection tests, which is why smaller hulls are kept as
+/// they are (margin 0; measured with the limit at 64: the LEAP planned 4.1×
+/// faster but the Robotiq, whose finger hulls have 136–212 vertices, 1.4×
+/// slower; at 400 both are faster). Physics and rendering keep the link's own
+/// hull.
 pub fn planner_hull(points: &[[f64; 3]]) -> (Vec<[f64; 3]>, f64) {
     if points.len() <= HULL_SIMPLIFY_ABOVE {
         return (points.to_vec(), 0.0);
