@@ -30,8 +30,8 @@ pub struct Piece {
     pub cover: Vec<([f64; 3], f64)>,
 }
 
-/// Spheres covering a shape's core: along the longest axis of a cuboid or a
-/// segment, one bounding sphere otherwise.
+/// Spheres covering a shape's core: along the longest axis of a cuboid, a
+/// segment or a hull's local box, one bounding sphere otherwise.
 fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
     use parry3d_f64::shape::TypedShape;
     let along = |axis: usize, half_len: f64, cross: f64| -> Vec<([f64; 3], f64)> {
@@ -46,17 +46,24 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
             })
             .collect()
     };
+    // A box of half extents `h` centred at `c`: spheres along its longest axis.
+    let box_cover = |h: [f64; 3], c: [f64; 3]| -> Vec<([f64; 3], f64)> {
+        let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
+        let cross = (0..3)
+            .filter(|&i| i != a)
+            .map(|i| h[i] * h[i])
+            .sum::<f64>()
+            .sqrt();
+        along(a, h[a], cross)
+            .into_iter()
+            .map(|(o, r)| ([o[0] + c[0], o[1] + c[1], o[2] + c[2]], r))
+            .collect()
+    };
     match shape.as_typed_shape() {
-        TypedShape::Cuboid(c) => {
-            let h = [c.half_extents.x, c.half_extents.y, c.half_extents.z];
-            let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
-            let cross = (0..3)
-                .filter(|&i| i != a)
-                .map(|i| h[i] * h[i])
-                .sum::<f64>()
-                .sqrt();
-            along(a, h[a], cross)
-        }
+        TypedShape::Cuboid(c) => box_cover(
+            [c.half_extents.x, c.half_extents.y, c.half_extents.z],
+            [0.0; 3],
+        ),
         TypedShape::Segment(sg) => {
             let half = (sg.b - sg.a).length() / 2.0;
             // Segments are built along z, centred.
@@ -71,16 +78,7 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
             let bb = shape.compute_local_aabb();
             let c = (bb.mins + bb.maxs) / 2.0;
             let h = [0, 1, 2].map(|k| (bb.maxs[k] - bb.mins[k]) / 2.0);
-            let a = (0..3).max_by(|&i, &j| h[i].total_cmp(&h[j])).unwrap();
-            let cross = (0..3)
-                .filter(|&i| i != a)
-                .map(|i| h[i] * h[i])
-                .sum::<f64>()
-                .sqrt();
-            along(a, h[a], cross)
-                .into_iter()
-                .map(|(o, r)| ([o[0] + c.x, o[1] + c.y, o[2] + c.z], r))
-                .collect()
+            box_cover(h, [c.x, c.y, c.z])
         }
         _ => {
             let bb = shape.compute_local_aabb();
