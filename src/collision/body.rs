@@ -117,15 +117,6 @@ pub fn planner_hull(points: &[[f64; 3]]) -> (Vec<[f64; 3]>, f64) {
     if points.len() <= HULL_SIMPLIFY_ABOVE {
         return (points.to_vec(), 0.0);
     }
-    let (lo, hi) = points.iter().fold(
-        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-        |(lo, hi), p| {
-            (
-                [0, 1, 2].map(|k| lo[k].min(p[k])),
-                [0, 1, 2].map(|k| hi[k].max(p[k])),
-            )
-        },
-    );
     // Computed once per distinct hull (the planner builds its bodies for
     // every attempt; a 627-vertex hull takes ≈ 60 ms to simplify).
     static MEMO: std::sync::Mutex<Option<HullMemo>> = std::sync::Mutex::new(None);
@@ -138,19 +129,26 @@ pub fn planner_hull(points: &[[f64; 3]]) -> (Vec<[f64; 3]>, f64) {
     {
         return hit.clone();
     }
+    let (lo, hi) = points.iter().fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                [0, 1, 2].map(|k| lo[k].min(p[k])),
+                [0, 1, 2].map(|k| hi[k].max(p[k])),
+            )
+        },
+    );
     let size = crate::geom::norm(crate::geom::sub(hi, lo));
     // Worth its margin only when it halves the vertex count (queries on a
     // dilated piece take distance tests where a plain one takes
     // intersection tests: the gymnasium Shadow's four 226-vertex hulls,
-    // simplified to 147, planned 8 % slower).
-    let out = match crate::model::shape::simplified_hull_within(
+    // simplified to 147, planned 8 % slower), so the search gives up there.
+    let out = crate::model::shape::simplified_hull_within(
         points,
         HULL_TOLERANCE * size,
         points.len() / 2,
-    ) {
-        Some((h, dev)) if 2 * h.len() <= points.len() => (h, dev),
-        _ => (points.to_vec(), 0.0),
-    };
+    )
+    .unwrap_or_else(|| (points.to_vec(), 0.0));
     MEMO.lock()
         .unwrap()
         .get_or_insert_with(HashMap::new)

@@ -24,16 +24,14 @@ use crate::model::kinematics::{origin, Mat4, IDENTITY};
 /// nearest-direction rule gave too.
 pub fn approach_axis(hand: &Hand) -> [f64; 3] {
     let (lo, hi) = hand.palm.mesh.bbox();
-    let empty = hand.palm.mesh.vertices.is_empty();
-    let c = if empty {
-        [0.0; 3]
+    // The palm box's centre and half extents (none without palm geometry).
+    let (c, half) = if hand.palm.mesh.vertices.is_empty() {
+        ([0.0; 3], [0.0; 3])
     } else {
-        [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0)
-    };
-    let half = if empty {
-        [0.0; 3]
-    } else {
-        [0, 1, 2].map(|k| (hi[k] - lo[k]) / 2.0)
+        (
+            [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0),
+            [0, 1, 2].map(|k| (hi[k] - lo[k]) / 2.0),
+        )
     };
     let mut m = [0.0; 3];
     for f in &hand.fingers {
