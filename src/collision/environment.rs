@@ -55,14 +55,30 @@ impl Environment {
 
 impl Obstacle for Environment {
     fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64 {
-        let mut best = f64::INFINITY;
         let c = body.world_center(pose);
-        for (ep, eb) in &self.bodies {
-            let lb = (c - eb.world_center(ep)).length() - body.radius - eb.radius;
-            if lb > cutoff {
+        // Obstacles nearest first by their bounding-sphere gap: once that gap
+        // is beyond the cutoff or the best distance found, no later obstacle
+        // can lower the minimum (each one's distance is at least its gap), so
+        // the result is that of visiting them all.
+        let mut near: Vec<(f64, usize)> = self
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, (ep, eb))| {
+                (
+                    (c - eb.world_center(ep)).length() - body.radius - eb.radius,
+                    i,
+                )
+            })
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best = f64::INFINITY;
+        for (lb, i) in near {
+            if lb > cutoff || lb >= best {
                 best = best.min(lb);
-                continue;
+                break;
             }
+            let (ep, eb) = &self.bodies[i];
             for a in &body.pieces {
                 for b in &eb.pieces {
                     Counters::bump(&self.counters.distance);
@@ -105,6 +121,12 @@ impl Obstacle for Environment {
                 }
             }
         }
+        false
+    }
+
+    /// Convex obstacles: a body inside one is at distance 0, so a body clear
+    /// of every surface is outside them all.
+    fn engulfs(&self, _body: &ConvexBody, _pose: &Pose) -> bool {
         false
     }
 

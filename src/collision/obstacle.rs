@@ -32,6 +32,12 @@ pub trait Obstacle {
     fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64;
     /// Whether the body overlaps the obstacle (including lying wholly inside it).
     fn intersects(&self, body: &ConvexBody, pose: &Pose) -> bool;
+    /// [`intersects`](Self::intersects) for a body that [`distance`](Self::distance)
+    /// found clear of every surface of the obstacle (a positive distance): then
+    /// only lying wholly inside it is left to test. The default runs the full test.
+    fn engulfs(&self, body: &ConvexBody, pose: &Pose) -> bool {
+        self.intersects(body, pose)
+    }
     /// Whether there is nothing to hit.
     fn is_empty(&self) -> bool;
 }

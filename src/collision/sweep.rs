@@ -147,7 +147,33 @@ pub fn sweep_path(
             .zip(poses)
             .any(|(b, p)| obstacle.intersects(b, p))
     };
-    if hit(&at(0.0)) {
+    // The distances at `t` (each body's bound cut off at the remaining sweep)
+    // and whether the bodies intersect the obstacle there. The same verdict as
+    // `hit`, cheaper: a body the distance query found clear of every surface
+    // (beyond `touch`) can only intersect by lying wholly inside.
+    let distances = |t: f64, poses: &[Pose]| -> Vec<f64> {
+        bodies
+            .iter()
+            .zip(poses)
+            .zip(rates)
+            .map(|((b, p), r)| obstacle.distance(b, p, r * (1.0 - t)))
+            .collect()
+    };
+    let probe = |t: f64| -> (Vec<f64>, bool) {
+        let poses = at(t);
+        let d = distances(t, &poses);
+        let hit = if d.iter().all(|&di| di > opts.touch) {
+            bodies
+                .iter()
+                .zip(&poses)
+                .any(|(b, p)| obstacle.engulfs(b, p))
+        } else {
+            hit(&poses)
+        };
+        (d, hit)
+    };
+    let (mut dist, at_start) = probe(0.0);
+    if at_start {
         return SweepResult {
             flag: SweepFlag::InterferenceAtStart,
             t: 0.0,
@@ -159,14 +185,11 @@ pub fn sweep_path(
     let mut it = 0;
     loop {
         it += 1;
-        let poses = at(t);
-        // Step each body could take safely; a far body's bound is cut off at the remaining sweep.
+        // Step each body could take safely.
         let mut step = f64::INFINITY;
         let mut touching = false;
-        for ((b, p), r) in bodies.iter().zip(&poses).zip(rates) {
-            let cutoff = r * (1.0 - t);
-            let d = obstacle.distance(b, p, cutoff);
-            if d <= opts.touch {
+        for (d, r) in dist.iter().zip(rates) {
+            if *d <= opts.touch {
                 touching = true;
             }
             if *r > 0.0 {
@@ -191,10 +214,18 @@ pub fn sweep_path(
         }
         if step >= opts.min_step {
             t += step;
+            dist = distances(t, &at(t));
             continue;
         }
         let next = (t + opts.min_step).min(1.0);
-        if hit(&at(next)) {
+        // Below the smallest step: step by it and test; short of the end the
+        // test's distances serve the next iteration.
+        let (next_dist, next_hit) = if next >= 1.0 {
+            (Vec::new(), hit(&at(next)))
+        } else {
+            probe(next)
+        };
+        if next_hit {
             let (mut lo, mut hi) = (t, next);
             while hi - lo > opts.t_tol {
                 let mid = 0.5 * (lo + hi);
@@ -220,6 +251,7 @@ pub fn sweep_path(
             };
         }
         t = next;
+        dist = next_dist;
         if it > MAX_SWEEP_ITER {
             return SweepResult {
                 flag: SweepFlag::CollisionFree,

@@ -15,6 +15,18 @@ use parry3d_f64::shape::{TriMesh as PMesh, TriMeshFlags};
 #[error("cannot build the object's collision mesh: {0:?}")]
 pub struct TargetError(pub parry3d_f64::shape::TriMeshBuilderError);
 
+/// What [`Target::core_distance`] computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Query {
+    /// A separating-axis lower bound (a box core; others are exact).
+    Rough,
+    /// The exact distance when below the limit.
+    Exact,
+    /// Whether some triangle is closer than the limit: a value below it as
+    /// soon as one is found (not the least), else one at or above it.
+    Within,
+}
+
 /// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
 pub struct Target {
     /// parry mesh (object frame), with pseudo-normals for inside tests.
@@ -147,13 +159,31 @@ impl Target {
         reduce_patches(out)
     }
 
-    /// Distance from the core of piece `pc` (world pose `p`) to the mesh, exact
-    /// when below `max` (otherwise some value ≥ `max`): best-first over the BVH,
-    /// nodes pruned by the piece's sphere cover.
-    fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, exact: bool) -> f64 {
+    /// Distance from the core of piece `pc` (world pose `p`) to the mesh,
+    /// depending on `mode` (see [`Query`]); always some value ≥ `max` when the
+    /// core is farther than `max`. Best-first over the BVH, nodes pruned by
+    /// separating axes (a box core) or the piece's sphere cover (others).
+    fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, mode: Query) -> f64 {
+        self.core_distance_seeded(pc, p, max, mode, None)
+    }
+
+    /// [`core_distance`](Self::core_distance) with the seed (the piece's last closest triangle and the
+    /// core's distance to it now) already computed.
+    fn core_distance_seeded(
+        &self,
+        pc: &Piece,
+        p: &Pose,
+        max: f64,
+        mode: Query,
+        known_seed: Option<(u32, f64)>,
+    ) -> f64 {
         use parry3d_f64::shape::TypedShape;
         let rel = self.pose.inv_mul(p);
         let shape = pc.shape.as_ref();
+        // Within: set once a triangle closer than `max` is found, which prunes
+        // the rest of the traversal.
+        let found = std::cell::Cell::new(false);
+        let exact = mode != Query::Rough;
         // An oriented box core gets separating-axis lower bounds (node boxes and
         // triangles against the box's and the world's axes); other cores the
         // sphere cover.
@@ -168,6 +198,9 @@ impl Target {
             // OBB radius projected on each world axis.
             let rw = [0, 1, 2].map(|k| (0..3).map(|i| h[i] * u[i][k].abs()).sum::<f64>());
             let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+                if found.get() {
+                    return f64::MAX;
+                }
                 let (lo, hi) = (node.mins(), node.maxs());
                 let m = (lo + hi) * 0.5;
                 let e = (hi - lo) * 0.5;
@@ -202,26 +235,23 @@ impl Target {
                 if !exact {
                     return Some(gap.max(0.0));
                 }
-                query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                let d = query::distance(&rel, shape, &Pose::IDENTITY, &tri)
                     .ok()
-                    .map(|d| d.distance)
+                    .map(|d| d.distance);
+                if mode == Query::Within && d.is_some_and(|d| d < max) {
+                    found.set(true);
+                }
+                d
             };
             // Seed the bound with the last closest triangle of this piece.
             let key = pc as *const Piece as usize;
-            let hint = if exact {
-                self.hints.borrow().get(&key).copied()
-            } else {
-                None
+            let (seed, seed_d) = match (exact, known_seed.or_else(|| self.seed(key, &rel, shape))) {
+                (true, Some((id, d))) => (Some(id), d),
+                _ => (None, f64::MAX),
             };
-            let (seed, seed_d) = match hint {
-                Some(id) => {
-                    let d = query::distance(&rel, shape, &Pose::IDENTITY, &self.shape.triangle(id))
-                        .map(|d| d.distance)
-                        .unwrap_or(f64::MAX);
-                    (Some(id), d)
-                }
-                None => (None, f64::MAX),
-            };
+            if mode == Query::Within && seed_d < max {
+                return seed_d;
+            }
             let bound = if seed_d < max {
                 seed_d * (1.0 + 1e-12) + 1e-15
             } else {
@@ -245,6 +275,9 @@ impl Target {
         }
         let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+            if found.get() {
+                return f64::MAX;
+            }
             let (lo, hi) = (node.mins(), node.maxs());
             let mut best = f64::MAX;
             for (c, r) in &cover {
@@ -255,14 +288,47 @@ impl Target {
         };
         let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
-            query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+            let d = query::distance(&rel, shape, &Pose::IDENTITY, &tri)
                 .ok()
-                .map(|d| d.distance)
+                .map(|d| d.distance);
+            if mode == Query::Within && d.is_some_and(|d| d < max) {
+                found.set(true);
+            }
+            d
         };
         match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
             Some((_, d)) => d,
             None => max,
         }
+    }
+
+    /// [`seed`](Self::seed) for a box-core piece at world pose `p` (only box
+    /// cores keep hints).
+    fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<(u32, f64)> {
+        use parry3d_f64::shape::TypedShape;
+        if !matches!(pc.shape.as_typed_shape(), TypedShape::Cuboid(_)) {
+            return None;
+        }
+        self.seed(
+            pc as *const Piece as usize,
+            &self.pose.inv_mul(p),
+            pc.shape.as_ref(),
+        )
+    }
+
+    /// The last closest triangle of the piece keyed `key` and the core's
+    /// distance to it at the piece's object-frame pose `rel`.
+    fn seed(
+        &self,
+        key: usize,
+        rel: &Pose,
+        shape: &dyn parry3d_f64::shape::Shape,
+    ) -> Option<(u32, f64)> {
+        let id = self.hints.borrow().get(&key).copied()?;
+        let d = query::distance(rel, shape, &Pose::IDENTITY, &self.shape.triangle(id))
+            .map(|d| d.distance)
+            .unwrap_or(f64::MAX);
+        Some((id, d))
     }
 
     /// The outward normal (object frame) of piece `pc` at the object-frame point
@@ -308,14 +374,24 @@ impl Obstacle for Target {
                 continue;
             }
             let limit = (cutoff + pc.margin).max(pc.margin + 1e-12) + 1e-9;
+            let near = 0.005 * self.radius;
+            // The piece's last closest triangle already within `near`: the exact
+            // distance is too, so the rough bound below would not be taken — skip it.
+            if let Some(seed) = self.near_seed(pc, &p) {
+                if seed.1 - pc.margin <= near {
+                    let d = self.core_distance_seeded(pc, &p, limit, Query::Exact, Some(seed));
+                    best = best.min(d - pc.margin);
+                    continue;
+                }
+            }
             // A separating-axis lower bound is enough while the piece is not close;
             // exact GJK distances only near contact.
-            let rough = self.core_distance(pc, &p, limit, false) - pc.margin;
-            if rough > 0.005 * self.radius {
+            let rough = self.core_distance(pc, &p, limit, Query::Rough) - pc.margin;
+            if rough > near {
                 best = best.min(rough);
                 continue;
             }
-            best = best.min(self.core_distance(pc, &p, limit, true) - pc.margin);
+            best = best.min(self.core_distance(pc, &p, limit, Query::Exact) - pc.margin);
         }
         best.max(0.0)
     }
@@ -328,7 +404,7 @@ impl Obstacle for Target {
             let p = pose * pc.pose;
             Counters::bump(&self.counters.intersection);
             let hit = if pc.margin > 0.0 {
-                self.core_distance(pc, &p, pc.margin, true) < pc.margin
+                self.core_distance(pc, &p, pc.margin, Query::Within) < pc.margin
             } else {
                 query::intersection_test(&p, pc.full.as_ref(), &self.pose, &self.shape)
                     .map(|r| r.intersecting)
@@ -344,6 +420,21 @@ impl Obstacle for Target {
             }
         }
         false
+    }
+
+    /// A body clear of the mesh's surface intersects the closed mesh only
+    /// when it lies wholly inside: the inside test of [`intersects`](Obstacle::intersects)
+    /// alone (a piece's centre inside the mesh).
+    fn engulfs(&self, body: &ConvexBody, pose: &Pose) -> bool {
+        if self.lower_bound(body, pose) > 0.0 {
+            return false;
+        }
+        use parry3d_f64::query::PointQuery;
+        body.pieces.iter().any(|pc| {
+            Counters::bump(&self.counters.intersection);
+            self.shape
+                .contains_point(&self.pose, (pose * pc.pose).translation)
+        })
     }
 
     fn is_empty(&self) -> bool {
