@@ -329,3 +329,127 @@ fn a_large_link_hull_is_simplified_and_dilated_to_contain_it() {
         assert_eq!(planner_hull(&small), (small.clone(), 0.0));
     }
 }
+
+/// The mesh queries the sweeps run — distance (exact near contact, a lower
+/// bound farther out) and intersection — against brute force over every
+/// triangle (parry's distance per triangle; inside = the piece's origin inside
+/// the closed mesh), for every core the planner builds: box, rounded box, ball,
+/// cylinder, capsule and hull, at 600 seeded poses near the sphere and the rook.
+/// Pins the pruning (separating axes, sphere covers, the last closest
+/// triangle's seed, the intersection test's early exit) to the plain answer.
+#[test]
+fn mesh_distance_and_intersection_agree_with_brute_force_for_every_core() {
+    use parry3d_f64::query::{self, PointQuery};
+    let shapes = [
+        ConvexShape::Cuboid {
+            half: [1.2, 0.4, 0.3],
+        },
+        ConvexShape::RoundCuboid {
+            half: [1.0, 0.3, 0.3],
+            radius: 0.2,
+        },
+        ConvexShape::Ball { radius: 0.6 },
+        ConvexShape::Cylinder {
+            half_length: 1.4,
+            radius: 0.4,
+        },
+        ConvexShape::Capsule {
+            half_length: 1.0,
+            radius: 0.35,
+        },
+        ConvexShape::Hull {
+            points: vec![
+                [-1.0, -0.4, -0.3],
+                [1.1, -0.3, -0.35],
+                [0.9, 0.45, -0.3],
+                [-0.8, 0.4, -0.25],
+                [0.0, 0.0, 0.6],
+                [0.5, -0.1, 0.5],
+            ],
+        },
+    ];
+    let mut rng = SplitMix64::new(77);
+    let (mut exact_checked, mut hits) = (0, 0);
+    for file in ["objects/sphere.stl", "objects/rook.stl"] {
+        let mesh = TriMesh::load_stl(Path::new(file), 1.0).unwrap();
+        let target = Target::new(&mesh, &IDENTITY).unwrap();
+        let near = 0.005 * target.radius;
+        let (lo, hi) = mesh.bbox();
+        for i in 0..300 {
+            let shape = shapes[i % shapes.len()].clone();
+            let link = body(shape, [0.0; 3]);
+            let pc = &link.pieces[0];
+            // A pose near the surface: a random vertex pushed out (or in) along a
+            // random direction by up to 3 units, a random orientation.
+            let v = mesh.vertices[(rng.next_f64() * mesh.vertices.len() as f64) as usize];
+            let d = rng.unit3();
+            let s = rng.range(-0.5, 3.0);
+            let at = [0, 1, 2].map(|k| (v[k] + d[k] * s).clamp(lo[k] - 2.0, hi[k] + 2.0));
+            let axis = rng.unit3();
+            let rot = parry3d_f64::math::Rotation::from_axis_angle(
+                grasplab::geom::v3(axis),
+                rng.range(0.0, PI),
+            );
+            let pose = Pose::from_parts(grasplab::geom::v3(at), rot);
+            // Brute force: the core's least distance to any triangle, less the margin.
+            let p = pose * pc.pose;
+            let brute = (0..target.shape.num_triangles() as u32)
+                .map(|t| {
+                    query::distance(
+                        &p,
+                        pc.shape.as_ref(),
+                        &Pose::IDENTITY,
+                        &target.shape.triangle(t),
+                    )
+                    .unwrap()
+                    .distance
+                })
+                .fold(f64::INFINITY, f64::min)
+                - pc.margin;
+            let inside = target.shape.contains_point(&Pose::IDENTITY, p.translation);
+            // A core that overlaps a triangle is at distance 0: overlap decided by
+            // parry's intersection test per triangle.
+            let overlaps = (0..target.shape.num_triangles() as u32).any(|t| {
+                query::intersection_test(
+                    &p,
+                    pc.shape.as_ref(),
+                    &Pose::IDENTITY,
+                    &target.shape.triangle(t),
+                )
+                .unwrap()
+                .intersecting
+            });
+            // Twice: the second query is seeded with the first's closest triangle.
+            for pass in 0..2 {
+                let got = target.distance(&link, &pose, 10.0);
+                assert!(
+                    got <= brute.max(0.0) + 1e-9,
+                    "{file} pose {i} pass {pass}: distance {got} above the brute-force {brute}"
+                );
+                if brute <= near {
+                    assert!(
+                        (got - brute.max(0.0)).abs() <= 1e-9,
+                        "{file} pose {i} pass {pass}: distance {got}, brute force {brute}"
+                    );
+                    exact_checked += 1;
+                }
+                let want = overlaps || brute < 0.0 || inside;
+                // Away from a grazing touch, where GJK's tolerance decides.
+                if overlaps || brute.abs() > 1e-9 {
+                    assert_eq!(
+                        target.intersects(&link, &pose),
+                        want,
+                        "{file} pose {i} pass {pass}: brute-force distance {brute}, inside {inside}"
+                    );
+                    hits += usize::from(want);
+                }
+            }
+        }
+    }
+    // The sample reaches both regimes and both verdicts.
+    assert!(
+        exact_checked >= 100 && hits >= 100,
+        "{exact_checked} exact, {hits} hits"
+    );
+    eprintln!("{exact_checked} exact distances, {hits} intersecting poses");
+}

@@ -31,7 +31,7 @@ pub struct Piece {
 }
 
 /// Spheres covering a shape's core: along the longest axis of a cuboid, a
-/// segment or a hull's local box, one bounding sphere otherwise.
+/// segment, a cylinder or a hull's local box, one bounding sphere otherwise.
 fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
     use parry3d_f64::shape::TypedShape;
     let along = |axis: usize, half_len: f64, cross: f64| -> Vec<([f64; 3], f64)> {
@@ -70,6 +70,10 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
             along(2, half, half.max(1e-9) / 4.0)
         }
         TypedShape::Ball(b) => vec![([0.0; 3], b.radius)],
+        // parry's cylinders stand along y: spheres along the axis, each
+        // covering a slab of the disc's radius (one bounding sphere let a
+        // long link's queries test every triangle within its half diagonal).
+        TypedShape::Cylinder(cy) => along(1, cy.half_height, cy.radius),
         TypedShape::ConvexPolyhedron(_) => {
             // A hull: its local bounding box covered as a cuboid's, offset
             // to its centre (one bounding sphere pruned little for a long

@@ -243,35 +243,7 @@ impl Target {
                 }
                 d
             };
-            // Seed the bound with the last closest triangle of this piece.
-            let key = pc as *const Piece as usize;
-            let (seed, seed_d) = match (exact, known_seed.or_else(|| self.seed(key, &rel, shape))) {
-                (true, Some((id, d))) => (Some(id), d),
-                _ => (None, f64::MAX),
-            };
-            if mode == Query::Within && seed_d < max {
-                return seed_d;
-            }
-            let bound = if seed_d < max {
-                seed_d * (1.0 + 1e-12) + 1e-15
-            } else {
-                max
-            };
-            return match self.shape.bvh().find_best(bound, aabb_cost, leaf_cost) {
-                Some((id, d)) => {
-                    if exact {
-                        self.hints.borrow_mut().insert(key, id);
-                    }
-                    d.min(seed_d)
-                }
-                None => {
-                    if seed.is_some() && seed_d < max {
-                        seed_d
-                    } else {
-                        max
-                    }
-                }
-            };
+            return self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost);
         }
         let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
@@ -286,8 +258,19 @@ impl Target {
             }
             best.max(0.0)
         };
-        let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
+        let leaf_cost = |id: u32, best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
+            // The cover's distance to the triangle first (a point query per
+            // sphere, far cheaper than GJK on a curved core).
+            let mut gap = f64::MAX;
+            for (c, r) in &cover {
+                use parry3d_f64::query::PointQuery;
+                let q = tri.project_local_point(*c, false).point;
+                gap = gap.min((q - *c).length() - r);
+            }
+            if gap >= best {
+                return None;
+            }
             let d = query::distance(&rel, shape, &Pose::IDENTITY, &tri)
                 .ok()
                 .map(|d| d.distance);
@@ -296,26 +279,72 @@ impl Target {
             }
             d
         };
-        match self.shape.bvh().find_best(max, aabb_cost, leaf_cost) {
-            Some((_, d)) => d,
-            None => max,
+        // Its leaves are exact, so a rough query is an exact one (seeded too).
+        let mode = match mode {
+            Query::Rough => Query::Exact,
+            m => m,
+        };
+        self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost)
+    }
+
+    /// The least leaf cost over the mesh's BVH below `max` (else `max`), the
+    /// bound seeded with the piece's last closest triangle when exact (its
+    /// distance now: `known_seed`, or computed); the closest triangle found
+    /// becomes the piece's next hint. The least cost does not depend on the
+    /// seed, only the work does.
+    #[allow(clippy::too_many_arguments)]
+    fn best_first(
+        &self,
+        pc: &Piece,
+        rel: &Pose,
+        max: f64,
+        mode: Query,
+        known_seed: Option<(u32, f64)>,
+        aabb_cost: impl Fn(&parry3d_f64::partitioning::BvhNode, f64) -> f64,
+        leaf_cost: impl Fn(u32, f64) -> Option<f64>,
+    ) -> f64 {
+        let exact = mode != Query::Rough;
+        let key = pc as *const Piece as usize;
+        let (seed, seed_d) = match exact {
+            true => match known_seed.or_else(|| self.seed(key, rel, pc.shape.as_ref())) {
+                Some((id, d)) => (Some(id), d),
+                None => (None, f64::MAX),
+            },
+            false => (None, f64::MAX),
+        };
+        if mode == Query::Within && seed_d < max {
+            return seed_d;
+        }
+        let bound = if seed_d < max {
+            seed_d * (1.0 + 1e-12) + 1e-15
+        } else {
+            max
+        };
+        match self.shape.bvh().find_best(bound, aabb_cost, leaf_cost) {
+            Some((id, d)) => {
+                if exact {
+                    self.hints.borrow_mut().insert(key, id);
+                }
+                d.min(seed_d)
+            }
+            None => {
+                if seed.is_some() && seed_d < max {
+                    seed_d
+                } else {
+                    max
+                }
+            }
         }
     }
 
-    /// [`seed`](Self::seed) for a box-core piece at world pose `p` (only box
-    /// cores keep hints).
+    /// [`seed`](Self::seed) for a piece at world pose `p`.
     fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<(u32, f64)> {
-        use parry3d_f64::shape::TypedShape;
-        if !matches!(pc.shape.as_typed_shape(), TypedShape::Cuboid(_)) {
-            return None;
-        }
         self.seed(
             pc as *const Piece as usize,
             &self.pose.inv_mul(p),
             pc.shape.as_ref(),
         )
     }
-
     /// The last closest triangle of the piece keyed `key` and the core's
     /// distance to it at the piece's object-frame pose `rel`.
     fn seed(
