@@ -7,13 +7,79 @@ use super::{ConvexBody, Counters, Obstacle, Piece};
 use crate::geom::{a3, pose_of, v3, Mat4};
 use crate::model::TriMesh;
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::query::{self, DefaultQueryDispatcher, PersistentQueryDispatcher};
+use parry3d_f64::query::{
+    self, DefaultQueryDispatcher, PersistentQueryDispatcher, QueryDispatcher,
+};
 use parry3d_f64::shape::{TriMesh as PMesh, TriMeshFlags};
 
 /// The object mesh could not be made a parry triangle mesh (parry's reason).
 #[derive(Debug, Clone, thiserror::Error)]
 #[error("cannot build the object's collision mesh: {0:?}")]
 pub struct TargetError(pub parry3d_f64::shape::TriMeshBuilderError);
+
+/// An oriented box in the object frame, for separating-axis lower bounds on
+/// the distance from what it contains to BVH nodes and triangles.
+struct Obb {
+    /// Centre.
+    c: Vector,
+    /// Axes.
+    u: [Vector; 3],
+    /// Half extents along the axes.
+    h: [f64; 3],
+    /// Its radius projected on each object axis.
+    rw: [f64; 3],
+}
+
+impl Obb {
+    /// The box of half extents `half` about `c`, its axes those of `rel`'s rotation.
+    fn new(rel: &Pose, c: Vector, half: Vector) -> Self {
+        let u = [
+            rel.rotation * Vector::X,
+            rel.rotation * Vector::Y,
+            rel.rotation * Vector::Z,
+        ];
+        let h = [half.x, half.y, half.z];
+        let rw = [0, 1, 2].map(|k| (0..3).map(|i| h[i] * u[i][k].abs()).sum::<f64>());
+        Obb { c, u, h, rw }
+    }
+
+    /// A lower bound on the gap to a node's box (the object's and the box's
+    /// axes), at least 0.
+    fn node_gap(&self, node: &parry3d_f64::partitioning::BvhNode) -> f64 {
+        let (c, u, h) = (self.c, &self.u, &self.h);
+        let (lo, hi) = (node.mins(), node.maxs());
+        let m = (lo + hi) * 0.5;
+        let e = (hi - lo) * 0.5;
+        let d = c - m;
+        let mut gap = f64::NEG_INFINITY;
+        for k in 0..3 {
+            gap = gap.max(d[k].abs() - e[k] - self.rw[k]);
+        }
+        for i in 0..3 {
+            let re = e.x * u[i].x.abs() + e.y * u[i].y.abs() + e.z * u[i].z.abs();
+            gap = gap.max(d.dot(u[i]).abs() - h[i] - re);
+        }
+        gap.max(0.0)
+    }
+
+    /// A lower bound on the gap to a triangle (its normal and the box's
+    /// axes); negative when they overlap on every one of those axes.
+    fn triangle_gap(&self, tri: &parry3d_f64::shape::Triangle) -> f64 {
+        let (c, u, h) = (self.c, &self.u, &self.h);
+        let mut gap = f64::NEG_INFINITY;
+        if let Some(n) = tri.normal() {
+            let r = (0..3).map(|i| h[i] * n.dot(u[i]).abs()).sum::<f64>();
+            gap = gap.max((c - tri.a).dot(n).abs() - r);
+        }
+        for i in 0..3 {
+            let (pa, pb, pcv) = (tri.a.dot(u[i]), tri.b.dot(u[i]), tri.c.dot(u[i]));
+            let (tlo, thi) = (pa.min(pb).min(pcv), pa.max(pb).max(pcv));
+            let cc = c.dot(u[i]);
+            gap = gap.max((tlo - (cc + h[i])).max((cc - h[i]) - thi));
+        }
+        gap
+    }
+}
 
 /// What [`Target::core_distance`] computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -188,47 +254,16 @@ impl Target {
         // triangles against the box's and the world's axes); other cores the
         // sphere cover.
         if let TypedShape::Cuboid(cub) = pc.shape.as_typed_shape() {
-            let c = rel.translation;
-            let u = [
-                rel.rotation * Vector::X,
-                rel.rotation * Vector::Y,
-                rel.rotation * Vector::Z,
-            ];
-            let h = [cub.half_extents.x, cub.half_extents.y, cub.half_extents.z];
-            // OBB radius projected on each world axis.
-            let rw = [0, 1, 2].map(|k| (0..3).map(|i| h[i] * u[i][k].abs()).sum::<f64>());
+            let obb = Obb::new(&rel, rel.translation, cub.half_extents);
             let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
                 if found.get() {
                     return f64::MAX;
                 }
-                let (lo, hi) = (node.mins(), node.maxs());
-                let m = (lo + hi) * 0.5;
-                let e = (hi - lo) * 0.5;
-                let d = c - m;
-                let mut gap = f64::NEG_INFINITY;
-                for k in 0..3 {
-                    gap = gap.max(d[k].abs() - e[k] - rw[k]);
-                }
-                for i in 0..3 {
-                    let re = e.x * u[i].x.abs() + e.y * u[i].y.abs() + e.z * u[i].z.abs();
-                    gap = gap.max(d.dot(u[i]).abs() - h[i] - re);
-                }
-                gap.max(0.0)
+                obb.node_gap(node)
             };
             let leaf_cost = |id: u32, best: f64| -> Option<f64> {
                 let tri = self.shape.triangle(id);
-                // Triangle normal and the box axes first.
-                let mut gap = f64::NEG_INFINITY;
-                if let Some(n) = tri.normal() {
-                    let r = (0..3).map(|i| h[i] * n.dot(u[i]).abs()).sum::<f64>();
-                    gap = gap.max((c - tri.a).dot(n).abs() - r);
-                }
-                for i in 0..3 {
-                    let (pa, pb, pcv) = (tri.a.dot(u[i]), tri.b.dot(u[i]), tri.c.dot(u[i]));
-                    let (tlo, thi) = (pa.min(pb).min(pcv), pa.max(pb).max(pcv));
-                    let cc = c.dot(u[i]);
-                    gap = gap.max((tlo - (cc + h[i])).max((cc - h[i]) - thi));
-                }
+                let gap = obb.triangle_gap(&tri);
                 if gap >= best {
                     return None;
                 }
@@ -337,6 +372,45 @@ impl Target {
         }
     }
 
+    /// Whether a piece without margin (world pose `p`) overlaps a triangle:
+    /// parry's intersection test of the shape against the mesh (the same
+    /// per-triangle test on the triangles whose boxes meet the shape's box),
+    /// with the triangles and nodes that the shape's local box, oriented,
+    /// separates by more than a hair skipped untested (a flat palm's box
+    /// meets far more of the mesh than its slab does).
+    fn solid_intersects(&self, pc: &Piece, p: &Pose) -> bool {
+        use parry3d_f64::bounding_volume::BoundingVolume;
+        let shape = pc.full.as_ref();
+        // As parry poses the shape in the mesh frame.
+        let rel = p.inv_mul(&self.pose).inverse();
+        let aabb = shape.compute_aabb(&rel);
+        let local = shape.compute_local_aabb();
+        let obb = Obb::new(&rel, rel * local.center(), local.half_extents());
+        let hair = 1e-9 * self.radius;
+        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+            if !node.aabb().intersects(&aabb) || obb.node_gap(node) > hair {
+                f64::MAX
+            } else {
+                0.0
+            }
+        };
+        let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
+            let tri = self.shape.triangle(id);
+            if obb.triangle_gap(&tri) > hair {
+                return None;
+            }
+            DefaultQueryDispatcher
+                .intersection_test(&rel, &tri, shape)
+                .ok()
+                .filter(|r| r.intersecting)
+                .map(|_| 0.0)
+        };
+        self.shape
+            .bvh()
+            .find_best(1.0, aabb_cost, leaf_cost)
+            .is_some()
+    }
+
     /// [`seed`](Self::seed) for a piece at world pose `p`.
     fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<(u32, f64)> {
         self.seed(
@@ -435,9 +509,7 @@ impl Obstacle for Target {
             let hit = if pc.margin > 0.0 {
                 self.core_distance(pc, &p, pc.margin, Query::Within) < pc.margin
             } else {
-                query::intersection_test(&p, pc.full.as_ref(), &self.pose, &self.shape)
-                    .map(|r| r.intersecting)
-                    .unwrap_or(false)
+                self.solid_intersects(pc, &p)
             };
             if hit {
                 return true;

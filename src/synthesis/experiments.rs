@@ -35,9 +35,14 @@ pub fn touching_palm(
     };
     // Moved in along the palm normal from 100 units out until it touches
     // (the planner's bisection, in steps of 0.05 to 1e-9).
-    let hi = super::planner::touching_offset(100.0, 0.05, -100.0, 1e-9, |s| {
-        target.intersects(&palm, &at(s).1)
-    })
+    let hi = super::planner::touching_offset_clear(
+        100.0,
+        0.05,
+        -100.0,
+        1e-9,
+        |s| target.intersects(&palm, &at(s).1),
+        |s| target.distance(&palm, &at(s).1, 200.0),
+    )
     .expect("the generated palm line meets the object");
     let p = Pose::from_matrix(&at(hi).0);
     Pose {

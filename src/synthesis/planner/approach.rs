@@ -107,19 +107,48 @@ pub fn touching_offset(
     tol: f64,
     hits: impl Fn(f64) -> bool,
 ) -> Option<f64> {
+    touching_offset_clear(from, step, floor, tol, hits, |_| 0.0)
+}
+
+/// [`touching_offset`] that skips the tests it can prove free: `clear(s)` is
+/// a lower bound on the body's distance to what it can hit at offset `s` (a
+/// free one), and the line moves every point of the body by exactly the change
+/// of offset, so the steps less than that below `s` cannot hit (nor get
+/// wholly inside without crossing a surface). The same steps are taken and
+/// the same ones tested, so the result is [`touching_offset`]'s.
+pub fn touching_offset_clear(
+    from: f64,
+    step: f64,
+    floor: f64,
+    tol: f64,
+    hits: impl Fn(f64) -> bool,
+    clear: impl Fn(f64) -> f64,
+) -> Option<f64> {
     let mut hi = from;
     if hits(hi) {
         return None;
     }
+    // Offsets above `free_below` are proven free; a clearance is asked for
+    // again only while the last one saved at least two tests.
+    let mut c = clear(hi);
+    let mut free_below = hi - c;
     let mut s = hi;
     let mut lo = None;
     while s > floor {
         s -= step;
+        if s > free_below {
+            hi = s;
+            continue;
+        }
         if hits(s) {
             lo = Some(s);
             break;
         }
         hi = s;
+        if c >= 2.0 * step {
+            c = clear(s);
+            free_below = s - c;
+        }
     }
     let mut lo = lo?;
     while hi - lo > tol {
@@ -172,8 +201,20 @@ impl Placement<'_> {
             m
         };
         let hit = |s: f64| self.target.intersects(self.palm, &pose_of(&at(s)));
+        // The palm moves along the unit normal: its distance bounds how far.
+        let clear = |s: f64| {
+            self.target
+                .distance(self.palm, &pose_of(&at(s)), 4.0 * reach + f)
+        };
         let step = (reach / 64.0).max(1e-6 * f);
-        let hi = touching_offset(2.0 * reach + 1.0 * f, step, -2.0 * reach, 1e-9 * f, hit)?;
+        let hi = touching_offset_clear(
+            2.0 * reach + 1.0 * f,
+            step,
+            -2.0 * reach,
+            1e-9 * f,
+            hit,
+            clear,
+        )?;
         let m = at(hi + a.standoff);
         if !self.obstacles.is_empty() && self.obstacles.intersects(self.palm, &pose_of(&m)) {
             return None;
