@@ -80,14 +80,15 @@ impl Obstacle for Environment {
             }
             let (ep, eb) = &self.bodies[i];
             for a in &body.pieces {
+                let pa = pose * a.pose;
                 for b in &eb.pieces {
+                    let pb = ep * b.pose;
+                    // The pieces' own spheres: a pair that cannot beat the best is skipped.
+                    if (pa.translation - pb.translation).length() - a.bound - b.bound >= best {
+                        continue;
+                    }
                     Counters::bump(&self.counters.distance);
-                    if let Ok(d) = query::distance(
-                        &(pose * a.pose),
-                        a.shape.as_ref(),
-                        &(ep * b.pose),
-                        b.shape.as_ref(),
-                    ) {
+                    if let Ok(d) = query::distance(&pa, a.shape.as_ref(), &pb, b.shape.as_ref()) {
                         best = best.min(d.distance - a.margin - b.margin);
                     }
                 }
@@ -104,8 +105,11 @@ impl Obstacle for Environment {
             }
             for a in &body.pieces {
                 for b in &eb.pieces {
-                    Counters::bump(&self.counters.intersection);
                     let (pa, pb) = (pose * a.pose, ep * b.pose);
+                    if (pa.translation - pb.translation).length() > a.bound + b.bound {
+                        continue;
+                    }
+                    Counters::bump(&self.counters.intersection);
                     let hit = if a.margin + b.margin > 0.0 {
                         query::distance(&pa, a.shape.as_ref(), &pb, b.shape.as_ref())
                             .map(|r| r.distance < a.margin + b.margin)
