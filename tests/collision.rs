@@ -287,7 +287,7 @@ fn a_large_link_hull_is_simplified_and_dilated_to_contain_it() {
     .unwrap();
     let mut rng = SplitMix64::new(7);
     let mut checked = 0;
-    for _ in 0..50 {
+    for _ in 0..150 {
         // Poses 0.2–3 units off the sphere (radius 4), turned at random.
         let dir = loop {
             let d = [0; 3].map(|_| 2.0 * rng.next_f64() - 1.0);
@@ -313,14 +313,31 @@ fn a_large_link_hull_is_simplified_and_dilated_to_contain_it() {
         if exact > 3.0 {
             continue;
         }
+        // Far out the planner's distance is a lower bound (separating axes).
         let d = target.distance(&b, &pose, 10.0);
+        assert!(d <= exact + 1e-9, "planner {d}, exact {exact}");
+        // Moved in along the line to the centre to near contact, where it is
+        // exact for the dilated piece: at most `margin` short.
+        let moved = Pose::from_parts(
+            pose.translation
+                - parry3d_f64::math::Vector::new(dir[0], dir[1], dir[2]) * (exact - 0.005),
+            rot,
+        );
+        let exact =
+            parry3d_f64::query::distance(&moved, &exact_hull, &Pose::IDENTITY, &target.shape)
+                .unwrap()
+                .distance;
+        if exact > 0.005 * target.radius {
+            continue;
+        }
+        let d = target.distance(&b, &moved, 10.0);
         assert!(
             d <= exact + 1e-9 && d >= exact - margin - 1e-9,
             "planner {d}, exact {exact}, margin {margin}"
         );
         checked += 1;
     }
-    assert!(checked >= 20, "{checked} poses within 3 of the sphere");
+    assert!(checked >= 20, "{checked} poses near the sphere");
     // Small hulls are kept as they are.
     let small = grasplab::model::shape::hull_vertices(
         &grasplab::model::shape::rounded_box([4.0, 4.0, 2.0], 0.5, 1).vertices,

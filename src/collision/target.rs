@@ -281,6 +281,14 @@ impl Target {
             return self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost);
         }
         let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
+        // Cores other than balls also get separating-axis bounds against their
+        // oriented local box, and rough queries that stop at them (a ball's
+        // exact distance is a point query).
+        let ball = matches!(pc.shape.as_typed_shape(), TypedShape::Ball(_));
+        let obb = (!ball).then(|| {
+            let local = shape.compute_local_aabb();
+            Obb::new(&rel, rel * local.center(), local.half_extents())
+        });
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
             if found.get() {
                 return f64::MAX;
@@ -291,8 +299,12 @@ impl Target {
                 let d = (c.max(lo).min(hi) - *c).length() - r;
                 best = best.min(d);
             }
-            best.max(0.0)
+            match &obb {
+                Some(o) => best.max(o.node_gap(node)),
+                None => best.max(0.0),
+            }
         };
+        let rough = mode == Query::Rough && !ball;
         let leaf_cost = |id: u32, best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
             // The cover's distance to the triangle first (a point query per
@@ -303,8 +315,14 @@ impl Target {
                 let q = tri.project_local_point(*c, false).point;
                 gap = gap.min((q - *c).length() - r);
             }
+            if let Some(o) = &obb {
+                gap = gap.max(o.triangle_gap(&tri));
+            }
             if gap >= best {
                 return None;
+            }
+            if rough {
+                return Some(gap.max(0.0));
             }
             let d = query::distance(&rel, shape, &Pose::IDENTITY, &tri)
                 .ok()
@@ -314,9 +332,9 @@ impl Target {
             }
             d
         };
-        // Its leaves are exact, so a rough query is an exact one (seeded too).
+        // A ball's leaves are exact, so its rough query is an exact one (seeded too).
         let mode = match mode {
-            Query::Rough => Query::Exact,
+            Query::Rough if ball => Query::Exact,
             m => m,
         };
         self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost)
