@@ -84,7 +84,7 @@ impl Obb {
 /// What [`Target::core_distance`] computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Query {
-    /// A separating-axis lower bound (a box core; others are exact).
+    /// A separating-axis lower bound (a ball's is exact).
     Rough,
     /// The exact distance when below the limit.
     Exact,
@@ -228,7 +228,7 @@ impl Target {
     /// Distance from the core of piece `pc` (world pose `p`) to the mesh,
     /// depending on `mode` (see [`Query`]); always some value ≥ `max` when the
     /// core is farther than `max`. Best-first over the BVH, nodes pruned by
-    /// separating axes (a box core) or the piece's sphere cover (others).
+    /// separating axes against the core's (local) box and its sphere cover.
     fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, mode: Query) -> f64 {
         self.core_distance_seeded(pc, p, max, mode, None)
     }
@@ -249,71 +249,57 @@ impl Target {
         // Within: set once a triangle closer than `max` is found, which prunes
         // the rest of the traversal.
         let found = std::cell::Cell::new(false);
-        let exact = mode != Query::Rough;
-        // An oriented box core gets separating-axis lower bounds (node boxes and
-        // triangles against the box's and the world's axes); other cores the
-        // sphere cover.
-        if let TypedShape::Cuboid(cub) = pc.shape.as_typed_shape() {
-            let obb = Obb::new(&rel, rel.translation, cub.half_extents);
-            let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
-                if found.get() {
-                    return f64::MAX;
-                }
-                obb.node_gap(node)
-            };
-            let leaf_cost = |id: u32, best: f64| -> Option<f64> {
-                let tri = self.shape.triangle(id);
-                let gap = obb.triangle_gap(&tri);
-                if gap >= best {
-                    return None;
-                }
-                if !exact {
-                    return Some(gap.max(0.0));
-                }
-                let d = query::distance(&rel, shape, &Pose::IDENTITY, &tri)
-                    .ok()
-                    .map(|d| d.distance);
-                if mode == Query::Within && d.is_some_and(|d| d < max) {
-                    found.set(true);
-                }
-                d
-            };
-            return self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost);
-        }
-        let cover: Vec<(Vector, f64)> = pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
-        // Cores other than balls also get separating-axis bounds against their
-        // oriented local box, and rough queries that stop at them (a ball's
-        // exact distance is a point query).
-        let ball = matches!(pc.shape.as_typed_shape(), TypedShape::Ball(_));
-        let obb = (!ball).then(|| {
-            let local = shape.compute_local_aabb();
-            Obb::new(&rel, rel * local.center(), local.half_extents())
-        });
+        // Separating-axis lower bounds against an oriented box (node boxes and
+        // triangles against the box's and the object's axes): a box core's own,
+        // other cores' local box, with their sphere cover too; a ball has only
+        // its cover (its exact distance is a point query).
+        let (obb, cover) = match pc.shape.as_typed_shape() {
+            TypedShape::Cuboid(cub) => (
+                Some(Obb::new(&rel, rel.translation, cub.half_extents)),
+                None,
+            ),
+            ts => {
+                let cover: Vec<(Vector, f64)> =
+                    pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
+                let obb = (!matches!(ts, TypedShape::Ball(_))).then(|| {
+                    let local = shape.compute_local_aabb();
+                    Obb::new(&rel, rel * local.center(), local.half_extents())
+                });
+                (obb, Some(cover))
+            }
+        };
+        let ball = obb.is_none();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
             if found.get() {
                 return f64::MAX;
             }
-            let (lo, hi) = (node.mins(), node.maxs());
-            let mut best = f64::MAX;
-            for (c, r) in &cover {
-                let d = (c.max(lo).min(hi) - *c).length() - r;
-                best = best.min(d);
+            let mut gap = f64::NEG_INFINITY;
+            if let Some(cover) = &cover {
+                let (lo, hi) = (node.mins(), node.maxs());
+                gap = f64::MAX;
+                for (c, r) in cover {
+                    gap = gap.min((c.max(lo).min(hi) - *c).length() - r);
+                }
             }
             match &obb {
-                Some(o) => best.max(o.node_gap(node)),
-                None => best.max(0.0),
+                Some(o) => gap.max(o.node_gap(node)),
+                None => gap.max(0.0),
             }
         };
+        // A ball's leaves are exact, so its rough query is an exact one (seeded too).
         let rough = mode == Query::Rough && !ball;
         let leaf_cost = |id: u32, best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
-            // The cover's distance to the triangle first (a point query per
-            // sphere, far cheaper than GJK on a curved core).
-            let mut gap = f64::MAX;
-            for (c, r) in &cover {
+            // The cover's distance to the triangle and the box's bounds first
+            // (a point query per sphere, far cheaper than GJK on a curved core).
+            let mut gap = f64::NEG_INFINITY;
+            if let Some(cover) = &cover {
                 use parry3d_f64::query::PointQuery;
-                let q = tri.project_local_point(*c, false).point;
-                gap = gap.min((q - *c).length() - r);
+                gap = f64::MAX;
+                for (c, r) in cover {
+                    let q = tri.project_local_point(*c, false).point;
+                    gap = gap.min((q - *c).length() - r);
+                }
             }
             if let Some(o) = &obb {
                 gap = gap.max(o.triangle_gap(&tri));
@@ -332,7 +318,6 @@ impl Target {
             }
             d
         };
-        // A ball's leaves are exact, so its rough query is an exact one (seeded too).
         let mode = match mode {
             Query::Rough if ball => Query::Exact,
             m => m,
@@ -437,6 +422,7 @@ impl Target {
             pc.shape.as_ref(),
         )
     }
+
     /// The last closest triangle of the piece keyed `key` and the core's
     /// distance to it at the piece's object-frame pose `rel`.
     fn seed(

@@ -35,7 +35,7 @@ pub fn touching_palm(
     };
     // Moved in along the palm normal from 100 units out until it touches
     // (the planner's bisection, in steps of 0.05 to 1e-9).
-    let hi = super::planner::touching_offset_clear(
+    let hi = super::planner::touching_offset(
         100.0,
         0.05,
         -100.0,

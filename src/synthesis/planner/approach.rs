@@ -100,23 +100,14 @@ pub(super) fn surface_samples(
 /// until `hits` turns true (but not below `floor`), then bisect the boundary
 /// to `tol`. Returns the free side of the boundary, or None when `hits(from)`
 /// is true or nothing is hit above `floor`.
-pub fn touching_offset(
-    from: f64,
-    step: f64,
-    floor: f64,
-    tol: f64,
-    hits: impl Fn(f64) -> bool,
-) -> Option<f64> {
-    touching_offset_clear(from, step, floor, tol, hits, |_| 0.0)
-}
-
-/// [`touching_offset`] that skips the tests it can prove free: `clear(s)` is
-/// a lower bound on the body's distance to what it can hit at offset `s` (a
-/// free one), and the line moves every point of the body by exactly the change
+///
+/// Tests it can prove free are skipped: `clear(s)` is a lower bound on the
+/// body's distance to what it can hit at offset `s` (a free one; 0 when
+/// unknown), and the line moves every point of the body by exactly the change
 /// of offset, so the steps less than that below `s` cannot hit (nor get
-/// wholly inside without crossing a surface). The same steps are taken and
-/// the same ones tested, so the result is [`touching_offset`]'s.
-pub fn touching_offset_clear(
+/// wholly inside without crossing a surface). The same steps are taken, so
+/// the result does not depend on `clear`.
+pub fn touching_offset(
     from: f64,
     step: f64,
     floor: f64,
@@ -207,7 +198,7 @@ impl Placement<'_> {
                 .distance(self.palm, &pose_of(&at(s)), 4.0 * reach + f)
         };
         let step = (reach / 64.0).max(1e-6 * f);
-        let hi = touching_offset_clear(
+        let hi = touching_offset(
             2.0 * reach + 1.0 * f,
             step,
             -2.0 * reach,

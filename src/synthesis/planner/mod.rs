@@ -53,7 +53,7 @@ pub mod rank;
 mod report;
 mod settings;
 
-pub use approach::{touching_offset, touching_offset_clear, ApproachReport};
+pub use approach::{touching_offset, ApproachReport};
 pub use file::{LoadedPlan, PlanFile};
 pub use hand::{
     approach_axis, auto_order, hand_extent, length_scale, open_profiles, scaled_search,
