@@ -44,8 +44,11 @@ impl Obb {
     }
 
     /// A lower bound on the gap to a node's box (the object's and the box's
-    /// axes), at least 0.
-    fn node_gap(&self, node: &parry3d_f64::partitioning::BvhNode) -> f64 {
+    /// axes), at least 0 — or, once the bound found so far exceeds `stop`,
+    /// that partial bound (> `stop`): a caller that prunes what exceeds its
+    /// `stop` prunes the same nodes and orders the others the same (the full
+    /// bound is the maximum over the axes, so it exceeds `stop` too).
+    fn node_gap(&self, node: &parry3d_f64::partitioning::BvhNode, stop: f64) -> f64 {
         let (c, u, h) = (self.c, &self.u, &self.h);
         let (lo, hi) = (node.mins(), node.maxs());
         let m = (lo + hi) * 0.5;
@@ -55,27 +58,46 @@ impl Obb {
         for k in 0..3 {
             gap = gap.max(d[k].abs() - e[k] - self.rw[k]);
         }
+        if gap > stop {
+            return gap;
+        }
         for i in 0..3 {
             let re = e.x * u[i].x.abs() + e.y * u[i].y.abs() + e.z * u[i].z.abs();
             gap = gap.max(d.dot(u[i]).abs() - h[i] - re);
+            if gap > stop {
+                return gap;
+            }
         }
         gap.max(0.0)
     }
 
-    /// A lower bound on the gap to a triangle (its normal and the box's
-    /// axes); negative when they overlap on every one of those axes.
-    fn triangle_gap(&self, tri: &parry3d_f64::shape::Triangle) -> f64 {
+    /// A lower bound on the gap to a triangle (its unit normal `n`, parry's
+    /// `Triangle::normal`, and the box's axes); negative when they overlap on
+    /// every one of those axes. Once the bound exceeds `stop` it is returned
+    /// as found so far (> `stop`, as [`Obb::node_gap`]).
+    fn triangle_gap(
+        &self,
+        tri: &parry3d_f64::shape::Triangle,
+        n: Option<Vector>,
+        stop: f64,
+    ) -> f64 {
         let (c, u, h) = (self.c, &self.u, &self.h);
         let mut gap = f64::NEG_INFINITY;
-        if let Some(n) = tri.normal() {
+        if let Some(n) = n {
             let r = (0..3).map(|i| h[i] * n.dot(u[i]).abs()).sum::<f64>();
             gap = gap.max((c - tri.a).dot(n).abs() - r);
+            if gap > stop {
+                return gap;
+            }
         }
         for i in 0..3 {
             let (pa, pb, pcv) = (tri.a.dot(u[i]), tri.b.dot(u[i]), tri.c.dot(u[i]));
             let (tlo, thi) = (pa.min(pb).min(pcv), pa.max(pb).max(pcv));
             let cc = c.dot(u[i]);
             gap = gap.max((tlo - (cc + h[i])).max((cc - h[i]) - thi));
+            if gap > stop {
+                return gap;
+            }
         }
         gap
     }
@@ -97,6 +119,9 @@ enum Query {
 pub struct Target {
     /// parry mesh (object frame), with pseudo-normals for inside tests.
     pub shape: PMesh,
+    /// Each triangle's unit normal (parry's `Triangle::normal`, computed
+    /// once: the separating-axis bounds ask for it on every visit).
+    normals: Vec<Option<Vector>>,
     /// Object pose in the world.
     pub pose: Pose,
     /// World bounding-sphere centre.
@@ -124,7 +149,11 @@ impl Target {
             .map(|v| ((v[0] - c[0]).powi(2) + (v[1] - c[1]).powi(2) + (v[2] - c[2]).powi(2)).sqrt())
             .fold(0.0, f64::max);
         let pose = pose_of(pose);
+        let normals = (0..shape.num_triangles() as u32)
+            .map(|i| shape.triangle(i).normal())
+            .collect();
         Ok(Target {
+            normals,
             shape,
             center: a3(pose * v3(c)),
             pose,
@@ -269,7 +298,7 @@ impl Target {
             }
         };
         let ball = obb.is_none();
-        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, best: f64| {
             if found.get() {
                 return f64::MAX;
             }
@@ -281,8 +310,11 @@ impl Target {
                     gap = gap.min((c.max(lo).min(hi) - *c).length() - r);
                 }
             }
+            // A node the cover already puts beyond the best is pruned
+            // whatever the box adds.
             match &obb {
-                Some(o) => gap.max(o.node_gap(node)),
+                Some(_) if gap > best => gap,
+                Some(o) => gap.max(o.node_gap(node, best)),
                 None => gap.max(0.0),
             }
         };
@@ -302,7 +334,9 @@ impl Target {
                 }
             }
             if let Some(o) = &obb {
-                gap = gap.max(o.triangle_gap(&tri));
+                if gap < best {
+                    gap = gap.max(o.triangle_gap(&tri, self.normals[id as usize], best));
+                }
             }
             if gap >= best {
                 return None;
@@ -391,7 +425,7 @@ impl Target {
         let obb = Obb::new(&rel, rel * local.center(), local.half_extents());
         let hair = 1e-9 * self.radius;
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
-            if !node.aabb().intersects(&aabb) || obb.node_gap(node) > hair {
+            if !node.aabb().intersects(&aabb) || obb.node_gap(node, hair) > hair {
                 f64::MAX
             } else {
                 0.0
@@ -399,7 +433,7 @@ impl Target {
         };
         let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
-            if obb.triangle_gap(&tri) > hair {
+            if obb.triangle_gap(&tri, self.normals[id as usize], hair) > hair {
                 return None;
             }
             DefaultQueryDispatcher
