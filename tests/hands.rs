@@ -277,6 +277,31 @@ fn write_gripper(dir: &Path, text: &str) -> PathBuf {
 }
 
 #[test]
+fn urdf_joint_friction_is_the_joints_dry_friction() {
+    // `<dynamics friction>` on the left tip's revolute joint; none elsewhere.
+    let text = GRIPPER.replacen(
+        r#"<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>"#,
+        r#"<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/><dynamics damping="0.3" friction="0.25"/>"#,
+        1,
+    );
+    assert_ne!(text, GRIPPER);
+    let dir = tmpdir("urdf_dynamics");
+    let p = write_gripper(&dir, &text);
+    let h = Hand::load(&p, Some(&dir)).unwrap();
+    let left = &h.fingers[0].chain.joints;
+    let d = |j: &grasplab::model::kinematics::Joint| (j.dynamics.armature, j.dynamics.friction);
+    assert_eq!(d(&left[0]), (None, None), "the slide has no <dynamics>");
+    assert_eq!(d(&left[1]), (None, Some(0.25)));
+    // The actuated drive takes it only when asked: N·m to g·cm²/s² here.
+    let mut a = grasplab::physics::hand::Actuators::default();
+    assert_eq!(a.servos(&h)[0][1].friction, 0.0);
+    a.file_joint_dynamics = true;
+    let s = a.servos(&h)[0][1];
+    assert!((s.friction - 0.25 * 1000.0 * 1e4).abs() < 1e-6, "{s:?}");
+    assert_eq!(a.servos(&h)[0][0].friction, 0.0);
+}
+
+#[test]
 fn urdf_gripper_becomes_a_hand() {
     let dir = tmpdir("urdf");
     let p = write_gripper(&dir, GRIPPER);

@@ -403,13 +403,44 @@ fn errors_name_the_element_and_its_line() {
 }
 
 #[test]
+fn joint_armature_and_friction_loss_reach_the_actuated_drive_when_asked() {
+    let h = load("joint_dynamics.xml");
+    let f = &h.fingers[0].chain.joints;
+    let d = |r: usize| (f[r].dynamics.armature, f[r].dynamics.friction);
+    // The class gives both; the tip overrides the armature and has no friction.
+    assert_eq!(d(0), (Some(0.002), Some(0.05)));
+    assert_eq!(d(1), (Some(0.001), None));
+    let mut a = grasplab::physics::hand::Actuators {
+        length_unit: Some(1.0),
+        mass_unit: 1.0,
+        ..Default::default()
+    };
+    let rows = |a: &grasplab::physics::hand::Actuators| {
+        a.servos(&h)[0]
+            .iter()
+            .map(|s| (s.armature, s.friction))
+            .collect::<Vec<_>>()
+    };
+    // By default the protocol's armature and no friction.
+    assert_eq!(rows(&a), [(0.01, 0.0), (0.01, 0.0)]);
+    a.file_joint_dynamics = true;
+    assert_eq!(rows(&a), [(0.002, 0.05), (0.001, 0.0)]);
+    // Still counted among what the default drive does not use.
+    let w = h.warnings.join("\n");
+    assert!(
+        w.contains("2 joint(s) with stiffness, damping, armature or friction loss (the actuated drive uses damping with file_servo_gains, armature and friction loss with file_joint_dynamics; stiffness never)"),
+        "{w}"
+    );
+}
+
+#[test]
 fn what_a_hand_model_does_not_use_is_counted() {
     let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("hands/robot16/robot16.xml");
     let h = Hand::load(&f, None).unwrap();
     let w = h.warnings.join("\n");
     // robot16.xml: a palm-centre site; every joint has damping (its defaults).
     assert!(
-        w.contains("not used by grasplab: 1 site(s) of the hand, 17 joint(s) with stiffness, damping, armature or friction loss"),
+        w.contains("not used by grasplab: 1 site(s) of the hand, 17 joint(s) with stiffness, damping, armature or friction loss (the actuated drive"),
         "{w}"
     );
     assert!(!load("scenery.xml")

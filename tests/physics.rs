@@ -382,3 +382,82 @@ fn a_sleeping_box_hit_from_above_stays_on_the_floor() {
          (floor top 0, half size 0.5)"
     );
 }
+
+/// A horizontal lever (a 0.1 kg bar 10 cm long, 2 cm square, on a hinge
+/// about world y at its end; metres) articulated to a kinematic root with no
+/// servo and dry joint friction `friction` (N·m), under gravity for `steps`
+/// steps at 120 Hz: the hinge angle, rad.
+fn lever_angle(friction: f64, steps: usize) -> f64 {
+    use grasplab::model::kinematics::{rot_z, JointKind};
+    use grasplab::model::shape::ConvexShape;
+    let mut w = World::new(WorldSettings {
+        gravity: [0.0, 0.0, -9.81],
+        length_unit: 1.0,
+        bounds: ([-10.0; 3], [10.0; 3]),
+        max_speed: 100.0,
+        ..WorldSettings::cm()
+    });
+    let m = Material {
+        density: 1000.0,
+        mass: Some(0.1),
+        ..MAT
+    };
+    let root = w
+        .add_pieces("root", &[], &IDENTITY, BodyKind::Kinematic, MAT)
+        .unwrap();
+    let bar = ConvexPiece {
+        pose: translation(0.05, 0.0, 0.0),
+        shape: ConvexShape::Cuboid {
+            half: [0.05, 0.01, 0.01],
+        },
+    };
+    let link = w
+        .add_pieces("link", &[bar], &IDENTITY, BodyKind::Dynamic, m)
+        .unwrap();
+    // The joint frames' x axis is the motion axis: world y.
+    let j = grasplab::physics::ArticulationJoint {
+        kind: JointKind::Revolute,
+        frame1: rot_z(std::f64::consts::FRAC_PI_2),
+        frame2: rot_z(std::f64::consts::FRAC_PI_2),
+        limits: (-3.0, 3.0),
+        start: 0.0,
+        stiffness: 0.0,
+        damping: 0.0,
+        max_force: 0.0,
+        armature: 0.0,
+        friction,
+    };
+    assert!(w.articulate(root, link, &j));
+    w.place_articulations();
+    for _ in 0..steps {
+        w.step().unwrap();
+    }
+    w.joint_coordinate(link)
+}
+
+#[test]
+fn dry_joint_friction_holds_a_lever_below_its_torque_and_slows_it_above() {
+    // Gravity's torque about the hinge: m g × 5 cm.
+    let tau = 0.1 * 9.81 * 0.05;
+    let (free6, free12) = (lever_angle(0.0, 6).abs(), lever_angle(0.0, 12).abs());
+    let half = lever_angle(0.5 * tau, 6).abs();
+    let held = lever_angle(2.0 * tau, 120).abs();
+    // Free, it falls with constant angular acceleration from rest: twice the
+    // time, four times the angle (3.7–4 with the steps' discretisation).
+    // With rapier's default joint damping (0.1 N·m·s/rad, now off) it fell
+    // at a constant 0.49 rad/s instead: ratio 2.1.
+    assert!(free6 > 0.05, "free lever: {free6} rad");
+    let q = free12 / free6;
+    assert!(
+        (3.4..4.3).contains(&q),
+        "free lever: {free6} then {free12} rad (ratio {q})"
+    );
+    // Friction of half the torque halves the angular acceleration.
+    let r = half / free6;
+    assert!(
+        (r - 0.5).abs() < 0.05,
+        "half friction: {half} vs free {free6} (ratio {r})"
+    );
+    // Friction above the torque holds it for a whole second.
+    assert!(held < 1e-3, "held lever moved {held} rad");
+}

@@ -202,6 +202,23 @@ pub struct Joint {
     /// damping N·m·s/rad)` for revolute joints, N/m and N·s/m prismatic.
     /// Used by the actuated drive only with `file_servo_gains`.
     pub servo_gains: Option<(f64, f64)>,
+    /// The joint's own dynamics from the file, SI units whatever the file's
+    /// length unit: reflected rotor inertia (MJCF `armature`: kg·m² revolute,
+    /// kg prismatic) and dry friction (MJCF `frictionloss`, URDF `<dynamics
+    /// friction>`: N·m or N). Used by the actuated drive only with
+    /// `file_joint_dynamics` ([`crate::physics::hand::Actuators`]).
+    pub dynamics: JointDynamics,
+}
+
+/// A joint's own dynamics as its file gives them ([`Joint::dynamics`]);
+/// `None` where the file says nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointDynamics {
+    /// Reflected rotor inertia: kg·m² (revolute) or kg (prismatic).
+    pub armature: Option<f64>,
+    /// Dry (Coulomb) joint friction: the largest torque (N·m) or force (N) it
+    /// resists with.
+    pub friction: Option<f64>,
 }
 
 impl From<&DhRow> for Joint {
@@ -228,6 +245,7 @@ impl From<&DhRow> for Joint {
             mimic: None,
             effort: None,
             servo_gains: None,
+            dynamics: JointDynamics::default(),
         }
     }
 }

@@ -668,6 +668,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
                     mimic: None,
                     effort: None,
                     servo_gains: None,
+                    dynamics: Default::default(),
                 });
                 names.push(format!("{bname}/fixed"));
                 links.push(LinkGeometry::default());
@@ -734,6 +735,12 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
                     servo_gains: gains
                         .get(&jname)
                         .map(|&(kp, kv)| (kp, kv + j.damping.max(0.0))),
+                    dynamics: crate::model::kinematics::JointDynamics {
+                        armature: (j.armature.is_finite() && j.armature > 0.0)
+                            .then_some(j.armature),
+                        friction: (j.frictionloss.is_finite() && j.frictionloss > 0.0)
+                            .then_some(j.frictionloss),
+                    },
                 });
                 joint_place.push((jname.clone(), fingers.len(), joints.len() - 1));
                 names.push(jname);
@@ -1049,7 +1056,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
             count(&|b| usize::from(b.inertial.is_some())),
         ),
         (
-            "joint(s) with stiffness, damping, armature or friction loss",
+            "joint(s) with stiffness, damping, armature or friction loss (the actuated drive uses damping with file_servo_gains, armature and friction loss with file_joint_dynamics; stiffness never)",
             count(&|b| {
                 b.joints
                     .iter()

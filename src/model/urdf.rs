@@ -481,6 +481,16 @@ pub fn hand_from_urdf(
                     && j.limit.effort > 0.0)
                     .then_some(j.limit.effort),
                 servo_gains: None,
+                // `<dynamics friction>`: the joint's dry friction (its
+                // `damping` is a viscous term the servos' damping stands for).
+                dynamics: crate::model::kinematics::JointDynamics {
+                    armature: None,
+                    friction: j
+                        .dynamics
+                        .as_ref()
+                        .map(|d| d.friction)
+                        .filter(|f| kind != JointKind::Fixed && f.is_finite() && *f > 0.0),
+                },
             });
             names.push(j.name.clone());
             let child = links[j.child.link.as_str()];

@@ -42,6 +42,16 @@ impl World {
                 if let Some(a) = mb.armature_mut().as_mut_slice().last_mut() {
                     *a = j.armature;
                 }
+                if let Some(f) = mb.frictions_mut().as_mut_slice().last_mut() {
+                    *f = j.friction.max(0.0);
+                }
+                // rapier gives every angular coordinate a viscous damping of
+                // 0.1 in world units (N·m·s/rad in a metre-kilogram world,
+                // 1e-8 of that in a centimetre-gram one); the servo's damping
+                // is the joint's only damping here.
+                if let Some(d) = mb.damping_mut().as_mut_slice().last_mut() {
+                    *d = 0.0;
+                }
             }
         }
         true
@@ -134,6 +144,10 @@ pub struct ArticulationJoint {
     /// Reflected rotor inertia added to the coordinate's mass (MuJoCo's
     /// `armature`): mass·length² (revolute) or mass (prismatic).
     pub armature: f64,
+    /// Dry friction of the coordinate (MuJoCo's `frictionloss`, rapier's
+    /// multibody joint friction): the largest torque (mass·length²/s²) or
+    /// force (mass·length/s²) with which it resists motion; 0: none.
+    pub friction: f64,
 }
 
 impl ArticulationJoint {

@@ -78,6 +78,16 @@ pub struct Actuators {
     ///
     /// [`Joint::servo_gains`]: crate::model::kinematics::Joint::servo_gains
     pub file_servo_gains: bool,
+    /// Joints whose hand file gives their own dynamics
+    /// ([`Joint::dynamics`]: MJCF `armature` and `frictionloss`, URDF
+    /// `<dynamics friction>`) get that armature instead of `armature` /
+    /// `armature_prismatic`, and that dry friction (rapier's multibody joint
+    /// friction, MuJoCo's `frictionloss`: it resists motion of the joint with
+    /// up to that torque or force); without it every joint has the
+    /// protocol's armature and no friction.
+    ///
+    /// [`Joint::dynamics`]: crate::model::kinematics::Joint::dynamics
+    pub file_joint_dynamics: bool,
 }
 
 impl Default for Actuators {
@@ -93,6 +103,7 @@ impl Default for Actuators {
             armature: 0.01,
             armature_prismatic: 0.01,
             file_servo_gains: false,
+            file_joint_dynamics: false,
         }
     }
 }
@@ -147,18 +158,27 @@ impl Actuators {
                             .or_else(|| j.mimic.and_then(|mm| js[mm.joint].effort))
                             .unwrap_or(self.default_effort)
                             * self.effort_scale;
-                        let (max_force, sat, armature) = match j.kind {
+                        let own = if self.file_joint_dynamics {
+                            j.dynamics
+                        } else {
+                            Default::default()
+                        };
+                        // SI to world units: torque and rotor inertia scale
+                        // as mass·length², force as mass·length, mass as mass.
+                        let (max_force, sat, armature, friction) = match j.kind {
                             JointKind::Revolute => (
                                 rated * m * u * u,
                                 self.saturation_angle,
-                                self.armature * m * u * u,
+                                own.armature.unwrap_or(self.armature) * m * u * u,
+                                own.friction.unwrap_or(0.0) * m * u * u,
                             ),
                             JointKind::Prismatic => (
                                 rated * m * u,
                                 self.saturation_length * u,
-                                self.armature_prismatic * m,
+                                own.armature.unwrap_or(self.armature_prismatic) * m,
+                                own.friction.unwrap_or(0.0) * m * u,
                             ),
-                            JointKind::Fixed => (0.0, 1.0, 0.0),
+                            JointKind::Fixed => (0.0, 1.0, 0.0, 0.0),
                         };
                         let stiffness = max_force / sat;
                         let damping = stiffness * self.servo_damping_time;
@@ -178,6 +198,7 @@ impl Actuators {
                             stiffness,
                             damping,
                             armature,
+                            friction,
                         }
                     })
                     .collect()
@@ -223,6 +244,9 @@ pub struct Servo {
     pub damping: f64,
     /// Reflected rotor inertia of the joint (mass·length² or mass).
     pub armature: f64,
+    /// Dry joint friction: the largest torque (mass·length²/s²) or force
+    /// (mass·length/s²) with which the joint resists moving.
+    pub friction: f64,
 }
 
 /// A rotation whose x axis is the unit vector `a` (the joint frames of an
@@ -416,6 +440,7 @@ impl SimHand {
                     damping: sv.damping,
                     max_force: sv.max_force,
                     armature: sv.armature,
+                    friction: sv.friction,
                 };
                 if !world.articulate(parent, id, &aj) {
                     return Err(super::PhysicsError::DegenerateHull);

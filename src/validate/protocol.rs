@@ -73,6 +73,11 @@ pub struct Protocol {
     /// (MJCF `<position kp kv>`) use them instead of reaching the effort at
     /// `saturation_angle` (the effort limit still applies).
     pub file_servo_gains: bool,
+    /// Actuated drive: joints whose hand file gives their armature or dry
+    /// friction (MJCF `armature`, `frictionloss`; URDF `<dynamics friction>`)
+    /// use them (the file's armature instead of `armature`; no friction
+    /// without it).
+    pub file_joint_dynamics: bool,
     /// Stop a direction once its verdict is known: failed as soon as the
     /// object moved past `max_translation` or turned past
     /// `max_rotation_deg` (certain: the largest motion only grows); held once
@@ -160,6 +165,7 @@ impl Default for Protocol {
             armature: 0.01,
             armature_prismatic: 0.01,
             file_servo_gains: false,
+            file_joint_dynamics: false,
             decide_early: true,
             rest_window: 0.0,
             rest_after: 0.5,
@@ -218,6 +224,7 @@ impl Protocol {
             armature: self.armature,
             armature_prismatic: self.armature_prismatic,
             file_servo_gains: self.file_servo_gains,
+            file_joint_dynamics: self.file_joint_dynamics,
         }
     }
 
