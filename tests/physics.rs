@@ -402,8 +402,10 @@ fn lever_angle(friction: f64, steps: usize) -> f64 {
         mass: Some(0.1),
         ..MAT
     };
+    // A fixed root, as the actuated drive's in validation (on a kinematic
+    // one rapier 0.36 turns the lever twice as fast as its velocity says).
     let root = w
-        .add_pieces("root", &[], &IDENTITY, BodyKind::Kinematic, MAT)
+        .add_pieces("root", &[], &IDENTITY, BodyKind::Static, MAT)
         .unwrap();
     let bar = ConvexPiece {
         pose: translation(0.05, 0.0, 0.0),
@@ -437,9 +439,18 @@ fn lever_angle(friction: f64, steps: usize) -> f64 {
 
 #[test]
 fn dry_joint_friction_holds_a_lever_below_its_torque_and_slows_it_above() {
-    // Gravity's torque about the hinge: m g × 5 cm.
+    // Gravity's torque about the hinge, m g × 5 cm, and the bar's moment of
+    // inertia about it, m ((10² + 2²)/12 + 5²) cm².
     let tau = 0.1 * 9.81 * 0.05;
+    let inertia = 0.1 * ((0.01 + 0.0004) / 12.0 + 0.0025);
     let (free6, free12) = (lever_angle(0.0, 6).abs(), lever_angle(0.0, 12).abs());
+    // α = τ / I from rest: α t² / 2 after 0.05 s (0.182 rad; the steps'
+    // discretisation adds a few per cent).
+    let expect = 0.5 * tau / inertia * 0.05 * 0.05;
+    assert!(
+        (free6 / expect - 1.0).abs() < 0.15,
+        "free lever {free6} rad after 0.05 s, α t²/2 = {expect}"
+    );
     let half = lever_angle(0.5 * tau, 6).abs();
     let held = lever_angle(2.0 * tau, 120).abs();
     // Free, it falls with constant angular acceleration from rest: twice the

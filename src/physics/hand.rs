@@ -366,8 +366,9 @@ impl SimHand {
             BodyKind::Kinematic,
             material,
         )?;
-        // The articulation's root: a collider-less kinematic body at the
-        // palm, so the palm's own contacts are those of the kinematic drive
+        // The articulation's root: a collider-less body at the palm (fixed,
+        // or dynamic when carried; see below), so the palm's own contacts
+        // are those of the kinematic drive
         // (measured: with the palm itself as the multibody's kinematic root,
         // a palm merely touching the object pushed it away at ≈ 1 m/s in the
         // first step).
@@ -393,10 +394,17 @@ impl SimHand {
                 &format!("{prefix}/base/{}", fin.name),
                 &[],
                 &state.palm,
+                // Without a carry the root is a fixed body, placed where the
+                // palm is commanded ([`World::move_root`]): rapier 0.36
+                // advances the coordinates of a multibody rooted at a
+                // kinematic body at about twice their velocity (measured: a
+                // lever falling on a free hinge turned with twice gravity's
+                // angular acceleration while its bodies' velocities rose at
+                // the right rate; on a fixed root both are right).
                 if carry.is_some() {
                     BodyKind::Dynamic
                 } else {
-                    BodyKind::Kinematic
+                    BodyKind::Static
                 },
                 material,
             )?;
