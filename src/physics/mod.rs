@@ -478,9 +478,9 @@ impl World {
         self.world.bodies[h].set_next_kinematic_position(next);
     }
 
-    /// Moves the kinematic root of an articulation (see
-    /// [`World::articulate`]) to `pose` now, so its links follow from this
-    /// step on. rapier writes a multibody's link poses, its root's included,
+    /// Moves the non-dynamic (fixed or kinematic) root of an articulation
+    /// (see [`World::articulate`]; the actuated hand's uncarried roots are
+    /// fixed bodies) to `pose` now, so its links follow from this step on. rapier writes a multibody's link poses, its root's included,
     /// at the start of each step from the root's current pose, which
     /// overwrites a next kinematic pose (measured: a root given only
     /// [`World::set_kinematic`] never moved its fingers).
