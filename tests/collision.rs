@@ -104,9 +104,10 @@ fn a_link_wholly_inside_the_object_interferes_at_start() {
     // Outside, it is free or touches; never "inside".
     let far = pose_of(&translation(10.0, 0.0, 0.0));
     assert!(!target.intersects(&small, &far));
-    // Far: a conservative lower bound (separating axes); near contact: exact.
+    // Far: a conservative lower bound (separating axes; exact on this
+    // convex mesh, which lies up to 0.0055 inside the sphere); near contact: exact.
     let lb = target.distance(&small, &far, f64::INFINITY);
-    assert!(lb <= 5.5 + 1e-9 && lb > 0.9 * 5.5, "{lb}");
+    assert!(lb <= 5.5 + 0.0055 && lb > 0.9 * 5.5, "{lb}");
     let near = pose_of(&translation(4.55, 0.0, 0.0));
     let d = target.distance(&small, &near, f64::INFINITY);
     assert!(
@@ -469,4 +470,59 @@ fn mesh_distance_and_intersection_agree_with_brute_force_for_every_core() {
         "{exact_checked} exact, {hits} hits"
     );
     eprintln!("{exact_checked} exact distances, {hits} intersecting poses");
+}
+
+/// The convex object's support walk (`HullWalk`): the thesis sphere and a
+/// box are convex, the rook, an open mesh and a box with a dented face are
+/// not; on the convex ones the walk's support point attains the scan's
+/// value in every direction, from wherever the last walk ended.
+#[test]
+fn hull_walk_finds_the_scans_support_point_and_only_convex_meshes_get_one() {
+    use grasplab::collision::hull_walk::HullWalk;
+    use parry3d_f64::math::Vector;
+    use parry3d_f64::shape::SupportMap;
+    let load = |f: &str| TriMesh::load_stl(Path::new(f), 1.0).unwrap();
+    let radius = |m: &TriMesh| {
+        let (lo, hi) = m.bbox();
+        (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt() / 2.0
+    };
+    let sphere = load("objects/sphere.stl");
+    let cube = TriMesh::cuboid(2.0, 1.0, 0.5);
+    let rook = load("objects/rook.stl");
+    assert!(
+        HullWalk::of_convex(&rook, radius(&rook)).is_none(),
+        "the rook is not convex"
+    );
+    let mut open = cube.clone();
+    open.triangles.pop();
+    assert!(
+        HullWalk::of_convex(&open, radius(&open)).is_none(),
+        "an open mesh"
+    );
+    // A box whose top face has its centre pushed down: closed, not convex.
+    let mut dented = TriMesh::uv_sphere(1.0, 8, 4);
+    let top = (0..dented.vertices.len())
+        .max_by(|&i, &j| dented.vertices[i][2].total_cmp(&dented.vertices[j][2]))
+        .unwrap();
+    dented.vertices[top][2] = 0.2;
+    assert!(dented.is_closed());
+    assert!(HullWalk::of_convex(&dented, 1.0).is_none(), "a dented ball");
+    let mut rng = SplitMix64::new(31);
+    for (name, m) in [("sphere", &sphere), ("cube", &cube)] {
+        let walk = HullWalk::of_convex(m, radius(m)).unwrap_or_else(|| panic!("{name} is convex"));
+        assert!(!walk.is_empty());
+        for i in 0..3000 {
+            let d = Vector::from(rng.unit3());
+            let (got, want) = (walk.local_support_point(d), walk.scan_support(d));
+            assert!(
+                (got.dot(d) - want.dot(d)).abs() <= 1e-12,
+                "{name} direction {i}: walk {} scan {}",
+                got.dot(d),
+                want.dot(d)
+            );
+        }
+    }
+    // A convex target's queries go to its solid; the rook's to its triangles.
+    assert!(Target::new(&sphere, &IDENTITY).unwrap().is_convex());
+    assert!(!Target::new(&rook, &IDENTITY).unwrap().is_convex());
 }

@@ -3,7 +3,8 @@
 //!
 //! * [`ConvexBody`] — a link's convex collision pieces as parry shapes, in the
 //!   link frame; [`Target`] — the object, a BVH triangle mesh placed in the world
-//!   (closed and outward-oriented, so inside-ness is decidable); [`Environment`]
+//!   (closed and outward-oriented, so inside-ness is decidable; a convex one is
+//!   queried as a solid by GJK on its hull, [`hull_walk`]); [`Environment`]
 //!   — obstacles (palm, placed fingers) as convex bodies in the world.
 //! * [`sweep`] — the CCDTest: bodies rotated about one joint axis, a conservative
 //!   advancement specialised to rotation, finished by bisection on intersection
@@ -18,12 +19,14 @@
 //!
 //! Files, one concern each (in the manner of parry's `query/`):
 //! [`body`] convex bodies, [`obstacle`] the obstacle trait and counters,
-//! [`target`] the object mesh and its queries, [`environment`] convex
+//! [`target`] the object mesh and its queries, [`hull_walk`] a convex
+//! object's support map, [`environment`] convex
 //! obstacles, [`patches`] flat-patch reduction, [`sweep`] the CCDTest,
 //! [`search`] the recursive search. Pose conversions live in [`crate::geom`].
 
 pub mod body;
 pub mod environment;
+pub mod hull_walk;
 pub mod obstacle;
 pub mod patches;
 pub mod search;

@@ -1,7 +1,14 @@
 //! The object as a CCD target: a closed, outward-oriented parry triangle mesh
 //! with a BVH, placed in the world; distance, intersection, inside-ness and
 //! contact-manifold queries against convex bodies (mesh-target distances).
+//! A convex mesh (within [`CONVEX_TOLERANCE`](super::hull_walk::CONVEX_TOLERANCE)
+//! of its radius) answers distance and overlap queries as a solid: GJK between
+//! the piece's core and its hull ([`HullWalk`]), one query per piece instead of
+//! a BVH search over its triangles (measured: 1.87× fewer instructions planning
+//! Rowdy × the thesis sphere; BENCHMARKS.md). Contact manifolds always come
+//! from the triangles.
 
+use super::hull_walk::HullWalk;
 use super::patches::reduce_patches;
 use super::{ConvexBody, Counters, Obstacle, Piece};
 use crate::geom::{a3, pose_of, v3, Mat4};
@@ -133,6 +140,9 @@ pub struct Target {
     /// Last closest triangle per piece (keyed by the piece's address): its
     /// distance at the next pose seeds the best-first search's bound.
     hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
+    /// A convex mesh's hull walk: distance and overlap queries of convex
+    /// pieces then run GJK against the solid itself (see [`HullWalk`]).
+    convex: Option<HullWalk>,
 }
 
 impl Target {
@@ -152,7 +162,9 @@ impl Target {
         let normals = (0..shape.num_triangles() as u32)
             .map(|i| shape.triangle(i).normal())
             .collect();
+        let convex = HullWalk::of_convex(mesh, radius);
         Ok(Target {
+            convex,
             normals,
             shape,
             center: a3(pose * v3(c)),
@@ -168,6 +180,9 @@ impl Target {
     /// run's work does not depend on what ran before it either).
     pub fn clear_hints(&self) {
         self.hints.borrow_mut().clear();
+        if let Some(h) = &self.convex {
+            h.start_at(0);
+        }
     }
 
     /// Contacts between a body at `pose` and the object within `prediction`:
@@ -487,6 +502,72 @@ impl Target {
         Some(to_obj.rotation * n_local)
     }
 
+    /// Whether the object is convex, so that distance and overlap queries
+    /// run GJK against its solid ([`HullWalk`]) instead of its triangles.
+    pub fn is_convex(&self) -> bool {
+        self.convex.is_some()
+    }
+
+    /// The distance from the core of piece `pc` (world pose `p`) to the
+    /// convex object's solid (0 when they overlap, or the core lies inside):
+    /// GJK on the core's support map and the hull walk. `None` when the core
+    /// has no support map or GJK does not converge (the caller then asks the
+    /// mesh).
+    fn convex_core_distance(&self, hull: &HullWalk, pc: &Piece, p: &Pose) -> Option<f64> {
+        use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+        use parry3d_f64::shape::{Ball, SupportMap, TypedShape};
+        // The hull in the core's frame.
+        let pos12 = p.inv_mul(&self.pose);
+        // A ball's distance is its centre's less its radius (GJK on a point
+        // converges in a few steps, on a sphere it only approaches).
+        let point = Ball::new(0.0);
+        let (core, less): (&dyn SupportMap, f64) = match pc.shape.as_typed_shape() {
+            TypedShape::Ball(b) => (&point, b.radius),
+            _ => (pc.shape.as_support_map()?, 0.0),
+        };
+        let dir = -pos12.translation;
+        let dir = if dir.length_squared() > 1e-30 {
+            dir.normalize()
+        } else {
+            Vector::X
+        };
+        let mut simplex = VoronoiSimplex::new();
+        simplex.reset(CsoPoint::from_shapes(&pos12, core, hull, dir));
+        match gjk::closest_points(&pos12, core, hull, f64::MAX, true, &mut simplex) {
+            GJKResult::Intersection => Some(0.0),
+            // GJK stops at a relative tolerance (≈ 1e-8, more on curved
+            // cores), its answer from above; the gap along its direction
+            // between the two support points is a true lower bound (a
+            // separating axis), as conservative advancement needs, and within
+            // that tolerance of the distance.
+            GJKResult::ClosestPoints(a, b, _) => {
+                let n = b - a;
+                let l = n.length();
+                if !(l > 0.0) {
+                    return Some(0.0);
+                }
+                let n = n / l;
+                let gap =
+                    hull.support_point(&pos12, -n).dot(n) - core.local_support_point(n).dot(n);
+                Some((gap.min(l) - less).max(0.0))
+            }
+            _ => None,
+        }
+    }
+
+    /// [`convex_core_distance`](Self::convex_core_distance), else the mesh's
+    /// exact distance (0 when the piece's centre is inside the mesh).
+    fn solid_core_distance(&self, hull: &HullWalk, pc: &Piece, p: &Pose) -> f64 {
+        if let Some(d) = self.convex_core_distance(hull, pc, p) {
+            return d;
+        }
+        use parry3d_f64::query::PointQuery;
+        if self.shape.contains_point(&self.pose, p.translation) {
+            return 0.0;
+        }
+        self.core_distance(pc, p, f64::MAX, Query::Exact)
+    }
+
     fn lower_bound(&self, body: &ConvexBody, pose: &Pose) -> f64 {
         let c = body.world_center(pose);
         let d = (c - v3(self.center)).length();
@@ -501,6 +582,15 @@ impl Obstacle for Target {
             return lb;
         }
         let mut best = f64::INFINITY;
+        if let Some(hull) = &self.convex {
+            // A convex object: the exact distance to its solid, per piece.
+            for pc in &body.pieces {
+                Counters::bump(&self.counters.distance);
+                let d = self.solid_core_distance(hull, pc, &(pose * pc.pose));
+                best = best.min(d - pc.margin);
+            }
+            return best.max(0.0);
+        }
         for pc in &body.pieces {
             Counters::bump(&self.counters.distance);
             let p = pose * pc.pose;
@@ -541,6 +631,19 @@ impl Obstacle for Target {
         if self.lower_bound(body, pose) > 0.0 {
             return false;
         }
+        if let Some(hull) = &self.convex {
+            // A convex object's solid: a piece overlaps it (or lies inside)
+            // when its core comes within its margin.
+            return body.pieces.iter().any(|pc| {
+                Counters::bump(&self.counters.intersection);
+                let d = self.solid_core_distance(hull, pc, &(pose * pc.pose));
+                if pc.margin > 0.0 {
+                    d < pc.margin
+                } else {
+                    d <= 0.0
+                }
+            });
+        }
         for pc in &body.pieces {
             let p = pose * pc.pose;
             Counters::bump(&self.counters.intersection);
@@ -566,6 +669,11 @@ impl Obstacle for Target {
     /// alone (a piece's centre inside the mesh).
     fn engulfs(&self, body: &ConvexBody, pose: &Pose) -> bool {
         if self.lower_bound(body, pose) > 0.0 {
+            return false;
+        }
+        // A convex object's distance is to its solid (0 inside it): a body
+        // found clear of it is outside.
+        if self.convex.is_some() {
             return false;
         }
         use parry3d_f64::query::PointQuery;

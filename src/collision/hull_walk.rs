@@ -1,0 +1,149 @@
+//! A convex object's solid as a GJK support map that walks its hull's
+//! vertex graph (hill climbing from the last answer) instead of scanning
+//! every vertex, for distance and overlap queries of convex pieces against a
+//! convex object (the thesis sphere, blocks, convex dataset meshes).
+//!
+//! Why by hand: parry's `ConvexPolyhedron` answers a support query by
+//! scanning all its points (1,802 on the thesis sphere, every GJK iteration),
+//! and its triangle-mesh queries visit the BVH per triangle; a support query
+//! on a convex polytope's edge graph only climbs: a linear function's local
+//! maximum over a convex polytope's vertices is the global one, so the walk
+//! ends at a true support point, usually a few steps from the last one.
+//!
+//! Frames and units: the object's frame and length unit, as the mesh.
+
+use crate::model::TriMesh;
+use parry3d_f64::math::Vector;
+use parry3d_f64::shape::SupportMap;
+use std::cell::Cell;
+
+/// Vertices within this fraction of the object's bounding radius in front of
+/// a triangle's plane still count as convex (an STL's `f32` coordinates
+/// round a sphere's vertices by ≈ 6e-8 of its radius).
+pub const CONVEX_TOLERANCE: f64 = 1e-6;
+
+/// The convex hull of a convex mesh's vertices with its edge graph, walked
+/// by [`SupportMap::local_support_point`].
+pub struct HullWalk {
+    /// Hull vertices (object frame).
+    points: Vec<Vector>,
+    /// `neighbours[start[i]..start[i + 1]]` are vertex `i`'s hull neighbours.
+    start: Vec<u32>,
+    neighbours: Vec<u32>,
+    /// Where the next walk starts (the last support point).
+    last: Cell<u32>,
+}
+
+impl HullWalk {
+    /// The walk over `mesh`'s hull when the mesh is convex: closed, and no
+    /// vertex more than [`CONVEX_TOLERANCE`] × `radius` in front of any
+    /// triangle's plane (outward normals) — then the mesh's solid and the
+    /// hull of its vertices differ by at most that, the hull containing the
+    /// solid. `None` for any other mesh (and for an open or flat one).
+    pub fn of_convex(mesh: &TriMesh, radius: f64) -> Option<HullWalk> {
+        if !mesh.is_closed() || mesh.vertices.len() < 4 {
+            return None;
+        }
+        let v: Vec<Vector> = mesh
+            .vertices
+            .iter()
+            .map(|p| Vector::new(p[0], p[1], p[2]))
+            .collect();
+        let tol = CONVEX_TOLERANCE * radius;
+        for t in &mesh.triangles {
+            let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
+            let n = (b - a).cross(c - a);
+            let l = n.length();
+            if !(l > 0.0) {
+                continue;
+            }
+            let n = n / l;
+            if v.iter().any(|p| (*p - a).dot(n) > tol) {
+                return None;
+            }
+        }
+        let (points, tris) = parry3d_f64::transformation::try_convex_hull(&v).ok()?;
+        if points.len() < 4 {
+            return None;
+        }
+        let mut adj: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
+        for t in &tris {
+            for k in 0..3 {
+                let (i, j) = (t[k], t[(k + 1) % 3]);
+                if !adj[i as usize].contains(&j) {
+                    adj[i as usize].push(j);
+                }
+                if !adj[j as usize].contains(&i) {
+                    adj[j as usize].push(i);
+                }
+            }
+        }
+        let mut start = Vec::with_capacity(points.len() + 1);
+        let mut neighbours = Vec::new();
+        start.push(0);
+        for a in &adj {
+            neighbours.extend_from_slice(a);
+            start.push(neighbours.len() as u32);
+        }
+        Some(HullWalk {
+            points,
+            start,
+            neighbours,
+            last: Cell::new(0),
+        })
+    }
+
+    /// Starts the next walk at vertex `i` (a query's own last support point:
+    /// walks are short from a nearby vertex; any start gives the same
+    /// support value).
+    pub fn start_at(&self, i: u32) {
+        if (i as usize) < self.points.len() {
+            self.last.set(i);
+        }
+    }
+
+    /// Number of hull vertices.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether the hull has no vertices (never, once built).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The support vertex in direction `dir` by scanning every vertex (the
+    /// reference the walk is tested against).
+    pub fn scan_support(&self, dir: Vector) -> Vector {
+        let mut best = self.points[0];
+        for p in &self.points {
+            if p.dot(dir) > best.dot(dir) {
+                best = *p;
+            }
+        }
+        best
+    }
+}
+
+impl SupportMap for HullWalk {
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        let mut i = self.last.get() as usize;
+        let mut best = self.points[i].dot(dir);
+        loop {
+            let mut next = i;
+            for &j in &self.neighbours[self.start[i] as usize..self.start[i + 1] as usize] {
+                let d = self.points[j as usize].dot(dir);
+                if d > best {
+                    best = d;
+                    next = j as usize;
+                }
+            }
+            if next == i {
+                break;
+            }
+            i = next;
+        }
+        self.last.set(i as u32);
+        self.points[i]
+    }
+}
