@@ -1,5 +1,5 @@
 //! A convex object's solid as a GJK support map that walks its hull's
-//! vertex graph (hill climbing from the last answer) instead of scanning
+//! vertex graph (hill climbing from a precomputed start) instead of scanning
 //! every vertex, for distance and overlap queries of convex pieces against a
 //! convex object (the thesis sphere, blocks, convex dataset meshes).
 //!
@@ -8,14 +8,13 @@
 //! and its triangle-mesh queries visit the BVH per triangle; a support query
 //! on a convex polytope's edge graph only climbs: a linear function's local
 //! maximum over a convex polytope's vertices is the global one, so the walk
-//! ends at a true support point, usually a few steps from the last one.
+//! ends at a true support point, a few steps from a good start.
 //!
 //! Frames and units: the object's frame and length unit, as the mesh.
 
 use crate::model::TriMesh;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SupportMap;
-use std::cell::Cell;
 
 /// Vertices within this fraction of the object's bounding radius in front of
 /// a triangle's plane still count as convex (an STL's `f32` coordinates
@@ -30,8 +29,45 @@ pub struct HullWalk {
     /// `neighbours[start[i]..start[i + 1]]` are vertex `i`'s hull neighbours.
     start: Vec<u32>,
     neighbours: Vec<u32>,
-    /// Where the next walk starts (the last support point).
-    last: Cell<u32>,
+    /// The support vertex of each cube-map cell's central direction
+    /// ([`CELLS`]² cells on each of the 6 faces): a walk starts from the
+    /// cell of its direction, so it is a few steps long whatever came
+    /// before (and the answer depends on the direction alone).
+    seeds: Vec<u32>,
+}
+
+/// Cube-map cells per face edge for the walks' starting vertices.
+const CELLS: usize = 12;
+
+/// The cube-map cell of direction `d` (any length, not zero): the face of
+/// its largest coordinate and its sign, then the other two coordinates'
+/// ratios to it in `CELLS` bins each.
+fn cell(d: Vector) -> usize {
+    let a = [d.x.abs(), d.y.abs(), d.z.abs()];
+    let k = if a[0] >= a[1] && a[0] >= a[2] {
+        0
+    } else if a[1] >= a[2] {
+        1
+    } else {
+        2
+    };
+    let m = a[k].max(f64::MIN_POSITIVE);
+    let face = 2 * k + usize::from(d[k] < 0.0);
+    let bin = |x: f64| (((x / m + 1.0) * 0.5 * CELLS as f64) as usize).min(CELLS - 1);
+    (face * CELLS + bin(d[(k + 1) % 3])) * CELLS + bin(d[(k + 2) % 3])
+}
+
+/// The central direction of cube-map cell `c` (inverse of [`cell`]).
+fn cell_direction(c: usize) -> Vector {
+    let (face, rest) = (c / (CELLS * CELLS), c % (CELLS * CELLS));
+    let (bu, bv) = (rest / CELLS, rest % CELLS);
+    let centre = |b: usize| (b as f64 + 0.5) / CELLS as f64 * 2.0 - 1.0;
+    let (k, sign) = (face / 2, if face % 2 == 0 { 1.0 } else { -1.0 });
+    let mut d = Vector::ZERO;
+    d[k] = sign;
+    d[(k + 1) % 3] = centre(bu);
+    d[(k + 2) % 3] = centre(bv);
+    d
 }
 
 impl HullWalk {
@@ -85,21 +121,16 @@ impl HullWalk {
             neighbours.extend_from_slice(a);
             start.push(neighbours.len() as u32);
         }
-        Some(HullWalk {
+        let mut walk = HullWalk {
             points,
             start,
             neighbours,
-            last: Cell::new(0),
-        })
-    }
-
-    /// Starts the next walk at vertex `i` (a query's own last support point:
-    /// walks are short from a nearby vertex; any start gives the same
-    /// support value).
-    pub fn start_at(&self, i: u32) {
-        if (i as usize) < self.points.len() {
-            self.last.set(i);
-        }
+            seeds: Vec::new(),
+        };
+        walk.seeds = (0..6 * CELLS * CELLS)
+            .map(|c| walk.scan_index(cell_direction(c)) as u32)
+            .collect();
+        Some(walk)
     }
 
     /// Number of hull vertices.
@@ -115,10 +146,15 @@ impl HullWalk {
     /// The support vertex in direction `dir` by scanning every vertex (the
     /// reference the walk is tested against).
     pub fn scan_support(&self, dir: Vector) -> Vector {
-        let mut best = self.points[0];
-        for p in &self.points {
-            if p.dot(dir) > best.dot(dir) {
-                best = *p;
+        self.points[self.scan_index(dir)]
+    }
+
+    /// The index of [`scan_support`](Self::scan_support)'s vertex.
+    fn scan_index(&self, dir: Vector) -> usize {
+        let mut best = 0;
+        for (i, p) in self.points.iter().enumerate() {
+            if p.dot(dir) > self.points[best].dot(dir) {
+                best = i;
             }
         }
         best
@@ -127,7 +163,12 @@ impl HullWalk {
 
 impl SupportMap for HullWalk {
     fn local_support_point(&self, dir: Vector) -> Vector {
-        let mut i = self.last.get() as usize;
+        if !(dir.x.is_finite() && dir.y.is_finite() && dir.z.is_finite())
+            || dir.length_squared() == 0.0
+        {
+            return self.points[0];
+        }
+        let mut i = self.seeds[cell(dir)] as usize;
         let mut best = self.points[i].dot(dir);
         loop {
             let mut next = i;
@@ -143,7 +184,6 @@ impl SupportMap for HullWalk {
             }
             i = next;
         }
-        self.last.set(i as u32);
         self.points[i]
     }
 }

@@ -180,9 +180,6 @@ impl Target {
     /// run's work does not depend on what ran before it either).
     pub fn clear_hints(&self) {
         self.hints.borrow_mut().clear();
-        if let Some(h) = &self.convex {
-            h.start_at(0);
-        }
     }
 
     /// Contacts between a body at `pose` and the object within `prediction`:
