@@ -86,19 +86,40 @@ impl HullWalk {
             .map(|p| Vector::new(p[0], p[1], p[2]))
             .collect();
         let tol = CONVEX_TOLERANCE * radius;
-        for t in &mesh.triangles {
-            let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
-            let n = (b - a).cross(c - a);
-            let l = n.length();
-            if !(l > 0.0) {
-                continue;
-            }
-            let n = n / l;
-            if v.iter().any(|p| (*p - a).dot(n) > tol) {
+        // Each triangle's plane and outward unit normal (degenerate ones skipped).
+        let planes: Vec<(Vector, Vector)> = mesh
+            .triangles
+            .iter()
+            .filter_map(|t| {
+                let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
+                let n = (b - a).cross(c - a);
+                let l = n.length();
+                (l > 0.0).then(|| (a, n / l))
+            })
+            .collect();
+        // A quick rejection on a sample of the vertices (a non-convex mesh
+        // usually fails here, before any hull is built) ...
+        let stride = (v.len() / 64).max(1);
+        for (a, n) in &planes {
+            if v.iter().step_by(stride).any(|p| (*p - *a).dot(*n) > tol) {
                 return None;
             }
         }
-        let (points, tris) = parry3d_f64::transformation::try_convex_hull(&v).ok()?;
+        // ... then every vertex, through the hull: the farthest vertex in
+        // front of a plane is the hull's support point along its normal, which
+        // the walk finds in a few steps (no scan of every vertex per triangle).
+        let walk = Self::hull_of(&v)?;
+        for (a, n) in &planes {
+            if (walk.local_support_point(*n) - *a).dot(*n) > tol {
+                return None;
+            }
+        }
+        Some(walk)
+    }
+
+    /// The walk over the convex hull of points `v` (`None` when flat).
+    fn hull_of(v: &[Vector]) -> Option<HullWalk> {
+        let (points, tris) = parry3d_f64::transformation::try_convex_hull(v).ok()?;
         if points.len() < 4 {
             return None;
         }
