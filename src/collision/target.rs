@@ -4,7 +4,7 @@
 //! A convex mesh (within [`CONVEX_TOLERANCE`](super::hull_walk::CONVEX_TOLERANCE)
 //! of its radius) answers distance and overlap queries as a solid: GJK between
 //! the piece's core and its hull ([`HullWalk`]), one query per piece instead of
-//! a BVH search over its triangles (measured: 1.87× fewer instructions planning
+//! a BVH search over its triangles (measured: 2.36× fewer instructions planning
 //! Rowdy × the thesis sphere; BENCHMARKS.md). Contact manifolds always come
 //! from the triangles.
 
