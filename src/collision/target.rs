@@ -199,7 +199,15 @@ impl Target {
             let mut manifolds: Vec<query::ContactManifold<(), ()>> = Vec::new();
             let mut ws = None;
             Counters::bump(&self.counters.manifold);
-            if DefaultQueryDispatcher
+            if let Some(cuboid) = pc.shape.as_cuboid() {
+                self.cuboid_manifolds(
+                    cuboid,
+                    pc.shape.as_ref(),
+                    &pos12,
+                    prediction + pc.margin,
+                    &mut manifolds,
+                );
+            } else if DefaultQueryDispatcher
                 .contact_manifolds(
                     &pos12,
                     pc.shape.as_ref(),
@@ -264,6 +272,83 @@ impl Target {
             }
         }
         reduce_patches(out)
+    }
+
+    /// parry's contact manifolds of a cuboid core against the mesh
+    /// (`DefaultQueryDispatcher::contact_manifolds` with a fresh workspace):
+    /// the same triangles in the same order, each given to the same
+    /// cuboid–triangle routine with the same poses — except the triangles
+    /// that routine's first test (the cuboid's face axes, parry's
+    /// `cuboid_support_map_find_local_separating_normal_oneway`) would reject
+    /// for a separation above `prediction`, which are skipped here: whole BVH
+    /// nodes whose box is that far from the cuboid along one of its axes, then
+    /// single triangles. They would give empty manifolds, so the contacts are
+    /// the same; the skipping threshold is `prediction` plus a relative
+    /// 1e-9 of the object's size (so rounding here cannot skip a triangle
+    /// parry would keep). Written by hand because parry's trimesh routine runs
+    /// the cuboid–triangle test on every triangle in the cuboid's loosened
+    /// axis-aligned box (measured: ≈ 146 triangles per call on Rowdy's
+    /// finger links against the thesis sphere, almost all of them rejected).
+    /// `pos12`: the mesh's pose in the cuboid's frame.
+    fn cuboid_manifolds(
+        &self,
+        cuboid: &parry3d_f64::shape::Cuboid,
+        shape: &dyn parry3d_f64::shape::Shape,
+        pos12: &Pose,
+        prediction: f64,
+        out: &mut Vec<query::ContactManifold<(), ()>>,
+    ) {
+        use parry3d_f64::bounding_volume::BoundingVolume;
+        use parry3d_f64::partitioning::BvhNode;
+        // As parry's `contact_manifolds_trimesh_shape` (flipped: the mesh is
+        // the second shape): the cuboid's pose in the mesh frame, its box
+        // there loosened by `prediction` and by a tenth of its size (at most
+        // 0.1), the BVH's leaves overlapping it.
+        let pos21 = pos12.inverse();
+        let mut aabb = shape.compute_aabb(&pos21).loosened(prediction);
+        let extra = (aabb.maxs - aabb.mins).map(|e| (e / 10.0).min(0.1));
+        aabb.mins -= extra;
+        aabb.maxs += extra;
+        let query = BvhNode::leaf(aabb, 0);
+        let back = pos21.inverse();
+        let obb = Obb::new(&pos21, pos21.translation, cuboid.half_extents);
+        let limit = prediction + 1e-9 * (self.radius + prediction.abs());
+        let separated = |n: &BvhNode| {
+            let (lo, hi) = (n.mins(), n.maxs());
+            let m = (lo + hi) * 0.5;
+            let e = (hi - lo) * 0.5;
+            let d = obb.c - m;
+            (0..3).any(|i| {
+                let u = obb.u[i];
+                let re = e.x * u.x.abs() + e.y * u.y.abs() + e.z * u.z.abs();
+                d.dot(u).abs() - obb.h[i] - re > limit
+            })
+        };
+        let n_tri = self.shape.num_triangles() as u32;
+        for id in self
+            .shape
+            .bvh()
+            .leaves(|n| n.intersects(&query) && !separated(n))
+        {
+            if id >= n_tri {
+                continue;
+            }
+            let tri = self.shape.triangle(id);
+            let cut = (0..3).any(|i| {
+                let u = obb.u[i];
+                let (pa, pb, pc) = (tri.a.dot(u), tri.b.dot(u), tri.c.dot(u));
+                let (tlo, thi) = (pa.min(pb).min(pc), pa.max(pb).max(pc));
+                let cc = obb.c.dot(u);
+                (tlo - (cc + obb.h[i])).max((cc - obb.h[i]) - thi) > limit
+            });
+            if cut {
+                continue;
+            }
+            let mut m = query::ContactManifold::with_data(0, id, ());
+            let _ = DefaultQueryDispatcher
+                .contact_manifold_convex_convex(&back, shape, &tri, None, None, prediction, &mut m);
+            out.push(m);
+        }
     }
 
     /// Distance from the core of piece `pc` (world pose `p`) to the mesh,
