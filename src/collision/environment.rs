@@ -83,8 +83,15 @@ impl Obstacle for Environment {
                 let pa = pose * a.pose;
                 for b in &eb.pieces {
                     let pb = ep * b.pose;
-                    // The pieces' own spheres: a pair that cannot beat the best is skipped.
-                    if (pa.translation - pb.translation).length() - a.bound - b.bound >= best {
+                    // The pieces' own spheres: a pair that cannot beat the best is
+                    // skipped, and one beyond the cutoff counts with its spheres'
+                    // gap (a lower bound above the cutoff, all a caller needs).
+                    let gap = (pa.translation - pb.translation).length() - a.bound - b.bound;
+                    if gap >= best {
+                        continue;
+                    }
+                    if gap > cutoff {
+                        best = gap;
                         continue;
                     }
                     Counters::bump(&self.counters.distance);

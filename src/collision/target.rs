@@ -110,6 +110,18 @@ impl Obb {
     }
 }
 
+/// What a GJK query against a convex object's hull is for
+/// ([`Target::convex_core_distance`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Gjk {
+    /// The distance (exact within GJK's tolerance), or a lower bound above
+    /// `max` once it is beyond.
+    Distance,
+    /// Whether the distance is below `max`: the query stops once either
+    /// bound decides it.
+    Within,
+}
+
 /// What [`Target::core_distance`] computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Query {
@@ -594,9 +606,18 @@ impl Target {
     /// convex object's solid (0 when they overlap, or the core lies inside):
     /// GJK on the core's support map and the hull walk. `None` when the core
     /// has no support map or GJK does not converge (the caller then asks the
-    /// mesh).
-    fn convex_core_distance(&self, hull: &HullWalk, pc: &Piece, p: &Pose) -> Option<f64> {
-        use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+    /// mesh). Beyond `max` the answer is a lower bound above `max` (GJK stops
+    /// once a separating axis shows the gap exceeds it: what a caller that
+    /// only asks whether the distance is below `max` needs).
+    fn convex_core_distance(
+        &self,
+        hull: &HullWalk,
+        pc: &Piece,
+        p: &Pose,
+        max: f64,
+        mode: Gjk,
+    ) -> Option<f64> {
+        use parry3d_f64::query::gjk::{self, CsoPoint, VoronoiSimplex};
         use parry3d_f64::shape::{Ball, SupportMap, TypedShape};
         // The hull in the core's frame.
         let pos12 = p.inv_mul(&self.pose);
@@ -615,32 +636,137 @@ impl Target {
         };
         let mut simplex = VoronoiSimplex::new();
         simplex.reset(CsoPoint::from_shapes(&pos12, core, hull, dir));
-        match gjk::closest_points(&pos12, core, hull, f64::MAX, true, &mut simplex) {
-            GJKResult::Intersection => Some(0.0),
-            // GJK stops at a relative tolerance (≈ 1e-8, more on curved
-            // cores), its answer from above; the gap along its direction
-            // between the two support points is a true lower bound (a
-            // separating axis), as conservative advancement needs, and within
-            // that tolerance of the distance.
-            GJKResult::ClosestPoints(a, b, _) => {
-                let n = b - a;
-                let l = n.length();
-                if !(l > 0.0) {
+        // parry's GJK loop (`gjk::closest_points` with exact distances,
+        // parry 0.31), written out step for step for the two stops it has no
+        // parameter for (what it returns otherwise is what it returned).
+        // GJK keeps an upper bound on the distance (the simplex's distance to
+        // the origin) and a lower one (the gap along the search direction
+        // between the two supports: a separating axis). It stops once the
+        // lower bound exceeds `max`, and for an overlap query once the upper
+        // one is below it — each 1e-6 (relative) clear of `max`, so that its
+        // own tolerance (≈ 5e-8) cannot change a verdict there (a bisection
+        // probes exactly at `max`).
+        let eps_tol = gjk::eps_tol();
+        let eps_rel = eps_tol.sqrt();
+        let stop_above = (max + less) * (1.0 + 1e-6);
+        let stop_below = match mode {
+            Gjk::Within => (max + less) * (1.0 - 1e-6),
+            Gjk::Distance => f64::NEG_INFINITY,
+        };
+        // A converged answer: the separating-axis gap along the line between
+        // the closest points (a true lower bound, as conservative advancement
+        // needs, within GJK's tolerance of the distance).
+        let gap_along =
+            |n: Vector| hull.support_point(&pos12, -n).dot(n) - core.local_support_point(n).dot(n);
+        let closest = |simplex: &VoronoiSimplex, prev: bool| {
+            let (mut a, mut b) = (Vector::ZERO, Vector::ZERO);
+            let dim = if prev {
+                simplex.prev_dimension()
+            } else {
+                simplex.dimension()
+            };
+            for i in 0..=dim {
+                let (c, pt) = if prev {
+                    (simplex.prev_proj_coord(i), simplex.prev_point(i))
+                } else {
+                    (simplex.proj_coord(i), simplex.point(i))
+                };
+                a += pt.orig1 * c;
+                b += pt.orig2 * c;
+            }
+            let n = b - a;
+            let l = n.length();
+            if !(l > 0.0) {
+                return Some(0.0);
+            }
+            let gap = gap_along(n / l);
+            Some((gap.min(l) - less).max(0.0))
+        };
+        let mut proj = simplex.project_origin_and_reduce();
+        if proj.try_normalize().is_none() {
+            return Some(0.0);
+        }
+        let mut max_bound = f64::MAX;
+        let mut best_min = f64::NEG_INFINITY;
+        let mut support_scale: f64 = 0.0;
+        let mut perturbs = 0usize;
+        for _ in 0..100 {
+            let old_max = max_bound;
+            let (mut dir, dist) = (-proj).normalize_and_length();
+            if dist > eps_tol {
+                max_bound = dist;
+            } else {
+                return Some(0.0);
+            }
+            if max_bound < stop_below {
+                return Some(0.0);
+            }
+            if max_bound >= old_max {
+                if best_min > 0.0 || best_min >= -eps_rel * support_scale {
+                    return closest(&simplex, true);
+                } else if perturbs < 6 {
+                    // parry's `perturbed_dir`: out of a numerical ambiguity.
+                    perturbs += 1;
+                    let sign = if ((perturbs - 1) / 3).is_multiple_of(2) {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let mut d = dir;
+                    d[(perturbs - 1) % 3] += sign * 1e-2;
+                    dir = d.try_normalize().unwrap_or(dir);
+                } else {
                     return Some(0.0);
                 }
-                let n = n / l;
-                let gap =
-                    hull.support_point(&pos12, -n).dot(n) - core.local_support_point(n).dot(n);
-                Some((gap.min(l) - less).max(0.0))
             }
-            _ => None,
+            let cso = CsoPoint::from_shapes(&pos12, core, hull, dir);
+            let min_bound = -dir.dot(cso.point);
+            if !min_bound.is_finite() {
+                return None;
+            }
+            best_min = best_min.max(min_bound);
+            support_scale = support_scale.max(cso.point.length());
+            if min_bound > stop_above {
+                // Beyond `max`: this gap is the answer (above `max`).
+                return Some((min_bound - less).max(0.0));
+            }
+            if max_bound - min_bound <= eps_rel * max_bound {
+                return closest(&simplex, false);
+            }
+            if !simplex.add_point(cso) {
+                if best_min > 0.0 || best_min >= -eps_rel * support_scale {
+                    return closest(&simplex, false);
+                } else if perturbs < 6 {
+                    continue;
+                } else {
+                    return Some(0.0);
+                }
+            }
+            proj = simplex.project_origin_and_reduce();
+            if simplex.dimension() == 3 {
+                return if min_bound >= eps_tol {
+                    closest(&simplex, true)
+                } else {
+                    Some(0.0)
+                };
+            }
         }
+        // parry gives up after 100 iterations with no answer: the mesh decides.
+        None
     }
 
     /// [`convex_core_distance`](Self::convex_core_distance), else the mesh's
-    /// exact distance (0 when the piece's centre is inside the mesh).
-    fn solid_core_distance(&self, hull: &HullWalk, pc: &Piece, p: &Pose) -> f64 {
-        if let Some(d) = self.convex_core_distance(hull, pc, p) {
+    /// exact distance (0 when the piece's centre is inside the mesh); beyond
+    /// `max`, possibly a lower bound above it.
+    fn solid_core_distance(
+        &self,
+        hull: &HullWalk,
+        pc: &Piece,
+        p: &Pose,
+        max: f64,
+        mode: Gjk,
+    ) -> f64 {
+        if let Some(d) = self.convex_core_distance(hull, pc, p, max, mode) {
             return d;
         }
         use parry3d_f64::query::PointQuery;
@@ -665,10 +791,15 @@ impl Obstacle for Target {
         }
         let mut best = f64::INFINITY;
         if let Some(hull) = &self.convex {
-            // A convex object: the exact distance to its solid, per piece.
+            // A convex object: the exact distance to its solid, per piece —
+            // up to the cutoff, or to the nearest piece found so far (a
+            // farther piece's lower bound above both changes neither the
+            // least distance nor what a caller comparing with the cutoff
+            // decides).
             for pc in &body.pieces {
                 Counters::bump(&self.counters.distance);
-                let d = self.solid_core_distance(hull, pc, &(pose * pc.pose));
+                let max = cutoff.min(best) + pc.margin;
+                let d = self.solid_core_distance(hull, pc, &(pose * pc.pose), max, Gjk::Distance);
                 best = best.min(d - pc.margin);
             }
             return best.max(0.0);
@@ -718,7 +849,8 @@ impl Obstacle for Target {
             // when its core comes within its margin.
             return body.pieces.iter().any(|pc| {
                 Counters::bump(&self.counters.intersection);
-                let d = self.solid_core_distance(hull, pc, &(pose * pc.pose));
+                let d =
+                    self.solid_core_distance(hull, pc, &(pose * pc.pose), pc.margin, Gjk::Within);
                 if pc.margin > 0.0 {
                     d < pc.margin
                 } else {
