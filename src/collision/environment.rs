@@ -95,6 +95,25 @@ impl Obstacle for Environment {
                         continue;
                     }
                     Counters::bump(&self.counters.distance);
+                    // Two boxes: the boxes' face axes first (the first tests of
+                    // parry's box–box distance); a separation beyond both the
+                    // cutoff and the best is this pair's value (a lower bound
+                    // that changes neither the least distance nor a cutoff
+                    // verdict), without the nine edge axes and closest points.
+                    if let (Some(c1), Some(c2)) = (a.shape.as_cuboid(), b.shape.as_cuboid()) {
+                        use parry3d_f64::query::sat::cuboid_cuboid_find_local_separating_normal_oneway as faces;
+                        let limit = cutoff.min(best) + a.margin + b.margin;
+                        let limit = limit + 1e-9 * (limit.abs() + a.bound + b.bound);
+                        let pos12 = pa.inv_mul(&pb);
+                        let mut sep = faces(c1, c2, &pos12).0;
+                        if sep <= limit {
+                            sep = sep.max(faces(c2, c1, &pos12.inverse()).0);
+                        }
+                        if sep > limit {
+                            best = best.min(sep - a.margin - b.margin);
+                            continue;
+                        }
+                    }
                     if let Ok(d) = query::distance(&pa, a.shape.as_ref(), &pb, b.shape.as_ref()) {
                         best = best.min(d.distance - a.margin - b.margin);
                     }
