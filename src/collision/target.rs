@@ -628,7 +628,12 @@ impl Target {
             TypedShape::Ball(b) => (&point, b.radius),
             _ => (pc.shape.as_support_map()?, 0.0),
         };
-        let dir = -pos12.translation;
+        // The first support pair is taken toward each other (the core toward
+        // the hull's origin, the hull toward the core): the pair nearest
+        // the answer, where parry starts from the opposite direction — the
+        // farthest pair, one iteration or more away (measured: 4–5 % fewer
+        // instructions planning on the thesis sphere).
+        let dir = pos12.translation;
         let dir = if dir.length_squared() > 1e-30 {
             dir.normalize()
         } else {
