@@ -261,9 +261,22 @@ impl Target {
                     // Probe: just behind the contact along −n must be the link's inside.
                     let delta = 2.0 * prediction + 1e-9;
                     let behind = |n: Vector| {
-                        pc.full.contains_local_point(
-                            to_obj.inverse_transform_point(c.local_p2 - n * delta),
-                        )
+                        let x = to_obj.inverse_transform_point(c.local_p2 - n * delta);
+                        match pc.shape.as_cuboid() {
+                            // A (rounded) box: the point's distance to the core
+                            // box, in closed form (parry projects onto a
+                            // rounded shape with GJK).
+                            Some(b) => {
+                                let h = b.half_extents;
+                                let q = x.clamp(-h, h);
+                                if pc.margin > 0.0 {
+                                    (x - q).length_squared() <= pc.margin * pc.margin
+                                } else {
+                                    x == q
+                                }
+                            }
+                            None => pc.full.contains_local_point(x),
+                        }
                     };
                     let n_obj = if behind(n_obj) {
                         n_obj
