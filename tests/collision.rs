@@ -526,3 +526,153 @@ fn hull_walk_finds_the_scans_support_point_and_only_convex_meshes_get_one() {
     assert!(Target::new(&sphere, &IDENTITY).unwrap().is_convex());
     assert!(!Target::new(&rook, &IDENTITY).unwrap().is_convex());
 }
+
+/// The distance queries' cutoff contract, on the paths that stop early (a
+/// convex object's GJK, the environment's box pairs): at or below the cutoff
+/// the distance is exact; beyond it, any lower bound above the cutoff. Brute
+/// force: parry's distance to every triangle, or to every obstacle piece.
+#[test]
+fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
+    use parry3d_f64::query;
+    let mut rng = SplitMix64::new(2112);
+    let rot = |rng: &mut SplitMix64| {
+        parry3d_f64::math::Rotation::from_axis_angle(
+            grasplab::geom::v3(rng.unit3()),
+            rng.range(0.0, PI),
+        )
+    };
+    let check = |what: &str, got: f64, brute: f64, cutoff: f64| {
+        let brute = brute.max(0.0);
+        assert!(
+            got <= brute + 1e-9 * (1.0 + brute),
+            "{what}: {got} above the brute-force {brute}"
+        );
+        // GJK's relative tolerance (≈ 5e-8) bounds how far below it may be.
+        if brute <= cutoff {
+            assert!(
+                (got - brute).abs() <= 1e-7 * (1.0 + brute),
+                "{what}: {got}, brute force {brute}, cutoff {cutoff}"
+            );
+        } else {
+            assert!(
+                got > cutoff - 1e-9,
+                "{what}: {got} at or below the cutoff {cutoff} (brute force {brute})"
+            );
+        }
+    };
+    let link = |rng: &mut SplitMix64| {
+        if rng.next_f64() < 0.5 {
+            ConvexShape::Cuboid {
+                half: [
+                    rng.range(0.3, 1.5),
+                    rng.range(0.2, 0.6),
+                    rng.range(0.2, 0.6),
+                ],
+            }
+        } else {
+            ConvexShape::RoundCuboid {
+                half: [
+                    rng.range(0.3, 1.5),
+                    rng.range(0.2, 0.6),
+                    rng.range(0.2, 0.6),
+                ],
+                radius: 0.15,
+            }
+        }
+    };
+    // A convex object (the thesis sphere, r = 4): its hull GJK.
+    let mesh = TriMesh::load_stl(Path::new("objects/sphere.stl"), 1.0).unwrap();
+    let target = Target::new(&mesh, &IDENTITY).unwrap();
+    assert!(target.is_convex());
+    let (mut exact, mut beyond) = (0, 0);
+    for i in 0..120 {
+        let b = body(link(&mut rng), [0.0; 3]);
+        let pc = &b.pieces[0];
+        let dir = rng.unit3();
+        let r = rng.range(4.2, 7.0);
+        let pose = Pose::from_parts(grasplab::geom::v3(dir.map(|c| c * r)), rot(&mut rng));
+        let cutoff = rng.range(0.0, 1.5);
+        let p = pose * pc.pose;
+        let brute = (0..target.shape.num_triangles() as u32)
+            .map(|t| {
+                query::distance(
+                    &p,
+                    pc.shape.as_ref(),
+                    &Pose::IDENTITY,
+                    &target.shape.triangle(t),
+                )
+                .unwrap()
+                .distance
+            })
+            .fold(f64::INFINITY, f64::min)
+            - pc.margin;
+        check(
+            &format!("sphere pose {i}"),
+            target.distance(&b, &pose, cutoff),
+            brute,
+            cutoff,
+        );
+        if brute <= cutoff {
+            exact += 1;
+        } else {
+            beyond += 1;
+        }
+    }
+    // The environment: five boxes (plain and rounded) placed at random.
+    let mut env = Environment::default();
+    let mut placed = Vec::new();
+    for _ in 0..5 {
+        let at = [
+            rng.range(-3.0, 3.0),
+            rng.range(-3.0, 3.0),
+            rng.range(-3.0, 3.0),
+        ];
+        let pose = Pose::from_parts(grasplab::geom::v3(at), rot(&mut rng));
+        let b = body(link(&mut rng), [0.0; 3]);
+        placed.push((pose, b.clone()));
+        env.push(pose, b);
+    }
+    for i in 0..400 {
+        let b = body(link(&mut rng), [0.0; 3]);
+        let at = [
+            rng.range(-4.0, 4.0),
+            rng.range(-4.0, 4.0),
+            rng.range(-4.0, 4.0),
+        ];
+        let pose = Pose::from_parts(grasplab::geom::v3(at), rot(&mut rng));
+        let cutoff = rng.range(0.0, 2.0);
+        let pa = pose * b.pieces[0].pose;
+        let brute = placed
+            .iter()
+            .map(|(ep, eb)| {
+                let pb = ep * eb.pieces[0].pose;
+                query::distance(
+                    &pa,
+                    b.pieces[0].shape.as_ref(),
+                    &pb,
+                    eb.pieces[0].shape.as_ref(),
+                )
+                .unwrap()
+                .distance
+                    - b.pieces[0].margin
+                    - eb.pieces[0].margin
+            })
+            .fold(f64::INFINITY, f64::min);
+        check(
+            &format!("environment pose {i}"),
+            env.distance(&b, &pose, cutoff),
+            brute,
+            cutoff,
+        );
+        if brute <= cutoff {
+            exact += 1;
+        } else {
+            beyond += 1;
+        }
+    }
+    // Both regimes are reached.
+    assert!(
+        exact >= 60 && beyond >= 60,
+        "{exact} exact, {beyond} beyond"
+    );
+}
