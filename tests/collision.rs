@@ -23,6 +23,24 @@ fn body(shape: ConvexShape, at: [f64; 3]) -> ConvexBody {
     })
 }
 
+/// Brute force: the least distance from a link piece's core at world pose `p`
+/// to any of the target's triangles, less the piece's margin.
+fn brute_mesh_distance(target: &Target, pc: &grasplab::collision::Piece, p: &Pose) -> f64 {
+    (0..target.shape.num_triangles() as u32)
+        .map(|t| {
+            parry3d_f64::query::distance(
+                p,
+                pc.shape.as_ref(),
+                &Pose::IDENTITY,
+                &target.shape.triangle(t),
+            )
+            .unwrap()
+            .distance
+        })
+        .fold(f64::INFINITY, f64::min)
+        - pc.margin
+}
+
 #[test]
 fn box_link_hinged_into_an_exact_sphere_meets_it_at_the_closed_form_angle() {
     // Hinge at the origin about +z; a box from x = g to g + L, width w; a ball of
@@ -411,19 +429,7 @@ fn mesh_distance_and_intersection_agree_with_brute_force_for_every_core() {
             let pose = Pose::from_parts(grasplab::geom::v3(at), rot);
             // Brute force: the core's least distance to any triangle, less the margin.
             let p = pose * pc.pose;
-            let brute = (0..target.shape.num_triangles() as u32)
-                .map(|t| {
-                    query::distance(
-                        &p,
-                        pc.shape.as_ref(),
-                        &Pose::IDENTITY,
-                        &target.shape.triangle(t),
-                    )
-                    .unwrap()
-                    .distance
-                })
-                .fold(f64::INFINITY, f64::min)
-                - pc.margin;
+            let brute = brute_mesh_distance(&target, pc, &p);
             let inside = target.shape.contains_point(&Pose::IDENTITY, p.translation);
             // A core that overlaps a triangle is at distance 0: overlap decided by
             // parry's intersection test per triangle.
@@ -593,19 +599,7 @@ fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
         let pose = Pose::from_parts(grasplab::geom::v3(dir.map(|c| c * r)), rot(&mut rng));
         let cutoff = rng.range(0.0, 1.5);
         let p = pose * pc.pose;
-        let brute = (0..target.shape.num_triangles() as u32)
-            .map(|t| {
-                query::distance(
-                    &p,
-                    pc.shape.as_ref(),
-                    &Pose::IDENTITY,
-                    &target.shape.triangle(t),
-                )
-                .unwrap()
-                .distance
-            })
-            .fold(f64::INFINITY, f64::min)
-            - pc.margin;
+        let brute = brute_mesh_distance(&target, pc, &p);
         check(
             &format!("sphere pose {i}"),
             target.distance(&b, &pose, cutoff),

@@ -359,14 +359,8 @@ impl Target {
                 continue;
             }
             let tri = self.shape.triangle(id);
-            let cut = (0..3).any(|i| {
-                let u = obb.u[i];
-                let (pa, pb, pc) = (tri.a.dot(u), tri.b.dot(u), tri.c.dot(u));
-                let (tlo, thi) = (pa.min(pb).min(pc), pa.max(pb).max(pc));
-                let cc = obb.c.dot(u);
-                (tlo - (cc + obb.h[i])).max((cc - obb.h[i]) - thi) > limit
-            });
-            if cut {
+            // The box's own axes only (no triangle normal): parry's first test.
+            if obb.triangle_gap(&tri, None, limit) > limit {
                 continue;
             }
             let mut m = query::ContactManifold::with_data(0, id, ());
