@@ -162,6 +162,104 @@ fn no_link_of_a_planned_grasp_is_inside_the_object() {
     }
 }
 
+/// An attempt whose open hand has a link inside the object is ended before
+/// its search, because the search cannot take that link out: every sweep
+/// that would move it starts in interference. Checked here directly: a
+/// returned Rowdy × rook grasp's palm is moved in along its approach until a
+/// link of the open hand is inside the rook (the palm still clear); both
+/// stages run from there, and the link is still inside at the grasp they
+/// end in. The planner's own run ends such attempts early (counted in
+/// `open_inside_rejected`, with "… inside at the open posture") and none of
+/// its attempts is rejected at the grasp.
+#[test]
+fn a_link_inside_at_the_open_posture_stays_inside_and_ends_the_attempt() {
+    let hand = Hand::load(Path::new("hands/rowdy.ron"), None).unwrap();
+    let object = TriMesh::load(Path::new("objects/rook.stl"), 1.0).unwrap();
+    let settings = PlanSettings {
+        attempts: 16,
+        grasps: 16,
+        ..Default::default()
+    };
+    let r = planner(&hand, &object, settings).run(2).unwrap();
+    assert!(r.open_inside_rejected > 0, "{:?}", r.closing_hits);
+    assert_eq!(r.inside_rejected, 0, "{:?}", r.closing_hits);
+    let at_open: usize = r
+        .closing_hits
+        .iter()
+        .filter(|(k, _)| k.ends_with("inside at the open posture"))
+        .map(|(_, n)| n)
+        .sum();
+    assert_eq!(at_open, r.open_inside_rejected);
+    let target = Target::new(&object, &IDENTITY).unwrap();
+    let palm_body = ConvexBody::from_geometry(&hand.palm);
+    let open: Vec<Vec<f64>> = hand
+        .fingers
+        .iter()
+        .map(|f| r.open_posture[&f.name].clone())
+        .collect();
+    let inside_at = |palm: &grasplab::model::kinematics::Mat4, q: &[Vec<f64>]| {
+        hand.fingers
+            .iter()
+            .enumerate()
+            .find_map(|(i, f)| link_in_object(f, palm, &q[i], &target).map(|k| (i, k)))
+    };
+    let mut checked = 0;
+    for g in r.grasps.iter().filter(|g| g.pregrasp.is_none()) {
+        assert_eq!(inside_at(&g.palm, &open), None);
+        // Across the approach (the palm's own x and y axes) by 1 mm steps
+        // until a link of the open hand is inside (the palm still clear).
+        let mut hit = None;
+        'dirs: for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)] {
+            let mut palm = *g.palm;
+            for _ in 0..60 {
+                for (row, old) in palm.iter_mut().zip(g.palm.iter()).take(3) {
+                    row[3] += sign * 0.1 * old[axis];
+                }
+                if target.intersects(&palm_body, &pose_of(&palm)) {
+                    break;
+                }
+                if let Some(h) = inside_at(&palm, &open) {
+                    hit = Some((palm, h));
+                    break 'dirs;
+                }
+            }
+        }
+        let Some((palm, (f, k))) = hit else { continue };
+        let input = grasplab::synthesis::PlanInput {
+            hand: &hand,
+            object: &object,
+            object_pose: IDENTITY,
+            palm,
+            order: r.order.clone(),
+            profiles: r.profiles.clone(),
+            spec: grasplab::mechanics::ConeSpec {
+                model: grasplab::mechanics::ContactModel::Pf,
+                edges: 8,
+                q: 2,
+            },
+            mu: 0.5,
+            torque_scale: grasplab::mechanics::TorqueScale::MaxRadius,
+            search: planner::scaled_search(r.length_scale),
+            volume: false,
+            obstacles: Vec::new(),
+            clear_closing: true,
+        };
+        let res = grasplab::synthesis::plan(&input).unwrap();
+        let fin = &hand.fingers[f];
+        assert_eq!(
+            link_in_object(fin, &palm, &res.final_joints[f], &target),
+            Some(k),
+            "{} link {k}, inside at the open posture, left it in the search",
+            fin.name
+        );
+        checked += 1;
+        if checked == 3 {
+            break;
+        }
+    }
+    assert!(checked >= 2, "only {checked} palms with a link inside");
+}
+
 /// A finger candidate whose own closing (joints straight from the open
 /// posture, as the validation closes) would hit the object is passed over
 /// for the next one the selection prefers, so more attempts end in a grasp
@@ -229,7 +327,8 @@ fn finger_candidates_with_a_blocked_closing_are_passed_over() {
 
 /// Rowdy's fingers stand out flat beside the palm; where the palm touches
 /// the sphere the thumb's open posture is inside it, the thumb cannot move
-/// and the attempt used to be rejected ("thumb link 1 inside at the grasp").
+/// and the attempt used to be rejected ("thumb link 1 inside at the grasp";
+/// since 2026-12-22 before its search: "… inside at the open posture").
 /// Such a finger now restarts at its opening limits when that posture is
 /// clear, and the grasp records it as its `pregrasp`.
 #[test]
@@ -247,13 +346,13 @@ fn an_open_finger_inside_the_object_restarts_at_its_opening_limits() {
     };
     let before = planner(&hand, &object, off).run(2).unwrap();
     let r = planner(&hand, &object, settings).run(2).unwrap();
-    assert!(before.inside_rejected > 0 && before.opened_inside.is_empty());
+    assert!(before.open_inside_rejected > 0 && before.opened_inside.is_empty());
     assert!(before.grasps.iter().all(|g| g.pregrasp.is_none()));
     assert!(
-        r.inside_rejected < before.inside_rejected,
+        r.open_inside_rejected < before.open_inside_rejected,
         "{} inside, {} without opening",
-        r.inside_rejected,
-        before.inside_rejected
+        r.open_inside_rejected,
+        before.open_inside_rejected
     );
     assert!(r.grasps.len() > before.grasps.len());
     let opened: usize = r.opened_inside.values().sum();

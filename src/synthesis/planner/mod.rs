@@ -42,8 +42,9 @@
 //! **Stages** ([`Planner::run`] reads as this list, one function each):
 //! [`Planner::prepare`] (hand analysis, tolerances, warnings, surface
 //! samples) → [`Planner::attempts`] (every approach placed and planned, in
-//! parallel, in index order) → [`admit`] (force closure, no link inside,
-//! closing path clear) → [`rank::distinct`] (by ε, pairwise distinct) →
+//! parallel, in index order; an attempt with a link inside the object at
+//! its open posture ends before its search) → [`admit`] (force closure, no
+//! link inside, closing path clear) → [`rank::distinct`] (by ε, pairwise distinct) →
 //! [`Planner::report`].
 
 mod approach;
@@ -190,6 +191,9 @@ struct Attempt {
     /// A link (of a used or an unused finger) inside the object or an
     /// obstacle at the final posture: `"FINGER link L"`.
     inside: Option<String>,
+    /// A link inside the object or an obstacle at the open posture (after
+    /// `open_inside`'s restarts), which ended the attempt before its search.
+    open_inside: Option<String>,
     /// The posture this attempt's fingers started from, per finger, when it
     /// is not the hand file's (`Grasp::pregrasp`).
     pregrasp: Option<BTreeMap<String, Vec<f64>>>,
@@ -218,6 +222,7 @@ struct Admitted {
     unplaced: usize,
     closing_rejected: usize,
     inside_rejected: usize,
+    open_rejected: usize,
     closing_hits: BTreeMap<String, usize>,
     first_grasp_s: Option<f64>,
     closing_blocked_candidates: u64,
@@ -231,14 +236,21 @@ struct Admitted {
 fn admit(attempts: &[Attempt], clear_closing: bool) -> Admitted {
     let mut a = Admitted::default();
     for (k, at) in attempts.iter().enumerate() {
+        for &f in &at.opened {
+            *a.opened.entry(f).or_insert(0) += 1;
+        }
+        if let Some(l) = &at.open_inside {
+            a.open_rejected += 1;
+            *a.closing_hits
+                .entry(format!("{l} inside at the open posture"))
+                .or_insert(0) += 1;
+            continue;
+        }
         let Some(r) = &at.result else {
             a.unplaced += 1;
             continue;
         };
         a.closing_blocked_candidates += r.stages.iter().map(|s| s.closing_blocked).sum::<u64>();
-        for &f in &at.opened {
-            *a.opened.entry(f).or_insert(0) += 1;
-        }
         let Some(last) = r.stages.last() else {
             continue;
         };
@@ -421,6 +433,16 @@ impl Planner<'_> {
                 .iter()
                 .map(|ps| ps.iter().map(|p| p.start).collect())
                 .collect();
+            // A link inside the object (or an obstacle) at the open posture
+            // stays there: every sweep that would move it starts in
+            // interference, so the search cannot take it out and the attempt
+            // would be rejected at the grasp (`inside_rejected`) after the
+            // whole search — measured 2026-12-22 on the thesis hands × rook
+            // and rabbit, 384 attempts: each of the 172 attempts with a link
+            // inside at the open posture had it inside at the grasp, none
+            // other did. The attempt ends here instead.
+            let open_inside =
+                palm.and_then(|p| self.link_inside(&starts, target, obstacles, &p, &now));
             let pregrasp = (now != file_starts).then(|| {
                 self.hand
                     .fingers
@@ -431,6 +453,7 @@ impl Planner<'_> {
             });
             let result = match palm {
                 None => None,
+                Some(_) if open_inside.is_some() => None,
                 Some(palm) => {
                     let input = PlanInput {
                         hand: self.hand,
@@ -458,6 +481,7 @@ impl Planner<'_> {
             };
             Ok(Attempt {
                 inside,
+                open_inside,
                 pregrasp,
                 opened,
                 palm,
@@ -549,6 +573,7 @@ impl Planner<'_> {
                 .map(|(&f, &n)| (hand.fingers[f].name.clone(), n))
                 .collect(),
             inside_rejected: admitted.inside_rejected,
+            open_inside_rejected: admitted.open_rejected,
             closing_hits: admitted.closing_hits,
             first_grasp_s: admitted.first_grasp_s,
             search_order: names(&prep.order),

@@ -47,8 +47,15 @@ pub struct PlanReport {
     /// grasp does not use, left at its open posture — is inside the object
     /// or an obstacle at the grasp.
     pub inside_rejected: usize,
+    /// Attempts ended before their search because a link was inside the
+    /// object or an obstacle at the open posture (after the `opened_inside`
+    /// restarts): no sweep can move such a link, so the grasp would have it
+    /// inside (before 2026-12-22 these ran the whole search and counted in
+    /// `inside_rejected` when they reached force closure).
+    pub open_inside_rejected: usize,
     /// Where those closing paths collide first (`"FINGER link L with WHAT"`)
-    /// and which links were inside (`"FINGER link L inside at the grasp"`) → count.
+    /// and which links were inside (`"FINGER link L inside at the grasp"`,
+    /// `"FINGER link L inside at the open posture"`) → count.
     pub closing_hits: BTreeMap<String, usize>,
     /// Seconds from the start to the end of the first attempt (in index
     /// order) that gave a kept-quality grasp; null when none did.

@@ -193,7 +193,7 @@ pub fn run(
         report.time_s += report.validation.as_ref().map_or(0.0, |c| c.time_s);
     }
     println!(
-        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps {} (best ε {}), {} palms not placed, {} closing paths blocked ({} blocked finger candidates passed over), {} with a link inside",
+        "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps {} (best ε {}), {} palms not placed, {} closing paths blocked ({} blocked finger candidates passed over), {} with a link inside at the open posture (not searched), {} at the grasp",
         report.attempts,
         if report.stopped_by_budget {
             format!(" of {} (time budget)", report.attempts_requested)
@@ -214,6 +214,7 @@ pub fn run(
         report.unplaced_attempts,
         report.closing_rejected,
         report.closing_blocked_candidates,
+        report.open_inside_rejected,
         report.inside_rejected,
     );
     write_json(json, &report)?;
