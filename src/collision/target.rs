@@ -414,6 +414,8 @@ impl Target {
             }
         };
         let ball = obb.is_none();
+        let core_map = if ball { None } else { shape.as_support_map() };
+        let cuboid = shape.as_cuboid();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, best: f64| {
             if found.get() {
                 return f64::MAX;
@@ -460,9 +462,23 @@ impl Target {
             if rough {
                 return Some(gap.max(0.0));
             }
-            let d = query::distance(&rel, shape, &Pose::IDENTITY, &tri)
-                .ok()
-                .map(|d| d.distance);
+            // parry's distance (a ball's by projection; other cores by GJK,
+            // here parry's loop stopped once a separating axis shows the
+            // triangle beyond the best so far — by more than 1e-9 of it, so
+            // that a near tie, where parry's value could still win by a few
+            // ulps, runs to the end: the same answers, bit for bit, in
+            // fewer iterations: Rowdy × rook −7.8 % instructions).
+            let above = best * (1.0 + 1e-9);
+            let pos12 = || rel.inv_mul(&Pose::IDENTITY);
+            let d = match (cuboid, core_map) {
+                // A box core's support map called directly (the same
+                // function parry reaches through `dyn SupportMap`).
+                (Some(c), _) => super::gjk::distance(&pos12(), c, &tri, above),
+                (None, Some(core)) => super::gjk::distance(&pos12(), core, &tri, above),
+                (None, None) => query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                    .ok()
+                    .map(|d| d.distance),
+            };
             if mode == Query::Within && d.is_some_and(|d| d < max) {
                 found.set(true);
             }
@@ -624,7 +640,7 @@ impl Target {
         max: f64,
         mode: Gjk,
     ) -> Option<f64> {
-        use parry3d_f64::query::gjk::{self, CsoPoint, VoronoiSimplex};
+        use super::gjk::End;
         use parry3d_f64::shape::{Ball, SupportMap, TypedShape};
         // The hull in the core's frame.
         let pos12 = p.inv_mul(&self.pose);
@@ -646,11 +662,7 @@ impl Target {
         } else {
             Vector::X
         };
-        let mut simplex = VoronoiSimplex::new();
-        simplex.reset(CsoPoint::from_shapes(&pos12, core, hull, dir));
-        // parry's GJK loop (`gjk::closest_points` with exact distances,
-        // parry 0.31), written out step for step for the two stops it has no
-        // parameter for (what it returns otherwise is what it returned).
+        let mut simplex = super::gjk::start(&pos12, core, hull, dir);
         // GJK keeps an upper bound on the distance (the simplex's distance to
         // the origin) and a lower one (the gap along the search direction
         // between the two supports: a separating axis). It stops once the
@@ -658,113 +670,32 @@ impl Target {
         // one is below it — each 1e-6 (relative) clear of `max`, so that its
         // own tolerance (≈ 5e-8) cannot change a verdict there (a bisection
         // probes exactly at `max`).
-        let eps_tol = gjk::eps_tol();
-        let eps_rel = eps_tol.sqrt();
         let stop_above = (max + less) * (1.0 + 1e-6);
         let stop_below = match mode {
             Gjk::Within => (max + less) * (1.0 - 1e-6),
             Gjk::Distance => f64::NEG_INFINITY,
         };
-        // A converged answer: the separating-axis gap along the line between
-        // the closest points (a true lower bound, as conservative advancement
-        // needs, within GJK's tolerance of the distance).
-        let gap_along =
-            |n: Vector| hull.support_point(&pos12, -n).dot(n) - core.local_support_point(n).dot(n);
-        let closest = |simplex: &VoronoiSimplex, prev: bool| {
-            let (mut a, mut b) = (Vector::ZERO, Vector::ZERO);
-            let dim = if prev {
-                simplex.prev_dimension()
-            } else {
-                simplex.dimension()
-            };
-            for i in 0..=dim {
-                let (c, pt) = if prev {
-                    (simplex.prev_proj_coord(i), simplex.prev_point(i))
-                } else {
-                    (simplex.proj_coord(i), simplex.point(i))
-                };
-                a += pt.orig1 * c;
-                b += pt.orig2 * c;
-            }
-            let n = b - a;
-            let l = n.length();
-            if !(l > 0.0) {
-                return Some(0.0);
-            }
-            let gap = gap_along(n / l);
-            Some((gap.min(l) - less).max(0.0))
-        };
-        let mut proj = simplex.project_origin_and_reduce();
-        if proj.try_normalize().is_none() {
-            return Some(0.0);
-        }
-        let mut max_bound = f64::MAX;
-        let mut best_min = f64::NEG_INFINITY;
-        let mut support_scale: f64 = 0.0;
-        let mut perturbs = 0usize;
-        for _ in 0..100 {
-            let old_max = max_bound;
-            let (mut dir, dist) = (-proj).normalize_and_length();
-            if dist > eps_tol {
-                max_bound = dist;
-            } else {
-                return Some(0.0);
-            }
-            if max_bound < stop_below {
-                return Some(0.0);
-            }
-            if max_bound >= old_max {
-                if best_min > 0.0 || best_min >= -eps_rel * support_scale {
-                    return closest(&simplex, true);
-                } else if perturbs < 6 {
-                    // parry's `perturbed_dir`: out of a numerical ambiguity.
-                    perturbs += 1;
-                    let sign = if ((perturbs - 1) / 3).is_multiple_of(2) {
-                        1.0
-                    } else {
-                        -1.0
-                    };
-                    let mut d = dir;
-                    d[(perturbs - 1) % 3] += sign * 1e-2;
-                    dir = d.try_normalize().unwrap_or(dir);
-                } else {
+        match super::gjk::run(&pos12, core, hull, &mut simplex, stop_above, stop_below) {
+            End::Overlap | End::Within(_) => Some(0.0),
+            // Beyond `max`: this gap is the answer (above `max`).
+            End::Beyond(gap) => Some((gap - less).max(0.0)),
+            // A converged answer: the separating-axis gap along the line
+            // between the closest points (a true lower bound, as conservative
+            // advancement needs, within GJK's tolerance of the distance).
+            End::Closest { a, b } => {
+                let n = b - a;
+                let l = n.length();
+                if !(l > 0.0) {
                     return Some(0.0);
                 }
+                let n = n / l;
+                let gap =
+                    hull.support_point(&pos12, -n).dot(n) - core.local_support_point(n).dot(n);
+                Some((gap.min(l) - less).max(0.0))
             }
-            let cso = CsoPoint::from_shapes(&pos12, core, hull, dir);
-            let min_bound = -dir.dot(cso.point);
-            if !min_bound.is_finite() {
-                return None;
-            }
-            best_min = best_min.max(min_bound);
-            support_scale = support_scale.max(cso.point.length());
-            if min_bound > stop_above {
-                // Beyond `max`: this gap is the answer (above `max`).
-                return Some((min_bound - less).max(0.0));
-            }
-            if max_bound - min_bound <= eps_rel * max_bound {
-                return closest(&simplex, false);
-            }
-            if !simplex.add_point(cso) {
-                if best_min > 0.0 || best_min >= -eps_rel * support_scale {
-                    return closest(&simplex, false);
-                } else if perturbs < 6 {
-                    continue;
-                } else {
-                    return Some(0.0);
-                }
-            }
-            proj = simplex.project_origin_and_reduce();
-            if simplex.dimension() == 3 {
-                return if min_bound >= eps_tol {
-                    closest(&simplex, true)
-                } else {
-                    Some(0.0)
-                };
-            }
+            // No answer in 100 iterations: the mesh decides.
+            End::Failed => None,
         }
-        // parry gives up after 100 iterations with no answer: the mesh decides.
-        None
     }
 
     /// [`convex_core_distance`](Self::convex_core_distance), else the mesh's
