@@ -76,6 +76,7 @@ fn closest(simplex: &VoronoiSimplex, prev: bool) -> End {
 /// `stop_above`, [`End::Beyond`]; once the upper bound (the simplex's
 /// distance to the origin) falls below `stop_below`, [`End::Within`]. With
 /// `stop_above = ∞` and `stop_below = −∞` it is parry's `closest_points`.
+#[inline]
 pub(super) fn run<G1, G2>(
     pos12: &Pose,
     g1: &G1,
