@@ -152,6 +152,9 @@ pub struct Target {
     /// Last closest triangle per piece (keyed by the piece's address): its
     /// distance at the next pose seeds the best-first search's bound.
     hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
+    /// Per piece, the triangle nearest its centre at the last query (see
+    /// [`centre_distance`](Self::centre_distance)).
+    centre_hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
     /// A convex mesh's hull walk: distance and overlap queries of convex
     /// pieces then run GJK against the solid itself (see [`HullWalk`]).
     convex: Option<HullWalk>,
@@ -184,6 +187,7 @@ impl Target {
             radius,
             counters: Counters::default(),
             hints: Default::default(),
+            centre_hints: Default::default(),
         })
     }
 
@@ -192,6 +196,7 @@ impl Target {
     /// run's work does not depend on what ran before it either).
     pub fn clear_hints(&self) {
         self.hints.borrow_mut().clear();
+        self.centre_hints.borrow_mut().clear();
     }
 
     /// Contacts between a body at `pose` and the object within `prediction`:
@@ -580,6 +585,47 @@ impl Target {
             .is_some()
     }
 
+    /// The distance from world point `c` (piece `pc`'s centre) to the mesh
+    /// surface: parry's `TriMesh::project_point` (unsolid) and the length of
+    /// the world offset to its projection, bit for bit — the same per-triangle
+    /// projection, box costs and traversal — with the search's bound seeded
+    /// by the piece's last nearest triangle. The least distance and, among
+    /// equal ones, the first in traversal order are what parry finds: every
+    /// triangle nearer than the seed (which its box bound cannot exceed) is
+    /// still visited in parry's order; only farther subtrees are skipped.
+    fn centre_distance(&self, pc: &Piece, c: Vector) -> f64 {
+        use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
+        let key = pc as *const Piece as usize;
+        let pl = self.pose.inverse_transform_point(c);
+        let leaf = |id: u32, _best: f64| {
+            let (proj, _) = self
+                .shape
+                .triangle(id)
+                .project_local_point_and_get_location(pl, false);
+            Some(((proj.point - pl).length(), proj.point))
+        };
+        let seed = self.centre_hints.borrow().get(&key).copied();
+        let bound = match seed.and_then(|id| leaf(id, f64::MAX)) {
+            Some((d, _)) => d * (1.0 + 1e-12) + 1e-300,
+            None => f64::MAX,
+        };
+        let found = self.shape.bvh().find_best(
+            bound,
+            |node: &parry3d_f64::partitioning::BvhNode, _best| {
+                node.aabb().distance_to_local_point(pl, true)
+            },
+            leaf,
+        );
+        match found {
+            Some((id, (_, q))) => {
+                self.centre_hints.borrow_mut().insert(key, id);
+                (self.pose * q - c).length()
+            }
+            // Not finite (parry then projects the point onto itself).
+            None => 0.0,
+        }
+    }
+
     /// [`seed`](Self::seed) for a piece at world pose `p`.
     fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<(u32, f64)> {
         self.seed(
@@ -753,9 +799,7 @@ impl Obstacle for Target {
             // Cheap lower bound first: the distance from the piece's centre to the
             // surface less the piece's bounding radius (a point query is ~100× cheaper
             // than a shape query against the mesh).
-            use parry3d_f64::query::PointQuery;
-            let proj = self.shape.project_point(&self.pose, p.translation, false);
-            let lb = (proj.point - p.translation).length() - pc.bound;
+            let lb = self.centre_distance(pc, p.translation) - pc.bound;
             if lb > cutoff.min(pc.bound) {
                 best = best.min(lb);
                 continue;
@@ -843,5 +887,62 @@ impl Obstacle for Target {
 
     fn is_empty(&self) -> bool {
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::util::SplitMix64;
+
+    /// The seeded centre distance is parry's point projection distance bit
+    /// for bit: 3 pieces wandering around the thesis rook (placed off the
+    /// origin and turned), 600 steps each, hints carried from step to step
+    /// and sometimes cleared.
+    #[test]
+    fn centre_distance_is_parrys_projection() {
+        let mesh = TriMesh::load(std::path::Path::new("objects/rook.stl"), 1.0).unwrap();
+        let mut pose = crate::model::kinematics::rot_axis([0.3, 0.4, 0.866], 0.7);
+        pose[0][3] = 1.5;
+        pose[2][3] = -0.5;
+        let target = Target::new(&mesh, &pose).unwrap();
+        // Three pieces (only their addresses key the hints): a hand's links.
+        let hand =
+            crate::model::hand::Hand::load(std::path::Path::new("hands/rowdy.ron"), None).unwrap();
+        let pieces: Vec<Piece> = hand.fingers[0].links[..3]
+            .iter()
+            .map(|g| ConvexBody::from_geometry(g).pieces[0].clone())
+            .collect();
+        let mut rng = SplitMix64::new(5);
+        let mut at: Vec<Vector> = (0..3)
+            .map(|_| {
+                Vector::new(
+                    rng.range(-4.0, 4.0),
+                    rng.range(-4.0, 4.0),
+                    rng.range(-7.0, 7.0),
+                )
+            })
+            .collect();
+        use parry3d_f64::query::PointQuery;
+        for step in 0..600 {
+            if step % 97 == 0 {
+                target.clear_hints();
+            }
+            for (pc, c) in pieces.iter().zip(at.iter_mut()) {
+                *c += Vector::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                );
+                let parry =
+                    (target.shape.project_point(&target.pose, *c, false).point - *c).length();
+                let ours = target.centre_distance(pc, *c);
+                assert_eq!(
+                    ours.to_bits(),
+                    parry.to_bits(),
+                    "step {step}: {ours} against {parry}"
+                );
+            }
+        }
     }
 }
