@@ -586,43 +586,69 @@ impl Target {
     }
 
     /// The distance from world point `c` (piece `pc`'s centre) to the mesh
-    /// surface: parry's `TriMesh::project_point` (unsolid) and the length of
-    /// the world offset to its projection, bit for bit — the same per-triangle
-    /// projection, box costs and traversal — with the search's bound seeded
-    /// by the piece's last nearest triangle. The least distance and, among
-    /// equal ones, the first in traversal order are what parry finds: every
-    /// triangle nearer than the seed (which its box bound cannot exceed) is
-    /// still visited in parry's order; only farther subtrees are skipped.
-    fn centre_distance(&self, pc: &Piece, c: Vector) -> f64 {
+    /// surface when `far` holds for it, else `None`: parry's
+    /// `TriMesh::project_point` (unsolid) and the length of the world offset
+    /// to its projection, bit for bit — the same per-triangle projection, box
+    /// costs and traversal — with the search's bound seeded by the piece's
+    /// last nearest triangle. The least distance and, among equal ones, the
+    /// first in traversal order are what parry finds: every triangle nearer
+    /// than the seed (which its box bound cannot exceed) is still visited in
+    /// parry's order; only farther subtrees are skipped. `far` must be
+    /// monotone (true at `d` ⇒ true above `d`): a triangle (the seed, or one
+    /// found on the way) whose distance fails it shows the least fails it
+    /// too, and the search stops there.
+    fn centre_distance(&self, pc: &Piece, c: Vector, far: impl Fn(f64) -> bool) -> Option<f64> {
         use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
         let key = pc as *const Piece as usize;
         let pl = self.pose.inverse_transform_point(c);
+        // The world distance of a triangle's projection (what parry's caller
+        // measures); the search ranks by the local one, as parry's does.
+        let world = |q: Vector| (self.pose * q - c).length();
+        let near = std::cell::Cell::new(None::<u32>);
         let leaf = |id: u32, _best: f64| {
+            if near.get().is_some() {
+                return None;
+            }
             let (proj, _) = self
                 .shape
                 .triangle(id)
                 .project_local_point_and_get_location(pl, false);
+            if !far(world(proj.point)) {
+                near.set(Some(id));
+            }
             Some(((proj.point - pl).length(), proj.point))
         };
         let seed = self.centre_hints.borrow().get(&key).copied();
-        let bound = match seed.and_then(|id| leaf(id, f64::MAX)) {
+        let seeded = seed.and_then(|id| leaf(id, f64::MAX));
+        if near.get().is_some() {
+            return None;
+        }
+        let bound = match seeded {
             Some((d, _)) => d * (1.0 + 1e-12) + 1e-300,
             None => f64::MAX,
         };
         let found = self.shape.bvh().find_best(
             bound,
             |node: &parry3d_f64::partitioning::BvhNode, _best| {
+                if near.get().is_some() {
+                    return f64::MAX;
+                }
                 node.aabb().distance_to_local_point(pl, true)
             },
             leaf,
         );
+        if let Some(id) = near.get() {
+            self.centre_hints.borrow_mut().insert(key, id);
+            return None;
+        }
         match found {
             Some((id, (_, q))) => {
                 self.centre_hints.borrow_mut().insert(key, id);
-                (self.pose * q - c).length()
+                let d = world(q);
+                far(d).then_some(d)
             }
             // Not finite (parry then projects the point onto itself).
-            None => 0.0,
+            None => far(0.0).then_some(0.0),
         }
     }
 
@@ -799,9 +825,11 @@ impl Obstacle for Target {
             // Cheap lower bound first: the distance from the piece's centre to the
             // surface less the piece's bounding radius (a point query is ~100× cheaper
             // than a shape query against the mesh).
-            let lb = self.centre_distance(pc, p.translation) - pc.bound;
-            if lb > cutoff.min(pc.bound) {
-                best = best.min(lb);
+            // Only a distance that passes the test is used, so the search
+            // may stop at the first triangle that fails it (the seed, often).
+            let far = |d: f64| d - pc.bound > cutoff.min(pc.bound);
+            if let Some(d) = self.centre_distance(pc, p.translation, far) {
+                best = best.min(d - pc.bound);
                 continue;
             }
             let limit = (cutoff + pc.margin).max(pc.margin + 1e-12) + 1e-9;
@@ -936,11 +964,19 @@ mod tests {
                 );
                 let parry =
                     (target.shape.project_point(&target.pose, *c, false).point - *c).length();
-                let ours = target.centre_distance(pc, *c);
+                let ours = target.centre_distance(pc, *c, |_| true).unwrap();
                 assert_eq!(
                     ours.to_bits(),
                     parry.to_bits(),
                     "step {step}: {ours} against {parry}"
+                );
+                // With a threshold: the distance exactly when beyond it.
+                let t = rng.range(0.0, 3.0);
+                let cut = target.centre_distance(pc, *c, |d| d > t);
+                assert_eq!(
+                    cut,
+                    (parry > t).then_some(parry),
+                    "step {step}, threshold {t}"
                 );
             }
         }
