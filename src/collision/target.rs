@@ -380,11 +380,14 @@ impl Target {
     /// core is farther than `max`. Best-first over the BVH, nodes pruned by
     /// separating axes against the core's (local) box and its sphere cover.
     fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, mode: Query) -> f64 {
-        self.core_distance_seeded(pc, p, max, mode, None)
+        self.core_distance_seeded(pc, p, max, mode, None, None)
     }
 
     /// [`core_distance`](Self::core_distance) with the seed (the piece's last closest triangle and the
-    /// core's distance to it now) already computed.
+    /// core's distance to it now) already computed. A rough query given
+    /// `rough_stop = (margin, near)` is wanted only when its value `v` has
+    /// `v − margin > near`: it stops at the first triangle whose bound is
+    /// not (the least is not either), returning a value that is not.
     fn core_distance_seeded(
         &self,
         pc: &Piece,
@@ -392,11 +395,13 @@ impl Target {
         max: f64,
         mode: Query,
         known_seed: Option<(u32, f64)>,
+        rough_stop: Option<(f64, f64)>,
     ) -> f64 {
         use parry3d_f64::shape::TypedShape;
         let rel = self.pose.inv_mul(p);
         let shape = pc.shape.as_ref();
-        // Within: set once a triangle closer than `max` is found, which prunes
+        // Within (and a rough query with a stop): set once a triangle that
+        // decides the answer is found (closer than `max`; not far), which prunes
         // the rest of the traversal.
         let found = std::cell::Cell::new(false);
         // Separating-axis lower bounds against an oriented box (node boxes and
@@ -465,7 +470,11 @@ impl Target {
                 return None;
             }
             if rough {
-                return Some(gap.max(0.0));
+                let v = gap.max(0.0);
+                if rough_stop.is_some_and(|(margin, near)| !(v - margin > near)) {
+                    found.set(true);
+                }
+                return Some(v);
             }
             // parry's distance (a ball's by projection; other cores by GJK,
             // here parry's loop stopped once a separating axis shows the
@@ -838,14 +847,22 @@ impl Obstacle for Target {
             // distance is too, so the rough bound below would not be taken — skip it.
             if let Some(seed) = self.near_seed(pc, &p) {
                 if seed.1 - pc.margin <= near {
-                    let d = self.core_distance_seeded(pc, &p, limit, Query::Exact, Some(seed));
+                    let d =
+                        self.core_distance_seeded(pc, &p, limit, Query::Exact, Some(seed), None);
                     best = best.min(d - pc.margin);
                     continue;
                 }
             }
             // A separating-axis lower bound is enough while the piece is not close;
             // exact GJK distances only near contact.
-            let rough = self.core_distance(pc, &p, limit, Query::Rough) - pc.margin;
+            let rough = self.core_distance_seeded(
+                pc,
+                &p,
+                limit,
+                Query::Rough,
+                None,
+                Some((pc.margin, near)),
+            ) - pc.margin;
             if rough > near {
                 best = best.min(rough);
                 continue;
