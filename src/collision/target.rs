@@ -611,8 +611,12 @@ impl Target {
         let key = pc as *const Piece as usize;
         let pl = self.pose.inverse_transform_point(c);
         // The world distance of a triangle's projection (what parry's caller
-        // measures); the search ranks by the local one, as parry's does.
+        // measures); the search ranks by the local one, as parry's does. The
+        // two differ by rounding only (a rigid motion), far less than `slack`,
+        // so a triangle whose local distance plus `slack` fails `far` shows
+        // that the least world distance fails it too.
         let world = |q: Vector| (self.pose * q - c).length();
+        let slack = 1e-12 * (1.0 + c.length() + pl.length());
         let near = std::cell::Cell::new(None::<u32>);
         let leaf = |id: u32, _best: f64| {
             if near.get().is_some() {
@@ -622,10 +626,11 @@ impl Target {
                 .shape
                 .triangle(id)
                 .project_local_point_and_get_location(pl, false);
-            if !far(world(proj.point)) {
+            let local = (proj.point - pl).length();
+            if !far(local + slack) {
                 near.set(Some(id));
             }
-            Some(((proj.point - pl).length(), proj.point))
+            Some((local, proj.point))
         };
         let seed = self.centre_hints.borrow().get(&key).copied();
         let seeded = seed.and_then(|id| leaf(id, f64::MAX));
