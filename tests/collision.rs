@@ -547,8 +547,12 @@ fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
             rng.range(0.0, PI),
         )
     };
+    // Poses whose brute-force distance is within the cutoff, and beyond it.
+    let (exact, beyond) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
     let check = |what: &str, got: f64, brute: f64, cutoff: f64| {
         let brute = brute.max(0.0);
+        let within = if brute <= cutoff { &exact } else { &beyond };
+        within.set(within.get() + 1);
         assert!(
             got <= brute + 1e-9 * (1.0 + brute),
             "{what}: {got} above the brute-force {brute}"
@@ -590,7 +594,6 @@ fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
     let mesh = TriMesh::load_stl(Path::new("objects/sphere.stl"), 1.0).unwrap();
     let target = Target::new(&mesh, &IDENTITY).unwrap();
     assert!(target.is_convex());
-    let (mut exact, mut beyond) = (0, 0);
     for i in 0..120 {
         let b = body(link(&mut rng), [0.0; 3]);
         let pc = &b.pieces[0];
@@ -606,11 +609,6 @@ fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
             brute,
             cutoff,
         );
-        if brute <= cutoff {
-            exact += 1;
-        } else {
-            beyond += 1;
-        }
     }
     // The environment: five boxes (plain and rounded) placed at random.
     let mut env = Environment::default();
@@ -658,15 +656,12 @@ fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
             brute,
             cutoff,
         );
-        if brute <= cutoff {
-            exact += 1;
-        } else {
-            beyond += 1;
-        }
     }
     // Both regimes are reached.
     assert!(
-        exact >= 60 && beyond >= 60,
-        "{exact} exact, {beyond} beyond"
+        exact.get() >= 60 && beyond.get() >= 60,
+        "{} exact, {} beyond",
+        exact.get(),
+        beyond.get()
     );
 }
