@@ -98,6 +98,14 @@ pub struct Validator<'a> {
 }
 
 /// The object's colliders as simulated and as the exact mesh.
+/// A grasp ready to close ([`Validator::prepare`]): the palm (object
+/// frame), the pre-grasp joints and the closing targets.
+struct Prepared {
+    palm: Mat4,
+    pre: Vec<Vec<f64>>,
+    closed: Vec<Vec<f64>>,
+}
+
 #[derive(Debug, Clone, Default)]
 struct ObjectShapes {
     proxy: std::sync::OnceLock<Result<crate::physics::BodyShapes, crate::physics::PhysicsError>>,
@@ -170,18 +178,7 @@ impl Validator<'_> {
     /// Validates grasp `index`: a refused grasp (see [`Refusal`]) gets its
     /// `error` and no tests; the others the six directions.
     pub fn validate(&self, index: usize, g: &Grasp) -> GraspOutcome {
-        let mut out = GraspOutcome {
-            index,
-            success: false,
-            tests: Vec::new(),
-            penetration_depth: 0.0,
-            self_penetration: 0.0,
-            contacts: Vec::new(),
-            epsilon: g.epsilon,
-            error: None,
-            time: PhaseTimes::default(),
-            noise: None,
-        };
+        let mut out = GraspOutcome::begin(index, g.epsilon);
         if let Err(e) = self.run_tests(g, &mut out) {
             out.error = Some(e.to_string());
             return out;
@@ -244,7 +241,10 @@ impl Validator<'_> {
 
     /// The per-grasp sequence: joints → penetration at the grasp → ε →
     /// closing targets → the six pushes.
-    fn run_tests(&self, g: &Grasp, out: &mut GraspOutcome) -> Result<(), Refusal> {
+    /// A grasp's input read and its start checked (joints, palm, the
+    /// penetration at the grasp, ε when the input has none; `out.time.setup`):
+    /// what its closing needs.
+    fn prepare(&self, g: &Grasp, out: &mut GraspOutcome) -> Result<Prepared, Refusal> {
         let q = joint_vectors(self.hand, &g.joints, "joints")?;
         let pre = match &g.pregrasp {
             None => self.hand.profile_starts(),
@@ -261,6 +261,11 @@ impl Validator<'_> {
         }
         out.time.setup = t0.elapsed().as_secs_f64();
         let closed = self.closing_targets(&pre, &q);
+        Ok(Prepared { palm, pre, closed })
+    }
+
+    fn run_tests(&self, g: &Grasp, out: &mut GraspOutcome) -> Result<(), Refusal> {
+        let Prepared { palm, pre, closed } = self.prepare(g, out)?;
         let t0 = std::time::Instant::now();
         let c = self.close(&palm, &pre, &closed);
         out.time.close = t0.elapsed().as_secs_f64();
@@ -274,21 +279,12 @@ impl Validator<'_> {
                 }
                 out.time.push = t0.elapsed().as_secs_f64();
             }
-            Err(t) => {
-                for d in DIRECTIONS {
-                    out.tests.push(DirectionTest {
-                        direction: d,
-                        ..(*t).clone()
-                    });
-                }
-            }
+            Err(t) => out.fail_every_direction(&t),
         }
         out.success = out.tests.iter().all(|t| t.success);
         Ok(())
     }
 
-    /// Penetrations at the grasp posture (into the object, and between hand
-    /// bodies), in metres; a start deeper than the protocol allows is refused.
     fn penetrations(
         &self,
         palm: &Mat4,

@@ -32,6 +32,22 @@ pub struct DirectionTest {
     pub states: Vec<(u64, crate::physics::states::Observation)>,
 }
 
+impl DirectionTest {
+    /// A test along `direction` not run yet: nothing moved, not a success.
+    pub fn begin(direction: [f64; 3]) -> Self {
+        DirectionTest {
+            direction,
+            success: false,
+            translation: 0.0,
+            rotation_deg: 0.0,
+            stopped: None,
+            decided_at: None,
+            frames: Vec::new(),
+            states: Vec::new(),
+        }
+    }
+}
+
 /// The hand's joint values and the object's pose (object frame at the start)
 /// at one moment of a test.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,6 +86,35 @@ pub struct GraspOutcome {
     /// The noisy-pose repetitions (`noise_trials` > 0 in the protocol).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise: Option<NoiseTrials>,
+}
+
+impl GraspOutcome {
+    /// The outcome of grasp `index` before its test (ε as the input gives it).
+    pub fn begin(index: usize, epsilon: Option<f64>) -> Self {
+        GraspOutcome {
+            index,
+            success: false,
+            tests: Vec::new(),
+            penetration_depth: 0.0,
+            self_penetration: 0.0,
+            contacts: Vec::new(),
+            epsilon,
+            error: None,
+            time: PhaseTimes::default(),
+            noise: None,
+        }
+    }
+
+    /// Every direction given the outcome `t` of a closing that did not end
+    /// (a refused start or a watchdog: no push ran).
+    pub fn fail_every_direction(&mut self, t: &DirectionTest) {
+        for d in DIRECTIONS {
+            self.tests.push(DirectionTest {
+                direction: d,
+                ..t.clone()
+            });
+        }
+    }
 }
 
 /// A grasp repeated under perturbed object poses (the protocol's

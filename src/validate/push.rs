@@ -134,42 +134,12 @@ impl Validator<'_> {
         }
     }
 
-    /// Closes the hand and lets it settle: the world every direction's push
-    /// starts from (a refused start or a watchdog during the closing is
-    /// every direction's outcome: `Err` holds it, direction unset).
-    pub(super) fn close(
-        &self,
-        palm: &crate::model::kinematics::Mat4,
-        pre: &[Vec<f64>],
-        closed: &[Vec<f64>],
-    ) -> Result<Closed, Box<DirectionTest>> {
+    /// The hand at `start` in `w`, in the validator's drive (the refusal's
+    /// message when it cannot be built).
+    fn add_hand(&self, w: &mut World, start: HandState) -> Result<SimHand, String> {
         let p = &self.protocol;
-        let mut t = DirectionTest {
-            direction: [0.0; 3],
-            success: false,
-            translation: 0.0,
-            rotation_deg: 0.0,
-            stopped: None,
-            decided_at: None,
-            frames: Vec::new(),
-            states: Vec::new(),
-        };
-        let mut w = self.world();
-        let obj = match self.add_object(&mut w) {
-            Ok(o) => o,
-            Err(e) => {
-                t.stopped = Some(e.to_string());
-                return Err(Box::new(t));
-            }
-        };
-        let start = HandState {
-            palm: *palm,
-            joints: pre.to_vec(),
-        };
         let built = match self.drive {
-            Drive::Kinematic => {
-                SimHand::add(&mut w, self.hand.clone(), start, "hand", self.material())
-            }
+            Drive::Kinematic => SimHand::add(w, self.hand.clone(), start, "hand", self.material()),
             Drive::Actuated => {
                 // Hand–object contacts are dynamic–dynamic here: give them
                 // the softness rapier gives contacts with a non-dynamic body
@@ -182,7 +152,7 @@ impl Validator<'_> {
                 let r = 0.005 * u;
                 let m = self.material().density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
                 SimHand::add_actuated(
-                    &mut w,
+                    w,
                     self.hand.clone(),
                     start,
                     "hand",
@@ -194,10 +164,35 @@ impl Validator<'_> {
                 )
             }
         };
-        let mut sh = match built {
-            Ok(h) => h,
+        built.map_err(|e| e.to_string())
+    }
+
+    /// Closes the hand and lets it settle: the world every direction's push
+    /// starts from (a refused start or a watchdog during the closing is
+    /// every direction's outcome: `Err` holds it, direction unset).
+    pub(super) fn close(
+        &self,
+        palm: &crate::model::kinematics::Mat4,
+        pre: &[Vec<f64>],
+        closed: &[Vec<f64>],
+    ) -> Result<Closed, Box<DirectionTest>> {
+        let mut t = DirectionTest::begin([0.0; 3]);
+        let mut w = self.world();
+        let obj = match self.add_object(&mut w) {
+            Ok(o) => o,
             Err(e) => {
                 t.stopped = Some(e.to_string());
+                return Err(Box::new(t));
+            }
+        };
+        let start = HandState {
+            palm: *palm,
+            joints: pre.to_vec(),
+        };
+        let mut sh = match self.add_hand(&mut w, start) {
+            Ok(h) => h,
+            Err(e) => {
+                t.stopped = Some(e);
                 return Err(Box::new(t));
             }
         };
@@ -216,9 +211,7 @@ impl Validator<'_> {
         };
         for k in 0..n.close + n.settle {
             if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut kept) {
-                t.stopped = Some(e.to_string());
-                t.translation = f64::INFINITY;
-                t.rotation_deg = 180.0;
+                let mut t = stopped(t, e);
                 kept.into_test(&mut t);
                 return Err(Box::new(t));
             }
@@ -243,6 +236,25 @@ impl Validator<'_> {
         }
     }
 
+    /// What the hand is commanded for the end of step `k` of a test: the
+    /// joints along the smoothstep closing (as the task scenes close), held
+    /// at the closed targets once there.
+    fn command(&self, path: &Path, k: usize) -> HandState {
+        let n = self.phase_steps();
+        let u = ((k + 1) as f64 / n.close as f64).min(1.0);
+        let s = crate::geom::smoothstep(u);
+        let joints = path
+            .pre
+            .iter()
+            .zip(path.closed)
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect())
+            .collect();
+        HandState {
+            palm: *path.palm,
+            joints,
+        }
+    }
+
     /// Step `k` of a test: the joints driven along the smoothstep closing
     /// (held at the closed targets once there), one physics step, and the
     /// snapshot due at this step.
@@ -254,28 +266,9 @@ impl Validator<'_> {
         k: usize,
         kept: &mut Kept,
     ) -> Result<(), crate::physics::Watchdog> {
-        let Path {
-            palm,
-            pre,
-            closed,
-            object,
-        } = *path;
+        let object = path.object;
         let n = self.phase_steps();
-        let u = ((k + 1) as f64 / n.close as f64).min(1.0);
-        // Smoothstep closing, as the task scenes close.
-        let s = crate::geom::smoothstep(u);
-        let joints = pre
-            .iter()
-            .zip(closed)
-            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect())
-            .collect();
-        sh.drive(
-            w,
-            HandState {
-                palm: *palm,
-                joints,
-            },
-        );
+        sh.drive(w, self.command(path, k));
         w.step()?;
         let total = n.close + n.settle + n.push;
         let nf = self.frames_per_test;
@@ -306,16 +299,7 @@ impl Validator<'_> {
         dir: [f64; 3],
     ) -> DirectionTest {
         let p = &self.protocol;
-        let mut t = DirectionTest {
-            direction: dir,
-            success: false,
-            translation: 0.0,
-            rotation_deg: 0.0,
-            stopped: None,
-            decided_at: None,
-            frames: Vec::new(),
-            states: Vec::new(),
-        };
+        let t = DirectionTest::begin(dir);
         let mut kept = c.kept.clone();
         let mut w = c.w.fork();
         let mut sh = c.sh.clone();
@@ -324,67 +308,116 @@ impl Validator<'_> {
         let a = p.acceleration * p.unit();
         w.set_gravity(dir.map(|v| v * a));
         w.set_contact_recycling(p.recycle_distance * p.unit());
-        let s0 = sh.relative(&w, obj);
+        let mut track = Track::new(self, t, sh.relative(&w, obj));
         let begin = n.close + n.settle;
-        let window = p.steps(p.rest_window);
-        let after = p.steps(p.rest_after);
-        let mut history = vec![s0];
         let path = Path {
             palm,
             pre,
             closed,
             object: obj,
         };
+        // Pictures and states files show every test to its end.
+        let decide = p.decide_early && self.frames_per_test == 0 && self.states_every == 0;
         for k in begin..begin + n.push {
             if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut kept) {
-                t.stopped = Some(e.to_string());
-                t.translation = f64::INFINITY;
-                t.rotation_deg = 180.0;
+                let mut t = track.stopped(e);
                 kept.into_test(&mut t);
                 return t;
             }
-            let rel = sh.relative(&w, obj);
-            let (dt, dr) = motion(&s0, &rel, p.unit());
-            t.translation = t.translation.max(dt);
-            t.rotation_deg = t.rotation_deg.max(dr);
-            let done = k + 1 - begin;
-            // Pictures and states files show every test to its end.
-            if !p.decide_early || self.frames_per_test > 0 || self.states_every > 0 {
-                continue;
-            }
-            if t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg {
-                t.decided_at = Some(done as f64 * p.dt);
-                return t;
-            }
-            // At rest, from `rest_after` into the push on: far inside both
-            // limits, and the drift over the last window, extrapolated over
-            // what is left of the push with a margin, stays that far inside
-            // (measured: a point pinch turning slowly at 11.6° of 15° was
-            // called held, then tipped over; rook grasps at rest 0.1–0.22 s
-            // into the push broke free at 0.11–0.38 s — of 112 failures on
-            // one set, the latest began 0.73 s in).
-            history.push(rel);
-            if done >= window && window > 0 && done >= after {
-                let (wt, wr) = motion(&history[done - window], &rel, p.unit());
-                let left = (n.push - done) as f64 / window as f64;
-                let m = p.rest_margin * left;
-                let (lt, lr) = (
-                    p.rest_fraction * p.max_translation,
-                    p.rest_fraction * p.max_rotation_deg,
-                );
-                if t.translation <= lt
-                    && t.rotation_deg <= lr
-                    && t.translation + m * wt < lt
-                    && t.rotation_deg + m * wr < lr
-                {
-                    t.decided_at = Some(done as f64 * p.dt);
-                    t.success = true;
-                    return t;
-                }
+            if track.observe(self, sh.relative(&w, obj), k + 1 - begin, decide) {
+                return track.t;
             }
         }
-        t.success = t.translation < p.max_translation && t.rotation_deg < p.max_rotation_deg;
+        let mut t = track.finish(self);
         kept.into_test(&mut t);
+        t
+    }
+}
+
+/// Test `t` stopped by the watchdog (in the closing or a push): every
+/// limit counts as exceeded.
+fn stopped(mut t: DirectionTest, e: crate::physics::Watchdog) -> DirectionTest {
+    t.stopped = Some(e.to_string());
+    t.translation = f64::INFINITY;
+    t.rotation_deg = 180.0;
+    t
+}
+
+/// One direction's push as it goes: the object's pose relative to the palm
+/// when the push began, the poses since (for the rest decision), the
+/// largest motion so far.
+struct Track {
+    s0: Mat4,
+    history: Vec<Mat4>,
+    /// The direction's outcome so far.
+    t: DirectionTest,
+}
+
+impl Track {
+    fn new(v: &Validator, t: DirectionTest, s0: Mat4) -> Self {
+        let mut history = Vec::with_capacity(v.phase_steps().push + 1);
+        history.push(s0);
+        Track { s0, history, t }
+    }
+
+    /// The outcome of a push the watchdog stopped.
+    fn stopped(self, e: crate::physics::Watchdog) -> DirectionTest {
+        stopped(self.t, e)
+    }
+
+    /// The object at `rel` (relative to the palm) `done` steps into the
+    /// push; with `decide`, whether the verdict is known now
+    /// (`decide_early`: failed past a limit, or at rest with `rest_window`).
+    fn observe(&mut self, v: &Validator, rel: Mat4, done: usize, decide: bool) -> bool {
+        let p = &v.protocol;
+        let t = &mut self.t;
+        let (dt, dr) = motion(&self.s0, &rel, p.unit());
+        t.translation = t.translation.max(dt);
+        t.rotation_deg = t.rotation_deg.max(dr);
+        if !decide {
+            return false;
+        }
+        if t.translation >= p.max_translation || t.rotation_deg >= p.max_rotation_deg {
+            t.decided_at = Some(done as f64 * p.dt);
+            return true;
+        }
+        // At rest, from `rest_after` into the push on: far inside both
+        // limits, and the drift over the last window, extrapolated over
+        // what is left of the push with a margin, stays that far inside
+        // (measured: a point pinch turning slowly at 11.6° of 15° was
+        // called held, then tipped over; rook grasps at rest 0.1–0.22 s
+        // into the push broke free at 0.11–0.38 s — of 112 failures on
+        // one set, the latest began 0.73 s in).
+        self.history.push(rel);
+        let n = v.phase_steps();
+        let window = p.steps(p.rest_window);
+        let after = p.steps(p.rest_after);
+        if done >= window && window > 0 && done >= after {
+            let (wt, wr) = motion(&self.history[done - window], &rel, p.unit());
+            let left = (n.push - done) as f64 / window as f64;
+            let m = p.rest_margin * left;
+            let (lt, lr) = (
+                p.rest_fraction * p.max_translation,
+                p.rest_fraction * p.max_rotation_deg,
+            );
+            if t.translation <= lt
+                && t.rotation_deg <= lr
+                && t.translation + m * wt < lt
+                && t.rotation_deg + m * wr < lr
+            {
+                t.decided_at = Some(done as f64 * p.dt);
+                t.success = true;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The outcome of a push run to its end.
+    fn finish(self, v: &Validator) -> DirectionTest {
+        let p = &v.protocol;
+        let mut t = self.t;
+        t.success = t.translation < p.max_translation && t.rotation_deg < p.max_rotation_deg;
         t
     }
 }
