@@ -134,33 +134,113 @@ fn falling_boxes_peer(n: usize) {
             get("all_at_rest")
         );
     }
-    let python = std::env::var("GRASPLAB_BENCH_PYTHON")
-        .unwrap_or_else(|_| "target/benchvenv/bin/python".into());
-    let out = std::process::Command::new(&python)
-        .args(["benches/py/mujoco_falling_boxes.py", &n.to_string()])
-        .output();
-    match out {
+    let python = bench_python();
+    // MuJoCo's default (pyramidal) cones, then the settings under which it
+    // holds a box on a slope as rapier and Coulomb do (`incline_peer`).
+    for settings in ["pyramidal", "elliptic-noslip"] {
+        let out = std::process::Command::new(&python)
+            .args([
+                "benches/py/mujoco_falling_boxes.py",
+                &n.to_string(),
+                settings,
+            ])
+            .output();
+        match out {
+            Ok(o) if o.status.success() => {
+                let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("MuJoCo JSON");
+                for r in v["rows"].as_array().into_iter().flatten() {
+                    println!(
+                        "| MuJoCo {} ({settings}) | {} | {n} | {:.3} s | {:.3} (at the end) | {:.3} |",
+                        v["mujoco"].as_str().unwrap_or("?"),
+                        if r["sleep"].as_bool() == Some(true) {
+                            "on"
+                        } else {
+                            "off"
+                        },
+                        r["median_s"].as_f64().unwrap_or(f64::NAN),
+                        r["lowest_z"].as_f64().unwrap_or(f64::NAN),
+                        r["max_speed"].as_f64().unwrap_or(f64::NAN)
+                    );
+                    println!(
+                        "|   boxes above z = −40 at 1, 2, …, 12 s | {} | | {} | | |",
+                        if r["sleep"].as_bool() == Some(true) {
+                            "on"
+                        } else {
+                            "off"
+                        },
+                        r["on_cap"]
+                    );
+                }
+            }
+            _ => println!(
+                "grasplab: SKIPPED the MuJoCo falling boxes: {python} cannot run \
+                 benches/py/mujoco_falling_boxes.py (python3 -m venv target/benchvenv && \
+                 target/benchvenv/bin/pip install mujoco numpy)"
+            ),
+        }
+    }
+}
+
+/// The Python with `mujoco` the peer rows run (`GRASPLAB_BENCH_PYTHON`, else
+/// target/benchvenv).
+fn bench_python() -> String {
+    std::env::var("GRASPLAB_BENCH_PYTHON").unwrap_or_else(|_| "target/benchvenv/bin/python".into())
+}
+
+/// The known-answer case behind the falling boxes' difference
+/// (`grasplab::physics::known::Incline`: a unit box on a slope, μ 0.5, the
+/// falling boxes' world): rapier here, MuJoCo with both cone settings
+/// (benches/py/mujoco_incline.py). Coulomb: held below 26.57°, sliding at
+/// g (sin θ − μ cos θ) above.
+fn incline_peer() {
+    use grasplab::physics::known::Incline;
+    println!();
+    println!("| engine | slope | simulated | slid | speed at the end | acceleration (2nd half) | Coulomb |");
+    println!("|---|---|---|---|---|---|---|");
+    let angles = [
+        (10.0, 5.0),
+        (20.0, 5.0),
+        (25.0, 5.0),
+        (30.0, 1.0),
+        (40.0, 1.0),
+    ];
+    for (angle_deg, duration) in angles {
+        let r = Incline {
+            angle_deg,
+            duration,
+            ..Incline::default()
+        }
+        .run()
+        .expect("the incline runs");
+        println!(
+            "| rapier | {angle_deg}° | {duration} s | {:.4} cm | {:.4} cm/s | {:.3} cm/s² | {:.3} cm/s² |",
+            r.displacement, r.speed, r.acceleration, r.expected_acceleration
+        );
+    }
+    let python = bench_python();
+    match std::process::Command::new(&python)
+        .arg("benches/py/mujoco_incline.py")
+        .output()
+    {
         Ok(o) if o.status.success() => {
             let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("MuJoCo JSON");
             for r in v["rows"].as_array().into_iter().flatten() {
+                let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
                 println!(
-                    "| MuJoCo {} | {} | {n} | {:.3} s | {:.3} (at the end) | {:.3} |",
+                    "| MuJoCo {} ({}) | {}° | {} s | {:.4} cm | {:.4} cm/s | {:.3} cm/s² | {:.3} cm/s² |",
                     v["mujoco"].as_str().unwrap_or("?"),
-                    if r["sleep"].as_bool() == Some(true) {
-                        "on"
-                    } else {
-                        "off"
-                    },
-                    r["median_s"].as_f64().unwrap_or(f64::NAN),
-                    r["lowest_z"].as_f64().unwrap_or(f64::NAN),
-                    r["max_speed"].as_f64().unwrap_or(f64::NAN)
+                    r["settings"].as_str().unwrap_or("?"),
+                    f("angle_deg"),
+                    f("duration_s"),
+                    f("displacement"),
+                    f("speed"),
+                    f("acceleration"),
+                    f("expected_acceleration")
                 );
             }
         }
         _ => println!(
-            "grasplab: SKIPPED the MuJoCo falling boxes: {python} cannot run \
-             benches/py/mujoco_falling_boxes.py (python3 -m venv target/benchvenv && \
-             target/benchvenv/bin/pip install mujoco numpy)"
+            "grasplab: SKIPPED the MuJoCo incline: {python} cannot run benches/py/mujoco_incline.py"
         ),
     }
 }
@@ -202,6 +282,7 @@ fn main() {
             );
         }
         falling_boxes_peer(n);
+        incline_peer();
     }
     if std::env::var("GRASPLAB_BENCH_FRAMES").is_ok_and(|v| v == "1") {
         let (wall, sim, _) = measure("scenes/tower.ron", 1, 0, false);

@@ -472,3 +472,37 @@ fn dry_joint_friction_holds_a_lever_below_its_torque_and_slows_it_above() {
     // Friction above the torque holds it for a whole second.
     assert!(held < 1e-3, "held lever moved {held} rad");
 }
+
+#[test]
+fn a_box_on_an_incline_holds_below_the_friction_angle_and_slides_at_the_coulomb_rate_above() {
+    use grasplab::physics::known::Incline;
+    // μ 0.5: friction angle 26.57°. Held: no creep (MuJoCo with the
+    // falling-boxes bench's pyramidal cones creeps at 20° and slides at 25°,
+    // BENCHMARKS.md).
+    for angle_deg in [10.0, 20.0, 25.0] {
+        let r = Incline {
+            angle_deg,
+            ..Incline::default()
+        }
+        .run()
+        .unwrap();
+        assert_eq!(r.expected_acceleration, 0.0);
+        assert!(
+            r.displacement.abs() < 0.02 && r.speed < 1e-3,
+            "held at {angle_deg}°: {r:?}"
+        );
+    }
+    for angle_deg in [30.0, 40.0] {
+        let r = Incline {
+            angle_deg,
+            duration: 1.0,
+            ..Incline::default()
+        }
+        .run()
+        .unwrap();
+        assert!(
+            (r.acceleration - r.expected_acceleration).abs() < 1e-3 * r.expected_acceleration,
+            "slides at g (sin θ − μ cos θ) at {angle_deg}°: {r:?}"
+        );
+    }
+}

@@ -1,5 +1,7 @@
-//! A case whose answer is known, to tell which engine is nearer the truth
-//! on sustained pushes (BENCHMARKS.md): a ball pinched between two pads.
+//! Cases whose answer is known, to tell which engine is nearer the truth
+//! (BENCHMARKS.md): a ball pinched between two pads (sustained pushes on a
+//! grasp), and a box on an incline ([`Incline`]: static friction on a slope,
+//! what decides whether the falling boxes stay on the sphere's cap).
 //!
 //! A ball (radius `r`, density ρ, mass `m`) floats between two flat pads
 //! (boxes 2 m tall, free to slide along x only, not to turn), each pressed against it
@@ -146,6 +148,116 @@ impl PinchedBall {
             displacement: d,
             acceleration: (w.velocity(ball).0[2] - v_mid) / ((n - n / 2) as f64 * self.dt),
             expected_acceleration: (self.push - 2.0 * self.mu * self.normal_force).max(0.0) / m,
+        })
+    }
+}
+
+/// A box resting face down on an incline of `angle_deg` (friction μ, both
+/// surfaces): Coulomb friction holds it while `tan θ ≤ μ` (displacement 0)
+/// and lets it slide with acceleration `g (sin θ − μ cos θ)` above. Built as
+/// a flat floor under gravity turned by θ about y (the same statics and
+/// dynamics as a turned slope under vertical gravity). The falling boxes'
+/// world: centimetres, g = 981 cm/s², 1/120 s, 4 solver iterations, unit
+/// boxes of density 1, μ 0.5 (friction angle 26.57°).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Incline {
+    /// Slope angle, degrees.
+    pub angle_deg: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Box edge, cm.
+    pub size: f64,
+    /// Gravity, cm/s².
+    pub g: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Solver iterations.
+    pub solver_iterations: usize,
+    /// Time simulated, s.
+    pub duration: f64,
+}
+
+impl Default for Incline {
+    fn default() -> Self {
+        Incline {
+            angle_deg: 20.0,
+            mu: 0.5,
+            size: 1.0,
+            g: 981.0,
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+            duration: 5.0,
+        }
+    }
+}
+
+/// What [`Incline`] measured, with the rigid-Coulomb answer.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct InclineResult {
+    /// Distance slid along the slope (downhill positive), cm.
+    pub displacement: f64,
+    /// Speed at the end, cm/s.
+    pub speed: f64,
+    /// Acceleration along the slope over the second half, cm/s².
+    pub acceleration: f64,
+    /// The answer: `max(0, g (sin θ − μ cos θ))`, cm/s².
+    pub expected_acceleration: f64,
+}
+
+impl Incline {
+    /// Runs the case in rapier (the task scenes' settings).
+    pub fn run(&self) -> Result<InclineResult, super::Watchdog> {
+        let th = self.angle_deg.to_radians();
+        let mut w = World::new(WorldSettings {
+            gravity: [self.g * th.sin(), 0.0, -self.g * th.cos()],
+            dt: self.dt,
+            solver_iterations: self.solver_iterations,
+            ..WorldSettings::cm()
+        });
+        let mat = Material {
+            density: 1.0,
+            friction: self.mu,
+            restitution: 0.0,
+            angular_damping: 0.0,
+            mass: None,
+        };
+        let cuboid = |half: [f64; 3]| ConvexPiece {
+            shape: ConvexShape::Cuboid { half },
+            pose: crate::model::kinematics::IDENTITY,
+        };
+        let h = 0.5 * self.size;
+        w.add_pieces(
+            "slope",
+            &[cuboid([500.0, 50.0, 1.0])],
+            &translation(0.0, 0.0, -1.0),
+            BodyKind::Static,
+            mat,
+        )
+        .expect("a slope");
+        let b = w
+            .add_pieces(
+                "box",
+                &[cuboid([h; 3])],
+                &translation(0.0, 0.0, h),
+                BodyKind::Dynamic,
+                mat,
+            )
+            .expect("a box");
+        let x0 = w.pose(b)[0][3];
+        let n = (self.duration / self.dt).round() as usize;
+        let mut v_mid = 0.0;
+        for k in 0..n {
+            w.step()?;
+            if k + 1 == n / 2 {
+                v_mid = w.velocity(b).0[0];
+            }
+        }
+        let v = w.velocity(b).0;
+        Ok(InclineResult {
+            displacement: w.pose(b)[0][3] - x0,
+            speed: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+            acceleration: (v[0] - v_mid) / ((n - n / 2) as f64 * self.dt),
+            expected_acceleration: (self.g * (th.sin() - self.mu * th.cos())).max(0.0),
         })
     }
 }

@@ -1,0 +1,70 @@
+"""The incline case of src/physics/known.rs (`Incline`) in MuJoCo: a unit
+box (density 1) resting face down on a plane, gravity 981 cm/s² turned by
+the slope angle about y, friction 0.5 (friction angle 26.57°), dt 1/120 s,
+4 iterations (Newton), as the falling-boxes bench sets MuJoCo; once with its
+cones (pyramidal) and once with elliptic cones and 2 noslip iterations.
+Coulomb friction holds the box below the friction angle and lets it slide at
+g (sin θ − μ cos θ) above.
+
+Usage: python mujoco_incline.py  ->  JSON on stdout:
+{"mujoco", "rows": [{"settings", "angle_deg", "duration_s", "displacement", "speed",
+"acceleration", "expected_acceleration"}]}   (cm, s)
+"""
+
+import json
+import math
+import sys
+
+import mujoco
+
+SETTINGS = {
+    "pyramidal": 'cone="pyramidal"',
+    "elliptic, noslip 2": 'cone="elliptic" noslip_iterations="2"',
+}
+
+
+def run(angle_deg, settings, duration):
+    th = math.radians(angle_deg)
+    g = (981.0 * math.sin(th), 0.0, -981.0 * math.cos(th))
+    xml = f"""<mujoco>
+  <option timestep="{1 / 120}" gravity="{g[0]} {g[1]} {g[2]}" iterations="4" solver="Newton" {SETTINGS[settings]}/>
+  <default><geom friction="0.5 0.005 0.0001"/></default>
+  <worldbody>
+    <geom type="plane" size="500 50 1"/>
+    <body pos="0 0 0.5"><freejoint/><geom type="box" size="0.5 0.5 0.5" density="1"/></body>
+  </worldbody>
+</mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    x0 = float(d.xpos[1, 0])
+    n = round(duration * 120)
+    v_mid = 0.0
+    for k in range(n):
+        mujoco.mj_step(m, d)
+        if k + 1 == n // 2:
+            v_mid = float(d.qvel[0])
+    v = d.qvel[:3]
+    return {
+        "settings": settings,
+        "angle_deg": angle_deg,
+        "duration_s": duration,
+        "displacement": float(d.xpos[1, 0]) - x0,
+        "speed": float((v * v).sum() ** 0.5),
+        "acceleration": (float(d.qvel[0]) - v_mid) / ((n - n // 2) / 120),
+        "expected_acceleration": max(0.0, 981.0 * (math.sin(th) - 0.5 * math.cos(th))),
+    }
+
+
+def main():
+    rows = []
+    for s in SETTINGS:
+        for a in (10.0, 20.0, 25.0):
+            rows.append(run(a, s, 5.0))
+        for a in (30.0, 40.0):
+            rows.append(run(a, s, 1.0))
+    json.dump({"mujoco": mujoco.__version__, "rows": rows}, sys.stdout)
+
+
+if __name__ == "__main__":
+    main()
