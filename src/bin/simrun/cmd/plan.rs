@@ -188,6 +188,15 @@ pub fn run(
                 )
             }
         );
+        if c.returned < wanted && !report.stopped_by_budget {
+            // Measured (BENCHMARKS.md): on the rabbit, 64 attempts give the
+            // thesis hands 0–4 holding grasps, 256 give 3–10.
+            eprintln!(
+                "simrun: {} of the {wanted} grasps wanted held; more attempts (--attempts {}) offer more candidates",
+                c.returned,
+                report.attempts.saturating_mul(4)
+            );
+        }
         report.validation = Some(held.check);
         report.grasps = held.grasps;
         report.time_s += report.validation.as_ref().map_or(0.0, |c| c.time_s);
