@@ -1285,3 +1285,40 @@ fn a_parallel_gripper_closes_both_jaws_through_its_coupling_and_its_grasps_hold(
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&vj).unwrap()).unwrap();
     assert_eq!(r["success_rate"], 1.0, "{r}");
 }
+
+/// `--max-attempts`: when fewer grasps than wanted hold, the plan runs again
+/// with 4 × the attempts, and the file is exactly what `--attempts` at the
+/// last round's count gives (times aside), with the rounds recorded.
+#[test]
+fn a_short_run_plans_again_with_more_attempts_and_matches_that_count() {
+    let d = tmp("max_attempts");
+    let args = [
+        "plan",
+        "--hand",
+        "hands/three_finger.ron",
+        "--object",
+        "objects/sphere.stl",
+        "--grasps",
+        "12",
+    ];
+    let run = |extra: &[&str], name: &str| -> Value {
+        let out = d.join(name);
+        let mut a = args.to_vec();
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--json", out.to_str().unwrap()]);
+        let (code, stdout, err) = simrun(&a);
+        assert_eq!(code, 0, "{stdout}\n{err}");
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
+    };
+    // 4 attempts hold at most 4 grasps: 12 wanted, so a second round of 16.
+    let rounds = run(&["--attempts", "4", "--max-attempts", "100"], "r.json");
+    let once = run(&["--attempts", "16"], "o.json");
+    assert_eq!(rounds["validation"]["rounds"], serde_json::json!([4, 16]));
+    assert_eq!(rounds["attempts"], 16);
+    assert_eq!(timeless(&rounds["grasps"]), timeless(&once["grasps"]));
+    assert!(rounds["grasps"].as_array().unwrap().len() > 4);
+    // Without it, one round.
+    let short = run(&["--attempts", "4"], "s.json");
+    assert_eq!(short["validation"]["rounds"], serde_json::json!([4]));
+    assert!(short["grasps"].as_array().unwrap().len() <= 4);
+}

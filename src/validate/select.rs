@@ -127,6 +127,7 @@ pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads:
         returned: grasps.len(),
         dropped,
         time_s: t0.elapsed().as_secs_f64(),
+        rounds: Vec::new(),
     };
     Held {
         grasps,

@@ -111,4 +111,10 @@ pub struct PhysicsCheck {
     pub dropped: BTreeMap<String, usize>,
     /// Wall time of the validation, seconds.
     pub time_s: f64,
+    /// Attempts of each planning round (`max_attempts`: when fewer than the
+    /// grasps wanted held, the run planned again with 4 × the attempts);
+    /// the last is the report's `attempts`. Empty (not written) where no
+    /// round was planned (a batch's or a library caller's validation).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rounds: Vec<usize>,
 }

@@ -16,6 +16,11 @@ pub struct PlanSettings {
     pub seed: u64,
     /// Approaches tried, exactly (attempt indices `0..attempts`).
     pub attempts: usize,
+    /// With physics in the loop (`simrun plan`): when fewer than `grasps`
+    /// hold, plan again with 4 × the attempts, up to this many (each
+    /// round's result is exactly that of its attempt count). None: one round.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_attempts: Option<usize>,
     /// Stop starting attempts after this many seconds (the finished prefix is reported).
     pub time_budget_s: Option<f64>,
     /// Roll angles per sample (evenly spaced about the approach axis).
@@ -72,6 +77,7 @@ impl Default for PlanSettings {
             grasps: 10,
             seed: 0,
             attempts: 64,
+            max_attempts: None,
             time_budget_s: None,
             rolls: 4,
             standoffs: vec![0.0],
@@ -107,6 +113,9 @@ impl PlanSettings {
         }
         if s.standoffs.len() > 64 || s.standoffs.iter().any(|v| *v < 0.0) {
             return Err(FieldError::new("standoffs", "at most 64 values, each ≥ 0"));
+        }
+        if s.max_attempts == Some(0) {
+            return Err(FieldError::new("max_attempts", "must be ≥ 1"));
         }
         if let Some(b) = s.time_budget_s {
             if !(b > 0.0) {

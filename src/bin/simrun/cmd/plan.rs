@@ -73,6 +73,9 @@ fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
     set!(grasps, o.grasps);
     set!(seed, o.seed);
     set!(attempts, o.attempts);
+    if let Some(n) = o.max_attempts {
+        s.max_attempts = Some(n);
+    }
     set!(rolls, o.rolls);
     if let Some(a) = o.palm_axis {
         s.palm_axis = Some(a);
@@ -141,17 +144,26 @@ pub fn run(
     if validate {
         lp.settings.grasps = wanted.saturating_mul(POOL);
     }
-    let mut report = lp.planner().run(threads)?;
-    for w in &report.warnings {
-        eprintln!("simrun: warning: {w}");
-    }
-    let offered = report.grasps.len();
-    if validate {
+    let max_attempts = lp.settings.max_attempts.unwrap_or(0);
+    let mut rounds: Vec<usize> = Vec::new();
+    let mut spent = 0.0;
+    let (mut report, offered) = loop {
+        let mut report = lp.planner().run(threads)?;
+        rounds.push(report.attempts);
+        if rounds.len() == 1 {
+            for w in &report.warnings {
+                eprintln!("simrun: warning: {w}");
+            }
+        }
+        let offered = report.grasps.len();
+        if !validate {
+            break (report, offered);
+        }
         let protocol = match &o.validate {
             Some(f) => super::read_protocol(f)?,
             None => grasplab::validate::Protocol::default(),
         };
-        if protocol.length_unit.is_none() {
+        if protocol.length_unit.is_none() && rounds.len() == 1 {
             eprintln!(
                 "simrun: validating at length_unit {} (the hand's unit; a protocol's length_unit overrides it, --no-validate skips physics)",
                 lp.hand.length_unit
@@ -188,19 +200,37 @@ pub fn run(
                 )
             }
         );
-        if c.returned < wanted && !report.stopped_by_budget {
+        let short = c.returned < wanted && !report.stopped_by_budget;
+        let next = report.attempts.saturating_mul(4).min(max_attempts);
+        report.time_s += c.time_s;
+        if short && next > report.attempts {
+            // Another round, from scratch: its result is exactly that of
+            // `--attempts next` (the same samples, in index order).
+            eprintln!(
+                "simrun: {} of the {wanted} grasps wanted held with {} attempts; planning again with {next} (--max-attempts {max_attempts})",
+                c.returned, report.attempts
+            );
+            spent += report.time_s;
+            lp.settings.attempts = next;
+            continue;
+        }
+        if short {
             // Measured (BENCHMARKS.md): on the rabbit, 64 attempts give the
             // thesis hands 0–4 holding grasps, 256 give 3–10.
             eprintln!(
-                "simrun: {} of the {wanted} grasps wanted held; more attempts (--attempts {}) offer more candidates",
+                "simrun: {} of the {wanted} grasps wanted held; more attempts (--attempts {}, or --max-attempts) offer more candidates",
                 c.returned,
                 report.attempts.saturating_mul(4)
             );
         }
-        report.validation = Some(held.check);
+        let mut check = held.check;
+        check.rounds = rounds.clone();
+        report.validation = Some(check);
         report.grasps = held.grasps;
-        report.time_s += report.validation.as_ref().map_or(0.0, |c| c.time_s);
-    }
+        break (report, offered);
+    };
+    // Earlier rounds' planning and validation count in the time.
+    report.time_s += spent;
     println!(
         "{} attempts{} in {:.2} s on {} threads: {} reached force closure, {} distinct grasps {} (best ε {}), {} palms not placed, {} closing paths blocked ({} blocked finger candidates passed over), {} with a link inside at the open posture (not searched), {} at the grasp",
         report.attempts,
@@ -408,6 +438,11 @@ pub struct Args {
     /// Approaches tried, exactly (default 64).
     #[arg(long)]
     pub attempts: Option<usize>,
+    /// With physics in the loop: when fewer grasps than wanted hold, plan
+    /// again with 4 × the attempts, up to this many (each round's result is
+    /// exactly that of `--attempts` at its count; docs/plan.md).
+    #[arg(long, value_name = "N")]
+    pub max_attempts: Option<usize>,
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
