@@ -1,0 +1,819 @@
+//! The object as a CCD target: a closed, outward-oriented parry triangle mesh
+//! with a BVH, placed in the world; distance, intersection, inside-ness and
+//! contact-manifold queries against convex bodies (mesh-target distances).
+//! A convex mesh (within [`CONVEX_TOLERANCE`](super::hull_walk::CONVEX_TOLERANCE)
+//! of its radius) answers distance and overlap queries as a solid: GJK between
+//! the piece's core and its hull ([`HullWalk`]), one query per piece instead of
+//! a BVH search over its triangles (measured: 2.36× fewer instructions planning
+//! Rowdy × the thesis sphere; BENCHMARKS.md). Contact manifolds always come
+//! from the triangles.
+
+mod convex;
+mod obb;
+
+use super::hull_walk::HullWalk;
+use super::patches::reduce_patches;
+use super::{ConvexBody, Counters, Obstacle, Piece};
+use crate::geom::{a3, pose_of, v3, Mat4};
+use crate::model::TriMesh;
+use convex::Gjk;
+use obb::Obb;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::{
+    self, DefaultQueryDispatcher, PersistentQueryDispatcher, QueryDispatcher,
+};
+use parry3d_f64::shape::{TriMesh as PMesh, TriMeshFlags};
+
+/// The object mesh could not be made a parry triangle mesh (parry's reason).
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("cannot build the object's collision mesh: {0:?}")]
+pub struct TargetError(pub parry3d_f64::shape::TriMeshBuilderError);
+
+/// What [`Target::core_distance`] computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Query {
+    /// A separating-axis lower bound (a ball's is exact).
+    Rough,
+    /// The exact distance when below the limit.
+    Exact,
+    /// Whether some triangle is closer than the limit: a value below it as
+    /// soon as one is found (not the least), else one at or above it.
+    Within,
+}
+
+/// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
+pub struct Target {
+    /// parry mesh (object frame), with pseudo-normals for inside tests.
+    pub shape: PMesh,
+    /// Each triangle's unit normal (parry's `Triangle::normal`, computed
+    /// once: the separating-axis bounds ask for it on every visit).
+    normals: Vec<Option<Vector>>,
+    /// Object pose in the world.
+    pub pose: Pose,
+    /// World bounding-sphere centre.
+    pub center: [f64; 3],
+    /// Bounding-sphere radius.
+    pub radius: f64,
+    /// Query counters.
+    pub counters: Counters,
+    /// Last closest triangle per piece (keyed by the piece's address): its
+    /// distance at the next pose seeds the best-first search's bound.
+    hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
+    /// Per piece, the triangle nearest its centre at the last query (see
+    /// [`centre_distance`](Self::centre_distance)).
+    centre_hints: std::cell::RefCell<std::collections::HashMap<usize, u32>>,
+    /// A convex mesh's hull walk: distance and overlap queries of convex
+    /// pieces then run GJK against the solid itself (see [`HullWalk`]).
+    convex: Option<HullWalk>,
+}
+
+impl Target {
+    /// Builds the target from a mesh (object frame) and its world pose.
+    pub fn new(mesh: &TriMesh, pose: &Mat4) -> Result<Self, TargetError> {
+        let verts: Vec<Vector> = mesh.vertices.iter().map(|v| v3(*v)).collect();
+        let shape = PMesh::with_flags(verts, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
+            .map_err(TargetError)?;
+        let (lo, hi) = mesh.bbox();
+        let c = [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0);
+        let radius = mesh
+            .vertices
+            .iter()
+            .map(|v| ((v[0] - c[0]).powi(2) + (v[1] - c[1]).powi(2) + (v[2] - c[2]).powi(2)).sqrt())
+            .fold(0.0, f64::max);
+        let pose = pose_of(pose);
+        let normals = (0..shape.num_triangles() as u32)
+            .map(|i| shape.triangle(i).normal())
+            .collect();
+        let convex = HullWalk::of_convex(mesh, radius);
+        Ok(Target {
+            convex,
+            normals,
+            shape,
+            center: a3(pose * v3(c)),
+            pose,
+            radius,
+            counters: Counters::default(),
+            hints: Default::default(),
+            centre_hints: Default::default(),
+        })
+    }
+
+    /// Forgets the closest-triangle hints (they only seed a search bound, so
+    /// results do not depend on them; cleared between independent runs so a
+    /// run's work does not depend on what ran before it either).
+    pub fn clear_hints(&self) {
+        self.hints.borrow_mut().clear();
+        self.centre_hints.borrow_mut().clear();
+    }
+
+    /// Contacts between a body at `pose` and the object within `prediction`:
+    /// `(point, inward normal)` in object coordinates, duplicates merged and each
+    /// flat patch reduced to the corners of its convex hull.
+    pub fn contacts(
+        &self,
+        body: &ConvexBody,
+        pose: &Pose,
+        prediction: f64,
+    ) -> Vec<([f64; 3], [f64; 3])> {
+        let mut out: Vec<([f64; 3], [f64; 3])> = Vec::new();
+        let merge = 1e-6 * self.radius.max(1.0);
+        for pc in &body.pieces {
+            let p1 = pose * pc.pose;
+            let pos12 = p1.inv_mul(&self.pose);
+            let mut manifolds: Vec<query::ContactManifold<(), ()>> = Vec::new();
+            let mut ws = None;
+            Counters::bump(&self.counters.manifold);
+            if let Some(cuboid) = pc.shape.as_cuboid() {
+                self.cuboid_manifolds(
+                    cuboid,
+                    pc.shape.as_ref(),
+                    &pos12,
+                    prediction + pc.margin,
+                    &mut manifolds,
+                );
+            } else if DefaultQueryDispatcher
+                .contact_manifolds(
+                    &pos12,
+                    pc.shape.as_ref(),
+                    &self.shape,
+                    prediction + pc.margin,
+                    &mut manifolds,
+                    &mut ws,
+                )
+                .is_err()
+            {
+                continue;
+            }
+            // Piece frame → object frame.
+            let to_obj = self.pose.inv_mul(&p1);
+            for m in &manifolds {
+                for c in &m.points {
+                    if c.dist - pc.margin > prediction {
+                        continue;
+                    }
+                    let p = a3(c.local_p2);
+                    // The contact normal: the object's face normal when the contact lies
+                    // inside a triangle; at an object edge or vertex, the link's outward
+                    // surface normal there (a flat palm on the rim of a base pushes along
+                    // the palm's normal, not along the wall triangle's).
+                    // Both must agree in sign: a face normal pointing back into the link
+                    // (a two-sided triangle's back face at zero distance) is replaced.
+                    let link_n = self.link_normal(pc, &to_obj, c.local_p2);
+                    let n_obj = match (c.fid2.is_face(), link_n) {
+                        (true, Some(l)) if (-m.local_n2).dot(l) > 0.0 => -m.local_n2,
+                        (true, None) => -m.local_n2,
+                        (_, Some(l)) => l,
+                        (false, None) => -m.local_n2,
+                    };
+                    let l = n_obj.length();
+                    if !(l > 0.5) {
+                        continue;
+                    }
+                    let n_obj = n_obj / l;
+                    // Probe: just behind the contact along −n must be the link's inside.
+                    let delta = 2.0 * prediction + 1e-9;
+                    let behind = |n: Vector| {
+                        let x = to_obj.inverse_transform_point(c.local_p2 - n * delta);
+                        match pc.shape.as_cuboid() {
+                            // A (rounded) box: the point's distance to the core
+                            // box, in closed form (parry projects onto a
+                            // rounded shape with GJK).
+                            Some(b) => {
+                                let h = b.half_extents;
+                                let q = x.clamp(-h, h);
+                                if pc.margin > 0.0 {
+                                    (x - q).length_squared() <= pc.margin * pc.margin
+                                } else {
+                                    x == q
+                                }
+                            }
+                            None => pc.full.contains_local_point(x),
+                        }
+                    };
+                    let n_obj = if behind(n_obj) {
+                        n_obj
+                    } else if behind(-n_obj) {
+                        -n_obj
+                    } else {
+                        continue;
+                    };
+                    let n = a3(n_obj);
+                    if out
+                        .iter()
+                        .any(|(q, _)| (0..3).all(|k| (q[k] - p[k]).abs() <= merge))
+                    {
+                        continue;
+                    }
+                    out.push((p, n));
+                }
+            }
+        }
+        reduce_patches(out)
+    }
+
+    /// parry's contact manifolds of a cuboid core against the mesh
+    /// (`DefaultQueryDispatcher::contact_manifolds` with a fresh workspace):
+    /// the same triangles in the same order, each given to the same
+    /// cuboid–triangle routine with the same poses — except the triangles
+    /// that routine's first test (the cuboid's face axes, parry's
+    /// `cuboid_support_map_find_local_separating_normal_oneway`) would reject
+    /// for a separation above `prediction`, which are skipped here: whole BVH
+    /// nodes whose box is that far from the cuboid along one of its axes, then
+    /// single triangles. They would give empty manifolds, so the contacts are
+    /// the same; the skipping threshold is `prediction` plus a relative
+    /// 1e-9 of the object's size (so rounding here cannot skip a triangle
+    /// parry would keep). Written by hand because parry's trimesh routine runs
+    /// the cuboid–triangle test on every triangle in the cuboid's loosened
+    /// axis-aligned box (measured: ≈ 146 triangles per call on Rowdy's
+    /// finger links against the thesis sphere, almost all of them rejected).
+    /// `pos12`: the mesh's pose in the cuboid's frame.
+    fn cuboid_manifolds(
+        &self,
+        cuboid: &parry3d_f64::shape::Cuboid,
+        shape: &dyn parry3d_f64::shape::Shape,
+        pos12: &Pose,
+        prediction: f64,
+        out: &mut Vec<query::ContactManifold<(), ()>>,
+    ) {
+        use parry3d_f64::bounding_volume::BoundingVolume;
+        use parry3d_f64::partitioning::BvhNode;
+        // As parry's `contact_manifolds_trimesh_shape` (flipped: the mesh is
+        // the second shape): the cuboid's pose in the mesh frame, its box
+        // there loosened by `prediction` and by a tenth of its size (at most
+        // 0.1), the BVH's leaves overlapping it.
+        let pos21 = pos12.inverse();
+        let mut aabb = shape.compute_aabb(&pos21).loosened(prediction);
+        let extra = (aabb.maxs - aabb.mins).map(|e| (e / 10.0).min(0.1));
+        aabb.mins -= extra;
+        aabb.maxs += extra;
+        let query = BvhNode::leaf(aabb, 0);
+        let back = pos21.inverse();
+        let obb = Obb::new(&pos21, pos21.translation, cuboid.half_extents);
+        let limit = prediction + 1e-9 * (self.radius + prediction.abs());
+        let separated = |n: &BvhNode| {
+            let (lo, hi) = (n.mins(), n.maxs());
+            let m = (lo + hi) * 0.5;
+            let e = (hi - lo) * 0.5;
+            let d = obb.c - m;
+            (0..3).any(|i| {
+                let u = obb.u[i];
+                let re = e.x * u.x.abs() + e.y * u.y.abs() + e.z * u.z.abs();
+                d.dot(u).abs() - obb.h[i] - re > limit
+            })
+        };
+        let n_tri = self.shape.num_triangles() as u32;
+        for id in self
+            .shape
+            .bvh()
+            .leaves(|n| n.intersects(&query) && !separated(n))
+        {
+            if id >= n_tri {
+                continue;
+            }
+            let tri = self.shape.triangle(id);
+            // The box's own axes only (no triangle normal): parry's first test.
+            if obb.triangle_gap(&tri, None, limit) > limit {
+                continue;
+            }
+            let mut m = query::ContactManifold::with_data(0, id, ());
+            let _ = DefaultQueryDispatcher
+                .contact_manifold_convex_convex(&back, shape, &tri, None, None, prediction, &mut m);
+            out.push(m);
+        }
+    }
+
+    /// Distance from the core of piece `pc` (world pose `p`) to the mesh,
+    /// depending on `mode` (see [`Query`]); always some value ≥ `max` when the
+    /// core is farther than `max`. Best-first over the BVH, nodes pruned by
+    /// separating axes against the core's (local) box and its sphere cover.
+    fn core_distance(&self, pc: &Piece, p: &Pose, max: f64, mode: Query) -> f64 {
+        self.core_distance_seeded(pc, p, max, mode, None, None)
+    }
+
+    /// [`core_distance`](Self::core_distance) with the seed (the piece's last closest triangle and the
+    /// core's distance to it now) already computed. A rough query given
+    /// `rough_stop = (margin, near)` is wanted only when its value `v` has
+    /// `v − margin > near`: it stops at the first triangle whose bound is
+    /// not (the least is not either), returning a value that is not.
+    fn core_distance_seeded(
+        &self,
+        pc: &Piece,
+        p: &Pose,
+        max: f64,
+        mode: Query,
+        known_seed: Option<(u32, f64)>,
+        rough_stop: Option<(f64, f64)>,
+    ) -> f64 {
+        use parry3d_f64::shape::TypedShape;
+        let rel = self.pose.inv_mul(p);
+        let shape = pc.shape.as_ref();
+        // Within (and a rough query with a stop): set once a triangle that
+        // decides the answer is found (closer than `max`; not far), which prunes
+        // the rest of the traversal.
+        let found = std::cell::Cell::new(false);
+        // Separating-axis lower bounds against an oriented box (node boxes and
+        // triangles against the box's and the object's axes): a box core's own,
+        // other cores' local box, with their sphere cover too; a ball has only
+        // its cover (its exact distance is a point query).
+        let (obb, cover) = match pc.shape.as_typed_shape() {
+            TypedShape::Cuboid(cub) => (
+                Some(Obb::new(&rel, rel.translation, cub.half_extents)),
+                None,
+            ),
+            ts => {
+                let cover: Vec<(Vector, f64)> =
+                    pc.cover.iter().map(|(c, r)| (rel * v3(*c), *r)).collect();
+                let obb = (!matches!(ts, TypedShape::Ball(_))).then(|| {
+                    let local = shape.compute_local_aabb();
+                    Obb::new(&rel, rel * local.center(), local.half_extents())
+                });
+                (obb, Some(cover))
+            }
+        };
+        let ball = obb.is_none();
+        let core_map = if ball { None } else { shape.as_support_map() };
+        let cuboid = shape.as_cuboid();
+        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, best: f64| {
+            if found.get() {
+                return f64::MAX;
+            }
+            let mut gap = f64::NEG_INFINITY;
+            if let Some(cover) = &cover {
+                let (lo, hi) = (node.mins(), node.maxs());
+                gap = f64::MAX;
+                for (c, r) in cover {
+                    gap = gap.min((c.max(lo).min(hi) - *c).length() - r);
+                }
+            }
+            // A node the cover already puts beyond the best is pruned
+            // whatever the box adds.
+            match &obb {
+                Some(_) if gap > best => gap,
+                Some(o) => gap.max(o.node_gap(node, best)),
+                None => gap.max(0.0),
+            }
+        };
+        // A ball's leaves are exact, so its rough query is an exact one (seeded too).
+        let rough = mode == Query::Rough && !ball;
+        let leaf_cost = |id: u32, best: f64| -> Option<f64> {
+            let tri = self.shape.triangle(id);
+            // The cover's distance to the triangle and the box's bounds first
+            // (a point query per sphere, far cheaper than GJK on a curved core).
+            let mut gap = f64::NEG_INFINITY;
+            if let Some(cover) = &cover {
+                use parry3d_f64::query::PointQuery;
+                gap = f64::MAX;
+                for (c, r) in cover {
+                    let q = tri.project_local_point(*c, false).point;
+                    gap = gap.min((q - *c).length() - r);
+                }
+            }
+            if let Some(o) = &obb {
+                if gap < best {
+                    gap = gap.max(o.triangle_gap(&tri, self.normals[id as usize], best));
+                }
+            }
+            if gap >= best {
+                return None;
+            }
+            if rough {
+                let v = gap.max(0.0);
+                if rough_stop.is_some_and(|(margin, near)| !(v - margin > near)) {
+                    found.set(true);
+                }
+                return Some(v);
+            }
+            // parry's distance (a ball's by projection; other cores by GJK,
+            // here parry's loop stopped once a separating axis shows the
+            // triangle beyond the best so far — by more than 1e-9 of it, so
+            // that a near tie, where parry's value could still win by a few
+            // ulps, runs to the end: the same answers, bit for bit, in
+            // fewer iterations: Rowdy × rook −7.8 % instructions).
+            let above = best * (1.0 + 1e-9);
+            let pos12 = || rel.inv_mul(&Pose::IDENTITY);
+            let d = match (cuboid, core_map) {
+                // A box core's support map called directly (the same
+                // function parry reaches through `dyn SupportMap`).
+                (Some(c), _) => super::gjk::distance(&pos12(), c, &tri, above),
+                (None, Some(core)) => super::gjk::distance(&pos12(), core, &tri, above),
+                (None, None) => query::distance(&rel, shape, &Pose::IDENTITY, &tri)
+                    .ok()
+                    .map(|d| d.distance),
+            };
+            if mode == Query::Within && d.is_some_and(|d| d < max) {
+                found.set(true);
+            }
+            d
+        };
+        let mode = match mode {
+            Query::Rough if ball => Query::Exact,
+            m => m,
+        };
+        self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost)
+    }
+
+    /// The least leaf cost over the mesh's BVH below `max` (else `max`), the
+    /// bound seeded with the piece's last closest triangle when exact (its
+    /// distance now: `known_seed`, or computed); the closest triangle found
+    /// becomes the piece's next hint. The least cost does not depend on the
+    /// seed, only the work does.
+    #[allow(clippy::too_many_arguments)]
+    fn best_first(
+        &self,
+        pc: &Piece,
+        rel: &Pose,
+        max: f64,
+        mode: Query,
+        known_seed: Option<(u32, f64)>,
+        aabb_cost: impl Fn(&parry3d_f64::partitioning::BvhNode, f64) -> f64,
+        leaf_cost: impl Fn(u32, f64) -> Option<f64>,
+    ) -> f64 {
+        let exact = mode != Query::Rough;
+        let key = pc as *const Piece as usize;
+        let (seed, seed_d) = match exact {
+            true => match known_seed.or_else(|| self.seed(key, rel, pc.shape.as_ref())) {
+                Some((id, d)) => (Some(id), d),
+                None => (None, f64::MAX),
+            },
+            false => (None, f64::MAX),
+        };
+        if mode == Query::Within && seed_d < max {
+            return seed_d;
+        }
+        let bound = if seed_d < max {
+            seed_d * (1.0 + 1e-12) + 1e-15
+        } else {
+            max
+        };
+        match self.shape.bvh().find_best(bound, aabb_cost, leaf_cost) {
+            Some((id, d)) => {
+                if exact {
+                    self.hints.borrow_mut().insert(key, id);
+                }
+                d.min(seed_d)
+            }
+            None => {
+                if seed.is_some() && seed_d < max {
+                    seed_d
+                } else {
+                    max
+                }
+            }
+        }
+    }
+
+    /// Whether a piece without margin (world pose `p`) overlaps a triangle:
+    /// parry's intersection test of the shape against the mesh (the same
+    /// per-triangle test on the triangles whose boxes meet the shape's box),
+    /// with the triangles and nodes that the shape's local box, oriented,
+    /// separates by more than a hair skipped untested (a flat palm's box
+    /// meets far more of the mesh than its slab does).
+    fn solid_intersects(&self, pc: &Piece, p: &Pose) -> bool {
+        use parry3d_f64::bounding_volume::BoundingVolume;
+        let shape = pc.full.as_ref();
+        // As parry poses the shape in the mesh frame.
+        let rel = p.inv_mul(&self.pose).inverse();
+        let aabb = shape.compute_aabb(&rel);
+        let local = shape.compute_local_aabb();
+        let obb = Obb::new(&rel, rel * local.center(), local.half_extents());
+        let hair = 1e-9 * self.radius;
+        let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, _best: f64| {
+            if !node.aabb().intersects(&aabb) || obb.node_gap(node, hair) > hair {
+                f64::MAX
+            } else {
+                0.0
+            }
+        };
+        let leaf_cost = |id: u32, _best: f64| -> Option<f64> {
+            let tri = self.shape.triangle(id);
+            if obb.triangle_gap(&tri, self.normals[id as usize], hair) > hair {
+                return None;
+            }
+            DefaultQueryDispatcher
+                .intersection_test(&rel, &tri, shape)
+                .ok()
+                .filter(|r| r.intersecting)
+                .map(|_| 0.0)
+        };
+        self.shape
+            .bvh()
+            .find_best(1.0, aabb_cost, leaf_cost)
+            .is_some()
+    }
+
+    /// The distance from world point `c` (piece `pc`'s centre) to the mesh
+    /// surface when `far` holds for it, else `None`: parry's
+    /// `TriMesh::project_point` (unsolid) and the length of the world offset
+    /// to its projection, bit for bit — the same per-triangle projection, box
+    /// costs and traversal — with the search's bound seeded by the piece's
+    /// last nearest triangle. The least distance and, among equal ones, the
+    /// first in traversal order are what parry finds: every triangle nearer
+    /// than the seed (which its box bound cannot exceed) is still visited in
+    /// parry's order; only farther subtrees are skipped. `far` must be
+    /// monotone (true at `d` ⇒ true above `d`): a triangle (the seed, or one
+    /// found on the way) whose distance fails it shows the least fails it
+    /// too, and the search stops there.
+    fn centre_distance(&self, pc: &Piece, c: Vector, far: impl Fn(f64) -> bool) -> Option<f64> {
+        use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
+        let key = pc as *const Piece as usize;
+        let pl = self.pose.inverse_transform_point(c);
+        // The world distance of a triangle's projection (what parry's caller
+        // measures); the search ranks by the local one, as parry's does. The
+        // two differ by rounding only (a rigid motion), far less than `slack`,
+        // so a triangle whose local distance plus `slack` fails `far` shows
+        // that the least world distance fails it too.
+        let world = |q: Vector| (self.pose * q - c).length();
+        let slack = 1e-12 * (1.0 + c.length() + pl.length());
+        let near = std::cell::Cell::new(None::<u32>);
+        let leaf = |id: u32, _best: f64| {
+            if near.get().is_some() {
+                return None;
+            }
+            let (proj, _) = self
+                .shape
+                .triangle(id)
+                .project_local_point_and_get_location(pl, false);
+            let local = (proj.point - pl).length();
+            if !far(local + slack) {
+                near.set(Some(id));
+            }
+            Some((local, proj.point))
+        };
+        let seed = self.centre_hints.borrow().get(&key).copied();
+        let seeded = seed.and_then(|id| leaf(id, f64::MAX));
+        if near.get().is_some() {
+            return None;
+        }
+        let bound = match seeded {
+            Some((d, _)) => d * (1.0 + 1e-12) + 1e-300,
+            None => f64::MAX,
+        };
+        let found = self.shape.bvh().find_best(
+            bound,
+            |node: &parry3d_f64::partitioning::BvhNode, _best| {
+                if near.get().is_some() {
+                    return f64::MAX;
+                }
+                node.aabb().distance_to_local_point(pl, true)
+            },
+            leaf,
+        );
+        if let Some(id) = near.get() {
+            self.centre_hints.borrow_mut().insert(key, id);
+            return None;
+        }
+        match found {
+            Some((id, (_, q))) => {
+                self.centre_hints.borrow_mut().insert(key, id);
+                let d = world(q);
+                far(d).then_some(d)
+            }
+            // Not finite (parry then projects the point onto itself).
+            None => far(0.0).then_some(0.0),
+        }
+    }
+
+    /// [`seed`](Self::seed) for a piece at world pose `p`.
+    fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<(u32, f64)> {
+        self.seed(
+            pc as *const Piece as usize,
+            &self.pose.inv_mul(p),
+            pc.shape.as_ref(),
+        )
+    }
+
+    /// The last closest triangle of the piece keyed `key` and the core's
+    /// distance to it at the piece's object-frame pose `rel`.
+    fn seed(
+        &self,
+        key: usize,
+        rel: &Pose,
+        shape: &dyn parry3d_f64::shape::Shape,
+    ) -> Option<(u32, f64)> {
+        let id = self.hints.borrow().get(&key).copied()?;
+        let d = query::distance(rel, shape, &Pose::IDENTITY, &self.shape.triangle(id))
+            .map(|d| d.distance)
+            .unwrap_or(f64::MAX);
+        Some((id, d))
+    }
+
+    /// The outward normal (object frame) of piece `pc` at the object-frame point
+    /// `p_obj` on its surface; `to_obj` maps the piece frame to the object frame.
+    fn link_normal(&self, pc: &Piece, to_obj: &Pose, p_obj: Vector) -> Option<Vector> {
+        let local = to_obj.inverse_transform_point(p_obj);
+        let n_local = if pc.margin > 0.0 {
+            let q = pc.shape.project_local_point(local, false).point;
+            let d = local - q;
+            (d.length() > 1e-9).then(|| d / d.length())?
+        } else {
+            let (proj, feature) = pc.shape.project_local_point_and_get_feature(local);
+            pc.shape.feature_normal_at_point(0, feature, proj.point)?
+        };
+        Some(to_obj.rotation * n_local)
+    }
+
+    /// Whether the object is convex, so that distance and overlap queries
+    /// run GJK against its solid ([`HullWalk`]) instead of its triangles.
+    pub fn is_convex(&self) -> bool {
+        self.convex.is_some()
+    }
+
+    fn lower_bound(&self, body: &ConvexBody, pose: &Pose) -> f64 {
+        let c = body.world_center(pose);
+        let d = (c - v3(self.center)).length();
+        d - body.radius - self.radius
+    }
+}
+
+impl Obstacle for Target {
+    fn distance(&self, body: &ConvexBody, pose: &Pose, cutoff: f64) -> f64 {
+        let lb = self.lower_bound(body, pose);
+        if lb > cutoff {
+            return lb;
+        }
+        let mut best = f64::INFINITY;
+        if let Some(hull) = &self.convex {
+            // A convex object: the exact distance to its solid, per piece —
+            // up to the cutoff, or to the nearest piece found so far (a
+            // farther piece's lower bound above both changes neither the
+            // least distance nor what a caller comparing with the cutoff
+            // decides).
+            for pc in &body.pieces {
+                Counters::bump(&self.counters.distance);
+                let max = cutoff.min(best) + pc.margin;
+                let d = self.solid_core_distance(hull, pc, &(pose * pc.pose), max, Gjk::Distance);
+                best = best.min(d - pc.margin);
+            }
+            return best.max(0.0);
+        }
+        for pc in &body.pieces {
+            Counters::bump(&self.counters.distance);
+            let p = pose * pc.pose;
+            // Cheap lower bound first: the distance from the piece's centre to the
+            // surface less the piece's bounding radius (a point query is ~100× cheaper
+            // than a shape query against the mesh).
+            // Only a distance that passes the test is used, so the search
+            // may stop at the first triangle that fails it (the seed, often).
+            let far = |d: f64| d - pc.bound > cutoff.min(pc.bound);
+            if let Some(d) = self.centre_distance(pc, p.translation, far) {
+                best = best.min(d - pc.bound);
+                continue;
+            }
+            let limit = (cutoff + pc.margin).max(pc.margin + 1e-12) + 1e-9;
+            let near = 0.005 * self.radius;
+            // The piece's last closest triangle already within `near`: the exact
+            // distance is too, so the rough bound below would not be taken — skip it.
+            if let Some(seed) = self.near_seed(pc, &p) {
+                if seed.1 - pc.margin <= near {
+                    let d =
+                        self.core_distance_seeded(pc, &p, limit, Query::Exact, Some(seed), None);
+                    best = best.min(d - pc.margin);
+                    continue;
+                }
+            }
+            // A separating-axis lower bound is enough while the piece is not close;
+            // exact GJK distances only near contact.
+            let rough = self.core_distance_seeded(
+                pc,
+                &p,
+                limit,
+                Query::Rough,
+                None,
+                Some((pc.margin, near)),
+            ) - pc.margin;
+            if rough > near {
+                best = best.min(rough);
+                continue;
+            }
+            best = best.min(self.core_distance(pc, &p, limit, Query::Exact) - pc.margin);
+        }
+        best.max(0.0)
+    }
+
+    fn intersects(&self, body: &ConvexBody, pose: &Pose) -> bool {
+        if self.lower_bound(body, pose) > 0.0 {
+            return false;
+        }
+        if let Some(hull) = &self.convex {
+            // A convex object's solid: a piece overlaps it (or lies inside)
+            // when its core comes within its margin.
+            return body.pieces.iter().any(|pc| {
+                Counters::bump(&self.counters.intersection);
+                let d =
+                    self.solid_core_distance(hull, pc, &(pose * pc.pose), pc.margin, Gjk::Within);
+                if pc.margin > 0.0 {
+                    d < pc.margin
+                } else {
+                    d <= 0.0
+                }
+            });
+        }
+        for pc in &body.pieces {
+            let p = pose * pc.pose;
+            Counters::bump(&self.counters.intersection);
+            let hit = if pc.margin > 0.0 {
+                self.core_distance(pc, &p, pc.margin, Query::Within) < pc.margin
+            } else {
+                self.solid_intersects(pc, &p)
+            };
+            if hit {
+                return true;
+            }
+            // Wholly inside: the piece's centre lies inside the closed mesh.
+            use parry3d_f64::query::PointQuery;
+            if self.shape.contains_point(&self.pose, p.translation) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// A body clear of the mesh's surface intersects the closed mesh only
+    /// when it lies wholly inside: the inside test of [`intersects`](Obstacle::intersects)
+    /// alone (a piece's centre inside the mesh).
+    fn engulfs(&self, body: &ConvexBody, pose: &Pose) -> bool {
+        if self.lower_bound(body, pose) > 0.0 {
+            return false;
+        }
+        // A convex object's distance is to its solid (0 inside it): a body
+        // found clear of it is outside.
+        if self.convex.is_some() {
+            return false;
+        }
+        use parry3d_f64::query::PointQuery;
+        body.pieces.iter().any(|pc| {
+            Counters::bump(&self.counters.intersection);
+            self.shape
+                .contains_point(&self.pose, (pose * pc.pose).translation)
+        })
+    }
+
+    fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::util::SplitMix64;
+
+    /// The seeded centre distance is parry's point projection distance bit
+    /// for bit: 3 pieces wandering around the thesis rook (placed off the
+    /// origin and turned), 600 steps each, hints carried from step to step
+    /// and sometimes cleared.
+    #[test]
+    fn centre_distance_is_parrys_projection() {
+        let mesh = TriMesh::load(std::path::Path::new("objects/rook.stl"), 1.0).unwrap();
+        let mut pose = crate::model::kinematics::rot_axis([0.3, 0.4, 0.866], 0.7);
+        pose[0][3] = 1.5;
+        pose[2][3] = -0.5;
+        let target = Target::new(&mesh, &pose).unwrap();
+        // Three pieces (only their addresses key the hints): a hand's links.
+        let hand =
+            crate::model::hand::Hand::load(std::path::Path::new("hands/rowdy.ron"), None).unwrap();
+        let pieces: Vec<Piece> = hand.fingers[0].links[..3]
+            .iter()
+            .map(|g| ConvexBody::from_geometry(g).pieces[0].clone())
+            .collect();
+        let mut rng = SplitMix64::new(5);
+        let mut at: Vec<Vector> = (0..3)
+            .map(|_| {
+                Vector::new(
+                    rng.range(-4.0, 4.0),
+                    rng.range(-4.0, 4.0),
+                    rng.range(-7.0, 7.0),
+                )
+            })
+            .collect();
+        use parry3d_f64::query::PointQuery;
+        for step in 0..600 {
+            if step % 97 == 0 {
+                target.clear_hints();
+            }
+            for (pc, c) in pieces.iter().zip(at.iter_mut()) {
+                *c += Vector::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                );
+                let parry =
+                    (target.shape.project_point(&target.pose, *c, false).point - *c).length();
+                let ours = target.centre_distance(pc, *c, |_| true).unwrap();
+                assert_eq!(
+                    ours.to_bits(),
+                    parry.to_bits(),
+                    "step {step}: {ours} against {parry}"
+                );
+                // With a threshold: the distance exactly when beyond it.
+                let t = rng.range(0.0, 3.0);
+                let cut = target.centre_distance(pc, *c, |d| d > t);
+                assert_eq!(
+                    cut,
+                    (parry > t).then_some(parry),
+                    "step {step}, threshold {t}"
+                );
+            }
+        }
+    }
+}
