@@ -243,6 +243,50 @@ fn incline_peer() {
             "grasplab: SKIPPED the MuJoCo incline: {python} cannot run benches/py/mujoco_incline.py"
         ),
     }
+    // The box resting on the sphere (`BoxOnCap`): Coulomb keeps it on the
+    // cap; the angle of its centre from the top after each second.
+    use grasplab::physics::known::BoxOnCap;
+    println!();
+    println!(
+        "| engine | start | angle from the top at 1, 2, … 10 s (Coulomb: stays near the start) |"
+    );
+    println!("|---|---|---|");
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|a| format!("{a:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for angle_deg in [5.0, 10.0, 15.0, 20.0] {
+        let a = BoxOnCap {
+            angle_deg,
+            ..BoxOnCap::default()
+        }
+        .run();
+        println!("| rapier | {angle_deg}° | {} |", fmt(&a));
+    }
+    if let Ok(o) = std::process::Command::new(&python)
+        .arg("benches/py/mujoco_incline.py")
+        .output()
+    {
+        if let Ok(v) = serde_json::from_slice::<serde_json::Value>(&o.stdout) {
+            for r in v["cap"].as_array().into_iter().flatten() {
+                let a: Vec<f64> = r["angles"]
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|x| x.as_f64())
+                    .collect();
+                println!(
+                    "| MuJoCo {} ({}) | {}° | {} |",
+                    v["mujoco"].as_str().unwrap_or("?"),
+                    r["settings"].as_str().unwrap_or("?"),
+                    r["angle_deg"].as_f64().unwrap_or(f64::NAN),
+                    fmt(&a)
+                );
+            }
+        }
+    }
 }
 
 fn main() {

@@ -6,9 +6,14 @@ cones (pyramidal) and once with elliptic cones and 2 noslip iterations.
 Coulomb friction holds the box below the friction angle and lets it slide at
 g (sin θ − μ cos θ) above.
 
+Also the cap case of `BoxOnCap`: the unit box resting face down on a static
+sphere of radius 25 at angle_deg from its top (no floor), with the angle of
+its centre from the top after each second.
+
 Usage: python mujoco_incline.py  ->  JSON on stdout:
 {"mujoco", "rows": [{"settings", "angle_deg", "duration_s", "displacement", "speed",
-"acceleration", "expected_acceleration"}]}   (cm, s)
+"acceleration", "expected_acceleration"}],
+"cap": [{"settings", "angle_deg", "angles": [deg at 1, 2, .. 10 s]}]}   (cm, s)
 """
 
 import json
@@ -56,6 +61,29 @@ def run(angle_deg, settings, duration):
     }
 
 
+def cap(angle_deg, settings, seconds=10):
+    t = math.radians(angle_deg)
+    c = 25.5
+    xml = f"""<mujoco>
+  <option timestep="{1 / 120}" gravity="0 0 -981" iterations="4" solver="Newton" {SETTINGS[settings]}/>
+  <default><geom friction="0.5 0.005 0.0001"/></default>
+  <worldbody>
+    <geom type="sphere" size="25"/>
+    <body pos="{c * math.sin(t)} 0 {c * math.cos(t)}" quat="{math.cos(t / 2)} 0 {math.sin(t / 2)} 0">
+      <freejoint/><geom type="box" size="0.5 0.5 0.5" density="1"/>
+    </body>
+  </worldbody>
+</mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    angles = []
+    for _ in range(seconds):
+        mujoco.mj_step(m, d, nstep=120)
+        p = d.xpos[1]
+        angles.append(math.degrees(math.atan2(math.hypot(p[0], p[1]), p[2])))
+    return {"settings": settings, "angle_deg": angle_deg, "angles": angles}
+
+
 def main():
     rows = []
     for s in SETTINGS:
@@ -63,7 +91,8 @@ def main():
             rows.append(run(a, s, 5.0))
         for a in (30.0, 40.0):
             rows.append(run(a, s, 1.0))
-    json.dump({"mujoco": mujoco.__version__, "rows": rows}, sys.stdout)
+    caps = [cap(a, s) for s in SETTINGS for a in (5.0, 10.0, 15.0, 20.0)]
+    json.dump({"mujoco": mujoco.__version__, "rows": rows, "cap": caps}, sys.stdout)
 
 
 if __name__ == "__main__":

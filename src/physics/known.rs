@@ -1,7 +1,8 @@
 //! Cases whose answer is known, to tell which engine is nearer the truth
 //! (BENCHMARKS.md): a ball pinched between two pads (sustained pushes on a
-//! grasp), and a box on an incline ([`Incline`]: static friction on a slope,
-//! what decides whether the falling boxes stay on the sphere's cap).
+//! grasp), a box on an incline ([`Incline`]: static friction on a slope) and
+//! a box resting on a sphere ([`BoxOnCap`]: what decides whether the falling
+//! boxes stay on the sphere's cap).
 //!
 //! A ball (radius `r`, density ρ, mass `m`) floats between two flat pads
 //! (boxes 2 m tall, free to slide along x only, not to turn), each pressed against it
@@ -259,5 +260,102 @@ impl Incline {
             acceleration: (v[0] - v_mid) / ((n - n / 2) as f64 * self.dt),
             expected_acceleration: (self.g * (th.sin() - self.mu * th.cos())).max(0.0),
         })
+    }
+}
+
+/// A unit box resting face down on a static sphere (the falling boxes'
+/// radius 25) at `angle_deg` from its top, its face tangent there: rigid
+/// Coulomb friction holds it against sliding while `tan β₀ < μ`, and since
+/// its centre of mass is `h = size/2` above the face and `h < R`, rolling
+/// the face on the sphere has a stable equilibrium at `β ≈ β₀ (1 + h/R)`:
+/// the box rocks a little about it and stays. (Measured: rapier creeps,
+/// MuJoCo more so — BENCHMARKS.md; no test asserts holding, since rapier
+/// does not.) The falling boxes' world: cm, g = 981, 1/120 s, 4 iterations.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BoxOnCap {
+    /// Where the box starts, degrees from the sphere's top.
+    pub angle_deg: f64,
+    /// Sphere radius, cm.
+    pub radius: f64,
+    /// Box edge, cm.
+    pub size: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Time simulated, s (sampled each second).
+    pub duration: f64,
+}
+
+impl Default for BoxOnCap {
+    fn default() -> Self {
+        BoxOnCap {
+            angle_deg: 5.0,
+            radius: 25.0,
+            size: 1.0,
+            mu: 0.5,
+            duration: 10.0,
+        }
+    }
+}
+
+impl BoxOnCap {
+    /// Runs the case in rapier: the angle of the box's centre from the
+    /// sphere's top after each whole second, degrees (until the box leaves
+    /// the world's bounds).
+    pub fn run(&self) -> Vec<f64> {
+        use crate::model::kinematics::{mul, rot_axis};
+        let mut w = World::new(WorldSettings {
+            bounds: ([-200.0; 3], [200.0; 3]),
+            ..WorldSettings::cm()
+        });
+        let mat = Material {
+            density: 1.0,
+            friction: self.mu,
+            restitution: 0.0,
+            angular_damping: 0.0,
+            mass: None,
+        };
+        let piece = |shape: ConvexShape| ConvexPiece {
+            shape,
+            pose: crate::model::kinematics::IDENTITY,
+        };
+        w.add_pieces(
+            "sphere",
+            &[piece(ConvexShape::Ball {
+                radius: self.radius,
+            })],
+            &crate::model::kinematics::IDENTITY,
+            BodyKind::Static,
+            mat,
+        )
+        .expect("a sphere");
+        let t = self.angle_deg.to_radians();
+        let h = 0.5 * self.size;
+        let c = self.radius + h;
+        let pose = mul(
+            &translation(c * t.sin(), 0.0, c * t.cos()),
+            &rot_axis([0.0, 1.0, 0.0], t),
+        );
+        let b = w
+            .add_pieces(
+                "box",
+                &[piece(ConvexShape::Cuboid { half: [h; 3] })],
+                &pose,
+                BodyKind::Dynamic,
+                mat,
+            )
+            .expect("a box");
+        let per_second = (1.0 / w.settings().dt).round() as usize;
+        let mut out = Vec::new();
+        for _ in 0..self.duration.round() as usize {
+            for _ in 0..per_second {
+                if w.step().is_err() {
+                    return out;
+                }
+            }
+            let p = w.pose(b);
+            let (x, y, z) = (p[0][3], p[1][3], p[2][3]);
+            out.push((x.hypot(y)).atan2(z).to_degrees());
+        }
+        out
     }
 }
