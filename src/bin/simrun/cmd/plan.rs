@@ -145,6 +145,31 @@ pub fn run(
         lp.settings.grasps = wanted.saturating_mul(POOL);
     }
     let max_attempts = lp.settings.max_attempts.unwrap_or(0);
+    // The validator, built once for every round (its object proxy too).
+    let validator = if validate {
+        let protocol = match &o.validate {
+            Some(f) => super::read_protocol(f)?,
+            None => grasplab::validate::Protocol::default(),
+        };
+        if protocol.length_unit.is_none() {
+            eprintln!(
+                "simrun: validating at length_unit {} (the hand's unit; a protocol's length_unit overrides it, --no-validate skips physics)",
+                lp.hand.length_unit
+            );
+        }
+        let drive = match &o.drive {
+            None => grasplab::validate::Drive::Kinematic,
+            Some(d) => super::parse_drive(d)?,
+        };
+        Some(
+            grasplab::validate::Validator::new(&lp.hand, &lp.object)
+                .protocol(protocol)
+                .spec(lp.spec)
+                .drive(drive),
+        )
+    } else {
+        None
+    };
     let mut rounds: Vec<usize> = Vec::new();
     let mut spent = 0.0;
     let (mut report, offered) = loop {
@@ -156,28 +181,10 @@ pub fn run(
             }
         }
         let offered = report.grasps.len();
-        if !validate {
+        let Some(v) = &validator else {
             break (report, offered);
-        }
-        let protocol = match &o.validate {
-            Some(f) => super::read_protocol(f)?,
-            None => grasplab::validate::Protocol::default(),
         };
-        if protocol.length_unit.is_none() && rounds.len() == 1 {
-            eprintln!(
-                "simrun: validating at length_unit {} (the hand's unit; a protocol's length_unit overrides it, --no-validate skips physics)",
-                lp.hand.length_unit
-            );
-        }
-        let drive = match &o.drive {
-            None => grasplab::validate::Drive::Kinematic,
-            Some(d) => super::parse_drive(d)?,
-        };
-        let v = grasplab::validate::Validator::new(&lp.hand, &lp.object)
-            .protocol(protocol)
-            .spec(lp.spec)
-            .drive(drive);
-        let held = grasplab::validate::select::keep_holding(&v, &report.grasps, wanted, threads);
+        let held = grasplab::validate::select::keep_holding(v, &report.grasps, wanted, threads);
         let c = &held.check;
         println!(
             "physics ({} drive): {} of {} candidates validated in {:.2} s, {} held, {} returned{}",
