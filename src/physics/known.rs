@@ -18,6 +18,25 @@ use super::{BodyKind, Material, World, WorldSettings};
 use crate::model::kinematics::translation;
 use crate::model::shape::{ConvexPiece, ConvexShape};
 
+/// The cases' material: `density` and friction `mu`, no restitution or damping.
+fn frictional(density: f64, mu: f64) -> Material {
+    Material {
+        density,
+        friction: mu,
+        restitution: 0.0,
+        angular_damping: 0.0,
+        mass: None,
+    }
+}
+
+/// A convex piece at its body's origin.
+fn piece(shape: ConvexShape) -> ConvexPiece {
+    ConvexPiece {
+        shape,
+        pose: crate::model::kinematics::IDENTITY,
+    }
+}
+
 /// The case's settings (SI).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PinchedBall {
@@ -87,21 +106,12 @@ impl PinchedBall {
             warmstart: 1.0,
             length_unit: 1.0,
         });
-        let mat = Material {
-            density: self.density,
-            friction: self.mu,
-            restitution: 0.0,
-            angular_damping: 0.0,
-            mass: None,
-        };
+        let mat = frictional(self.density, self.mu);
         let r = self.radius;
         let ball = w
             .add_pieces(
                 "ball",
-                &[ConvexPiece {
-                    shape: ConvexShape::Ball { radius: r },
-                    pose: crate::model::kinematics::IDENTITY,
-                }],
+                &[piece(ConvexShape::Ball { radius: r })],
                 &crate::model::kinematics::IDENTITY,
                 BodyKind::Dynamic,
                 mat,
@@ -115,10 +125,7 @@ impl PinchedBall {
             let id = w
                 .add_pieces(
                     if s > 0.0 { "pad+x" } else { "pad-x" },
-                    &[ConvexPiece {
-                        shape: ConvexShape::Cuboid { half },
-                        pose: crate::model::kinematics::IDENTITY,
-                    }],
+                    &[piece(ConvexShape::Cuboid { half })],
                     &translation(s * (r + half[0]), 0.0, 0.0),
                     BodyKind::Dynamic,
                     mat,
@@ -215,17 +222,8 @@ impl Incline {
             solver_iterations: self.solver_iterations,
             ..WorldSettings::cm()
         });
-        let mat = Material {
-            density: 1.0,
-            friction: self.mu,
-            restitution: 0.0,
-            angular_damping: 0.0,
-            mass: None,
-        };
-        let cuboid = |half: [f64; 3]| ConvexPiece {
-            shape: ConvexShape::Cuboid { half },
-            pose: crate::model::kinematics::IDENTITY,
-        };
+        let mat = frictional(1.0, self.mu);
+        let cuboid = |half: [f64; 3]| piece(ConvexShape::Cuboid { half });
         let h = 0.5 * self.size;
         w.add_pieces(
             "slope",
@@ -307,17 +305,7 @@ impl BoxOnCap {
             bounds: ([-200.0; 3], [200.0; 3]),
             ..WorldSettings::cm()
         });
-        let mat = Material {
-            density: 1.0,
-            friction: self.mu,
-            restitution: 0.0,
-            angular_damping: 0.0,
-            mass: None,
-        };
-        let piece = |shape: ConvexShape| ConvexPiece {
-            shape,
-            pose: crate::model::kinematics::IDENTITY,
-        };
+        let mat = frictional(1.0, self.mu);
         w.add_pieces(
             "sphere",
             &[piece(ConvexShape::Ball {
