@@ -217,13 +217,19 @@ fn incline_peer() {
             r.displacement, r.speed, r.acceleration, r.expected_acceleration
         );
     }
+    // MuJoCo's rows of both cases, one run of the script.
     let python = bench_python();
-    match std::process::Command::new(&python)
+    let peer: Option<serde_json::Value> = match std::process::Command::new(&python)
         .arg("benches/py/mujoco_incline.py")
         .output()
     {
         Ok(o) if o.status.success() => {
-            let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("MuJoCo JSON");
+            Some(serde_json::from_slice(&o.stdout).expect("MuJoCo JSON"))
+        }
+        _ => None,
+    };
+    match &peer {
+        Some(v) => {
             for r in v["rows"].as_array().into_iter().flatten() {
                 let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
                 println!(
@@ -265,26 +271,21 @@ fn incline_peer() {
         .run();
         println!("| rapier | {angle_deg}° | {} |", fmt(&a));
     }
-    if let Ok(o) = std::process::Command::new(&python)
-        .arg("benches/py/mujoco_incline.py")
-        .output()
-    {
-        if let Ok(v) = serde_json::from_slice::<serde_json::Value>(&o.stdout) {
-            for r in v["cap"].as_array().into_iter().flatten() {
-                let a: Vec<f64> = r["angles"]
-                    .as_array()
-                    .into_iter()
-                    .flatten()
-                    .filter_map(|x| x.as_f64())
-                    .collect();
-                println!(
-                    "| MuJoCo {} ({}) | {}° | {} |",
-                    v["mujoco"].as_str().unwrap_or("?"),
-                    r["settings"].as_str().unwrap_or("?"),
-                    r["angle_deg"].as_f64().unwrap_or(f64::NAN),
-                    fmt(&a)
-                );
-            }
+    if let Some(v) = &peer {
+        for r in v["cap"].as_array().into_iter().flatten() {
+            let a: Vec<f64> = r["angles"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|x| x.as_f64())
+                .collect();
+            println!(
+                "| MuJoCo {} ({}) | {}° | {} |",
+                v["mujoco"].as_str().unwrap_or("?"),
+                r["settings"].as_str().unwrap_or("?"),
+                r["angle_deg"].as_f64().unwrap_or(f64::NAN),
+                fmt(&a)
+            );
         }
     }
 }
