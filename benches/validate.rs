@@ -232,6 +232,10 @@ struct PeerCase<'a> {
     drop_eq: bool,
     object: &'a str,
     scale: f64,
+    /// The object is not convex: MuJoCo also runs it as a CoACD convex
+    /// decomposition (its mesh geom alone is the mesh's convex hull,
+    /// another object).
+    nonconvex: bool,
 }
 
 /// The peer baseline (BENCHMARKS.md): the same grasps, hand, mesh and
@@ -251,9 +255,21 @@ fn peer(grasps_wanted: usize, reps: usize) {
     if !ok {
         println!(
             "grasplab: SKIPPED the MuJoCo baseline: {python} cannot import mujoco and numpy \
-             (python3 -m venv target/benchvenv && target/benchvenv/bin/pip install mujoco numpy)"
+             (python3 -m venv target/benchvenv && target/benchvenv/bin/pip install mujoco numpy coacd)"
         );
         return;
+    }
+    // The non-convex case's MuJoCo rows on the same object need CoACD.
+    let coacd = std::process::Command::new(&python)
+        .args(["-c", "import coacd"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !coacd {
+        println!(
+            "grasplab: SKIPPED MuJoCo on the non-convex mesh's convex decomposition: {python} \
+             cannot import coacd ({python} -m pip install coacd)"
+        );
     }
     pinched(&python);
     let cases = [
@@ -264,6 +280,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
             drop_eq: true,
             object: "objects/sphere.stl",
             scale: 0.009,
+            nonconvex: false,
         },
         PeerCase {
             name: "robot16 URDF grasps, rook 8.4 cm (non-convex)",
@@ -272,6 +289,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
             drop_eq: true,
             object: "objects/rook.stl",
             scale: 0.008,
+            nonconvex: true,
         },
         PeerCase {
             name: "robot16 MJCF grasps (coupled), sphere 7.2 cm",
@@ -280,6 +298,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
             drop_eq: false,
             object: "objects/sphere.stl",
             scale: 0.009,
+            nonconvex: false,
         },
     ];
     println!();
@@ -372,15 +391,19 @@ fn peer(grasps_wanted: usize, reps: usize) {
             t0.elapsed().as_secs_f64(),
             few.len(),
         );
-        // MuJoCo: the job file.
+        // MuJoCo: the job file. `geometry`: "hull" (one mesh geom, which
+        // MuJoCo collides as its convex hull) or "coacd" (a CoACD convex
+        // decomposition, as datasets give MuJoCo non-convex objects; its
+        // departure from the mesh is printed; benches/py/mujoco_validate.py).
         let p = Protocol::default();
         let js = common::peer_job::grasp_jobs(&hand, &fast, &grasps);
-        let mj = |early: bool, rest: bool| -> (Vec<bool>, f64) {
+        let mj = |early: bool, rest: bool, geometry: &str| -> (Vec<bool>, f64, serde_json::Value) {
             let job = serde_json::json!({
                 "model": std::fs::canonicalize(c.mjcf).unwrap(),
                 "drop_equalities": c.drop_eq,
                 "mesh": std::fs::canonicalize(c.object).unwrap(),
                 "scale": c.scale,
+                "object_geometry": geometry,
                 "protocol": common::peer_job::protocol_json(&p, early, rest),
                 "grasps": js,
             });
@@ -389,6 +412,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
             std::fs::write(&file, job.to_string()).unwrap();
             let mut ts = Vec::new();
             let mut verdicts = Vec::new();
+            let mut settings = serde_json::Value::Null;
             for _ in 0..reps {
                 let o = std::process::Command::new(&python)
                     .arg("benches/py/mujoco_validate.py")
@@ -404,53 +428,126 @@ fn peer(grasps_wanted: usize, reps: usize) {
                     .iter()
                     .map(|g| g["success"].as_bool().unwrap())
                     .collect();
+                settings = v["settings"].clone();
             }
-            (verdicts, median(ts))
+            (verdicts, median(ts), settings)
         };
-        let (mj_full, t_full) = mj(false, false);
-        let (mj_early, t_early) = mj(true, false);
-        let (mj_rest, t_rest) = mj(true, true);
         let count = |v: &[bool]| v.iter().filter(|&&x| x).count();
-        row("MuJoCo", "full pushes", count(&mj_full), t_full, n);
-        row("MuJoCo", "failures stop", count(&mj_early), t_early, n);
+        let (mj_full, t_full, _) = mj(false, false, "hull");
+        let (mj_early, t_early, _) = mj(true, false, "hull");
+        let (mj_rest, t_rest, _) = mj(true, true, "hull");
+        let hull = if c.nonconvex {
+            ", the mesh's convex hull"
+        } else {
+            ""
+        };
         row(
             "MuJoCo",
-            "failures stop, rest decisions",
+            &format!("full pushes{hull}"),
+            count(&mj_full),
+            t_full,
+            n,
+        );
+        row(
+            "MuJoCo",
+            &format!("failures stop{hull}"),
+            count(&mj_early),
+            t_early,
+            n,
+        );
+        row(
+            "MuJoCo",
+            &format!("failures stop, rest decisions{hull}"),
             count(&mj_rest),
             t_rest,
             n,
         );
-        let ours: Vec<bool> = out_fast.iter().map(|g| g.success).collect();
-        let before: Vec<bool> = out_exact.iter().map(|g| g.success).collect();
-        let rested: Vec<bool> = out_rest.iter().map(|g| g.success).collect();
-        let actuated: Vec<bool> = out_act.iter().map(|g| g.success).collect();
-        agreement.push((
-            c.name, ours, before, mj_full, mj_early, rested, mj_rest, actuated,
-        ));
+        let mut v = vec![
+            (
+                "simrun default",
+                out_fast.iter().map(|g| g.success).collect(),
+            ),
+            (
+                "simrun exact full",
+                out_exact.iter().map(|g| g.success).collect(),
+            ),
+            (
+                "simrun rest decisions",
+                out_rest.iter().map(|g| g.success).collect(),
+            ),
+            (
+                "simrun actuated",
+                out_act.iter().map(|g| g.success).collect(),
+            ),
+            ("MuJoCo full", mj_full),
+            ("MuJoCo failures stop", mj_early),
+            ("MuJoCo rest decisions", mj_rest),
+        ];
+        if c.nonconvex && coacd {
+            // The same object in MuJoCo: the mesh's own surface.
+            let (full, t_full, g) = mj(false, false, "coacd");
+            let (early, t_early, _) = mj(true, false, "coacd");
+            let mm = |k: &str| g[k].as_f64().unwrap_or(f64::NAN) * 1e3;
+            println!(
+                "| {} | MuJoCo's object | {} CoACD parts (threshold {}): outside the mesh by ≤ {:.3} mm (p99 {:.3} mm), mesh uncovered by ≤ {:.3} mm | | | | | |",
+                c.name,
+                g["pieces"],
+                g["threshold"],
+                mm("outside_max"),
+                mm("outside_p99"),
+                mm("uncovered_max")
+            );
+            row(
+                "MuJoCo",
+                "full pushes, CoACD parts",
+                count(&full),
+                t_full,
+                n,
+            );
+            row(
+                "MuJoCo",
+                "failures stop, CoACD parts",
+                count(&early),
+                t_early,
+                n,
+            );
+            v.push(("MuJoCo CoACD full", full));
+            v.push(("MuJoCo CoACD failures stop", early));
+        }
+        agreement.push((c.name, v));
     }
     println!();
     println!(
         "| case | pair | both hold | both fail | only the first holds | only the second holds |"
     );
     println!("|---|---|---|---|---|---|");
-    for (name, ours, before, mj_full, mj_early, rested, mj_rest, actuated) in &agreement {
-        for (pair, a, b) in [
-            ("simrun actuated vs MuJoCo full", actuated, mj_full),
-            ("simrun default vs MuJoCo full", ours, mj_full),
-            ("simrun exact full vs MuJoCo full", before, mj_full),
-            ("simrun default vs simrun exact full", ours, before),
-            ("MuJoCo failures stop vs MuJoCo full", mj_early, mj_full),
-            ("simrun rest decisions vs simrun default", rested, ours),
-            ("MuJoCo rest decisions vs MuJoCo full", mj_rest, mj_full),
+    for (name, v) in &agreement {
+        let get = |k: &str| v.iter().find(|(n, _)| *n == k).map(|(_, x)| x);
+        for (a, b) in [
+            ("simrun actuated", "MuJoCo full"),
+            ("simrun default", "MuJoCo full"),
+            ("simrun exact full", "MuJoCo full"),
+            ("simrun default", "simrun exact full"),
+            ("MuJoCo failures stop", "MuJoCo full"),
+            ("simrun rest decisions", "simrun default"),
+            ("MuJoCo rest decisions", "MuJoCo full"),
+            ("simrun actuated", "MuJoCo CoACD full"),
+            ("simrun default", "MuJoCo CoACD full"),
+            ("simrun exact full", "MuJoCo CoACD full"),
+            ("MuJoCo CoACD failures stop", "MuJoCo CoACD full"),
+            ("MuJoCo full", "MuJoCo CoACD full"),
         ] {
-            let k = |x: bool, y: bool| {
-                a.iter()
-                    .zip(b.iter())
-                    .filter(|(p, q)| **p == x && **q == y)
+            let (Some(x), Some(y)) = (get(a), get(b)) else {
+                continue;
+            };
+            let k = |p: bool, q: bool| {
+                x.iter()
+                    .zip(y.iter())
+                    .filter(|(s, t)| **s == p && **t == q)
                     .count()
             };
             println!(
-                "| {name} | {pair} | {} | {} | {} | {} |",
+                "| {name} | {a} vs {b} | {} | {} | {} | {} |",
                 k(true, true),
                 k(false, false),
                 k(true, false),

@@ -7,6 +7,15 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
   drop_equalities  delete the file's <equality> couplings (grasps planned on
                    the URDF twin, whose distal joints are free)
   mesh, scale      the object mesh and its scale
+  object_geometry  "hull" (default: one mesh geom, which MuJoCo collides as
+                   the mesh's convex hull — for a non-convex mesh another
+                   object) or "coacd" (the field's way to give MuJoCo a
+                   non-convex object: a CoACD convex decomposition, PyPI
+                   `coacd`, seed 0, `coacd_threshold` default 0.02, one mesh
+                   geom per part; the body keeps the hull case's mass,
+                   centre and inertia, so only the surface differs; the
+                   parts and their measured departure from the mesh are
+                   cached under target/peer-cache/ and reported)
   protocol         dt, close_steps, settle_steps, push_steps, acceleration
                    (m/s^2), max_translation (m), max_rotation_deg, mu,
                    density (kg/m^3), kp, kv, armature, decide_early,
@@ -46,6 +55,9 @@ import time
 
 import mujoco
 import numpy as np
+import hashlib
+import os
+import struct
 
 DIRECTIONS = [
     (1.0, 0.0, 0.0),
@@ -59,6 +71,87 @@ DIRECTIONS = [
 
 def smoothstep(u):
     return u * u * (3.0 - 2.0 * u)
+
+
+def read_mesh(path, scale):
+    """Triangles (n x 3 x 3, metres after `scale`) of a binary or ASCII STL,
+    or an OBJ (v/f lines, polygons fanned)."""
+    data = open(path, "rb").read()
+    if path.lower().endswith(".obj"):
+        vs, tris = [], []
+        for line in data.decode().splitlines():
+            w = line.split()
+            if not w:
+                continue
+            if w[0] == "v":
+                vs.append([float(x) for x in w[1:4]])
+            elif w[0] == "f":
+                idx = [int(x.split("/")[0]) for x in w[1:]]
+                idx = [i - 1 if i > 0 else len(vs) + i for i in idx]
+                for k in range(1, len(idx) - 1):
+                    tris.append([vs[idx[0]], vs[idx[k]], vs[idx[k + 1]]])
+        return np.array(tris, dtype=float) * scale
+    n = struct.unpack("<I", data[80:84])[0] if len(data) >= 84 else 0
+    if len(data) == 84 + 50 * n:
+        t = np.frombuffer(data, dtype=np.uint8, offset=84).reshape(n, 50)
+        xyz = t[:, 12:48].copy().view("<f4").reshape(n, 3, 3)
+        return xyz.astype(float) * scale
+    pts = [
+        [float(x) for x in line.split()[1:4]]
+        for line in data.decode().splitlines()
+        if line.strip().startswith("vertex")
+    ]
+    return np.array(pts, dtype=float).reshape(-1, 3, 3) * scale
+
+
+def decompose(job):
+    """The CoACD parts of the job's mesh at its scale ([(vertices, faces)],
+    metres) and their departure from it (meshcheck.decomposition_deviation),
+    cached: the decomposition takes 10-30 s and the measurement a minute for
+    the rook."""
+    import coacd
+    import meshcheck
+
+    threshold = float(job.get("coacd_threshold", 0.02))
+    raw = open(job["mesh"], "rb").read()
+    version = getattr(coacd, "__version__", "")
+    key = hashlib.sha256(raw + repr((job["scale"], threshold, version)).encode()).hexdigest()[:20]
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.join(here, "..", "..", "target", "peer-cache")
+    path = os.path.join(root, f"coacd-{key}.json")
+    if os.path.exists(path):
+        c = json.load(open(path))
+        return [(np.array(v), np.array(f)) for v, f in c["parts"]], c["report"]
+    tris = read_mesh(job["mesh"], job["scale"])
+    verts, inv = np.unique(np.round(tris.reshape(-1, 3), 12), axis=0, return_inverse=True)
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(coacd.Mesh(verts, inv.reshape(-1, 3)), threshold=threshold, seed=0)
+    parts = [(np.asarray(v, dtype=float), np.asarray(f, dtype=int)) for v, f in parts]
+    report = {"threshold": threshold, "pieces": len(parts)}
+    report.update(meshcheck.decomposition_deviation(tris, parts))
+    os.makedirs(root, exist_ok=True)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as o:
+        json.dump({"parts": [(v.tolist(), f.tolist()) for v, f in parts], "report": report}, o)
+    os.replace(tmp, path)
+    return parts, report
+
+
+def hull_inertial(job, p):
+    """Mass (kg), centre, principal inertia and its frame of the object as
+    the hull case builds it (one mesh geom at the protocol's density)."""
+    s = mujoco.MjSpec()
+    s.add_mesh(name="m", file=job["mesh"], scale=[job["scale"]] * 3)
+    b = s.worldbody.add_body(name="o")
+    b.add_freejoint()
+    b.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname="m", density=p["density"])
+    m = s.compile()
+    return (
+        float(m.body_mass[1]),
+        m.body_ipos[1].tolist(),
+        m.body_inertia[1].tolist(),
+        m.body_iquat[1].tolist(),
+    )
 
 
 def build(job):
@@ -99,15 +192,34 @@ def build(job):
         a.set_to_position(kp=p["kp"], kv=p["kv"])
         a.forcelimited = 0
         a.ctrllimited = 0
-    spec.add_mesh(name="object_mesh", file=job["mesh"], scale=[job["scale"]] * 3)
     body = spec.worldbody.add_body(name="object")
     body.add_freejoint()
-    body.add_geom(
-        type=mujoco.mjtGeom.mjGEOM_MESH,
-        meshname="object_mesh",
-        density=p["density"],
-        friction=[p["mu"], 0.005, 0.0001],
-    )
+    geometry = job.get("object_geometry", "hull")
+    if geometry == "coacd":
+        mass, ipos, inertia, iquat = hull_inertial(job, p)
+        body.explicitinertial = True
+        body.mass, body.ipos, body.inertia, body.iquat = mass, ipos, inertia, iquat
+        parts, report = decompose(job)
+        for i, (v, _) in enumerate(parts):
+            spec.add_mesh(name=f"object_part_{i}", uservert=v.reshape(-1).tolist())
+            body.add_geom(
+                type=mujoco.mjtGeom.mjGEOM_MESH,
+                meshname=f"object_part_{i}",
+                density=0.0,
+                friction=[p["mu"], 0.005, 0.0001],
+            )
+        job["_geometry"] = {"object_geometry": "coacd", **report}
+    elif geometry == "hull":
+        spec.add_mesh(name="object_mesh", file=job["mesh"], scale=[job["scale"]] * 3)
+        body.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname="object_mesh",
+            density=p["density"],
+            friction=[p["mu"], 0.005, 0.0001],
+        )
+        job["_geometry"] = {"object_geometry": "hull", "pieces": 1}
+    else:
+        raise SystemExit(f"object_geometry: {geometry!r} is neither 'hull' nor 'coacd'")
     model = spec.compile()
     return model, names
 
@@ -233,6 +345,7 @@ def main():
                 "cone": job.get("cone", "pyramidal"),
                 "noslip_iterations": int(job.get("noslip_iterations", 0)),
                 "object_mass_kg": mass,
+                **job["_geometry"],
             },
         },
         sys.stdout,
