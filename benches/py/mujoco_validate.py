@@ -25,8 +25,14 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
 The hand: the file's actuators are replaced by one position servo per hinge
 joint (kp, kv, no force limit: the kinematic drive's stand-in, "fingers as
 stiff position servos") except the joints a kept <equality joint> couples to
-another (the coupling drives them), joints not named by the grasp held at 0
-(the wrist); implicitfast integrator, joint armature, gravity off, every geom's
+another (the coupling drives them); hinge joints no grasp names (a wrist) are
+removed, their bodies welded at 0, as simrun holds them exactly (on a stiff
+servo the reaction of the closing fingers swung robot16's palm into the object
+before the fingers arrived: the object drifted 2.8 mm); a welded body's
+children get <exclude> pairs with it, the parent filter MuJoCo applies only
+below a moving body (without them the palm collided with its knuckles; an
+armature of 1e6 kg m^2 on the servo instead conditioned the solver badly:
+3x slower, rook grasps lost); implicitfast integrator, joint armature, gravity off, every geom's
 sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
 frame (`palm_body`, default "palm") is the hand's palm frame. The
 object: a free body with the mesh geom at `density` (MuJoCo collides a mesh
@@ -176,6 +182,22 @@ def build(job):
     followers = {
         e.name1 for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_JOINT
     }
+    named = set()
+    for g in job["grasps"]:
+        named.update(g["joints"].keys())
+    held = [
+        j
+        for j in spec.joints
+        if j.type == mujoco.mjtJoint.mjJNT_HINGE and j.name not in named and j.name not in followers
+    ]
+    job["_held"] = [j.name for j in held]
+    for j in held:
+        b = j.parent
+        spec.delete(j)
+        c = b.first_body()
+        while c is not None:
+            spec.add_exclude(bodyname1=b.name, bodyname2=c.name)
+            c = b.next_body(c)
     names = []
     for j in spec.joints:
         if j.type == mujoco.mjtJoint.mjJNT_HINGE:
@@ -346,6 +368,7 @@ def main():
                 "noslip_iterations": int(job.get("noslip_iterations", 0)),
                 "object_mass_kg": mass,
                 **job["_geometry"],
+                "held_joints": job["_held"],
             },
         },
         sys.stdout,
