@@ -191,6 +191,32 @@ def build(job):
         if j.type == mujoco.mjtJoint.mjJNT_HINGE and j.name not in named and j.name not in followers
     ]
     job["_held"] = [j.name for j in held]
+    if held:
+        # What refers to a welded joint goes with it: sensors (unused here)
+        # and the tendons wrapping it (the Shadow hand's wrist limit
+        # tendons), with the equalities on those tendons. Found on the
+        # compiled model, whose tendon order is the spec's.
+        m0 = spec.compile()
+        ids = {m0.joint(j.name).id for j in held}
+        gone = set()
+        for t in range(m0.ntendon):
+            adr, num = m0.tendon_adr[t], m0.tendon_num[t]
+            if any(
+                m0.wrap_type[w] == mujoco.mjtWrap.mjWRAP_JOINT and m0.wrap_objid[w] in ids
+                for w in range(adr, adr + num)
+            ):
+                gone.add(t)
+        for e in list(spec.equalities):
+            if e.type == mujoco.mjtEq.mjEQ_TENDON and any(
+                m0.tendon(t).name in (e.name1, e.name2) for t in gone
+            ):
+                spec.delete(e)
+        tendons = list(spec.tendons)
+        for t in sorted(gone, reverse=True):
+            spec.delete(tendons[t])
+        for x in list(spec.sensors):
+            spec.delete(x)
+        job["_held_tendons"] = len(gone)
     for j in held:
         b = j.parent
         spec.delete(j)
@@ -369,6 +395,7 @@ def main():
                 "object_mass_kg": mass,
                 **job["_geometry"],
                 "held_joints": job["_held"],
+                "held_tendons_removed": job.get("_held_tendons", 0),
             },
         },
         sys.stdout,
