@@ -62,3 +62,28 @@ pub fn protocol_json(p: &Protocol, early: bool, rest: bool) -> serde_json::Value
         "rest_fraction": p.rest_fraction,
     })
 }
+
+/// The actuated drive's servos for MuJoCo (`v` an actuated validator of a
+/// metre-unit hand, whose scene units are SI): per joint name, the position
+/// servo's `kp` (N·m/rad or N/m), `kv`, force limit and armature — with
+/// [`grasp_jobs`] of the same validator (targets past the squeeze by the
+/// protocol's overshoot), the drive as simrun runs it.
+pub fn servos_json(hand: &Hand, v: &Validator) -> serde_json::Value {
+    let mut out = serde_json::Map::new();
+    for (fin, servos) in hand.fingers.iter().zip(v.servos()) {
+        for (row, (j, s)) in fin.chain.joints.iter().zip(servos).enumerate() {
+            if j.kind != JointKind::Fixed {
+                out.insert(
+                    fin.joint_names[row].clone(),
+                    serde_json::json!({
+                        "kp": s.stiffness,
+                        "kv": s.damping,
+                        "force": s.max_force,
+                        "armature": s.armature,
+                    }),
+                );
+            }
+        }
+    }
+    serde_json::Value::Object(out)
+}

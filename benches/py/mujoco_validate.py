@@ -21,6 +21,11 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
                    density (kg/m^3), kp, kv, armature, decide_early,
                    rest_window_steps, rest_after_steps, rest_margin, rest_fraction
   grasps           [{object_in_palm: 4x4 row-major, joints: {name: [pre, closed]}}]
+  servos           optional, {joint name: {kp, kv, force, armature}}: simrun's
+                   actuated drive (examples/peer_job.rs ... actuated): each
+                   named joint's position servo with these gains, its force
+                   limited to +-force, this armature — instead of the stiff
+                   unlimited servos that stand in for the kinematic drive
 
 The hand: the file's actuators are replaced by one position servo per hinge
 joint (kp, kv, no force limit: the kinematic drive's stand-in, "fingers as
@@ -232,13 +237,23 @@ def build(job):
                 names.append(j.name)
     for g in spec.geoms:
         g.friction = [p["mu"], g.friction[1], g.friction[2]]
+    servos = job.get("servos") or {}
+    for j in spec.joints:
+        if j.name in servos:
+            j.armature = servos[j.name]["armature"]
     for n in names:
         a = spec.add_actuator()
         a.name = n + "_servo"
         a.target = n
         a.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        a.set_to_position(kp=p["kp"], kv=p["kv"])
-        a.forcelimited = 0
+        if n in servos:
+            sv = servos[n]
+            a.set_to_position(kp=sv["kp"], kv=sv["kv"])
+            a.forcelimited = 1
+            a.forcerange = [-sv["force"], sv["force"]]
+        else:
+            a.set_to_position(kp=p["kp"], kv=p["kv"])
+            a.forcelimited = 0
         a.ctrllimited = 0
     body = spec.worldbody.add_body(name="object")
     body.add_freejoint()
@@ -396,6 +411,7 @@ def main():
                 **job["_geometry"],
                 "held_joints": job["_held"],
                 "held_tendons_removed": job.get("_held_tendons", 0),
+                "servos": "actuated drive's" if job.get("servos") else "stiff, unlimited",
             },
         },
         sys.stdout,
