@@ -397,16 +397,27 @@ fn peer(grasps_wanted: usize, reps: usize) {
         // departure from the mesh is printed; benches/py/mujoco_validate.py).
         let p = Protocol::default();
         let js = common::peer_job::grasp_jobs(&hand, &fast, &grasps);
-        let mj = |early: bool, rest: bool, geometry: &str| -> (Vec<bool>, f64, serde_json::Value) {
-            let job = serde_json::json!({
+        // `actuated`: the actuated drive's targets and servos instead of the
+        // stiff servos that stand in for the kinematic drive.
+        let js_act = common::peer_job::grasp_jobs(&hand, &act, &grasps);
+        let servos = common::peer_job::servos_json(&hand, &act);
+        let mj = |early: bool,
+                  rest: bool,
+                  geometry: &str,
+                  actuated: bool|
+         -> (Vec<bool>, f64, serde_json::Value) {
+            let mut job = serde_json::json!({
                 "model": std::fs::canonicalize(c.mjcf).unwrap(),
                 "drop_equalities": c.drop_eq,
                 "mesh": std::fs::canonicalize(c.object).unwrap(),
                 "scale": c.scale,
                 "object_geometry": geometry,
                 "protocol": common::peer_job::protocol_json(&p, early, rest),
-                "grasps": js,
+                "grasps": if actuated { &js_act } else { &js },
             });
+            if actuated {
+                job["servos"] = servos.clone();
+            }
             let file =
                 std::env::temp_dir().join(format!("grasplab-mj-{}.json", std::process::id()));
             std::fs::write(&file, job.to_string()).unwrap();
@@ -433,9 +444,9 @@ fn peer(grasps_wanted: usize, reps: usize) {
             (verdicts, median(ts), settings)
         };
         let count = |v: &[bool]| v.iter().filter(|&&x| x).count();
-        let (mj_full, t_full, _) = mj(false, false, "hull");
-        let (mj_early, t_early, _) = mj(true, false, "hull");
-        let (mj_rest, t_rest, _) = mj(true, true, "hull");
+        let (mj_full, t_full, _) = mj(false, false, "hull", false);
+        let (mj_early, t_early, _) = mj(true, false, "hull", false);
+        let (mj_rest, t_rest, _) = mj(true, true, "hull", false);
         let hull = if c.nonconvex {
             ", the mesh's convex hull"
         } else {
@@ -485,8 +496,8 @@ fn peer(grasps_wanted: usize, reps: usize) {
         ];
         if c.nonconvex && coacd {
             // The same object in MuJoCo: the mesh's own surface.
-            let (full, t_full, g) = mj(false, false, "coacd");
-            let (early, t_early, _) = mj(true, false, "coacd");
+            let (full, t_full, g) = mj(false, false, "coacd", false);
+            let (early, t_early, _) = mj(true, false, "coacd", false);
             let mm = |k: &str| g[k].as_f64().unwrap_or(f64::NAN) * 1e3;
             println!(
                 "| {} | MuJoCo's object | {} CoACD parts (threshold {}): outside the mesh by ≤ {:.3} mm (p99 {:.3} mm), mesh uncovered by ≤ {:.3} mm | | | | | |",
@@ -514,6 +525,22 @@ fn peer(grasps_wanted: usize, reps: usize) {
             v.push(("MuJoCo CoACD full", full));
             v.push(("MuJoCo CoACD failures stop", early));
         }
+        // MuJoCo with the actuated drive's servos, on the same object.
+        let same = if c.nonconvex && coacd {
+            "coacd"
+        } else {
+            "hull"
+        };
+        let (full, t_full, _) = mj(false, false, same, true);
+        let on = if same == "coacd" { ", CoACD parts" } else { "" };
+        row(
+            "MuJoCo",
+            &format!("full pushes, the actuated drive's servos{on}"),
+            count(&full),
+            t_full,
+            n,
+        );
+        v.push(("MuJoCo actuated", full));
         agreement.push((c.name, v));
     }
     println!();
@@ -536,6 +563,8 @@ fn peer(grasps_wanted: usize, reps: usize) {
             ("simrun exact full", "MuJoCo CoACD full"),
             ("MuJoCo CoACD failures stop", "MuJoCo CoACD full"),
             ("MuJoCo full", "MuJoCo CoACD full"),
+            ("simrun actuated", "MuJoCo actuated"),
+            ("simrun default", "MuJoCo actuated"),
         ] {
             let (Some(x), Some(y)) = (get(a), get(b)) else {
                 continue;
