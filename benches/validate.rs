@@ -247,12 +247,15 @@ struct PeerCase<'a> {
 fn peer(grasps_wanted: usize, reps: usize) {
     let python = std::env::var("GRASPLAB_BENCH_PYTHON")
         .unwrap_or_else(|_| "target/benchvenv/bin/python".into());
-    let ok = std::process::Command::new(&python)
-        .args(["-c", "import mujoco, numpy"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !ok {
+    // Whether `python` can run `import {modules}`.
+    let imports = |modules: &str| {
+        std::process::Command::new(&python)
+            .args(["-c", &format!("import {modules}")])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    };
+    if !imports("mujoco, numpy") {
         println!(
             "grasplab: SKIPPED the MuJoCo baseline: {python} cannot import mujoco and numpy \
              (python3 -m venv target/benchvenv && target/benchvenv/bin/pip install mujoco numpy coacd)"
@@ -260,11 +263,7 @@ fn peer(grasps_wanted: usize, reps: usize) {
         return;
     }
     // The non-convex case's MuJoCo rows on the same object need CoACD.
-    let coacd = std::process::Command::new(&python)
-        .args(["-c", "import coacd"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
+    let coacd = imports("coacd");
     if !coacd {
         println!(
             "grasplab: SKIPPED MuJoCo on the non-convex mesh's convex decomposition: {python} \
