@@ -493,7 +493,10 @@ fn peer(grasps_wanted: usize, reps: usize) {
             ("MuJoCo failures stop", mj_early),
             ("MuJoCo rest decisions", mj_rest),
         ];
-        if c.nonconvex && coacd {
+        // MuJoCo's object is the mesh's own surface (CoACD parts) where it
+        // is not convex and CoACD is installed.
+        let decomposed = c.nonconvex && coacd;
+        if decomposed {
             // The same object in MuJoCo: the mesh's own surface.
             let (full, t_full, g) = mj(false, false, "coacd", false);
             let (early, t_early, _) = mj(true, false, "coacd", false);
@@ -525,13 +528,12 @@ fn peer(grasps_wanted: usize, reps: usize) {
             v.push(("MuJoCo CoACD failures stop", early));
         }
         // MuJoCo with the actuated drive's servos, on the same object.
-        let same = if c.nonconvex && coacd {
-            "coacd"
+        let (same, on) = if decomposed {
+            ("coacd", ", CoACD parts")
         } else {
-            "hull"
+            ("hull", "")
         };
         let (full, t_full, _) = mj(false, false, same, true);
-        let on = if same == "coacd" { ", CoACD parts" } else { "" };
         row(
             "MuJoCo",
             &format!("full pushes, the actuated drive's servos{on}"),

@@ -37,8 +37,8 @@ before the fingers arrived: the object drifted 2.8 mm); a welded body's
 children get <exclude> pairs with it, the parent filter MuJoCo applies only
 below a moving body (without them the palm collided with its knuckles; an
 armature of 1e6 kg m^2 on the servo instead conditioned the solver badly:
-3x slower, rook grasps lost); implicitfast integrator, joint armature, gravity off, every geom's
-sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
+3x slower, rook grasps lost); implicitfast integrator, joint armature,
+gravity off, every geom's sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
 frame (`palm_body`, default "palm") is the hand's palm frame. The
 object: a free body with the mesh geom at `density` (MuJoCo collides a mesh
 as its convex hull). Per grasp: reset, object at object_in_palm, joints at
@@ -59,16 +59,16 @@ excluded), "settings": {...}}.
 """
 
 import copy
+import hashlib
 import json
 import math
+import os
+import struct
 import sys
 import time
 
 import mujoco
 import numpy as np
-import hashlib
-import os
-import struct
 
 DIRECTIONS = [
     (1.0, 0.0, 0.0),
@@ -166,6 +166,8 @@ def hull_inertial(job, p):
 
 
 def build(job):
+    """The model, the servoed joints' names, and what was built (object
+    geometry, welded joints, removed tendons) for the output's settings."""
     p = job["protocol"]
     spec = mujoco.MjSpec.from_file(job["model"])
     if job.get("drop_equalities"):
@@ -195,7 +197,7 @@ def build(job):
         for j in spec.joints
         if j.type == mujoco.mjtJoint.mjJNT_HINGE and j.name not in named and j.name not in followers
     ]
-    job["_held"] = [j.name for j in held]
+    info = {"held_joints": [j.name for j in held], "held_tendons_removed": 0}
     if held:
         # What refers to a welded joint goes with it: sensors (unused here)
         # and the tendons wrapping it (the Shadow hand's wrist limit
@@ -221,7 +223,7 @@ def build(job):
             spec.delete(tendons[t])
         for x in list(spec.sensors):
             spec.delete(x)
-        job["_held_tendons"] = len(gone)
+        info["held_tendons_removed"] = len(gone)
     for j in held:
         b = j.parent
         spec.delete(j)
@@ -229,18 +231,17 @@ def build(job):
         while c is not None:
             spec.add_exclude(bodyname1=b.name, bodyname2=c.name)
             c = b.next_body(c)
-    names = []
-    for j in spec.joints:
-        if j.type == mujoco.mjtJoint.mjJNT_HINGE:
-            j.armature = p["armature"]
-            if j.name not in followers:
-                names.append(j.name)
-    for g in spec.geoms:
-        g.friction = [p["mu"], g.friction[1], g.friction[2]]
     servos = job.get("servos") or {}
+    names = []
     for j in spec.joints:
         if j.name in servos:
             j.armature = servos[j.name]["armature"]
+        elif j.type == mujoco.mjtJoint.mjJNT_HINGE:
+            j.armature = p["armature"]
+        if j.type == mujoco.mjtJoint.mjJNT_HINGE and j.name not in followers:
+            names.append(j.name)
+    for g in spec.geoms:
+        g.friction = [p["mu"], g.friction[1], g.friction[2]]
     for n in names:
         a = spec.add_actuator()
         a.name = n + "_servo"
@@ -258,6 +259,7 @@ def build(job):
     body = spec.worldbody.add_body(name="object")
     body.add_freejoint()
     geometry = job.get("object_geometry", "hull")
+    friction = [p["mu"], 0.005, 0.0001]
     if geometry == "coacd":
         mass, ipos, inertia, iquat = hull_inertial(job, p)
         body.explicitinertial = True
@@ -269,22 +271,22 @@ def build(job):
                 type=mujoco.mjtGeom.mjGEOM_MESH,
                 meshname=f"object_part_{i}",
                 density=0.0,
-                friction=[p["mu"], 0.005, 0.0001],
+                friction=friction,
             )
-        job["_geometry"] = {"object_geometry": "coacd", **report}
+        info.update(object_geometry="coacd", **report)
     elif geometry == "hull":
         spec.add_mesh(name="object_mesh", file=job["mesh"], scale=[job["scale"]] * 3)
         body.add_geom(
             type=mujoco.mjtGeom.mjGEOM_MESH,
             meshname="object_mesh",
             density=p["density"],
-            friction=[p["mu"], 0.005, 0.0001],
+            friction=friction,
         )
-        job["_geometry"] = {"object_geometry": "hull", "pieces": 1}
+        info.update(object_geometry="hull", pieces=1)
     else:
         raise SystemExit(f"object_geometry: {geometry!r} is neither 'hull' nor 'coacd'")
     model = spec.compile()
-    return model, names
+    return model, names, info
 
 
 def pose_of(m, d, body):
@@ -303,7 +305,7 @@ def motion(a, b):
 def main():
     job = json.load(open(sys.argv[1]))
     p = job["protocol"]
-    model, names = build(job)
+    model, names, info = build(job)
     obj = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "object")
     palm = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, job.get("palm_body", "palm"))
     obj_jnt = model.body_jntadr[obj]
@@ -408,9 +410,7 @@ def main():
                 "cone": job.get("cone", "pyramidal"),
                 "noslip_iterations": int(job.get("noslip_iterations", 0)),
                 "object_mass_kg": mass,
-                **job["_geometry"],
-                "held_joints": job["_held"],
-                "held_tendons_removed": job.get("_held_tendons", 0),
+                **info,
                 "servos": "actuated drive's" if job.get("servos") else "stiff, unlimited",
             },
         },
