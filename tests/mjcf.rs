@@ -250,6 +250,90 @@ fn couplings_follow_their_polynomials_exactly() {
 }
 
 #[test]
+fn couplings_of_couplings_follow_the_composed_polynomial() {
+    let h = load("coupling_chain.xml");
+    // drive + 1.5 inner_finger = 0 and inner_finger + 3.5 inner_knuckle = 0
+    // (the second listed first): the knuckle, a chain of its own, follows
+    // the driver at +1/5.25 through the inner finger's −1/1.5.
+    let outer = finger(&h, "outer");
+    assert_eq!(outer.chain.dof(), 1);
+    for x in [0.0, 0.3, 0.7] {
+        let all = outer.chain.expand(&[x]);
+        assert!((all[1] + x / 1.5).abs() < 1e-15, "{all:?}");
+    }
+    assert_eq!(h.couplings.len(), 1);
+    let mut s = h.rest_state(IDENTITY);
+    s.joints[h.finger("outer").unwrap()][0] = 0.63;
+    h.apply_couplings(&mut s);
+    let k = s.joints[h.finger("knuckle").unwrap()][0];
+    assert!((k - 0.63 / 5.25).abs() < 1e-15, "{k}");
+    // q_mid = 0.5 p + 0.25 p², q_dist − ref 0.1 = 0.05 + 2 q_mid:
+    // q_dist = 0.15 + p + 0.5 p², one variable for the chain.
+    let q = finger(&h, "q");
+    assert_eq!(q.chain.dof(), 1);
+    for p in [-0.2, 0.4, 1.1] {
+        let all = q.chain.expand(&[p]);
+        assert!((all[1] - (0.5 * p + 0.25 * p * p)).abs() < 1e-15);
+        assert!((all[2] - (0.15 + p + 0.5 * p * p)).abs() < 1e-14, "{all:?}");
+    }
+    assert_eq!(h.dof(), 2);
+}
+
+#[test]
+fn coupling_cycles_and_compositions_above_the_fourth_degree_are_named() {
+    let d = common::fresh_dir("mjcf-chains");
+    let hand = |eqs: &str| {
+        format!(
+            r#"<mujoco model="c">
+  <compiler angle="radian"/>
+  <default><joint axis="1 0 0" range="-1 1"/><geom type="sphere" size="0.01"/></default>
+  <worldbody>
+    <body name="palm">
+      <geom type="box" size="0.02 0.02 0.01"/>
+      <body name="f" pos="0 0 0.01">
+        <joint name="j1"/><geom/>
+        <body name="f2" pos="0 0 0.02"><joint name="j2"/><geom/>
+          <body name="f3" pos="0 0 0.02"><joint name="j3"/><geom/></body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <equality>
+{eqs}
+  </equality>
+</mujoco>
+"#
+        )
+    };
+    let cyc = write(
+        &d,
+        "cycle.xml",
+        &hand(
+            r#"    <joint joint1="j2" joint2="j3" polycoef="0 1 0 0 0"/>
+    <joint joint1="j3" joint2="j2" polycoef="0 1 0 0 0"/>"#,
+        ),
+    );
+    let e = Hand::load(Path::new(&cyc), None).unwrap_err().to_string();
+    assert!(
+        e.contains("cycle.xml") && e.contains("equality[0]") && e.contains("cycle"),
+        "{e}"
+    );
+    let deg = write(
+        &d,
+        "degree.xml",
+        &hand(
+            r#"    <joint joint1="j2" joint2="j1" polycoef="0 1 0 1 0"/>
+    <joint joint1="j3" joint2="j2" polycoef="0 1 1 0 0"/>"#,
+        ),
+    );
+    let e = Hand::load(Path::new(&deg), None).unwrap_err().to_string();
+    assert!(
+        e.contains("degree.xml") && e.contains("equality[1]") && e.contains("fourth degree"),
+        "{e}"
+    );
+}
+
+#[test]
 fn contact_excludes_are_honoured_or_reported() {
     let h = load("excludes.xml");
     // pad (part of the palm) – f1_tip (row 2): f1's first three rows skip the palm.
@@ -479,6 +563,7 @@ fn urdf_hands_take_root_and_palm_too() {
             root: Some(root),
             palm: None,
             package_root: None,
+            mjcf_angle: None,
         },
     )
     .unwrap();
@@ -559,4 +644,134 @@ fn open_visual_meshes_do_not_warn_of_collisions() {
         .collect();
     assert_eq!(hull.len(), 1, "{:?}", h.warnings);
     assert!(hull[0].contains("b_mesh"), "{}", hull[0]);
+}
+
+#[test]
+fn a_fragment_without_an_angle_unit_reads_degrees_as_mujoco_does_unless_told() {
+    use grasplab::model::AngleUnit;
+    // Alone, MuJoCo reads `range="0 1.51"` as degrees: 0.0263545 rad
+    // (mujoco 4.2.0's jnt_range for robosuite's Jaco gripper, read alone).
+    let h = load("angle_fragment.xml");
+    let a = finger(&h, "a");
+    assert!((a.chain.joints[0].limits.1 - 0.026354471705114374).abs() < 1e-15);
+    assert!(
+        h.warnings
+            .iter()
+            .any(|w| w.contains("angle_fragment.xml") && w.contains("--mjcf-angle radian")),
+        "{:?}",
+        h.warnings
+    );
+    // The body's euler turns with the unit too: 0.5° about z, then 0.5 rad.
+    let base = |h: &Hand| a_base(finger(h, "a"));
+    let d = 0.5f64.to_radians();
+    assert!(close(&base(&h), &mul(&trans(0.015, 0.0, 0.01), &rot(2, d))));
+    let opts = LoadOptions {
+        mjcf_angle: Some(AngleUnit::Radian),
+        ..LoadOptions::default()
+    };
+    let r = Hand::load_with(&fixture("angle_fragment.xml"), &opts).unwrap();
+    let (a, b) = (finger(&r, "a"), finger(&r, "b"));
+    assert_eq!(a.chain.joints[0].limits, (0.0, 1.51));
+    assert_eq!(b.chain.joints[0].limits, (-0.2, 1.51));
+    assert!(close(
+        &base(&r),
+        &mul(&trans(0.015, 0.0, 0.01), &rot(2, 0.5))
+    ));
+    assert!(
+        !r.warnings.iter().any(|w| w.contains("compiler")),
+        "{:?}",
+        r.warnings
+    );
+    // A file that sets its unit keeps it, and says the option went unused.
+    let d = common::fresh_dir("mjcf-angle");
+    let text = std::fs::read_to_string(fixture("angle_fragment.xml"))
+        .unwrap()
+        .replace(
+            "<mujoco model=\"angle_fragment\">",
+            "<mujoco model=\"angle_fragment\">\n  <compiler angle=\"degree\"/>",
+        );
+    let f = write(&d, "set.xml", &text);
+    let s = Hand::load_with(Path::new(&f), &opts).unwrap();
+    assert!((finger(&s, "a").chain.joints[0].limits.1 - 0.026354471705114374).abs() < 1e-15);
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("angle=\"degree\"") && w.contains("not applied")),
+        "{:?}",
+        s.warnings
+    );
+}
+
+/// The base pose of a finger's first joint (its chain base times the first
+/// joint's origin).
+fn a_base(f: &grasplab::model::Finger) -> Mat4 {
+    mul(&f.chain.base, &f.chain.joints[0].origin)
+}
+
+#[test]
+fn parallel_jaws_shut_at_zero_close_towards_each_other_and_pass_each_other_by() {
+    use grasplab::model::TriMesh;
+    use grasplab::synthesis::planner::{PlanSettings, Planner};
+    let h = load("parallel_jaws.xml");
+    // Both jaws open at 4 cm and close to 0 (towards the other jaw).
+    for name in ["left", "right"] {
+        let p = &finger(&h, name).profiles[0];
+        assert_eq!((p.start, p.end), (0.04, 0.0), "{name}");
+    }
+    // contype 0 / conaffinity 1 on both: MuJoCo never collides the jaws.
+    assert_eq!(h.apart, vec![(0, 1)]);
+    assert!(h
+        .warnings
+        .iter()
+        .any(|w| w.contains("never collide with each other")));
+    // Their guide blocks overlap by 2 mm in x: tested against each
+    // other, no sweep of either jaw could start. A 3 cm cube.
+    let d = common::fresh_dir("mjcf-jaws");
+    let mut stl = String::from("solid cube\n");
+    let v = |i: usize| {
+        [
+            if i & 1 == 0 { -0.015 } else { 0.015 },
+            if i & 2 == 0 { -0.015 } else { 0.015 },
+            if i & 4 == 0 { -0.015 } else { 0.015 },
+        ]
+    };
+    for t in [
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ] {
+        stl.push_str("facet normal 0 0 0\nouter loop\n");
+        for i in t {
+            let p = v(i);
+            stl.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
+        }
+        stl.push_str("endloop\nendfacet\n");
+    }
+    stl.push_str("endsolid cube\n");
+    let block = TriMesh::load(Path::new(&write(&d, "cube.stl", &stl)), 1.0).unwrap();
+    let run = |h: &Hand| {
+        Planner::new(h, &block)
+            .settings(PlanSettings {
+                attempts: 8,
+                grasps: 2,
+                palm_axis: Some([0.0, 0.0, 1.0]),
+                ..Default::default()
+            })
+            .run(1)
+            .unwrap()
+    };
+    let r = run(&h);
+    assert!(r.force_closure_attempts > 0, "{r:?}");
+    let mut tested = h.clone();
+    tested.apart.clear();
+    assert_eq!(run(&tested).force_closure_attempts, 0);
 }

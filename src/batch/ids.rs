@@ -137,6 +137,7 @@ impl Batch {
                 package_root: root.as_deref(),
                 root: h.root.as_deref(),
                 palm: h.palm.as_deref(),
+                mjcf_angle: h.mjcf_angle,
             };
             let (sources, hand_unit) = crate::model::hand::Hand::load_with(&p, &opts)
                 .map(|hand| (hand.sources, hand.length_unit))

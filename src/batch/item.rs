@@ -69,6 +69,7 @@ impl Batch {
             package_root: item.package_root.as_ref().map(|p| p.display().to_string()),
             root: h.root.clone(),
             palm: h.palm.clone(),
+            mjcf_angle: h.mjcf_angle,
             contact: h.contact.clone(),
             torque_scale: Default::default(),
             floor: None,

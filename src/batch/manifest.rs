@@ -93,6 +93,11 @@ pub struct HandEntry {
     /// URDF/MJCF: the palm body or link ([`crate::model::LoadOptions`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub palm: Option<String>,
+    /// MJCF: the angle unit of a file whose `<compiler>` sets none
+    /// ([`crate::model::LoadOptions::mjcf_angle`]; `radian` for robosuite's
+    /// gripper fragments).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mjcf_angle: Option<crate::model::AngleUnit>,
     /// Extra object scale for this hand (0.01: the cm objects for a metre hand).
     #[serde(default = "one")]
     pub object_scale: f64,

@@ -44,6 +44,17 @@ impl Environment {
         e
     }
 
+    /// A copy without the bodies whose owner `drop` picks (shapes are shared).
+    pub fn without_owners(&self, drop: impl Fn(usize) -> bool) -> Environment {
+        let mut e = Environment::default();
+        for ((p, b), o) in self.bodies.iter().zip(&self.owners) {
+            if !o.is_some_and(&drop) {
+                e.push_owned(*p, b.clone(), *o);
+            }
+        }
+        e
+    }
+
     /// Removes every body owned by `owner`.
     pub fn remove_owned(&mut self, owner: usize) {
         let keep: Vec<bool> = self.owners.iter().map(|o| *o != Some(owner)).collect();

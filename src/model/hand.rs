@@ -214,6 +214,12 @@ pub struct Hand {
     pub edges: usize,
     /// Joints that copy a joint of another finger (URDF `<mimic>` across fingers).
     pub couplings: Vec<Coupling>,
+    /// Pairs of fingers `(a, b)`, `a < b`, whose links never touch each other
+    /// (MJCF: no `contype` bit of one finger's geoms meets a `conaffinity` bit
+    /// of the other's, and no `<contact><pair>` joins them — MuJoCo never
+    /// collides them): the planner's sweeps do not test them against each
+    /// other. Physics never collides a hand's own links.
+    pub apart: Vec<(usize, usize)>,
     /// Load warnings, each naming file and element (dropped degenerate triangles,
     /// open meshes).
     pub warnings: Vec<String>,
@@ -241,6 +247,41 @@ pub struct LoadOptions<'a> {
     /// subtrees below it). Default: going down from the root, the first body
     /// with two or more jointed child subtrees.
     pub palm: Option<&'a str>,
+    /// MJCF: the angle unit of a file whose `<compiler>` sets none. MuJoCo's
+    /// default is degrees; fragments written to be merged under another
+    /// file's `<compiler angle="radian">` (robosuite's grippers, which its
+    /// robot files include) need [`AngleUnit::Radian`]. A file that sets
+    /// `angle` itself keeps it (and a warning says this was ignored).
+    pub mjcf_angle: Option<AngleUnit>,
+}
+
+/// An MJCF file's angle unit (`<compiler angle>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AngleUnit {
+    /// Degrees (MuJoCo's default).
+    Degree,
+    /// Radians.
+    Radian,
+}
+
+impl AngleUnit {
+    /// `"degree"` or `"radian"`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "degree" => Some(Self::Degree),
+            "radian" => Some(Self::Radian),
+            _ => None,
+        }
+    }
+
+    /// The MJCF attribute value.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Degree => "degree",
+            Self::Radian => "radian",
+        }
+    }
 }
 
 impl LoadOptions<'_> {
@@ -650,6 +691,7 @@ impl HandFile {
             mu: self.contact.mu,
             edges: self.contact.edges,
             couplings: Vec::new(),
+            apart: Vec::new(),
             warnings,
             length_unit: self.length_unit,
             sources,

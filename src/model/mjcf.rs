@@ -39,11 +39,17 @@
 //!   read from the XML with `roxmltree`, as mjcf-rs keeps no tendon range;
 //!   class defaults for tendons are not applied there. Other
 //!   equalities (connect, weld, polynomials) are errors naming the element.
-//! - Search profiles: from 0 (clamped into the limits) to the limit farther
-//!   from 0 (the upper one on a tie) in 8 steps, as for URDF.
+//! - Search profiles: from `ref` (MuJoCo's qpos0, the posture the file
+//!   draws; clamped into the limits) to the limit farther from 0 (the upper
+//!   one on a tie) in 8 steps, as for URDF; a slide closes towards the other
+//!   fingers (see [`crate::model::urdf`]'s `default_profiles`).
+//! - Angle unit: `<compiler angle>`, else [`LoadOptions::mjcf_angle`], else
+//!   degrees (MuJoCo's default).
+//! - Fingers whose geoms' `contype`/`conaffinity` never meet are
+//!   [`Hand::apart`]: the planner does not test them against each other.
 
 use crate::error::LoadError;
-use crate::model::hand::{default_palm_rows, Finger, Hand, LoadOptions};
+use crate::model::hand::{default_palm_rows, AngleUnit, Finger, Hand, LoadOptions};
 use crate::model::kinematics::{mul, translation, Chain, Joint, JointKind, Mat4, IDENTITY};
 use crate::model::shape::{ConvexPiece, ConvexShape, LinkGeometry, Shape};
 use crate::model::urdf::{compile_scaled, default_profiles, resolve_mimics, PendingMimic};
@@ -451,6 +457,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
     // <worldbody> or a <body>: the includes are inlined here first.
     let mut stack = Vec::new();
     let expanded = expand_includes(path, dir, &mut stack)?;
+    let (expanded, angle) = angle_default(expanded, opts.mjcf_angle, &file);
     let ranges = tendon_ranges(&expanded);
     let model = Model::from_str(&expanded, dir).map_err(|e| {
         // Positions in the file as written where the parser gives them.
@@ -494,6 +501,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
         warnings: Vec::new(),
         lines: Lines::of(path),
     };
+    cx.warnings.extend(angle);
     if !model.bodies[0].body.geoms.is_empty() {
         cx.warnings.push(format!(
             "{file}: worldbody: {} geoms outside the hand ignored",
@@ -1030,6 +1038,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
     }
     excludes(&mut cx, &mut fingers, &body_row, palm, &jointed);
     bitmask_filter(&mut cx, &mut fingers, &body_row, palm, &jointed);
+    let apart = fingers_apart(&mut cx, &fingers, &body_row, &jointed);
     // Joints an equality holds at a value become fixed rows there.
     for (f, row, v) in locked {
         let j = &mut fingers[f].chain.joints[row];
@@ -1101,6 +1110,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
         mu: 0.5,
         edges: 8,
         couplings,
+        apart,
         length_unit: 1.0,
         warnings: cx.warnings,
         sources,
@@ -1419,6 +1429,72 @@ fn tendon_ranges(text: &str) -> TendonRanges {
 /// recursively (MuJoCo's semantics: paths relative to the main file's
 /// folder `dir`, else to the including file's). Cycles and missing files are
 /// errors naming the include.
+/// Applies [`LoadOptions::mjcf_angle`] to the expanded text: a
+/// `<compiler angle="…"/>` as the first child of `<mujoco>` (on the same line,
+/// so errors keep their line numbers; first, so defaults read after it) when
+/// no `<compiler>` sets `angle`. Returns the warning when the option was
+/// ignored because the file sets its own.
+fn angle_default(text: String, unit: Option<AngleUnit>, file: &str) -> (String, Option<String>) {
+    let Ok(doc) = roxmltree::Document::parse(&text) else {
+        // The parser reports the error with its position.
+        return (text, None);
+    };
+    let root = doc.root_element();
+    let set = root
+        .descendants()
+        .filter(|n| n.has_tag_name("compiler"))
+        .find_map(|n| n.attribute("angle"));
+    let Some(unit) = unit else {
+        let w = set.is_none().then(|| radian_ranges(&doc, file)).flatten();
+        drop(doc);
+        return (text, w);
+    };
+    if let Some(set) = set {
+        let w = (set != unit.name()).then(|| {
+            format!(
+                "{file}: compiler: the file sets angle=\"{set}\"; the angle unit asked for ({}) is not applied",
+                unit.name()
+            )
+        });
+        return (text, w);
+    }
+    let Some(at) = root.first_child().map(|c| c.range().start) else {
+        return (text, None);
+    };
+    drop(doc);
+    let mut out = String::with_capacity(text.len() + 32);
+    out.push_str(&text[..at]);
+    out.push_str(&format!("<compiler angle=\"{}\"/>", unit.name()));
+    out.push_str(&text[at..]);
+    (out, None)
+}
+
+/// A file read in degrees (no `<compiler angle>`) whose every hinge range as
+/// written lies within ±2π looks written for radians: a warning says so.
+fn radian_ranges(doc: &roxmltree::Document, file: &str) -> Option<String> {
+    let ranges: Vec<(f64, f64)> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("joint") && n.attribute("type").is_none_or(|t| t == "hinge"))
+        .filter_map(|n| {
+            let v: Vec<f64> = n
+                .attribute("range")?
+                .split_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .collect();
+            (v.len() == 2).then(|| (v[0], v[1]))
+        })
+        .collect();
+    let tau = 2.0 * std::f64::consts::PI;
+    (!ranges.is_empty() && ranges.iter().all(|r| r.0.abs() <= tau && r.1.abs() <= tau)).then(|| {
+        format!(
+            "{file}: compiler: no angle unit set, so angles are degrees (MuJoCo's default), yet every hinge range as written lies within ±2π ({} ranges, e.g. {} {}): a fragment written for a file with <compiler angle=\"radian\"> (robosuite's grippers)? --mjcf-angle radian reads it in radians",
+            ranges.len(),
+            ranges[0].0,
+            ranges[0].1
+        )
+    })
+}
+
 fn expand_includes(path: &Path, dir: &Path, stack: &mut Vec<PathBuf>) -> Result<String, LoadError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
@@ -1519,6 +1595,67 @@ fn masks(m: &Model, b: usize, children: &[Vec<usize>], jointed: &[bool]) -> (u32
             let (t, a) = masks(m, c, children, jointed);
             out = (out.0 | t, out.1 | a);
         }
+    }
+    out
+}
+
+/// The finger pairs MuJoCo never collides ([`Hand::apart`]): no `contype`
+/// bit of either finger's geoms (its bodies and the jointless ones welded to
+/// them) meets a `conaffinity` bit of the other's, and no `<contact><pair>`
+/// names a geom of each. A finger whose geoms all have both masks 0 (its
+/// visual geoms stand in for collision) is never apart. Reported when any
+/// pair is.
+fn fingers_apart(
+    cx: &mut Ctx,
+    fingers: &[Finger],
+    body_row: &[Option<(usize, usize)>],
+    jointed: &[bool],
+) -> Vec<(usize, usize)> {
+    let m = cx.model;
+    let n = m.bodies.len();
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (i, e) in m.bodies.iter().enumerate() {
+        if let Some(p) = e.parent {
+            children[p].push(i);
+        }
+    }
+    let nf = fingers.len();
+    let mut mask = vec![(0u32, 0u32); nf];
+    let mut names: Vec<Vec<&str>> = vec![Vec::new(); nf];
+    for (b, fr) in body_row.iter().enumerate() {
+        if let Some((f, _)) = *fr {
+            let (t, a) = masks(m, b, &children, jointed);
+            mask[f] = (mask[f].0 | t, mask[f].1 | a);
+            weld_geom_names(m, b, &children, jointed, &mut names[f]);
+        }
+    }
+    let paired = |a: usize, b: usize| {
+        m.contact.pairs.iter().any(|p| {
+            let (g1, g2) = (p.geom1.as_str(), p.geom2.as_str());
+            (names[a].contains(&g1) && names[b].contains(&g2))
+                || (names[a].contains(&g2) && names[b].contains(&g1))
+        })
+    };
+    let mut out = Vec::new();
+    for a in 0..nf {
+        for b in a + 1..nf {
+            let some = |f: usize| mask[f] != (0, 0);
+            let meet = (mask[a].0 & mask[b].1) != 0 || (mask[b].0 & mask[a].1) != 0;
+            if some(a) && some(b) && !meet && !paired(a, b) {
+                out.push((a, b));
+            }
+        }
+    }
+    if !out.is_empty() {
+        let list: Vec<String> = out
+            .iter()
+            .map(|&(a, b)| format!("{:?}–{:?}", fingers[a].name, fingers[b].name))
+            .collect();
+        cx.warnings.push(format!(
+            "{}: contype/conaffinity: these fingers never collide with each other in MuJoCo, so the planner's sweeps do not test them against each other: {}",
+            cx.file,
+            list.join(", ")
+        ));
     }
     out
 }

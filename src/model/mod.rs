@@ -14,7 +14,7 @@ pub mod shape;
 pub mod squeeze;
 pub mod urdf;
 
-pub use hand::{Coupling, Finger, Hand, HandFile, HandState, JointProfile, LoadOptions};
+pub use hand::{AngleUnit, Coupling, Finger, Hand, HandFile, HandState, JointProfile, LoadOptions};
 pub use kinematics::{Chain, DhRow, Joint, JointKind, Mat4};
 pub use mesh::{MeshError, TriMesh};
 pub use shape::{ConvexPiece, ConvexShape, LinkGeometry, Piece, Pose, Shape};

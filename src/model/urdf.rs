@@ -558,6 +558,7 @@ pub fn hand_from_urdf(
         mu: 0.5,
         edges: 8,
         couplings,
+        apart: Vec::new(),
         length_unit: 1.0,
         warnings,
         sources,
@@ -586,6 +587,7 @@ pub(crate) fn resolve_mimics(
                 .map(|ji| (fi, ji))
         })
     };
+    let pending = compose_mimic_chains(fingers, pending, file)?;
     let mut cross = Vec::new();
     for (fi, ji, place, leader, multiplier, offset, higher) in pending {
         let (lf, lj) = find(fingers, &leader).ok_or_else(|| {
@@ -629,47 +631,176 @@ pub(crate) fn resolve_mimics(
                 offset,
                 higher,
             }),
+            // The leader has a variable (composed above) and the follower is
+            // not fixed: only a fixed follower is left here.
             _ => {
                 return Err(LoadError::new(
                     file,
                     &place,
-                    "mimic chains (a mimic of a mimic) are not supported",
+                    "a fixed joint cannot follow a coupling",
                 ))
             }
         }
     }
-    if couplings.iter().any(|c| {
-        couplings
-            .iter()
-            .any(|d| d.finger == c.leader_finger && d.joint == c.leader_joint)
-    }) {
-        return Err(LoadError::new(
-            file,
-            "mimic",
-            "mimic chains (a mimic of a mimic) are not supported",
-        ));
-    }
     Ok(couplings)
 }
 
-/// The default search profile of every actuated joint: from 0 (clamped into
-/// the limits) to the limit farther from 0 (the upper one on a tie) in 8
+/// Mimics of mimics (robosuite's Robotiq 140 and three-finger grippers tie
+/// the inner knuckle to the inner finger, which follows the driver) become
+/// mimics of the joint at the head of their chain: the polynomials are
+/// composed (`q_f = p_f(p_l(x))`), so every follower names a joint with a
+/// variable of its own. A composition above the fourth degree (two nonlinear
+/// couplings in a row) and a cycle are errors naming the coupling.
+fn compose_mimic_chains(
+    fingers: &[Finger],
+    pending: Vec<PendingMimic>,
+    file: &str,
+) -> Result<Vec<PendingMimic>, LoadError> {
+    let name_of = |fi: usize, ji: usize| fingers[fi].joint_names[ji].clone();
+    let by_follower: HashMap<String, usize> = pending
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (name_of(p.0, p.1), k))
+        .collect();
+    let poly = |p: &PendingMimic| [p.5, p.4, p.6[0], p.6[1], p.6[2]];
+    let mut out = Vec::with_capacity(pending.len());
+    for p in &pending {
+        let (mut leader, mut c) = (p.3.clone(), poly(p));
+        let mut seen = vec![name_of(p.0, p.1)];
+        while let Some(&k) = by_follower.get(&leader) {
+            if seen.contains(&leader) {
+                return Err(LoadError::new(
+                    file,
+                    &p.2,
+                    format!("couplings form a cycle: {} -> {leader}", seen.join(" -> ")),
+                ));
+            }
+            seen.push(leader.clone());
+            let q = &pending[k];
+            c = compose_poly(c, poly(q)).ok_or_else(|| {
+                LoadError::new(
+                    file,
+                    &p.2,
+                    format!(
+                        "follows {leader:?}, which follows {:?} through a nonlinear coupling as well: the composition is above the fourth degree",
+                        q.3
+                    ),
+                )
+            })?;
+            leader = q.3.clone();
+        }
+        out.push((
+            p.0,
+            p.1,
+            p.2.clone(),
+            leader,
+            c[1],
+            c[0],
+            [c[2], c[3], c[4]],
+        ));
+    }
+    Ok(out)
+}
+
+/// `outer(inner(x))` for polynomials of degree ≤ 4 (coefficients from x⁰);
+/// `None` when the result is above the fourth degree.
+pub(crate) fn compose_poly(outer: [f64; 5], inner: [f64; 5]) -> Option<[f64; 5]> {
+    let mut out = [0.0; 17];
+    let mut power = [0.0; 17];
+    power[0] = 1.0;
+    for (k, ck) in outer.iter().enumerate() {
+        if k > 0 {
+            let mut next = [0.0; 17];
+            for (i, a) in power.iter().enumerate().filter(|(_, a)| **a != 0.0) {
+                for (j, b) in inner.iter().enumerate() {
+                    if i + j < next.len() {
+                        next[i + j] += a * b;
+                    }
+                }
+            }
+            power = next;
+        }
+        for (o, pk) in out.iter_mut().zip(power.iter()) {
+            *o += ck * pk;
+        }
+    }
+    if out[5..].iter().any(|&v| v != 0.0) {
+        return None;
+    }
+    Some([out[0], out[1], out[2], out[3], out[4]])
+}
+
+/// The default search profile of every actuated joint: from the drawn
+/// posture (URDF 0, MJCF `ref`; clamped into the limits) to the limit farther
+/// from 0 (the upper one on a tie) in 8
 /// steps. URDF and MJCF say nothing of which way a joint closes; a range that
 /// lies mostly below 0 is taken to close downwards (the gymnasium Shadow's
 /// thumb tip flexes over −90°..0°: towards the upper limit it would never
 /// move).
+///
+/// A slide closes towards the other fingers: its end is the limit at which
+/// the finger's last frame stands nearer the mean of the other fingers' last
+/// frames (each at its start). A parallel jaw whose coordinate 0 is shut (the
+/// Franka/Panda and Rethink grippers: 0 … 4 cm apart) would otherwise
+/// "close" by opening. A tie, or a hand of one finger, keeps the rule above.
 pub(crate) fn default_profiles(fingers: &mut [Finger]) {
-    for f in fingers.iter_mut() {
+    // The posture the file draws: URDF's 0, MJCF's `ref` (qpos0), where
+    // the body poses are as written (robosuite's Robotiq S: at 0 its
+    // scissor joints put fingers 1 and 2 into each other, at ref 0.29 apart).
+    let start_of = |f: &Finger| -> Vec<f64> {
+        f.chain
+            .actuated()
+            .iter()
+            .map(|&i| {
+                let j = &f.chain.joints[i];
+                (-j.offset).clamp(j.limits.0, j.limits.1)
+            })
+            .collect()
+    };
+    let tip = |f: &Finger, q: &[f64]| {
+        f.frames(&IDENTITY, q)
+            .last()
+            .map(|m| [m[0][3], m[1][3], m[2][3]])
+            .unwrap_or_default()
+    };
+    let tips: Vec<[f64; 3]> = fingers.iter().map(|f| tip(f, &start_of(f))).collect();
+    let n = fingers.len();
+    for (fi, f) in fingers.iter_mut().enumerate() {
+        let others = (n > 1).then(|| {
+            let mut c = [0.0; 3];
+            for (_, t) in tips.iter().enumerate().filter(|(k, _)| *k != fi) {
+                for (ca, ta) in c.iter_mut().zip(t) {
+                    *ca += ta / (n - 1) as f64;
+                }
+            }
+            c
+        });
+        let start = start_of(f);
         let acts = f.chain.actuated();
         f.profiles = acts
             .iter()
-            .map(|&i| {
+            .enumerate()
+            .map(|(k, &i)| {
                 let l = f.chain.joints[i].limits;
-                JointProfile {
-                    start: 0f64.clamp(l.0, l.1),
+                let mut p = JointProfile {
+                    start: start[k],
                     end: if -l.0 > l.1 { l.0 } else { l.1 },
                     steps: 8,
+                };
+                if let (JointKind::Prismatic, Some(c)) = (f.chain.joints[i].kind, others) {
+                    let dist = |v: f64| {
+                        let mut q = start.clone();
+                        q[k] = v;
+                        crate::geom::norm(crate::geom::sub(tip(f, &q), c))
+                    };
+                    let (dlo, dhi) = (dist(l.0), dist(l.1));
+                    if dlo < dhi {
+                        (p.start, p.end) = (l.1, l.0);
+                    } else if dhi < dlo {
+                        (p.start, p.end) = (l.0, l.1);
+                    }
                 }
+                p
             })
             .collect();
     }

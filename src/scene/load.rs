@@ -105,6 +105,7 @@ impl Scene {
                     package_root: root.as_deref(),
                     root: h.root.as_deref(),
                     palm: h.palm_body.as_deref(),
+                    mjcf_angle: h.mjcf_angle,
                 };
                 Some(
                     Hand::load_with(&dir.join(&h.file), &opts)

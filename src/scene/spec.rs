@@ -159,6 +159,11 @@ pub struct HandSpec {
     /// `palm` is the palm's pose).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub palm_body: Option<String>,
+    /// MJCF: the angle unit of a file whose `<compiler>` sets none
+    /// ([`crate::model::LoadOptions::mjcf_angle`]; `radian` for robosuite's
+    /// gripper fragments).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mjcf_angle: Option<crate::model::AngleUnit>,
     /// Initial palm pose (world).
     #[serde(default)]
     pub palm: Pose,

@@ -184,18 +184,31 @@ impl State<'_> {
         }
     }
 
+    /// The obstacles finger `f` is tested against when some fingers never
+    /// touch it ([`crate::model::Hand::apart`]): `self.env` without them;
+    /// `None` when that is `self.env` itself.
+    fn env_of(&self, f: usize) -> Option<Environment> {
+        let apart = |g: usize| g != PALM && self.input.hand.apart.contains(&(f.min(g), f.max(g)));
+        self.env
+            .owners
+            .iter()
+            .any(|o| o.is_some_and(apart))
+            .then(|| self.env.without_owners(apart))
+    }
+
     fn search(&mut self, f: usize) -> (Vec<Candidate>, SearchStats) {
         self.env.remove_owned(f);
         for g in self.followers[f].clone() {
             self.env.remove_owned(g);
         }
+        let own = self.env_of(f);
         let (mut cands, stats) = recursive_ccd_search(
             &self.input.hand.fingers[f],
             &self.bodies[f],
             &self.input.palm,
             &self.input.profiles[f],
             self.target,
-            &self.env,
+            own.as_ref().unwrap_or(&self.env),
             &self.input.search,
         );
         if !self.followers[f].is_empty() {
@@ -217,13 +230,19 @@ impl State<'_> {
     fn finger_free(&self, f: usize, q: &[f64], free: &Environment) -> bool {
         let fin = &self.input.hand.fingers[f];
         let frames = fin.frames(&self.input.palm, q);
+        let own = self.env_of(f);
+        let own_free = own.as_ref().map(|e| e.without(PALM));
+        let (all, free) = match (&own, &own_free) {
+            (Some(e), Some(fr)) => (e, fr),
+            _ => (&self.env, free),
+        };
         self.bodies[f]
             .iter()
             .zip(&frames)
             .enumerate()
             .all(|(k, (b, fr))| {
                 let p = pose_of(fr);
-                let env = if k < fin.palm_rows { free } else { &self.env };
+                let env = if k < fin.palm_rows { free } else { all };
                 b.is_empty() || !(self.target.intersects(b, &p) || env.intersects(b, &p))
             })
     }
@@ -289,7 +308,9 @@ impl State<'_> {
         use crate::collision::Obstacle;
         let finger = &self.input.hand.fingers[f];
         let frames = finger.frames(&self.input.palm, start);
-        let free = self.env.without(PALM);
+        let own = self.env_of(f);
+        let all = own.as_ref().unwrap_or(&self.env);
+        let free = all.without(PALM);
         for (k, (b, fr)) in self.bodies[f].iter().zip(&frames).enumerate() {
             if b.is_empty() {
                 continue;
@@ -300,11 +321,7 @@ impl State<'_> {
                     "no contact candidates: link {k} overlaps the object at the profile start"
                 );
             }
-            let env = if k < finger.palm_rows {
-                &free
-            } else {
-                &self.env
-            };
+            let env = if k < finger.palm_rows { &free } else { all };
             if env.intersects(b, &p) {
                 return format!("no contact candidates: link {k} overlaps the palm or a placed finger at the profile start");
             }

@@ -58,6 +58,12 @@ pub fn backend(s: &str) -> Result<Backend> {
     Backend::parse(s).ok_or_else(|| anyhow!("unknown backend {s:?} (expected auto, vulkan or gl)"))
 }
 
+/// `degree` or `radian` (`--mjcf-angle`).
+pub fn angle_unit(s: &str) -> Result<grasplab::model::AngleUnit> {
+    grasplab::model::AngleUnit::parse(s)
+        .ok_or_else(|| anyhow!("unknown angle unit {s:?} (expected degree or radian)"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -34,6 +34,11 @@ pub struct PlanFile {
     /// URDF/MJCF: the palm body or link ([`crate::model::LoadOptions`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub palm: Option<String>,
+    /// MJCF: the angle unit of a file whose `<compiler>` sets none
+    /// ([`crate::model::LoadOptions::mjcf_angle`]; `radian` for robosuite's
+    /// gripper fragments).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mjcf_angle: Option<crate::model::AngleUnit>,
     /// Contact model (default: the hand's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact: Option<crate::synthesis::scene::ContactSpec>,
@@ -102,6 +107,7 @@ impl LoadedPlan {
                 package_root: root.as_deref(),
                 root: plan.root.as_deref(),
                 palm: plan.palm.as_deref(),
+                mjcf_angle: plan.mjcf_angle,
             },
         )
         .map_err(|e| err("hand", e.to_string()))?;

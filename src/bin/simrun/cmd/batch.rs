@@ -311,6 +311,7 @@ pub fn report(
                         package_root: item.package_root.as_deref(),
                         root: entry.root.as_deref(),
                         palm: entry.palm.as_deref(),
+                        mjcf_angle: entry.mjcf_angle,
                     },
                 )?;
                 let m = grasplab::model::TriMesh::load(&item.object, item.scale)?;

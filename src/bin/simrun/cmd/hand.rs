@@ -172,6 +172,9 @@ pub struct Args {
     /// URDF/MJCF: the palm body (link); default: inferred going down from the root.
     #[arg(long, value_name = "BODY")]
     pub palm_body: Option<String>,
+    /// MJCF: the angle unit (degree or radian) of a file whose `<compiler>` sets none (MuJoCo's default: degree; robosuite's gripper fragments are written for radian).
+    #[arg(long, value_name = "UNIT", value_parser = crate::args::angle_unit)]
+    pub mjcf_angle: Option<grasplab::model::AngleUnit>,
     /// Render the hand in its open posture (fingers coloured in finger order,
     /// joint axes drawn) to this PNG: two views side by side.
     #[arg(long, value_name = "OUT.png")]
@@ -197,6 +200,7 @@ pub fn exec(a: Args) -> Result<u8> {
             package_root: a.package_root.as_deref(),
             root: a.root.as_deref(),
             palm: a.palm_body.as_deref(),
+            mjcf_angle: a.mjcf_angle,
         },
         a.json,
         a.picture.as_deref().map(|p| (p, a.view.into())),

@@ -63,6 +63,9 @@ pub struct HandBody {
     /// URDF/MJCF: the palm body (link); default: inferred going down from the root.
     #[arg(long, value_name = "BODY", alias = "palm-body")]
     pub palm: Option<String>,
+    /// MJCF: the angle unit (degree or radian) of a file whose `<compiler>` sets none (MuJoCo's default: degree; robosuite's gripper fragments are written for radian).
+    #[arg(long, value_name = "UNIT", value_parser = crate::args::angle_unit)]
+    pub mjcf_angle: Option<grasplab::model::AngleUnit>,
 }
 
 impl HandBody {
@@ -75,6 +78,7 @@ impl HandBody {
             package_root,
             root: self.root.as_deref(),
             palm: self.palm.as_deref(),
+            mjcf_angle: self.mjcf_angle,
         }
     }
 }

@@ -38,6 +38,7 @@ fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
                     package_root: None,
                     root: None,
                     palm: None,
+                    mjcf_angle: None,
                     contact: None,
                     torque_scale: Default::default(),
                     floor: None,
@@ -61,6 +62,9 @@ fn plan_of(file: Option<&Path>, o: &Args) -> Result<(PlanFile, String)> {
     }
     if let Some(p) = &o.hand_body.palm {
         plan.palm = Some(p.clone());
+    }
+    if let Some(u) = o.hand_body.mjcf_angle {
+        plan.mjcf_angle = Some(u);
     }
     let s = &mut plan.settings;
     macro_rules! set {
