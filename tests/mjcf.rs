@@ -771,7 +771,47 @@ fn parallel_jaws_shut_at_zero_close_towards_each_other_and_pass_each_other_by() 
     };
     let r = run(&h);
     assert!(r.force_closure_attempts > 0, "{r:?}");
+    // A jaw the sweep stopped on a face touches it to rounding, which is not
+    // "inside at the grasp" (before: every force closure dropped so).
+    assert_eq!(r.inside_rejected, 0, "{:?}", r.closing_hits);
+    assert!(!r.grasps.is_empty());
     let mut tested = h.clone();
     tested.apart.clear();
     assert_eq!(run(&tested).force_closure_attempts, 0);
+}
+
+#[test]
+fn a_finger_of_one_hinge_squeezes_by_its_link_not_its_axis() {
+    // The finger's only frame sits on its hinge axis and never moves; the
+    // squeeze pushes the link's centre (2 cm from the axis) 2 mm further:
+    // 0.1 rad (first order). Before, such fingers (robosuite's Robotiq 85
+    // and 140 inner knuckles) were not squeezed at all.
+    let d = common::fresh_dir("mjcf-squeeze");
+    let f = write(
+        &d,
+        "one_hinge.xml",
+        r#"<mujoco model="one_hinge">
+  <compiler angle="radian"/>
+  <worldbody>
+    <body name="palm">
+      <geom type="box" size="0.02 0.02 0.01"/>
+      <body name="bar" pos="0.02 0 0.01">
+        <joint name="bar_hinge" axis="0 1 0" range="0 1"/>
+        <geom type="capsule" fromto="0 0 0 0 0 0.04" size="0.004"/>
+      </body>
+      <body name="other" pos="-0.02 0 0.01">
+        <joint name="other_hinge" axis="0 -1 0" range="0 1"/>
+        <geom type="capsule" fromto="0 0 0 0 0 0.04" size="0.004"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"#,
+    );
+    let h = Hand::load(Path::new(&f), None).unwrap();
+    let open = vec![vec![0.0], vec![0.0]];
+    let q = vec![vec![0.3], vec![0.0]];
+    let s = grasplab::model::squeeze::squeezed(&h, &open, &q, 0.002);
+    assert!((s[0][0] - 0.4).abs() < 1e-6, "{s:?}");
+    assert_eq!(s[1], vec![0.0], "an unused finger stays");
 }

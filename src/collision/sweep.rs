@@ -43,6 +43,15 @@ pub struct SweepOptions {
     pub t_tol: f64,
     /// Distance at which the bodies count as touching (length units).
     pub touch: f64,
+    /// Distance each advancement step leaves between the bodies (length
+    /// units; < `touch`). [`sweep`] sets it to `touch / 2` for a slide: a
+    /// translation's bound is exact, so a step of `d / r` lands a flat face
+    /// on a flat face at distance 0 — touching, which the planner's
+    /// inside-the-object test counts as overlap for sharp pieces (measured:
+    /// every force closure of a box-jawed parallel gripper on a cube
+    /// dropped as "inside at the grasp"). A rotation's bound is
+    /// conservative and never lands there; 0 keeps it as it was.
+    pub backoff: f64,
 }
 
 impl Default for SweepOptions {
@@ -51,6 +60,7 @@ impl Default for SweepOptions {
             min_step: 2.5e-4,
             t_tol: 1e-6,
             touch: 1e-7,
+            backoff: 0.0,
         }
     }
 }
@@ -117,7 +127,15 @@ pub fn sweep(
         let m = hinge.motion(angle * t);
         bodies.iter().map(|(_, p)| m * p).collect()
     };
-    sweep_path(&shapes, &at, &rates, obstacle, opts)
+    let opts = SweepOptions {
+        backoff: if hinge.slide {
+            0.5 * opts.touch
+        } else {
+            opts.backoff
+        },
+        ..*opts
+    };
+    sweep_path(&shapes, &at, &rates, obstacle, &opts)
 }
 
 /// The CCDTest for any motion: `at(t)` gives every body's world pose for
@@ -193,7 +211,7 @@ pub fn sweep_path(
                 touching = true;
             }
             if *r > 0.0 {
-                step = step.min(d / r);
+                step = step.min((d - opts.backoff) / r);
             }
         }
         if touching {
@@ -233,6 +251,14 @@ pub fn sweep_path(
                     hi = mid;
                 } else {
                     lo = mid;
+                }
+            }
+            // The bisection's free end may touch to rounding: back off by
+            // `backoff` at the fastest rate (never behind the last safe `t`).
+            if opts.backoff > 0.0 {
+                let rmax = rates.iter().fold(0.0f64, |a, &r| a.max(r));
+                if rmax > 0.0 {
+                    lo = (lo - opts.backoff / rmax).max(t);
                 }
             }
             return SweepResult {

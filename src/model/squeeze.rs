@@ -22,7 +22,33 @@ pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) ->
             let tip = |qq: &[f64]| fin.frames(&palm, qq).last().copied().unwrap_or(palm);
             let h = 1e-4;
             let q2: Vec<f64> = q[f].iter().zip(&d).map(|(a, b)| a + h * b / n).collect();
-            let rate = origin_distance(&tip(&q[f]), &tip(&q2)) / h;
+            let mut rate = origin_distance(&tip(&q[f]), &tip(&q2)) / h;
+            if rate < 1e-9 {
+                // The last frame does not move (a finger of one revolute
+                // joint: its frame sits on its own axis — robosuite's
+                // Robotiq 85 and 140 inner knuckles): the centre of the last
+                // link with collision geometry travels instead.
+                rate = fin
+                    .links
+                    .iter()
+                    .rposition(|l| !l.collision.is_empty())
+                    .map_or(0.0, |l| {
+                        let (lo, hi) = fin.links[l].mesh.bbox();
+                        let c = [
+                            0.5 * (lo[0] + hi[0]),
+                            0.5 * (lo[1] + hi[1]),
+                            0.5 * (lo[2] + hi[2]),
+                        ];
+                        let at = |qq: &[f64]| {
+                            let m = fin.frames(&palm, qq)[l];
+                            let r = |i: usize| {
+                                m[i][0] * c[0] + m[i][1] * c[1] + m[i][2] * c[2] + m[i][3]
+                            };
+                            [r(0), r(1), r(2)]
+                        };
+                        crate::geom::norm(crate::geom::sub(at(&q[f]), at(&q2))) / h
+                    });
+            }
             if rate < 1e-9 {
                 return q[f].clone();
             }

@@ -410,6 +410,8 @@ impl Planner<'_> {
             }
             Ok((target, obstacles))
         };
+        // Overlap a link may have and still count as touching, not inside.
+        let tol = 0.1 * prep.search.contact_distance;
         let work = |(target, obstacles): &mut (Target, Environment), k: usize| {
             let approach = prep.approach(k);
             let ta = Instant::now();
@@ -442,7 +444,7 @@ impl Planner<'_> {
             // inside at the open posture had it inside at the grasp, none
             // other did. The attempt ends here instead.
             let open_inside =
-                palm.and_then(|p| self.link_inside(&starts, target, obstacles, &p, &now));
+                palm.and_then(|p| self.link_inside(&starts, target, obstacles, &p, &now, tol));
             let pregrasp = (now != file_starts).then(|| {
                 self.hand
                     .fingers
@@ -475,7 +477,7 @@ impl Planner<'_> {
             };
             let inside = match (&result, palm) {
                 (Some(r), Some(palm)) => {
-                    self.link_inside(&starts, target, obstacles, &palm, &r.final_joints)
+                    self.link_inside(&starts, target, obstacles, &palm, &r.final_joints, tol)
                 }
                 _ => None,
             };
@@ -498,7 +500,8 @@ impl Planner<'_> {
         })
     }
 
-    /// The first link of the hand at `joints` that is inside the object or an
+    /// The first link of the hand at `joints` that is inside the object (by
+    /// more than a tenth of the contact distance: see [`deeper_than`]) or an
     /// obstacle (the search checks the fingers it uses; the others stand at
     /// their open posture unchecked).
     fn link_inside(
@@ -508,11 +511,13 @@ impl Planner<'_> {
         obstacles: &Environment,
         palm: &Mat4,
         joints: &[Vec<f64>],
+        tol: f64,
     ) -> Option<String> {
         self.hand.fingers.iter().enumerate().find_map(|(f, fin)| {
             starts
                 .first_link(f, palm, &joints[f], |b, p| {
-                    target.intersects(b, p) || (!obstacles.is_empty() && obstacles.intersects(b, p))
+                    deeper_than(target, b, p, tol)
+                        || (!obstacles.is_empty() && obstacles.intersects(b, p))
                 })
                 .map(|k| format!("{} link {k}", fin.name))
         })
@@ -633,4 +638,41 @@ fn size_warning(hand: &Hand, extent: f64, radius: f64) -> Option<String> {
 pub fn implausible_size(hand: &Hand, object: &TriMesh) -> Option<String> {
     let (profiles, _) = open_profiles(hand);
     size_warning(hand, hand_extent(hand, &profiles), object_radius(object))
+}
+
+/// Whether `body` at `pose` overlaps the object by more than `tol`: it
+/// intersects, and moving it by `tol` along the object's normal at its
+/// contacts (either way) does not free it. A link a sweep stopped on a face
+/// touches it to rounding: a slide's flat jaw on a flat face lands at
+/// distance 0, which a sharp piece's intersection test counts as overlap
+/// (measured: every force closure of a box-jawed parallel gripper on a cube
+/// was dropped as inside at the grasp). Deeper overlaps stay overlaps.
+fn deeper_than(
+    target: &Target,
+    body: &ConvexBody,
+    pose: &parry3d_f64::math::Pose,
+    tol: f64,
+) -> bool {
+    if !target.intersects(body, pose) {
+        return false;
+    }
+    let contacts = target.contacts(body, pose, tol);
+    if contacts.is_empty() || tol <= 0.0 {
+        return true;
+    }
+    let mut n = [0.0; 3];
+    for (_, c) in &contacts {
+        for (a, b) in n.iter_mut().zip(c) {
+            *a += b;
+        }
+    }
+    let len = norm(n);
+    if len < 1e-12 {
+        return true;
+    }
+    [tol, -tol].iter().all(|s| {
+        let d = crate::geom::v3([n[0] * s / len, n[1] * s / len, n[2] * s / len]);
+        let moved = parry3d_f64::math::Pose::from_translation(d) * *pose;
+        target.intersects(body, &moved)
+    })
 }
