@@ -291,10 +291,6 @@ impl<'a> StartCheck<'a> {
 
     /// The first link of finger `f` at joint values `q` (palm at `palm`)
     /// for which `hits` holds, links without geometry skipped.
-    pub(super) fn bodies_of(&self, f: usize) -> &[ConvexBody] {
-        &self.bodies[f]
-    }
-
     pub(super) fn first_link(
         &self,
         f: usize,
