@@ -28,14 +28,15 @@ Input: a job file (JSON) written by the bench (`benches/validate.rs`):
                    unlimited servos that stand in for the kinematic drive
 
 The hand: the file's actuators are replaced by one position servo per hinge
-joint (kp, kv, no force limit: the kinematic drive's stand-in, "fingers as
+or slide joint (kp, kv, no force limit: the kinematic drive's stand-in, "fingers as
 stiff position servos") except the joints a kept <equality joint> couples to
 another (the coupling drives them); hinge joints no grasp names (a wrist) are
 removed, their bodies welded at 0, as simrun holds them exactly (on a stiff
 servo the reaction of the closing fingers swung robot16's palm into the object
-before the fingers arrived: the object drifted 2.8 mm); a welded body's
-children get <exclude> pairs with it, the parent filter MuJoCo applies only
-below a moving body (without them the palm collided with its knuckles; an
+before the fingers arrived: the object drifted 2.8 mm); the children of every
+body that does not move (welded, or a palm mounted on the world) get <exclude>
+pairs with it, the parent filter MuJoCo applies only below a moving body
+(without them the palm collided with its knuckles; an
 armature of 1e6 kg m^2 on the servo instead conditioned the solver badly:
 3x slower, rook grasps lost); implicitfast integrator, joint armature,
 gravity off, every geom's sliding friction mu (MuJoCo takes the larger of a pair's). The palm body's
@@ -165,6 +166,10 @@ def hull_inertial(job, p):
     )
 
 
+# The lever (m) at which a slide's servo and armature equal a hinge's.
+SLIDE_LEVER = 0.05
+
+
 def build(job):
     """The model, the servoed joints' names, and what was built (object
     geometry, welded joints, removed tendons) for the output's settings."""
@@ -195,7 +200,9 @@ def build(job):
     held = [
         j
         for j in spec.joints
-        if j.type == mujoco.mjtJoint.mjJNT_HINGE and j.name not in named and j.name not in followers
+        if j.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        and j.name not in named
+        and j.name not in followers
     ]
     info = {"held_joints": [j.name for j in held], "held_tendons_removed": 0}
     if held:
@@ -227,18 +234,45 @@ def build(job):
     for j in held:
         b = j.parent
         spec.delete(j)
+    # Below a body that does not move (a welded wrist, a palm mounted on the
+    # world as in every gripper file read alone) MuJoCo's parent filter does
+    # not apply: each such body's children get <exclude> pairs with it, as
+    # simrun never collides a link with its parent (robosuite's Panda: its
+    # jaws overlap the palm hull by 13 mm at every posture; unfiltered they
+    # blew the object 5 m away).
+    def static_bodies(b, moving):
+        for c in iter_children(b):
+            m = moving or len(c.joints) > 0
+            if not m:
+                yield c
+            yield from static_bodies(c, m)
+
+    def iter_children(b):
         c = b.first_body()
         while c is not None:
-            spec.add_exclude(bodyname1=b.name, bodyname2=c.name)
+            yield c
             c = b.next_body(c)
+
+    excluded = 0
+    for b in list(static_bodies(spec.worldbody, False)):
+        for c in iter_children(b):
+            spec.add_exclude(bodyname1=b.name, bodyname2=c.name)
+            excluded += 1
+    info["static_parent_excludes"] = excluded
     servos = job.get("servos") or {}
+    slides = {j.name for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_SLIDE}
     names = []
     for j in spec.joints:
         if j.name in servos:
             j.armature = servos[j.name]["armature"]
         elif j.type == mujoco.mjtJoint.mjJNT_HINGE:
             j.armature = p["armature"]
-        if j.type == mujoco.mjtJoint.mjJNT_HINGE and j.name not in followers:
+        elif j.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            j.armature = p["armature"] / SLIDE_LEVER**2
+        if (
+            j.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+            and j.name not in followers
+        ):
             names.append(j.name)
     for g in spec.geoms:
         g.friction = [p["mu"], g.friction[1], g.friction[2]]
@@ -253,7 +287,14 @@ def build(job):
             a.forcelimited = 1
             a.forcerange = [-sv["force"], sv["force"]]
         else:
-            a.set_to_position(kp=p["kp"], kv=p["kv"])
+            # A slide gets the hinge's servo and armature seen at a lever of
+            # SLIDE_LEVER (kp/L^2, kv/L^2, armature/L^2: the same
+            # dimensionless dynamics at the protocol's step). With the
+            # hinge's numbers per metre (1000 N/m) a jaw squeezed 1 mm
+            # pressed with 1 N and every Panda/Rethink sphere grasp slipped
+            # out under the 1.9 N push.
+            lever = SLIDE_LEVER**2 if n in slides else 1.0
+            a.set_to_position(kp=p["kp"] / lever, kv=p["kv"] / lever)
             a.forcelimited = 0
         a.ctrllimited = 0
     body = spec.worldbody.add_body(name="object")
