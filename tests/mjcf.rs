@@ -192,6 +192,24 @@ fn body_includes_and_nested_default_classes_load_and_a_fragment_is_named_as_one(
     assert_eq!(l.mesh.triangles.len(), 12, "a box");
     let e = load_err("hand_fragment.xml", &LoadOptions::default());
     assert!(e.contains("<include> fragment"), "{e}");
+    // The same body fragment under MuJoCo 2's <mujocoinclude> root (which
+    // MuJoCo still reads; gymnasium-robotics' Adroit hand is written so)
+    // gives the same hand.
+    let d = common::fresh_dir("mjcf-mujocoinclude");
+    let dir = fixture("main.xml").parent().unwrap().to_path_buf();
+    for f in ["main.xml", "hand_fragment.xml", "defaults.xml"] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        let text = if f == "hand_fragment.xml" {
+            text.replace("<mujoco>", "<mujocoinclude>")
+                .replace("<mujoco ", "<mujocoinclude ")
+                .replace("</mujoco>", "</mujocoinclude>")
+        } else {
+            text
+        };
+        write(&d, f, &text);
+    }
+    let old = Hand::load(Path::new(&d).join("main.xml").as_path(), None).unwrap();
+    assert_eq!(old.fingers, h.fingers);
 }
 
 #[test]

@@ -1550,7 +1550,7 @@ fn expand_includes(path: &Path, dir: &Path, stack: &mut Vec<PathBuf>) -> Result<
             LoadError::new(
                 &file,
                 &place,
-                format!("{name:?}: an included file must have a <mujoco> root element"),
+                format!("{name:?}: an included file must have a <mujoco> (or <mujocoinclude>) root element"),
             )
         })?;
         out.push_str(&text[at..i]);
@@ -1563,22 +1563,30 @@ fn expand_includes(path: &Path, dir: &Path, stack: &mut Vec<PathBuf>) -> Result<
     Ok(out)
 }
 
-/// The text between `<mujoco …>` and its `</mujoco>` (empty for `<mujoco/>`).
+/// The text between `<mujoco …>` and its `</mujoco>` (empty for
+/// `<mujoco/>`), or between `<mujocoinclude>` and `</mujocoinclude>` — the
+/// root MuJoCo 2 asked of included files, which MuJoCo still reads
+/// (gymnasium-robotics' Adroit hand includes `adroit_model.xml` so).
 fn mujoco_children(text: &str) -> Option<&str> {
+    root_children(text, "mujoco").or_else(|| root_children(text, "mujocoinclude"))
+}
+
+fn root_children<'t>(text: &'t str, tag: &str) -> Option<&'t str> {
+    let open = format!("<{tag}");
     let mut from = 0;
     let start = loop {
-        let i = from + text[from..].find("<mujoco")?;
-        let next = text[i + 7..].chars().next()?;
+        let i = from + text[from..].find(&open)?;
+        let next = text[i + open.len()..].chars().next()?;
         if next.is_whitespace() || next == '>' || next == '/' {
             break i;
         }
-        from = i + 7;
+        from = i + open.len();
     };
     let open_end = start + text[start..].find('>')? + 1;
     if text[..open_end].ends_with("/>") {
         return Some("");
     }
-    let close = text.rfind("</mujoco>")?;
+    let close = text.rfind(&format!("</{tag}>"))?;
     (close >= open_end).then(|| &text[open_end..close])
 }
 
