@@ -472,12 +472,7 @@ pub fn hand_from_mjcf(path: &Path, opts: &LoadOptions) -> Result<Hand, LoadError
         (None, None) => dir.to_path_buf(),
     };
     let n = model.bodies.len();
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for (i, e) in model.bodies.iter().enumerate() {
-        if let Some(p) = e.parent {
-            children[p].push(i);
-        }
-    }
+    let children = children_of(&model);
     // jointed[b]: b's subtree (b included) has a joint.
     let mut jointed = vec![false; n];
     for b in (0..n).rev() {
@@ -1590,6 +1585,17 @@ fn root_children<'t>(text: &'t str, tag: &str) -> Option<&'t str> {
     (close >= open_end).then(|| &text[open_end..close])
 }
 
+/// Each body's child bodies (indices into `m.bodies`).
+fn children_of(m: &Model) -> Vec<Vec<usize>> {
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); m.bodies.len()];
+    for (i, e) in m.bodies.iter().enumerate() {
+        if let Some(p) = e.parent {
+            children[p].push(i);
+        }
+    }
+    children
+}
+
 /// `(contype, conaffinity)` OR-ed over the colliding geoms of body `b` and
 /// of the jointless bodies below it (the geometry one row or the palm owns).
 fn masks(m: &Model, b: usize, children: &[Vec<usize>], jointed: &[bool]) -> (u32, u32) {
@@ -1620,13 +1626,7 @@ fn fingers_apart(
     jointed: &[bool],
 ) -> Vec<(usize, usize)> {
     let m = cx.model;
-    let n = m.bodies.len();
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for (i, e) in m.bodies.iter().enumerate() {
-        if let Some(p) = e.parent {
-            children[p].push(i);
-        }
-    }
+    let children = children_of(m);
     let nf = fingers.len();
     let mut mask = vec![(0u32, 0u32); nf];
     let mut names: Vec<Vec<&str>> = vec![Vec::new(); nf];
@@ -1710,12 +1710,7 @@ fn bitmask_filter(
 ) {
     let m = cx.model;
     let n = m.bodies.len();
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for (i, e) in m.bodies.iter().enumerate() {
-        if let Some(p) = e.parent {
-            children[p].push(i);
-        }
-    }
+    let children = children_of(m);
     let (pt, pa) = masks(m, palm, &children, jointed);
     // The palm's weld: the palm and the jointless bodies below it.
     let mut palm_weld = vec![false; n];
