@@ -323,32 +323,31 @@ fn coupling_cycles_and_compositions_above_the_fourth_degree_are_named() {
 "#
         )
     };
-    let cyc = write(
-        &d,
-        "cycle.xml",
-        &hand(
+    // (file, equalities, the equality named, what the error says)
+    let cases = [
+        (
+            "cycle.xml",
             r#"    <joint joint1="j2" joint2="j3" polycoef="0 1 0 0 0"/>
     <joint joint1="j3" joint2="j2" polycoef="0 1 0 0 0"/>"#,
+            "equality[0]",
+            "cycle",
         ),
-    );
-    let e = Hand::load(Path::new(&cyc), None).unwrap_err().to_string();
-    assert!(
-        e.contains("cycle.xml") && e.contains("equality[0]") && e.contains("cycle"),
-        "{e}"
-    );
-    let deg = write(
-        &d,
-        "degree.xml",
-        &hand(
+        (
+            "degree.xml",
             r#"    <joint joint1="j2" joint2="j1" polycoef="0 1 0 1 0"/>
     <joint joint1="j3" joint2="j2" polycoef="0 1 1 0 0"/>"#,
+            "equality[1]",
+            "fourth degree",
         ),
-    );
-    let e = Hand::load(Path::new(&deg), None).unwrap_err().to_string();
-    assert!(
-        e.contains("degree.xml") && e.contains("equality[1]") && e.contains("fourth degree"),
-        "{e}"
-    );
+    ];
+    for (name, eqs, place, why) in cases {
+        let f = write(&d, name, &hand(eqs));
+        let e = Hand::load(Path::new(&f), None).unwrap_err().to_string();
+        assert!(
+            e.contains(name) && e.contains(place) && e.contains(why),
+            "{e}"
+        );
+    }
 }
 
 #[test]
