@@ -54,7 +54,13 @@ class Hand:
     """A hand (RON hand file, URDF or MJCF), compiled once."""
 
     @staticmethod
-    def load(path: _Path, package_root: Optional[_Path] = None) -> "Hand": ...
+    def load(
+        path: _Path,
+        package_root: Optional[_Path] = None,
+        root: Optional[str] = None,
+        palm: Optional[str] = None,
+        mjcf_angle: Optional[str] = None,
+    ) -> "Hand": ...
     @property
     def name(self) -> str: ...
     @property

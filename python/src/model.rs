@@ -20,19 +20,32 @@ impl Hand {
     /// Loads `.ron`, `.urdf` or MJCF `.xml`; `package_root` resolves URDF
     /// `package://` paths (default: the file's folder, then `ROS_PACKAGE_PATH`);
     /// `root` and `palm` name the hand's root and palm body (link) in a URDF
-    /// or MJCF file (default: inferred; see docs/hands-and-objects.md).
+    /// or MJCF file (default: inferred; see docs/hands-and-objects.md);
+    /// `mjcf_angle` (`"degree"` or `"radian"`) is the angle unit of an MJCF
+    /// file whose `<compiler>` sets none (robosuite's gripper fragments:
+    /// `"radian"`).
     #[staticmethod]
-    #[pyo3(signature = (path, package_root=None, root=None, palm=None))]
+    #[pyo3(signature = (path, package_root=None, root=None, palm=None, mjcf_angle=None))]
     fn load(
         path: PathBuf,
         package_root: Option<PathBuf>,
         root: Option<String>,
         palm: Option<String>,
+        mjcf_angle: Option<String>,
     ) -> PyResult<Hand> {
+        let mjcf_angle = match mjcf_angle.as_deref() {
+            None => None,
+            Some(u) => Some(grasplab::model::AngleUnit::parse(u).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "mjcf_angle {u:?}: expected \"degree\" or \"radian\""
+                ))
+            })?),
+        };
         let opts = grasplab::model::LoadOptions {
             package_root: package_root.as_deref(),
             root: root.as_deref(),
             palm: palm.as_deref(),
+            mjcf_angle,
         };
         let h = grasplab::model::hand::Hand::load_with(&path, &opts)
             .map_err(|e| load_err(&path, e.to_string()))?;

@@ -129,6 +129,15 @@ def test_fk_equals_simrun_hand_json(path, root):
         assert np.array_equal(ours[f["name"]], frames), f["name"]
 
 
+def test_mjcf_angle_reads_a_fragment_in_radians():
+    frag = ROOT / "tests" / "fixtures" / "mjcf" / "angle_fragment.xml"
+    # Alone, degrees as MuJoCo reads it: 1.51 degrees.
+    assert grasplab.Hand.load(frag).joint_limits["a"][0][1] == pytest.approx(0.026354471705114374)
+    assert grasplab.Hand.load(frag, mjcf_angle="radian").joint_limits["a"][0][1] == 1.51
+    with pytest.raises(ValueError, match="mjcf_angle"):
+        grasplab.Hand.load(frag, mjcf_angle="grad")
+
+
 def test_root_and_palm_choose_the_hand_in_a_file_and_units_travel():
     two = ROOT / "tests" / "fixtures" / "mjcf" / "two_hands.xml"
     with pytest.raises(ValueError, match="--root"):
