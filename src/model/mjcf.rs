@@ -1419,11 +1419,6 @@ fn tendon_ranges(text: &str) -> TendonRanges {
     out
 }
 
-/// The text of the MJCF file at `path` with every `<include file="…"/>`
-/// replaced by the children of the included file's `<mujoco>` element,
-/// recursively (MuJoCo's semantics: paths relative to the main file's
-/// folder `dir`, else to the including file's). Cycles and missing files are
-/// errors naming the include.
 /// Applies [`LoadOptions::mjcf_angle`] to the expanded text: a
 /// `<compiler angle="…"/>` as the first child of `<mujoco>` (on the same line,
 /// so errors keep their line numbers; first, so defaults read after it) when
@@ -1490,6 +1485,11 @@ fn radian_ranges(doc: &roxmltree::Document, file: &str) -> Option<String> {
     })
 }
 
+/// The text of the MJCF file at `path` with every `<include file="…"/>`
+/// replaced by the children of the included file's `<mujoco>` (or `<mujocoinclude>`) element,
+/// recursively (MuJoCo's semantics: paths relative to the main file's
+/// folder `dir`, else to the including file's). Cycles and missing files are
+/// errors naming the include.
 fn expand_includes(path: &Path, dir: &Path, stack: &mut Vec<PathBuf>) -> Result<String, LoadError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)

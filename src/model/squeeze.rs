@@ -39,13 +39,8 @@ pub fn squeezed(hand: &Hand, open: &[Vec<f64>], q: &[Vec<f64>], squeeze: f64) ->
                             0.5 * (lo[1] + hi[1]),
                             0.5 * (lo[2] + hi[2]),
                         ];
-                        let at = |qq: &[f64]| {
-                            let m = fin.frames(&palm, qq)[l];
-                            let r = |i: usize| {
-                                m[i][0] * c[0] + m[i][1] * c[1] + m[i][2] * c[2] + m[i][3]
-                            };
-                            [r(0), r(1), r(2)]
-                        };
+                        let at =
+                            |qq: &[f64]| crate::geom::transform_point(&fin.frames(&palm, qq)[l], c);
                         crate::geom::norm(crate::geom::sub(at(&q[f]), at(&q2))) / h
                     });
             }

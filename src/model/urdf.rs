@@ -760,7 +760,7 @@ pub(crate) fn default_profiles(fingers: &mut [Finger]) {
     let tip = |f: &Finger, q: &[f64]| {
         f.frames(&IDENTITY, q)
             .last()
-            .map(|m| [m[0][3], m[1][3], m[2][3]])
+            .map(crate::model::kinematics::origin)
             .unwrap_or_default()
     };
     let tips: Vec<[f64; 3]> = fingers.iter().map(|f| tip(f, &start_of(f))).collect();
@@ -768,7 +768,7 @@ pub(crate) fn default_profiles(fingers: &mut [Finger]) {
     for (fi, f) in fingers.iter_mut().enumerate() {
         let others = (n > 1).then(|| {
             let mut c = [0.0; 3];
-            for (_, t) in tips.iter().enumerate().filter(|(k, _)| *k != fi) {
+            for (_, t) in tips.iter().enumerate().filter(|&(k, _)| k != fi) {
                 for (ca, ta) in c.iter_mut().zip(t) {
                     *ca += ta / (n - 1) as f64;
                 }
