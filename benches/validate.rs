@@ -319,13 +319,16 @@ fn peer(grasps_wanted: usize, reps: usize) {
             .unwrap();
         let grasps = plan.grasps;
         let n = grasps.len();
-        let fast = Validator::new(&hand, &object);
-        let exact = Validator::new(&hand, &object).protocol(Protocol {
-            exact_geometry: true,
-            decide_early: false,
-            recycle_distance: 0.0,
-            ..Default::default()
-        });
+        // The kinematic drive named (a URDF/MJCF hand's own is the actuated).
+        let fast = Validator::new(&hand, &object).drive(Drive::Kinematic);
+        let exact = Validator::new(&hand, &object)
+            .drive(Drive::Kinematic)
+            .protocol(Protocol {
+                exact_geometry: true,
+                decide_early: false,
+                recycle_distance: 0.0,
+                ..Default::default()
+            });
         let row = |engine: &str, setting: &str, held: usize, t: f64, count: usize| {
             println!(
                 "| {} | {engine} | {setting} | {count} | {held} | {t:.3} s | {:.4} | {:.2} |",
@@ -355,10 +358,12 @@ fn peer(grasps_wanted: usize, reps: usize) {
             t,
             n,
         );
-        let rest = Validator::new(&hand, &object).protocol(Protocol {
-            rest_window: 0.1,
-            ..Default::default()
-        });
+        let rest = Validator::new(&hand, &object)
+            .drive(Drive::Kinematic)
+            .protocol(Protocol {
+                rest_window: 0.1,
+                ..Default::default()
+            });
         let (out_rest, t) = timed(&rest);
         row(
             "simrun",
@@ -879,10 +884,12 @@ fn criteria() {
             })
             .run(2)
             .unwrap();
-        let v = Validator::new(&hand, &object).protocol(Protocol {
-            length_unit: Some(unit),
-            ..Default::default()
-        });
+        let v = Validator::new(&hand, &object)
+            .drive(Drive::Kinematic)
+            .protocol(Protocol {
+                length_unit: Some(unit),
+                ..Default::default()
+            });
         let out = validate_all(&v, &plan.grasps, 2);
         let (lo, hi) = object.bbox();
         let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);

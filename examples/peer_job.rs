@@ -37,7 +37,7 @@ fn main() {
     let hand = Hand::load(Path::new(hand_f), None).unwrap();
     let object = TriMesh::load(Path::new(obj_f), scale).unwrap();
     let grasps = grasplab::validate::read_grasps(Path::new(plan_f)).unwrap();
-    let fast = Validator::new(&hand, &object);
+    let fast = Validator::new(&hand, &object).drive(grasplab::validate::Drive::Kinematic);
     let act = Validator::new(&hand, &object).drive(grasplab::validate::Drive::Actuated);
     let v = if actuated { &act } else { &fast };
     let js = peer_job::grasp_jobs(&hand, v, &grasps);

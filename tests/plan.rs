@@ -1108,6 +1108,93 @@ fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
     assert!(alone["grasps"][0].get("robustness").is_none());
 }
 
+#[test]
+fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate() {
+    use grasplab::validate::Drive;
+    // The default drive is the hand's own: the thesis's hand files name no
+    // actuators (kinematic, as the thesis drives them); a URDF or MJCF file
+    // that rates or servos its joints is a robot on motors (actuated).
+    let load = |f: &str| Hand::load(Path::new(f), None).unwrap();
+    let mut rowdy = load("hands/rowdy.ron");
+    assert_eq!(Drive::of_hand(&rowdy), Drive::Kinematic);
+    rowdy.fingers[1].chain.joints[2].effort = Some(0.5);
+    assert_eq!(Drive::of_hand(&rowdy), Drive::Actuated, "one rated joint");
+    for f in ["hands/robot16/robot16.urdf", "hands/robot16/robot16.xml"] {
+        assert_eq!(Drive::of_hand(&load(f)), Drive::Actuated, "{f}");
+    }
+    // What it changes (measured 2026-12-22, 64 attempts): robot16 URDF × the
+    // 10 cm rook — rigid kinematic fingers held 1 of 31 candidates (the rook
+    // turns out of them), its servos, which follow the object, 15 of 20.
+    let d = tmp("auto-drive");
+    let run = |extra: &[&str], name: &str| {
+        let out = d.join(name);
+        let mut a = vec![
+            "plan",
+            "--hand",
+            "hands/robot16/robot16.urdf",
+            "--object",
+            "objects/rook.stl",
+            "--scale",
+            "0.01",
+            "--steps",
+            "4",
+            "--attempts",
+            "64",
+            "--grasps",
+            "8",
+            "--threads",
+            "2",
+            "--json",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        let (code, stdout, err) = simrun(&a);
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        (code, v, stdout, err, out)
+    };
+    let (code, auto, stdout, err, file) = run(&[], "auto.json");
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    assert!(stdout.contains("physics (actuated drive)"), "{stdout}");
+    assert!(err.contains("the actuated drive, the hand's own"), "{err}");
+    let c = &auto["validation"];
+    assert_eq!(
+        (c["drive"].as_str(), c["drive_choice"].as_str()),
+        (Some("actuated"), Some("auto"))
+    );
+    let held = auto["grasps"].as_array().unwrap().len();
+    assert!(held >= 5, "{held} holding grasps: {c}");
+    let (_, kin, _, _, _) = run(&["--drive", "kinematic"], "kinematic.json");
+    assert_eq!(kin["validation"]["drive_choice"], "kinematic");
+    let rigid = kin["grasps"].as_array().unwrap().len();
+    assert!(
+        rigid < held,
+        "kinematic {rigid} vs actuated {held} holding grasps"
+    );
+    // `simrun validate` on the plan file, both with their defaults: every
+    // returned grasp holds again.
+    let vout = d.join("v.json");
+    let (code, _, verr) = simrun(&[
+        "validate",
+        "--hand",
+        "hands/robot16/robot16.urdf",
+        "--object",
+        "objects/rook.stl",
+        "--scale",
+        "0.01",
+        "--grasps",
+        file.to_str().unwrap(),
+        "--json",
+        vout.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{verr}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&vout).unwrap()).unwrap();
+    assert_eq!(
+        (v["drive"].as_str(), v["drive_choice"].as_str()),
+        (Some("actuated"), Some("auto"))
+    );
+    assert_eq!(v["success_rate"], 1.0, "{}", v["grasps"]);
+}
+
 /// The plan file re-validates to the planner's own verdicts, grasp by
 /// grasp: physics in the loop validates the palm as written (`{xyz, rpy}`
 /// rebuilt), not the planner's matrix, which differs in the last bit. With

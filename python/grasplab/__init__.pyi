@@ -129,10 +129,14 @@ def validate(
     grasps: Sequence[Union[Grasp, Mapping[str, Any]]],
     *,
     protocol: Optional[Mapping[str, Any]] = None,
-    drive: str = "kinematic",
+    drive: str = "auto",
     threads: Optional[int] = None,
 ) -> Dict[str, Any]:
-    """The six-direction disturbance test (``simrun validate``'s JSON as a dict)."""
+    """The six-direction disturbance test (``simrun validate``'s JSON as a dict).
+
+    ``drive``: ``"auto"`` (the hand's own: actuated for hands whose file rates
+    or servos their joints, URDF and MJCF; kinematic for the thesis's hand
+    files), ``"kinematic"`` or ``"actuated"``."""
 
 def run_scene(path: _Path, out: Optional[_Path] = None, render: bool = False) -> Dict[str, Any]:
     """Runs a task scene; returns its result.json."""

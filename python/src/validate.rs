@@ -11,10 +11,12 @@ use serde_json::json;
 /// The six-direction disturbance test of `simrun validate` on `grasps`
 /// (Grasp objects or dicts `{"palm_in_object": {"xyz", "rpy"}, "joints":
 /// {...}}`); `protocol`: a dict of protocol fields (default: the README's);
-/// `drive`: "kinematic" or "actuated". Returns the `simrun validate` JSON as
+/// `drive`: "auto" (the hand's own: actuated for hands whose file rates or
+/// servos their joints — URDF, MJCF — kinematic for the thesis's hand
+/// files), "kinematic" or "actuated". Returns the `simrun validate` JSON as
 /// a dict (`grasps`, `success_rate`, `epsilon_auc`, …).
 #[pyfunction]
-#[pyo3(signature = (hand, mesh, grasps, *, protocol=None, drive="kinematic", threads=None))]
+#[pyo3(signature = (hand, mesh, grasps, *, protocol=None, drive="auto", threads=None))]
 pub(crate) fn validate<'py>(
     py: Python<'py>,
     hand: &Hand,
@@ -24,9 +26,11 @@ pub(crate) fn validate<'py>(
     drive: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use grasplab::validate::{validate_all, Drive, Protocol, Summary, Validator};
-    let drive = Drive::parse(drive).ok_or_else(|| {
-        PyValueError::new_err(format!("drive {drive:?}: expected kinematic or actuated"))
+    use grasplab::validate::{validate_all, DriveChoice, Protocol, Summary, Validator};
+    let choice = DriveChoice::parse(drive).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "drive {drive:?}: expected auto, kinematic or actuated"
+        ))
     })?;
     let protocol: Protocol = match &protocol {
         Some(d) => serde_json::from_value(from_py(d.as_any())?)
@@ -44,6 +48,7 @@ pub(crate) fn validate<'py>(
         .unwrap_or_else(grasplab::util::default_threads)
         .max(1);
     let (h, m) = (&hand.inner, &mesh.inner);
+    let drive = choice.resolve(h);
     let (out, px, protocol) = py.detach(|| {
         let v = Validator::new(h, m).protocol(protocol.clone()).drive(drive);
         (
@@ -58,6 +63,7 @@ pub(crate) fn validate<'py>(
         "protocol": protocol,
         "object_proxy": grasplab::validate::proxy_report(&px, unit),
         "drive": drive,
+        "drive_choice": choice,
         "grasps": out,
         "success_rate": sum.success_rate,
         "epsilon_auc": sum.epsilon_auc,

@@ -208,6 +208,12 @@ def test_validate_equals_simrun_validate(tmp_path):
         untimed = lambda gs: [{k: v for k, v in g.items() if k != "time"} for g in gs]
         assert untimed(r["grasps"]) == untimed(theirs["grasps"]), drive
         assert r["object_proxy"] == theirs["object_proxy"], drive
+    # By default the hand's own drive: the thesis's hand files name no
+    # actuators, so Rowdy is driven kinematically, as the CLI's default.
+    auto = grasplab.validate(h, m, dicts, protocol={"length_unit": 100.0, "duration": 0.5}, threads=2)
+    assert (auto["drive"], auto["drive_choice"]) == ("kinematic", "auto")
+    kin = grasplab.validate(h, m, dicts, protocol={"length_unit": 100.0, "duration": 0.5}, drive="kinematic", threads=2)
+    assert untimed(auto["grasps"]) == untimed(kin["grasps"])
     with pytest.raises(ValueError, match="drive"):
         grasplab.validate(h, m, gs, drive="telepathic")
     with pytest.raises(ValueError, match="protocol"):

@@ -224,14 +224,14 @@ fn validate_grasps(
             ..vs.protocol.clone()
         })
         .spec(spec)
-        .drive(vs.drive);
+        .drive(vs.drive.resolve(hand));
     let out = validate_all(&v, &report.grasps, threads);
     for (g, o) in plan.grasps.iter_mut().zip(&out) {
         g.success = o.error.is_none().then_some(o.success);
     }
     let sum = Summary::of(&out);
     ValidationSummary {
-        drive: vs.drive,
+        drive: v.drive,
         validated: sum.validated,
         succeeded: sum.succeeded,
         success_rate: sum.success_rate,

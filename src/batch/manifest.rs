@@ -2,7 +2,7 @@
 
 use crate::synthesis::planner::PlanSettings;
 use crate::synthesis::scene::ContactSpec;
-use crate::validate::{Drive, Protocol};
+use crate::validate::{DriveChoice, Protocol};
 use serde::{Deserialize, Serialize};
 
 fn one() -> f64 {
@@ -106,10 +106,6 @@ pub struct HandEntry {
     pub contact: Option<ContactSpec>,
 }
 
-fn kinematic() -> Drive {
-    Drive::Kinematic
-}
-
 /// What validation does per item.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -117,7 +113,8 @@ pub struct ValidateSpec {
     /// The protocol (`length_unit` is taken from the hand entry).
     #[serde(default)]
     pub protocol: Protocol,
-    /// The drive.
-    #[serde(default = "kinematic")]
-    pub drive: Drive,
+    /// The drive: `auto` (default: the hand's own,
+    /// [`crate::validate::Drive::of_hand`]), `kinematic` or `actuated`.
+    #[serde(default)]
+    pub drive: DriveChoice,
 }

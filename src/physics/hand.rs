@@ -37,6 +37,62 @@ impl Drive {
             _ => None,
         }
     }
+
+    /// The drive `hand`'s own file describes: [`Drive::Actuated`] when it
+    /// rates or servos any joint of its fingers (URDF `<limit effort>`, MJCF
+    /// actuators — `forcerange`, or position servos' gains — a hand file's
+    /// `effort`): a robot whose joints are motors; else
+    /// [`Drive::Kinematic`] (the thesis's hand files, which name no
+    /// actuators: the thesis drives its hands kinematically).
+    pub fn of_hand(hand: &Hand) -> Drive {
+        let driven = hand.fingers.iter().any(|f| {
+            f.chain
+                .joints
+                .iter()
+                .any(|j| j.effort.is_some() || j.servo_gains.is_some())
+        });
+        if driven {
+            Drive::Actuated
+        } else {
+            Drive::Kinematic
+        }
+    }
+}
+
+/// A drive as a user chooses it: one of the two, or `auto` — the hand's
+/// own ([`Drive::of_hand`]). The default of `simrun plan`'s physics, `simrun
+/// validate`, batch manifests and Python's `validate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DriveChoice {
+    /// The hand's own drive ([`Drive::of_hand`]).
+    #[default]
+    Auto,
+    /// [`Drive::Kinematic`].
+    Kinematic,
+    /// [`Drive::Actuated`].
+    Actuated,
+}
+
+impl DriveChoice {
+    /// `"auto"`, `"kinematic"` or `"actuated"`.
+    pub fn parse(s: &str) -> Option<DriveChoice> {
+        match s {
+            "auto" => Some(DriveChoice::Auto),
+            "kinematic" => Some(DriveChoice::Kinematic),
+            "actuated" => Some(DriveChoice::Actuated),
+            _ => None,
+        }
+    }
+
+    /// The drive this choice gives `hand`.
+    pub fn resolve(self, hand: &Hand) -> Drive {
+        match self {
+            DriveChoice::Auto => Drive::of_hand(hand),
+            DriveChoice::Kinematic => Drive::Kinematic,
+            DriveChoice::Actuated => Drive::Actuated,
+        }
+    }
 }
 
 /// The actuated drive's servo settings, in SI units, converted to a world's

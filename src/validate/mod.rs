@@ -31,7 +31,12 @@
 //! squeezed grasp along its closing direction (grasp − pre-grasp), its
 //! most-moving joint by `overshoot_angle` (`overshoot_length`), the others in
 //! proportion ("close until blocked"), so a finger the object stops presses
-//! with its full effort.
+//! with its full effort. By default ([`DriveChoice::Auto`]) a hand gets the
+//! drive its file describes ([`Drive::of_hand`]): actuated for robots whose
+//! file rates or servos their joints (URDF, MJCF), kinematic for the
+//! thesis's hand files. Measured on 13 hands (BENCHMARKS.md, 2026-12-22):
+//! rigid kinematic fingers let grasps roll out that servos, which follow the
+//! object, hold — in MuJoCo too.
 //!
 //! Frames: the object at the origin of the world (object frame); the palm at
 //! `palm_in_object`.
@@ -48,7 +53,7 @@ pub mod protocol;
 mod push;
 pub mod select;
 
-pub use crate::physics::hand::Drive;
+pub use crate::physics::hand::{Drive, DriveChoice};
 pub use input::{joint_vectors, parse_grasps, read_grasps, Refusal};
 pub use outcome::{
     auc, DirectionTest, GraspOutcome, NoiseTrials, PhaseTimes, Snapshot, Summary, DIRECTIONS,
@@ -82,7 +87,7 @@ pub struct Validator<'a> {
     /// Whether the object is convex ([`TriMesh::is_convex`]; reported, the
     /// simulation uses the mesh itself either way).
     pub convex: bool,
-    /// How the hand is driven.
+    /// How the hand is driven (default: the hand's own, [`Drive::of_hand`]).
     pub drive: Drive,
     /// Snapshots kept per direction, evenly over the test (0: none).
     pub frames_per_test: usize,
@@ -123,7 +128,7 @@ impl<'a> Validator<'a> {
             protocol,
             spec: hand.cone_spec(),
             convex: object.is_convex(),
-            drive: Drive::Kinematic,
+            drive: Drive::of_hand(hand),
             frames_per_test: 0,
             states_every: 0,
             shapes: ObjectShapes::default(),

@@ -81,8 +81,8 @@ pub struct Held {
 }
 
 /// Validates `candidates` (in their order) with `v` until `wanted` held and
-/// returns those, ranked by [`robustness`] (ties: candidate order). `drive`
-/// names `v`'s drive in the report.
+/// returns those, ranked by [`robustness`] (ties: candidate order); the
+/// report names `v`'s drive.
 pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads: usize) -> Held {
     let t0 = Instant::now();
     let chunk = wanted.max(1);
@@ -120,6 +120,7 @@ pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads:
             .ok()
             .and_then(|d| d.as_str().map(str::to_string))
             .unwrap_or_default(),
+        drive_choice: None,
         protocol: serde_json::to_value(&v.protocol).unwrap_or_default(),
         candidates: candidates.len(),
         validated,

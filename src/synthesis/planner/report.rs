@@ -96,6 +96,10 @@ pub struct PlanReport {
 pub struct PhysicsCheck {
     /// The drive (`kinematic` or `actuated`).
     pub drive: String,
+    /// How it was chosen, where a caller says (`simrun plan`: `"auto"` —
+    /// the hand's own drive, the default — or the `--drive` given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_choice: Option<String>,
     /// Every protocol parameter.
     pub protocol: serde_json::Value,
     /// Distinct force-closure candidates the planner offered.

@@ -83,10 +83,28 @@ impl HandBody {
     }
 }
 
-/// `--drive kinematic|actuated`.
-pub fn parse_drive(d: &str) -> Result<grasplab::validate::Drive> {
-    grasplab::validate::Drive::parse(d)
-        .ok_or_else(|| anyhow::anyhow!("--drive {d:?}: expected kinematic or actuated"))
+/// `--drive auto|kinematic|actuated`.
+pub fn parse_drive(d: &str) -> Result<grasplab::validate::DriveChoice> {
+    grasplab::validate::DriveChoice::parse(d)
+        .ok_or_else(|| anyhow::anyhow!("--drive {d:?}: expected auto, kinematic or actuated"))
+}
+
+/// How `drive` was chosen, for a line on standard error: the auto choice's
+/// reason, nothing for an explicit one.
+pub fn drive_note(
+    choice: grasplab::validate::DriveChoice,
+    drive: grasplab::validate::Drive,
+) -> Option<&'static str> {
+    use grasplab::validate::{Drive, DriveChoice};
+    match (choice, drive) {
+        (DriveChoice::Auto, Drive::Actuated) => Some(
+            "the actuated drive, the hand's own: its file rates or servos its joints (--drive kinematic for rigid fingers)",
+        ),
+        (DriveChoice::Auto, Drive::Kinematic) => Some(
+            "the kinematic drive, the hand's own: its file names no actuators (--drive actuated for servos)",
+        ),
+        _ => None,
+    }
 }
 
 /// How frames are rendered (`grasp`, `experiments`, `plan`, `validate`, `batch report`).

@@ -150,6 +150,7 @@ pub fn run(
     }
     let max_attempts = lp.settings.max_attempts.unwrap_or(0);
     // The validator, built once for every round (its object proxy too).
+    let mut drive_choice = None;
     let validator = if validate {
         let protocol = match &o.validate {
             Some(f) => super::read_protocol(f)?,
@@ -161,10 +162,15 @@ pub fn run(
                 lp.hand.length_unit
             );
         }
-        let drive = match &o.drive {
-            None => grasplab::validate::Drive::Kinematic,
+        let choice = match &o.drive {
+            None => grasplab::validate::DriveChoice::Auto,
             Some(d) => super::parse_drive(d)?,
         };
+        let drive = choice.resolve(&lp.hand);
+        if let Some(n) = super::drive_note(choice, drive) {
+            eprintln!("simrun: validating with {n}");
+        }
+        drive_choice = Some(o.drive.clone().unwrap_or_else(|| "auto".into()));
         Some(
             grasplab::validate::Validator::new(&lp.hand, &lp.object)
                 .protocol(protocol)
@@ -236,6 +242,7 @@ pub fn run(
         }
         let mut check = held.check;
         check.rounds = rounds.clone();
+        check.drive_choice = drive_choice.clone();
         report.validation = Some(check);
         report.grasps = held.grasps;
         break (report, offered);
@@ -497,7 +504,9 @@ pub struct Args {
     /// validating them in physics.
     #[arg(long)]
     pub no_validate: bool,
-    /// Hand drive of the validation: kinematic (default) or actuated.
+    /// Hand drive of the validation: auto (default: actuated for hands whose
+    /// file rates or servos their joints — URDF, MJCF — kinematic for the
+    /// thesis's hand files), kinematic or actuated.
     #[arg(long)]
     pub drive: Option<String>,
     /// Write the result here (atomically).

@@ -1,5 +1,5 @@
 //! `simrun validate --hand H --object M --grasps FILE --json OUT [--protocol P.ron]
-//! [--drive kinematic|actuated] [--threads T] [--package-root DIR] [--scale S]`: the
+//! [--drive auto|kinematic|actuated] [--threads T] [--package-root DIR] [--scale S]`: the
 //! six-direction disturbance test (library: `grasplab::validate`).
 
 use anyhow::{anyhow, bail, Result};
@@ -116,7 +116,7 @@ pub fn run(
     states: Option<&StatesOut>,
     plots: Option<&Path>,
 ) -> Result<u8> {
-    let drive_kind = super::parse_drive(drive)?;
+    let choice = super::parse_drive(drive)?;
     let protocol: Protocol = match protocol {
         Some(p) => super::read_protocol(p)?,
         None => Protocol::default(),
@@ -135,6 +135,10 @@ pub fn run(
     }
     let input = read_grasps(grasps)?;
     let threads = super::threads(threads)?;
+    let drive_kind = choice.resolve(&h);
+    if let Some(n) = super::drive_note(choice, drive_kind) {
+        eprintln!("simrun validate: {n}");
+    }
     let v = Validator::new(&h, &m)
         .protocol(protocol.clone())
         .drive(drive_kind)
@@ -203,7 +207,8 @@ pub fn run(
         &serde_json::json!({
             "protocol": protocol,
             "object_proxy": grasplab::validate::proxy_report(px, unit),
-            "drive": drive,
+            "drive": drive_kind,
+            "drive_choice": drive,
             "threads": threads,
             "grasps": out,
             "success_rate": rate,
@@ -367,9 +372,11 @@ pub struct Args {
     /// Protocol (RON; default: the one docs/validate.md gives).
     #[arg(long)]
     pub protocol: Option<PathBuf>,
-    /// Hand drive: kinematic (joints follow exactly) or actuated
-    /// (effort-limited joint servos of a rapier multibody).
-    #[arg(long, default_value = "kinematic")]
+    /// Hand drive: auto (the hand's own: actuated for hands whose file rates
+    /// or servos their joints — URDF, MJCF — kinematic for the thesis's hand
+    /// files), kinematic (joints follow exactly) or actuated (effort-limited
+    /// joint servos of a rapier multibody).
+    #[arg(long, default_value = "auto")]
     pub drive: String,
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
