@@ -219,6 +219,54 @@ fn shards_resume_and_merge_equal_one_process() {
 }
 
 #[test]
+fn a_manifest_without_a_drive_validates_each_hand_on_its_own() {
+    // `validate` without `drive`: auto — the thesis hand kinematic, the URDF
+    // robot (every joint rated) on its servos, as `simrun validate` would.
+    let d = common::fresh_dir("batch-auto-drive");
+    let m = write(
+        &d,
+        "auto.ron",
+        &format!(
+            r#"(name: "auto",
+  objects: [(path: "{}")],
+  hands: [(path: "{}", length_unit: 100.0),
+          (path: "{}", length_unit: 1.0, object_scale: 0.009)],
+  plan: (grasps: 1, attempts: 4, steps: Some(4)),
+  validate: Some((protocol: (duration: 0.25, settle: 0.1))),
+  seeds: [0])"#,
+            repo("objects/sphere.stl"),
+            repo("hands/rowdy.ron"),
+            repo("hands/robot16/robot16.urdf")
+        ),
+    );
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    run_ok(&["batch", "run", "--manifest", &m, "--out", o]);
+    run_ok(&["batch", "merge", "--manifest", &m, "--out", o]);
+    let mut drives: Vec<(String, String)> = records(&out)
+        .iter()
+        .map(|r| {
+            (
+                r["hand_name"].as_str().unwrap_or_default().to_string(),
+                r["validation"]["drive"]
+                    .as_str()
+                    .unwrap_or_default()
+                    .to_string(),
+            )
+        })
+        .collect();
+    drives.sort();
+    assert_eq!(
+        drives,
+        [
+            ("robot16".to_string(), "actuated".to_string()),
+            ("rowdy".to_string(), "kinematic".to_string())
+        ],
+        "{drives:?}"
+    );
+}
+
+#[test]
 fn bad_batch_input_is_refused_with_exit_2_and_failed_items_do_not_stop_the_rest() {
     let d = common::fresh_dir("batch-bad");
     let m = tiny_manifest(&d);
