@@ -2,11 +2,13 @@
 //! margin) in the link frame, with a bounding sphere. Built from the model's
 //! [`LinkGeometry`] (the same description physics and rendering use).
 
+use super::hull_support::{CellSupport, CELL_SUPPORT_FROM};
 use crate::geom::{pose_of, v3};
 use crate::model::shape::{ConvexShape, LinkGeometry};
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::shape::SharedShape;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// One convex piece: a core shape dilated by `margin` (a rounded box is a cuboid
 /// core with its border radius as margin, a capsule a segment with its radius).
@@ -28,6 +30,46 @@ pub struct Piece {
     /// pruning BVH nodes in mesh distance queries (tighter than the rotated
     /// core's axis-aligned box, which is what parry prunes with).
     pub cover: Vec<([f64; 3], f64)>,
+    /// A hull core's support queries answered from its direction cell's
+    /// candidates (parry's scan bit for bit; hulls of at least
+    /// [`CELL_SUPPORT_FROM`] vertices, shared by every body built from the
+    /// same hull).
+    pub support: Option<Arc<CellSupport>>,
+}
+
+impl Piece {
+    /// The core's support map for GJK: the hull's cells where it has them,
+    /// else parry's (`None` for shapes without one).
+    pub fn core_map(&self) -> Option<&dyn parry3d_f64::shape::SupportMap> {
+        match &self.support {
+            Some(s) => Some(s.as_ref()),
+            None => self.shape.as_support_map(),
+        }
+    }
+}
+
+/// The cell support of a hull core, one per distinct hull (by its points'
+/// bits) for the process: the planner builds its bodies for every attempt,
+/// and a hull's cells, built as they are queried, serve them all.
+fn cell_support(shape: &SharedShape) -> Option<Arc<CellSupport>> {
+    let hull = shape.as_convex_polyhedron()?;
+    let points = hull.points();
+    if points.len() < CELL_SUPPORT_FROM {
+        return None;
+    }
+    type Memo = HashMap<Vec<u64>, Arc<CellSupport>>;
+    static MEMO: std::sync::Mutex<Option<Memo>> = std::sync::Mutex::new(None);
+    let key: Vec<u64> = points
+        .iter()
+        .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect();
+    let mut memo = MEMO.lock().unwrap();
+    let memo = memo.get_or_insert_with(HashMap::new);
+    Some(
+        memo.entry(key)
+            .or_insert_with(|| Arc::new(CellSupport::new(points)))
+            .clone(),
+    )
 }
 
 /// Spheres covering a shape's core: along the longest axis of a cuboid, a
@@ -251,6 +293,7 @@ impl ConvexBody {
             let bb = shape.compute_local_aabb();
             let bound = bb.mins.length().max(bb.maxs.length()) + margin;
             let cover = sphere_cover(&shape);
+            let support = cell_support(&shape);
             pieces.push(Piece {
                 pose,
                 shape,
@@ -258,6 +301,7 @@ impl ConvexBody {
                 full,
                 bound,
                 cover,
+                support,
             });
         }
         // Bounding sphere: centre of the pieces' AABB union, radius to its corners.

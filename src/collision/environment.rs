@@ -125,6 +125,21 @@ impl Obstacle for Environment {
                             continue;
                         }
                     }
+                    // A link hull (a mesh link's, up to 400 vertices, each
+                    // support query a scan): parry's distance, stopped once
+                    // a separating axis puts the pair beyond both the cutoff
+                    // and the best — the same value where it does not stop
+                    // (`gjk::distance`, bit for bit), and where it does a
+                    // lower bound above them, as the boxes' faces give.
+                    if let Some((m1, m2)) = hull_pair(a, b) {
+                        let limit = cutoff.min(best) + a.margin + b.margin;
+                        let limit = limit + 1e-9 * (limit.abs() + a.bound + b.bound);
+                        match super::gjk::distance(&pa.inv_mul(&pb), m1, m2, limit) {
+                            Some(d) => best = best.min(d - a.margin - b.margin),
+                            None => best = best.min(limit - a.margin - b.margin),
+                        }
+                        continue;
+                    }
                     if let Ok(d) = query::distance(&pa, a.shape.as_ref(), &pb, b.shape.as_ref()) {
                         best = best.min(d.distance - a.margin - b.margin);
                     }
@@ -147,7 +162,13 @@ impl Obstacle for Environment {
                         continue;
                     }
                     Counters::bump(&self.counters.intersection);
-                    let hit = if a.margin + b.margin > 0.0 {
+                    let hit = if let (Some((m1, m2)), true) =
+                        (hull_pair(a, b), a.margin + b.margin > 0.0)
+                    {
+                        // Beyond the margins: clear (parry's value otherwise).
+                        super::gjk::distance(&pa.inv_mul(&pb), m1, m2, a.margin + b.margin)
+                            .is_some_and(|d| d < a.margin + b.margin)
+                    } else if a.margin + b.margin > 0.0 {
                         query::distance(&pa, a.shape.as_ref(), &pb, b.shape.as_ref())
                             .map(|r| r.distance < a.margin + b.margin)
                             .unwrap_or(false)
@@ -174,4 +195,22 @@ impl Obstacle for Environment {
     fn is_empty(&self) -> bool {
         self.bodies.is_empty()
     }
+}
+
+/// The two pieces' support maps when at least one is a hull (parry's
+/// `ConvexPolyhedron`) and neither a ball — the pairs parry's `distance`
+/// answers with its support-map GJK, as [`super::gjk::distance`] does.
+fn hull_pair<'a>(
+    a: &'a super::Piece,
+    b: &'a super::Piece,
+) -> Option<(
+    &'a dyn parry3d_f64::shape::SupportMap,
+    &'a dyn parry3d_f64::shape::SupportMap,
+)> {
+    let hull = |p: &super::Piece| p.shape.as_convex_polyhedron().is_some();
+    let ball = |p: &super::Piece| p.shape.as_ball().is_some();
+    if !(hull(a) || hull(b)) || ball(a) || ball(b) {
+        return None;
+    }
+    Some((a.core_map()?, b.core_map()?))
 }

@@ -37,12 +37,12 @@ pub struct HullWalk {
 }
 
 /// Cube-map cells per face edge for the walks' starting vertices.
-const CELLS: usize = 12;
+pub(super) const CELLS: usize = 12;
 
 /// The cube-map cell of direction `d` (any length, not zero): the face of
 /// its largest coordinate and its sign, then the other two coordinates'
 /// ratios to it in `CELLS` bins each.
-fn cell(d: Vector) -> usize {
+pub(super) fn cell(d: Vector) -> usize {
     let a = [d.x.abs(), d.y.abs(), d.z.abs()];
     let k = if a[0] >= a[1] && a[0] >= a[2] {
         0

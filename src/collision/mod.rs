@@ -20,13 +20,14 @@
 //! Files, one concern each (in the manner of parry's `query/`):
 //! [`body`] convex bodies, [`obstacle`] the obstacle trait and counters,
 //! [`target`] the object mesh and its queries, [`hull_walk`] a convex
-//! object's support map, [`gjk`] parry's GJK loop with early stops, [`environment`] convex
+//! object's support map, [`hull_support`] a link hull's, [`gjk`] parry's GJK loop with early stops, [`environment`] convex
 //! obstacles, [`patches`] flat-patch reduction, [`sweep`] the CCDTest,
 //! [`search`] the recursive search. Pose conversions live in [`crate::geom`].
 
 pub mod body;
 pub mod environment;
 mod gjk;
+pub mod hull_support;
 pub mod hull_walk;
 pub mod obstacle;
 pub mod patches;

@@ -43,7 +43,7 @@ impl Target {
         let point = Ball::new(0.0);
         let (core, less): (&dyn SupportMap, f64) = match pc.shape.as_typed_shape() {
             TypedShape::Ball(b) => (&point, b.radius),
-            _ => (pc.shape.as_support_map()?, 0.0),
+            _ => (pc.core_map()?, 0.0),
         };
         // The first support pair is taken toward each other (the core toward
         // the hull's origin, the hull toward the core): the pair nearest

@@ -331,7 +331,7 @@ impl Target {
             }
         };
         let ball = obb.is_none();
-        let core_map = if ball { None } else { shape.as_support_map() };
+        let core_map = if ball { None } else { pc.core_map() };
         let cuboid = shape.as_cuboid();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, best: f64| {
             if found.get() {
