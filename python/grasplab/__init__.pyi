@@ -103,7 +103,12 @@ class Grasp:
     def force_closure(self) -> bool: ...
     @property
     def rank(self) -> Optional[int]:
-        """Rank among the planner's grasps (1 = best ε); None for a given grasp."""
+        """Rank among the planner's grasps (1 = best ε, or the most robust with
+        physics in the loop); None for a given grasp."""
+    @property
+    def robustness(self) -> Optional[float]:
+        """Robustness score of a grasp that held in physics (``plan(...,
+        validate=True)``); None otherwise."""
     @property
     def contact_points(self) -> _F64: ...
     @property
@@ -119,9 +124,17 @@ def plan(
     seed: int = 0,
     time_budget: Optional[float] = None,
     threads: Optional[int] = None,
+    validate: bool = False,
+    protocol: Optional[Mapping[str, Any]] = None,
+    drive: str = "auto",
     **settings: Any,
 ) -> List[Grasp]:
-    """Ranked, distinct force-closure grasps (``simrun plan``)."""
+    """Ranked, distinct force-closure grasps (``simrun plan``).
+
+    ``validate=True``: physics in the loop, as ``simrun plan`` without
+    ``--no-validate`` — only the candidates that hold come back, ranked by
+    robustness (``protocol``: protocol fields; ``drive``: ``"auto"``,
+    ``"kinematic"`` or ``"actuated"``)."""
 
 def validate(
     hand: Hand,

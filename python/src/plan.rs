@@ -46,10 +46,18 @@ impl Grasp {
         self.inner.force_closure.unwrap_or(false)
     }
 
-    /// Rank among the planner's grasps (1 = best ε; None for a given grasp).
+    /// Rank among the planner's grasps (1 = best ε, or with physics in the
+    /// loop the most robust; None for a given grasp).
     #[getter]
     fn rank(&self) -> Option<usize> {
         self.inner.rank
+    }
+
+    /// The robustness score of a grasp that held in physics (`plan(...,
+    /// validate=True)`; docs/validate.md), None otherwise.
+    #[getter]
+    fn robustness(&self) -> Option<f64> {
+        self.inner.robustness
     }
 
     /// Contact points (k, 3), object frame.
@@ -115,9 +123,14 @@ impl Grasp {
 /// Plans up to `grasps` ranked, distinct force-closure grasps of `hand` on
 /// `mesh` (the planner of `simrun plan`, same results for the same seed and
 /// settings, any thread count). `settings`: further `simrun plan` settings
-/// (`attempts`, `rolls`, `standoffs`, `steps`, `improve`, …).
+/// (`attempts`, `rolls`, `standoffs`, `steps`, `improve`, …). With
+/// `validate=True`, physics in the loop as `simrun plan` without
+/// `--no-validate`: the candidates are validated in ε order (`protocol`: a
+/// dict of protocol fields, default the default protocol at the hand's
+/// length unit; `drive`: "auto", "kinematic" or "actuated") and only those
+/// that hold come back, ranked by robustness.
 #[pyfunction]
-#[pyo3(signature = (hand, mesh, *, grasps=10, seed=0, time_budget=None, threads=None, **settings))]
+#[pyo3(signature = (hand, mesh, *, grasps=10, seed=0, time_budget=None, threads=None, validate=false, protocol=None, drive="auto", **settings))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan<'py>(
     py: Python<'py>,
@@ -127,8 +140,31 @@ pub(crate) fn plan<'py>(
     seed: u64,
     time_budget: Option<f64>,
     threads: Option<usize>,
+    validate: bool,
+    protocol: Option<Bound<'py, PyDict>>,
+    drive: &str,
     settings: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Vec<Grasp>> {
+    let choice = grasplab::validate::DriveChoice::parse(drive).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "drive {drive:?}: expected auto, kinematic or actuated"
+        ))
+    })?;
+    let protocol: Option<grasplab::validate::Protocol> = match &protocol {
+        Some(d) => {
+            if !validate {
+                return Err(PyValueError::new_err(
+                    "protocol is a setting of physics in the loop: give validate=True",
+                ));
+            }
+            let p: grasplab::validate::Protocol = serde_json::from_value(from_py(d.as_any())?)
+                .map_err(|e| PyValueError::new_err(format!("protocol: {e}")))?;
+            p.check()
+                .map_err(|e| PyValueError::new_err(format!("protocol.{e}")))?;
+            Some(p)
+        }
+        None => None,
+    };
     let mut s = json!({"grasps": grasps, "seed": seed, "time_budget_s": time_budget});
     if let Some(d) = &settings {
         for (k, v) in d.iter() {
@@ -142,16 +178,20 @@ pub(crate) fn plan<'py>(
         .max(1);
     let h = &hand.inner;
     let m = &mesh.inner;
-    let report = py
-        .detach(|| {
-            grasplab::synthesis::planner::Planner::new(h, m)
-                .settings(settings.clone())
-                .run(threads)
-        })
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(report
-        .grasps
-        .into_iter()
-        .map(|inner| Grasp { inner })
-        .collect())
+    let found = py.detach(|| {
+        let report = grasplab::synthesis::planner::Planner::new(h, m)
+            .settings(settings.clone())
+            .run(threads)?;
+        if !validate {
+            return Ok(report.grasps);
+        }
+        let v = grasplab::validate::Validator::new(h, m)
+            .protocol(protocol.clone().unwrap_or_default())
+            .drive(choice.resolve(h));
+        Ok::<_, grasplab::synthesis::PlanError>(
+            grasplab::validate::select::keep_holding(&v, &report.grasps, grasps, threads).grasps,
+        )
+    });
+    let found = found.map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(found.into_iter().map(|inner| Grasp { inner }).collect())
 }

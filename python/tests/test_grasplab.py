@@ -182,6 +182,35 @@ def test_plan_equals_simrun_plan_for_a_seed(tmp_path):
         assert np.allclose(g.palm_in_object[:3, 3], x, atol=1e-12)
 
 
+def test_plan_with_physics_in_the_loop_equals_simrun_plan(tmp_path):
+    # validate=True: the candidates validated in ε order, only those that
+    # hold returned, ranked by robustness — what `simrun plan` does by default.
+    h = grasplab.Hand.load(ROOT / "hands" / "rowdy.ron")
+    m = grasplab.Mesh.load(ROOT / "objects" / "rook.stl")
+    proto = {"duration": 0.5}
+    gs = grasplab.plan(h, m, grasps=3, seed=0, attempts=16, threads=2, validate=True, protocol=proto)
+    (tmp_path / "p.ron").write_text("(duration: 0.5)")
+    out = tmp_path / "plan.json"
+    cli("plan", "--hand", "hands/rowdy.ron", "--object", "objects/rook.stl", "--grasps", 3,
+        "--attempts", 16, "--validate", tmp_path / "p.ron", "--json", out)
+    doc = json.loads(out.read_text())
+    theirs = doc["grasps"]
+    assert doc["validation"]["drive"] == "kinematic"
+    assert len(gs) == len(theirs) >= 1
+    for g, t in zip(gs, theirs):
+        d = g.to_dict()
+        for k in ("rank", "palm_in_object", "joints", "epsilon", "robustness"):
+            assert d[k] == t[k], k
+        assert 0.0 < g.robustness <= 1.0
+    assert [g.rank for g in gs] == list(range(1, len(gs) + 1))
+    # Planning alone has no scores; a protocol without validate is refused.
+    assert all(g.robustness is None for g in grasplab.plan(h, m, grasps=2, attempts=4))
+    with pytest.raises(ValueError, match="validate=True"):
+        grasplab.plan(h, m, grasps=2, attempts=4, protocol=proto)
+    with pytest.raises(ValueError, match="drive"):
+        grasplab.plan(h, m, grasps=2, attempts=4, validate=True, drive="telepathic")
+
+
 def test_validate_equals_simrun_validate(tmp_path):
     h = grasplab.Hand.load(ROOT / "hands" / "rowdy.ron")
     m = grasplab.Mesh.load(ROOT / "objects" / "rook.stl")
