@@ -47,6 +47,21 @@ fn plan(args: &[&str], out: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
 }
 
+/// `simrun plan ARGS --json DIR/NAME` with physics in the loop unless the
+/// arguments say otherwise: the report (exit 0 asserted), stdout, stderr and
+/// the file.
+fn plan_physics(dir: &Path, name: &str, args: &[&str]) -> (Value, String, String, PathBuf) {
+    let out = dir.join(name);
+    let o = out.to_str().unwrap().to_string();
+    let mut a = vec!["plan"];
+    a.extend_from_slice(args);
+    a.extend_from_slice(&["--json", &o]);
+    let (code, stdout, err) = simrun(&a);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    (v, stdout, err, out)
+}
+
 /// The report without wall times and the thread count.
 fn timeless(v: &Value) -> Value {
     match v {
@@ -1025,9 +1040,7 @@ fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
     // robustness first.
     let d = tmp("physics");
     let run = |threads: &str, extra: &[&str], name: &str| {
-        let out = d.join(name);
         let mut a = vec![
-            "plan",
             "--hand",
             "hands/three_finger.ron",
             "--object",
@@ -1038,14 +1051,9 @@ fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
             "3",
             "--threads",
             threads,
-            "--json",
-            out.to_str().unwrap(),
         ];
         a.extend_from_slice(extra);
-        let (code, stdout, err) = simrun(&a);
-        assert_eq!(code, 0, "{stdout}\n{err}");
-        let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-        (v, stdout, err, out)
+        plan_physics(&d, name, &a)
     };
     let (r, stdout, err, file) = run("2", &[], "p.json");
     assert!(stdout.contains("physics (kinematic drive)"), "{stdout}");
@@ -1127,9 +1135,7 @@ fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate()
     // turns out of them), its servos, which follow the object, 15 of 20.
     let d = tmp("auto-drive");
     let run = |extra: &[&str], name: &str| {
-        let out = d.join(name);
         let mut a = vec![
-            "plan",
             "--hand",
             "hands/robot16/robot16.urdf",
             "--object",
@@ -1144,16 +1150,11 @@ fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate()
             "8",
             "--threads",
             "2",
-            "--json",
-            out.to_str().unwrap(),
         ];
         a.extend_from_slice(extra);
-        let (code, stdout, err) = simrun(&a);
-        let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-        (code, v, stdout, err, out)
+        plan_physics(&d, name, &a)
     };
-    let (code, auto, stdout, err, file) = run(&[], "auto.json");
-    assert_eq!(code, 0, "{stdout}\n{err}");
+    let (auto, stdout, err, file) = run(&[], "auto.json");
     assert!(stdout.contains("physics (actuated drive)"), "{stdout}");
     assert!(err.contains("the actuated drive, the hand's own"), "{err}");
     let c = &auto["validation"];
@@ -1163,7 +1164,7 @@ fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate()
     );
     let held = auto["grasps"].as_array().unwrap().len();
     assert!(held >= 5, "{held} holding grasps: {c}");
-    let (_, kin, _, _, _) = run(&["--drive", "kinematic"], "kinematic.json");
+    let (kin, _, _, _) = run(&["--drive", "kinematic"], "kinematic.json");
     assert_eq!(kin["validation"]["drive_choice"], "kinematic");
     let rigid = kin["grasps"].as_array().unwrap().len();
     assert!(
