@@ -1134,14 +1134,17 @@ fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate()
     // 10 cm rook — rigid kinematic fingers held 1 of 31 candidates (the rook
     // turns out of them), its servos, which follow the object, 15 of 20.
     let d = tmp("auto-drive");
+    let model = [
+        "--hand",
+        "hands/robot16/robot16.urdf",
+        "--object",
+        "objects/rook.stl",
+        "--scale",
+        "0.01",
+    ];
     let run = |extra: &[&str], name: &str| {
-        let mut a = vec![
-            "--hand",
-            "hands/robot16/robot16.urdf",
-            "--object",
-            "objects/rook.stl",
-            "--scale",
-            "0.01",
+        let mut a = model.to_vec();
+        a.extend_from_slice(&[
             "--steps",
             "4",
             "--attempts",
@@ -1150,7 +1153,7 @@ fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate()
             "8",
             "--threads",
             "2",
-        ];
+        ]);
         a.extend_from_slice(extra);
         plan_physics(&d, name, &a)
     };
@@ -1174,19 +1177,15 @@ fn a_robot_hand_is_validated_on_its_servos_by_default_and_its_plans_revalidate()
     // `simrun validate` on the plan file, both with their defaults: every
     // returned grasp holds again.
     let vout = d.join("v.json");
-    let (code, _, verr) = simrun(&[
-        "validate",
-        "--hand",
-        "hands/robot16/robot16.urdf",
-        "--object",
-        "objects/rook.stl",
-        "--scale",
-        "0.01",
+    let mut a = vec!["validate"];
+    a.extend_from_slice(&model);
+    a.extend_from_slice(&[
         "--grasps",
         file.to_str().unwrap(),
         "--json",
         vout.to_str().unwrap(),
     ]);
+    let (code, _, verr) = simrun(&a);
     assert_eq!(code, 0, "{verr}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&vout).unwrap()).unwrap();
     assert_eq!(
