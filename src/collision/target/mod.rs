@@ -357,21 +357,27 @@ impl Target {
         let rough = mode == Query::Rough && !ball;
         let leaf_cost = |id: u32, best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
-            // The cover's distance to the triangle and the box's bounds first
-            // (a point query per sphere, far cheaper than GJK on a curved core).
+            // The box's separating-axis bound and the cover's distance to the
+            // triangle first (far cheaper than GJK on a curved core): the
+            // box's first, which alone prunes most triangles (the cover's
+            // spheres contain the box), then a point query per sphere. The
+            // gap is the larger of the two either way, so the order changes
+            // no answer, only the work.
             let mut gap = f64::NEG_INFINITY;
-            if let Some(cover) = &cover {
-                use parry3d_f64::query::PointQuery;
-                gap = f64::MAX;
-                for (c, r) in cover {
-                    let q = tri.project_local_point(*c, false).point;
-                    gap = gap.min((q - *c).length() - r);
+            if let Some(o) = &obb {
+                gap = o.triangle_gap(&tri, self.normals[id as usize], best);
+                if gap >= best {
+                    return None;
                 }
             }
-            if let Some(o) = &obb {
-                if gap < best {
-                    gap = gap.max(o.triangle_gap(&tri, self.normals[id as usize], best));
+            if let Some(cover) = &cover {
+                use parry3d_f64::query::PointQuery;
+                let mut c_gap = f64::MAX;
+                for (c, r) in cover {
+                    let q = tri.project_local_point(*c, false).point;
+                    c_gap = c_gap.min((q - *c).length() - r);
                 }
+                gap = gap.max(c_gap);
             }
             if gap >= best {
                 return None;
