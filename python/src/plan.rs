@@ -145,26 +145,13 @@ pub(crate) fn plan<'py>(
     drive: &str,
     settings: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Vec<Grasp>> {
-    let choice = grasplab::validate::DriveChoice::parse(drive).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "drive {drive:?}: expected auto, kinematic or actuated"
-        ))
-    })?;
-    let protocol: Option<grasplab::validate::Protocol> = match &protocol {
-        Some(d) => {
-            if !validate {
-                return Err(PyValueError::new_err(
-                    "protocol is a setting of physics in the loop: give validate=True",
-                ));
-            }
-            let p: grasplab::validate::Protocol = serde_json::from_value(from_py(d.as_any())?)
-                .map_err(|e| PyValueError::new_err(format!("protocol: {e}")))?;
-            p.check()
-                .map_err(|e| PyValueError::new_err(format!("protocol.{e}")))?;
-            Some(p)
-        }
-        None => None,
-    };
+    let choice = crate::validate::drive_of(drive)?;
+    if protocol.is_some() && !validate {
+        return Err(PyValueError::new_err(
+            "protocol is a setting of physics in the loop: give validate=True",
+        ));
+    }
+    let protocol = crate::validate::protocol_of(protocol.as_ref())?;
     let mut s = json!({"grasps": grasps, "seed": seed, "time_budget_s": time_budget});
     if let Some(d) = &settings {
         for (k, v) in d.iter() {

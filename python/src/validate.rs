@@ -26,20 +26,9 @@ pub(crate) fn validate<'py>(
     drive: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use grasplab::validate::{validate_all, DriveChoice, Protocol, Summary, Validator};
-    let choice = DriveChoice::parse(drive).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "drive {drive:?}: expected auto, kinematic or actuated"
-        ))
-    })?;
-    let protocol: Protocol = match &protocol {
-        Some(d) => serde_json::from_value(from_py(d.as_any())?)
-            .map_err(|e| PyValueError::new_err(format!("protocol: {e}")))?,
-        None => Protocol::default(),
-    };
-    protocol
-        .check()
-        .map_err(|e| PyValueError::new_err(format!("protocol.{e}")))?;
+    use grasplab::validate::{validate_all, Summary, Validator};
+    let choice = drive_of(drive)?;
+    let protocol = protocol_of(protocol.as_ref())?.unwrap_or_default();
     let mut input = Vec::new();
     for (i, g) in grasps.try_iter()?.enumerate() {
         input.push(Grasp::extract(&g?, &format!("grasps[{i}]"))?);
@@ -69,4 +58,25 @@ pub(crate) fn validate<'py>(
         "epsilon_auc": sum.epsilon_auc,
     });
     to_py(py, &v)
+}
+
+/// A `drive` argument: "auto", "kinematic" or "actuated".
+pub(crate) fn drive_of(drive: &str) -> PyResult<grasplab::validate::DriveChoice> {
+    grasplab::validate::DriveChoice::parse(drive).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "drive {drive:?}: expected auto, kinematic or actuated"
+        ))
+    })
+}
+
+/// A `protocol` argument (a dict of protocol fields), read and checked.
+pub(crate) fn protocol_of(
+    d: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Option<grasplab::validate::Protocol>> {
+    let Some(d) = d else { return Ok(None) };
+    let p: grasplab::validate::Protocol = serde_json::from_value(from_py(d.as_any())?)
+        .map_err(|e| PyValueError::new_err(format!("protocol: {e}")))?;
+    p.check()
+        .map_err(|e| PyValueError::new_err(format!("protocol.{e}")))?;
+    Ok(Some(p))
 }

@@ -48,28 +48,48 @@ impl Piece {
     }
 }
 
-/// The cell support of a hull core, one per distinct hull (by its points'
-/// bits) for the process: the planner builds its bodies for every attempt,
-/// and a hull's cells, built as they are queried, serve them all.
+/// A process-wide cache of what is derived from a hull, keyed by its points'
+/// bits (the planner builds its bodies for every attempt).
+type PointMemo<T> = std::sync::Mutex<Option<HashMap<Vec<u64>, T>>>;
+
+/// `memo`'s value for the hull of `points`, made by `make` (outside the lock)
+/// the first time.
+fn memoized<T: Clone>(
+    memo: &PointMemo<T>,
+    points: impl Iterator<Item = [f64; 3]>,
+    make: impl FnOnce() -> T,
+) -> T {
+    let key: Vec<u64> = points.flat_map(|p| p.map(f64::to_bits)).collect();
+    if let Some(hit) = memo
+        .lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .get(&key)
+    {
+        return hit.clone();
+    }
+    let out = make();
+    memo.lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .insert(key, out.clone());
+    out
+}
+
+/// The cell support of a hull core, one per distinct hull for the process:
+/// a hull's cells, built as they are queried, serve every body built from it.
 fn cell_support(shape: &SharedShape) -> Option<Arc<CellSupport>> {
     let hull = shape.as_convex_polyhedron()?;
     let points = hull.points();
     if points.len() < CELL_SUPPORT_FROM {
         return None;
     }
-    type Memo = HashMap<Vec<u64>, Arc<CellSupport>>;
-    static MEMO: std::sync::Mutex<Option<Memo>> = std::sync::Mutex::new(None);
-    let key: Vec<u64> = points
-        .iter()
-        .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
-        .collect();
-    let mut memo = MEMO.lock().unwrap();
-    let memo = memo.get_or_insert_with(HashMap::new);
-    Some(
-        memo.entry(key)
-            .or_insert_with(|| Arc::new(CellSupport::new(points)))
-            .clone(),
-    )
+    static MEMO: PointMemo<Arc<CellSupport>> = std::sync::Mutex::new(None);
+    Some(memoized(
+        &MEMO,
+        points.iter().map(|p| [p.x, p.y, p.z]),
+        || Arc::new(CellSupport::new(points)),
+    ))
 }
 
 /// Spheres covering a shape's core: along the longest axis of a cuboid, a
@@ -134,9 +154,6 @@ fn sphere_cover(shape: &SharedShape) -> Vec<([f64; 3], f64)> {
     }
 }
 
-/// Simplified hulls by their points' bits.
-type HullMemo = HashMap<Vec<u64>, (Vec<[f64; 3]>, f64)>;
-
 /// Hulls with more vertices than this are simplified for the planner.
 pub const HULL_SIMPLIFY_ABOVE: usize = 400;
 
@@ -165,41 +182,25 @@ pub fn planner_hull(points: &[[f64; 3]]) -> (Vec<[f64; 3]>, f64) {
     }
     // Computed once per distinct hull (the planner builds its bodies for
     // every attempt; a 627-vertex hull takes ≈ 60 ms to simplify).
-    static MEMO: std::sync::Mutex<Option<HullMemo>> = std::sync::Mutex::new(None);
-    let key: Vec<u64> = points.iter().flat_map(|p| p.map(f64::to_bits)).collect();
-    if let Some(hit) = MEMO
-        .lock()
-        .unwrap()
-        .get_or_insert_with(HashMap::new)
-        .get(&key)
-    {
-        return hit.clone();
-    }
-    let (lo, hi) = points.iter().fold(
-        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-        |(lo, hi), p| {
-            (
-                [0, 1, 2].map(|k| lo[k].min(p[k])),
-                [0, 1, 2].map(|k| hi[k].max(p[k])),
-            )
-        },
-    );
-    let size = crate::geom::norm(crate::geom::sub(hi, lo));
-    // Worth its margin only when it halves the vertex count (queries on a
-    // dilated piece take distance tests where a plain one takes
-    // intersection tests: the gymnasium Shadow's four 226-vertex hulls,
-    // simplified to 147, planned 8 % slower), so the search gives up there.
-    let out = crate::model::shape::simplified_hull_within(
-        points,
-        HULL_TOLERANCE * size,
-        points.len() / 2,
-    )
-    .unwrap_or_else(|| (points.to_vec(), 0.0));
-    MEMO.lock()
-        .unwrap()
-        .get_or_insert_with(HashMap::new)
-        .insert(key, out.clone());
-    out
+    static MEMO: PointMemo<(Vec<[f64; 3]>, f64)> = std::sync::Mutex::new(None);
+    memoized(&MEMO, points.iter().copied(), || {
+        let (lo, hi) = points.iter().fold(
+            ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(lo, hi), p| {
+                (
+                    [0, 1, 2].map(|k| lo[k].min(p[k])),
+                    [0, 1, 2].map(|k| hi[k].max(p[k])),
+                )
+            },
+        );
+        let size = crate::geom::norm(crate::geom::sub(hi, lo));
+        // Worth its margin only when it halves the vertex count (queries on a
+        // dilated piece take distance tests where a plain one takes
+        // intersection tests: the gymnasium Shadow's four 226-vertex hulls,
+        // simplified to 147, planned 8 % slower), so the search gives up there.
+        crate::model::shape::simplified_hull_within(points, HULL_TOLERANCE * size, points.len() / 2)
+            .unwrap_or_else(|| (points.to_vec(), 0.0))
+    })
 }
 
 /// A link's convex collision pieces in the link frame, with a bounding sphere.

@@ -106,6 +106,10 @@ impl Obstacle for Environment {
                         continue;
                     }
                     Counters::bump(&self.counters.distance);
+                    // What a pair's cores must exceed to be left at a lower
+                    // bound (beyond both the cutoff and the best).
+                    let limit = cutoff.min(best) + a.margin + b.margin;
+                    let limit = limit + 1e-9 * (limit.abs() + a.bound + b.bound);
                     // Two boxes: the boxes' face axes first (the first tests of
                     // parry's box–box distance); a separation beyond both the
                     // cutoff and the best is this pair's value (a lower bound
@@ -113,8 +117,6 @@ impl Obstacle for Environment {
                     // verdict), without the nine edge axes and closest points.
                     if let (Some(c1), Some(c2)) = (a.shape.as_cuboid(), b.shape.as_cuboid()) {
                         use parry3d_f64::query::sat::cuboid_cuboid_find_local_separating_normal_oneway as faces;
-                        let limit = cutoff.min(best) + a.margin + b.margin;
-                        let limit = limit + 1e-9 * (limit.abs() + a.bound + b.bound);
                         let pos12 = pa.inv_mul(&pb);
                         let mut sep = faces(c1, c2, &pos12).0;
                         if sep <= limit {
@@ -132,8 +134,6 @@ impl Obstacle for Environment {
                     // (`gjk::distance`, bit for bit), and where it does a
                     // lower bound above them, as the boxes' faces give.
                     if let Some((m1, m2)) = hull_pair(a, b) {
-                        let limit = cutoff.min(best) + a.margin + b.margin;
-                        let limit = limit + 1e-9 * (limit.abs() + a.bound + b.bound);
                         match super::gjk::distance(&pa.inv_mul(&pb), m1, m2, limit) {
                             Some(d) => best = best.min(d - a.margin - b.margin),
                             None => best = best.min(limit - a.margin - b.margin),

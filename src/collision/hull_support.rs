@@ -92,16 +92,6 @@ impl CellSupport {
         }
     }
 
-    /// Number of vertices.
-    pub fn len(&self) -> usize {
-        self.points.len()
-    }
-
-    /// Whether the hull has no vertices.
-    pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
-    }
-
     /// The candidates of cell `c`, ascending.
     fn candidates(&self, c: usize) -> &[u32] {
         self.cells[c].get_or_init(|| self.build(c))
