@@ -327,6 +327,27 @@ fn bad_grasps_are_per_grasp_errors_and_bad_files_exit_2() {
         assert!(err.contains("bad.jsonl") && err.contains(needle), "{err}");
         assert!(!out.exists());
     }
+    // An unknown drive: exit 2 naming the choices, nothing written.
+    let f = write(&d, "ok.jsonl", "");
+    let (code, _, err) = simrun(&[
+        "validate",
+        "--hand",
+        &h,
+        "--object",
+        b,
+        "--grasps",
+        &f,
+        "--drive",
+        "telepathic",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("\"telepathic\"") && err.contains("auto, kinematic or actuated"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }
 
 #[test]
