@@ -327,6 +327,32 @@ fn bad_grasps_are_per_grasp_errors_and_bad_files_exit_2() {
         assert!(err.contains("bad.jsonl") && err.contains(needle), "{err}");
         assert!(!out.exists());
     }
+    // An unknown recycling phase: exit 2 naming the protocol file, the
+    // field's line and the phases, nothing written.
+    let bad = write(
+        &d,
+        "bad_recycle.ron",
+        "(\n  length_unit: 100.0,\n  recycle_from: sometimes,\n)",
+    );
+    let (code, _, err) = simrun(&[
+        "validate",
+        "--hand",
+        &h,
+        "--object",
+        b,
+        "--grasps",
+        &grasps,
+        "--protocol",
+        &bad,
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad_recycle.ron") && err.contains("3") && err.contains("closing"),
+        "{err}"
+    );
+    assert!(!out.exists());
     // An unknown drive: exit 2 naming the choices, nothing written.
     let f = write(&d, "ok.jsonl", "");
     let (code, _, err) = simrun(&[
@@ -685,11 +711,17 @@ fn early_decisions_keep_the_controls_verdicts() {
         "rest.ron",
         "(length_unit: 100.0, mu: 0.5, rest_window: 0.1)",
     );
-    // Every pair recomputed every step (no contact recycling in the pushes).
+    // Every pair recomputed every step (no contact recycling at all).
     let fresh = write(
         &d,
         "fresh.ron",
         "(length_unit: 100.0, mu: 0.5, recycle_distance: 0.0)",
+    );
+    // Recycling in the pushes only (the closing recomputes every pair).
+    let pushes = write(
+        &d,
+        "pushes.ron",
+        "(length_unit: 100.0, mu: 0.5, recycle_from: pushes)",
     );
     let grasps = write(&d, "g.jsonl", &pinch_grasp(0.0));
     for (tip, name) in [(SPHERE_TIP, "points"), (PAD_TIP, "pads")] {
@@ -741,21 +773,27 @@ fn early_decisions_keep_the_controls_verdicts() {
                 );
             }
         }
-        // Contact recycling (on by default, 0.1 mm) keeps every direction's
-        // verdict, and held objects move as much as with fresh contacts
+        // Contact recycling (on by default from the closing's first step,
+        // 0.1 mm) keeps every direction's verdict, and held objects move as
+        // much as with fresh contacts or with recycling in the pushes only
         // (within 0.1 mm).
         let n = run(&fresh, &[], &format!("{name}-fresh.json"));
-        let tn = n["grasps"][0]["tests"].as_array().unwrap();
+        let u = run(&pushes, &[], &format!("{name}-pushes.json"));
         assert_eq!(n["protocol"]["recycle_distance"], 0.0);
         assert_eq!(f["protocol"]["recycle_distance"], 0.0001);
-        for (a, c) in tf.iter().zip(tn) {
-            assert_eq!(a["success"], c["success"], "{name} (fresh): {a} vs {c}");
-            if a["success"] == true {
-                let (ta, tc) = (
-                    a["translation"].as_f64().unwrap(),
-                    c["translation"].as_f64().unwrap(),
-                );
-                assert!((ta - tc).abs() < 1e-4, "{name}: {ta} vs {tc} m");
+        assert_eq!(f["protocol"]["recycle_from"], "closing");
+        assert_eq!(u["protocol"]["recycle_from"], "pushes");
+        for (other, what) in [(&n, "fresh"), (&u, "pushes")] {
+            let tn = other["grasps"][0]["tests"].as_array().unwrap();
+            for (a, c) in tf.iter().zip(tn) {
+                assert_eq!(a["success"], c["success"], "{name} ({what}): {a} vs {c}");
+                if a["success"] == true {
+                    let (ta, tc) = (
+                        a["translation"].as_f64().unwrap(),
+                        c["translation"].as_f64().unwrap(),
+                    );
+                    assert!((ta - tc).abs() < 1e-4, "{name} ({what}): {ta} vs {tc} m");
+                }
             }
         }
         // Opt-in rest decisions: held directions stop at rest, no sooner than

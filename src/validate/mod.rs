@@ -58,7 +58,7 @@ pub use input::{joint_vectors, parse_grasps, read_grasps, Refusal};
 pub use outcome::{
     auc, DirectionTest, GraspOutcome, NoiseTrials, PhaseTimes, Snapshot, Summary, DIRECTIONS,
 };
-pub use protocol::Protocol;
+pub use protocol::{Protocol, RecycleFrom};
 
 use crate::collision::search::finger_contacts;
 use crate::collision::{ConvexBody, Target};

@@ -5,6 +5,19 @@ use crate::error::FieldError;
 use crate::physics::hand::Actuators;
 use serde::{Deserialize, Serialize};
 
+/// The phase of a test from which contact recycling is on
+/// ([`Protocol::recycle_from`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecycleFrom {
+    /// From the closing's first step.
+    Closing,
+    /// From the settling (the hand holding the closed targets).
+    Settle,
+    /// During the pushes only.
+    Pushes,
+}
+
 /// The disturbance-test protocol (RON; lengths in metres, converted by
 /// `length_unit`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -117,12 +130,17 @@ pub struct Protocol {
     /// triangle box as its 8-vertex hull let actuated pads press 18 % over
     /// their effort limit, and a point pinch hold a push it fails as a mesh).
     pub proxy_min_triangles: usize,
-    /// During the pushes (the hand holds still), a hand–object contact pair
-    /// keeps its contact points while the two bodies have moved less than
-    /// this relative to each other since the pair was last computed
-    /// (rapier's contact recycling; the points' depths follow the motion),
-    /// m. 0: every pair is recomputed every step. Closing always recomputes.
+    /// A hand–object contact pair keeps its contact points while the two
+    /// bodies have moved less than this relative to each other since the
+    /// pair was last computed (rapier's contact recycling; the points'
+    /// depths follow the motion), m, from the phase `recycle_from` on. 0:
+    /// every pair is recomputed every step.
     pub recycle_distance: f64,
+    /// The phase from which contacts are recycled: `closing` (the default:
+    /// a moving finger's pairs are recomputed anyway once it has moved
+    /// `recycle_distance`, so recycling acts where the smoothstep slows
+    /// and while the hand settles), `settle` or `pushes` (before session 27).
+    pub recycle_from: RecycleFrom,
     /// Robustness under noise: each grasp is also run this many times with
     /// the object's pose perturbed (0: off) — turned by `noise_rotation_deg`
     /// about a random axis through its bounding-box centre and moved by
@@ -176,6 +194,7 @@ impl Default for Protocol {
             proxy_squeeze_fraction: 1.0,
             proxy_min_triangles: 256,
             recycle_distance: 0.0001,
+            recycle_from: RecycleFrom::Closing,
             noise_trials: 0,
             noise_translation: 0.005,
             noise_rotation_deg: 5.0,

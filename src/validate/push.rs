@@ -4,7 +4,7 @@
 //! motion relative to the palm.
 
 use super::outcome::{DirectionTest, Snapshot};
-use super::{Drive, Refusal, Validator};
+use super::{Drive, RecycleFrom, Refusal, Validator};
 use crate::model::hand::HandState;
 use crate::model::kinematics::{inverse, mul, rotation_angle, JointKind, Mat4, IDENTITY};
 use crate::physics::hand::{Servo, SimHand};
@@ -209,7 +209,17 @@ impl Validator<'_> {
             closed,
             object: obj,
         };
+        // Contact recycling from the protocol's phase on (the pushes turn
+        // it on in their forks when it starts there).
+        let recycle_at = match self.protocol.recycle_from {
+            RecycleFrom::Closing => Some(0),
+            RecycleFrom::Settle => Some(n.close),
+            RecycleFrom::Pushes => None,
+        };
         for k in 0..n.close + n.settle {
+            if Some(k) == recycle_at {
+                w.set_contact_recycling(self.protocol.recycle_distance * self.protocol.unit());
+            }
             if let Err(e) = self.step(&mut w, &mut sh, &path, k, &mut kept) {
                 let mut t = stopped(t, e);
                 kept.into_test(&mut t);
