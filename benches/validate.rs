@@ -15,7 +15,7 @@ use grasplab::mechanics::{ConeSpec, ContactModel};
 use grasplab::model::hand::Hand;
 use grasplab::model::TriMesh;
 use grasplab::synthesis::planner::{PlanSettings, Planner};
-use grasplab::validate::{validate_all, Drive, Protocol, Summary, Validator};
+use grasplab::validate::{validate_all, Drive, Protocol, RecycleFrom, Summary, Validator};
 use std::path::Path;
 use std::time::Instant;
 
@@ -59,8 +59,8 @@ fn main() {
             Some(4),
         ));
     }
-    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core | directions default ≠ full | grasps default ≠ exact full (first 5) | with rest decisions: grasps/s per core | directions ≠ full |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| hand | object | drive | grasps validated | success rate | ε AUC | timed grasps | 1 thread | 2 threads | speed-up | grasps/s per core | directions default ≠ full | grasps default ≠ exact full (first 5) | with rest decisions: grasps/s per core | directions ≠ full | recycling in the pushes only (before): grasps/s per core (default's speed-up) | grasps ≠ default |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let spec = ConeSpec {
         model: ContactModel::Pf,
         edges: 8,
@@ -182,8 +182,24 @@ fn main() {
                 timed
             };
             let few = &grasps[..timed.min(grasps.len())];
-            let (mut t1, mut t2) = (Vec::new(), Vec::new());
+            // The baseline of the same process: contact recycling in the
+            // pushes only (before session 27; the default recycles from the
+            // closing on).
+            let pushes_only = v.clone().protocol(Protocol {
+                recycle_from: RecycleFrom::Pushes,
+                ..v.protocol.clone()
+            });
+            let (mut t1, mut t2, mut tp) = (Vec::new(), Vec::new(), Vec::new());
+            let mut pushes_differ = 0;
             for _ in 0..reps {
+                let t0 = Instant::now();
+                let u = validate_all(&pushes_only, few, 1);
+                tp.push(t0.elapsed().as_secs_f64());
+                pushes_differ = u
+                    .iter()
+                    .zip(&out)
+                    .filter(|(a, b)| a.success != b.success)
+                    .count();
                 let t0 = Instant::now();
                 let a = validate_all(&v, few, 1);
                 t1.push(t0.elapsed().as_secs_f64());
@@ -196,7 +212,7 @@ fn main() {
             let sum = Summary::of(&out);
             let (m1, m2) = (median(t1), median(t2));
             println!(
-            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} | {differ} of {} | {exact_differ} of {} | {:.2} | {rest_differ} of {} |",
+            "| {} | {} | {drive:?} | {} ({} refused) | {:.0} % | {} | {} | {:.2} s | {:.2} s | {:.2}× | {:.2} | {differ} of {} | {exact_differ} of {} | {:.2} | {rest_differ} of {} | {:.2} ({:.2}×) | {pushes_differ} of {} |",
             hand.name,
             Path::new(o).file_stem().unwrap().to_string_lossy(),
             out.len(),
@@ -213,7 +229,10 @@ fn main() {
             6 * out.len(),
             ex.len(),
             rest_n as f64 / median(tr).max(1e-9),
-            6 * out.len()
+            6 * out.len(),
+            few.len() as f64 / median(tp.clone()),
+            median(tp) / m1,
+            few.len()
         );
         }
     }
