@@ -233,17 +233,19 @@ mod tests {
 /// An optional number written as a plain number in RON (`length_unit: 100.0`,
 /// not `Some(100.0)`); for `#[serde(default, with = "crate::util::plain_some")]`.
 pub(crate) mod plain_some {
-    use serde::{Deserialize, Deserializer, Serializer};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-    /// A present number is `Some`.
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-        f64::deserialize(d).map(Some)
+    /// A present value is `Some`.
+    pub fn deserialize<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+        d: D,
+    ) -> Result<Option<T>, D::Error> {
+        T::deserialize(d).map(Some)
     }
 
     /// `Some(v)` is written as `v`, `None` as none.
-    pub fn serialize<S: Serializer>(u: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer, T: Serialize>(u: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
         match u {
-            Some(v) => s.serialize_f64(*v),
+            Some(v) => v.serialize(s),
             None => s.serialize_none(),
         }
     }

@@ -1109,6 +1109,22 @@ fn physics_in_the_loop_returns_only_grasps_that_hold_ranked_by_robustness() {
     // The same result on one thread.
     let (one, _, _, _) = run("1", &[], "p1.json");
     assert_eq!(timeless(&one), timeless(&r));
+    // Only verdicts are kept: each candidate stops at its first failed
+    // direction unless the protocol asks for every direction — the same plan.
+    assert_eq!(c["protocol"]["stop_at_failure"], true, "{c}");
+    let every = write(
+        &d,
+        "every.ron",
+        "(length_unit: 100.0, stop_at_failure: false)",
+    );
+    let (all, _, _, _) = run("2", &["--validate", &every], "every.json");
+    assert_eq!(all["validation"]["protocol"]["stop_at_failure"], false);
+    let unprotocolled = |v: &Value| {
+        let mut v = timeless(v);
+        v["validation"]["protocol"]["stop_at_failure"] = Value::Null;
+        v
+    };
+    assert_eq!(unprotocolled(&all), unprotocolled(&r));
     // Planning alone: no validation, ε order, no scores.
     let (alone, stdout, _, _) = run("2", &["--no-validate"], "alone.json");
     assert!(!stdout.contains("physics"), "{stdout}");

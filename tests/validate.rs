@@ -717,6 +717,12 @@ fn early_decisions_keep_the_controls_verdicts() {
         "fresh.ron",
         "(length_unit: 100.0, mu: 0.5, recycle_distance: 0.0)",
     );
+    // A grasp stopped at its first failed direction.
+    let stop = write(
+        &d,
+        "stop.ron",
+        "(length_unit: 100.0, mu: 0.5, stop_at_failure: true)",
+    );
     // Recycling in the pushes only (the closing recomputes every pair).
     let pushes = write(
         &d,
@@ -795,6 +801,30 @@ fn early_decisions_keep_the_controls_verdicts() {
                     assert!((ta - tc).abs() < 1e-4, "{name} ({what}): {ta} vs {tc} m");
                 }
             }
+        }
+        // Stopping at the first failed direction: the same verdict, the same
+        // tests up to and including that direction, the rest skipped (not
+        // run, not a success); left out, every direction runs.
+        assert_eq!(f["protocol"]["stop_at_failure"], Value::Null);
+        assert!(tf.iter().all(|t| t.get("skipped").is_none()), "{name}");
+        let st = run(&stop, &[], &format!("{name}-stop.json"));
+        assert_eq!(st["protocol"]["stop_at_failure"], true);
+        assert_eq!(st["grasps"][0]["success"], f["grasps"][0]["success"]);
+        let ts = st["grasps"][0]["tests"].as_array().unwrap();
+        assert_eq!(ts.len(), 6);
+        let first_fail = tf.iter().position(|t| t["success"] == false);
+        for (k, (a, c)) in tf.iter().zip(ts).enumerate() {
+            if first_fail.is_some_and(|i| k > i) {
+                assert_eq!(c["skipped"], true, "{name}: {c}");
+                assert_eq!(c["success"], false, "{name}: {c}");
+                assert_eq!(c["direction"], a["direction"]);
+            } else {
+                assert_eq!(a, c, "{name}: direction {k}");
+            }
+        }
+        if name == "points" {
+            // The point pinch fails a direction before the last: some skipped.
+            assert!(first_fail.is_some_and(|i| i < 5), "{tf:?}");
         }
         // Opt-in rest decisions: held directions stop at rest, no sooner than
         // `rest_after`, with the same verdicts here (the slow +y turn of the

@@ -184,7 +184,8 @@ impl Validator<'_> {
     /// `error` and no tests; the others the six directions.
     pub fn validate(&self, index: usize, g: &Grasp) -> GraspOutcome {
         let mut out = GraspOutcome::begin(index, g.epsilon);
-        if let Err(e) = self.run_tests(g, &mut out) {
+        let stop = self.protocol.stop_at_failure == Some(true);
+        if let Err(e) = self.run_tests(g, &mut out, stop) {
             out.error = Some(e.to_string());
             return out;
         }
@@ -197,7 +198,9 @@ impl Validator<'_> {
                     // The nominal outcome's ε is kept (not recomputed).
                     let mut o = out.clone();
                     o.tests.clear();
-                    self.run_tests(&moved, &mut o).is_ok() && o.success
+                    // Only whether it held counts: a repetition stops at
+                    // its first failed direction.
+                    self.run_tests(&moved, &mut o, true).is_ok() && o.success
                 })
                 .count();
             out.noise = Some(NoiseTrials {
@@ -269,7 +272,13 @@ impl Validator<'_> {
         Ok(Prepared { palm, pre, closed })
     }
 
-    fn run_tests(&self, g: &Grasp, out: &mut GraspOutcome) -> Result<(), Refusal> {
+    /// `stop_at_failure`: the directions after a failed one are skipped.
+    fn run_tests(
+        &self,
+        g: &Grasp,
+        out: &mut GraspOutcome,
+        stop_at_failure: bool,
+    ) -> Result<(), Refusal> {
         let Prepared { palm, pre, closed } = self.prepare(g, out)?;
         let t0 = std::time::Instant::now();
         let c = self.close(&palm, &pre, &closed);
@@ -279,8 +288,16 @@ impl Validator<'_> {
                 // The grip as the push begins (the same in every direction).
                 out.contacts = c.sh.grip(&c.w, c.obj);
                 let t0 = std::time::Instant::now();
+                // Pictures and states files show every direction.
+                let stop = stop_at_failure && self.frames_per_test == 0 && self.states_every == 0;
                 for d in DIRECTIONS {
-                    out.tests.push(self.push(&c, &palm, &pre, &closed, d));
+                    if stop && out.tests.iter().any(|t| !t.success) {
+                        let mut t = DirectionTest::begin(d);
+                        t.skipped = true;
+                        out.tests.push(t);
+                    } else {
+                        out.tests.push(self.push(&c, &palm, &pre, &closed, d));
+                    }
                 }
                 out.time.push = t0.elapsed().as_secs_f64();
             }

@@ -22,6 +22,10 @@ pub struct DirectionTest {
     /// seconds into the push. `translation`/`rotation_deg` are then the
     /// motion up to that moment (at least one of them over its limit).
     pub decided_at: Option<f64>,
+    /// Not run: an earlier direction of the grasp failed and the protocol
+    /// stops there ([`Protocol::stop_at_failure`](super::Protocol::stop_at_failure)).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub skipped: bool,
     /// Snapshots for pictures ([`Validator::frames_per_test`]; not written).
     #[serde(skip)]
     pub frames: Vec<Snapshot>,
@@ -42,6 +46,7 @@ impl DirectionTest {
             rotation_deg: 0.0,
             stopped: None,
             decided_at: None,
+            skipped: false,
             frames: Vec::new(),
             states: Vec::new(),
         }

@@ -136,6 +136,16 @@ pub struct Protocol {
     /// depths follow the motion), m, from the phase `recycle_from` on. 0:
     /// every pair is recomputed every step.
     pub recycle_distance: f64,
+    /// A grasp stops at its first failed direction: the directions after it
+    /// ([`DIRECTIONS`](super::DIRECTIONS) order) are not run and are
+    /// reported with `"skipped": true` (not a success). The grasp's verdict is
+    /// the same either way — it holds only if every direction does — and so
+    /// are a held grasp's six tests. Left out: on where only the verdicts
+    /// are kept (`simrun plan`'s physics in the loop, a batch's `Synthesize`,
+    /// Python's `plan(validate=True)`), off elsewhere (`simrun validate`
+    /// reports every direction); off whenever pictures or states are written.
+    #[serde(with = "crate::util::plain_some")]
+    pub stop_at_failure: Option<bool>,
     /// The phase from which contacts are recycled: `closing` (the default:
     /// a moving finger's pairs are recomputed anyway once it has moved
     /// `recycle_distance`, so recycling acts where the smoothstep slows
@@ -195,6 +205,7 @@ impl Default for Protocol {
             proxy_min_triangles: 256,
             recycle_distance: 0.0001,
             recycle_from: RecycleFrom::Closing,
+            stop_at_failure: None,
             noise_trials: 0,
             noise_translation: 0.005,
             noise_rotation_deg: 5.0,

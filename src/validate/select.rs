@@ -85,6 +85,19 @@ pub struct Held {
 /// report names `v`'s drive.
 pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads: usize) -> Held {
     let t0 = Instant::now();
+    // Only verdicts are kept here: a protocol that leaves `stop_at_failure`
+    // out stops each grasp at its first failed direction (the same verdicts,
+    // the same six tests of every held grasp, the same first failure).
+    let stopping;
+    let v = if v.protocol.stop_at_failure.is_none() {
+        stopping = v.clone().protocol(Protocol {
+            stop_at_failure: Some(true),
+            ..v.protocol.clone()
+        });
+        &stopping
+    } else {
+        v
+    };
     let chunk = wanted.max(1);
     let mut held: Vec<(usize, f64, GraspOutcome)> = Vec::new();
     let mut dropped: BTreeMap<String, usize> = BTreeMap::new();
