@@ -318,6 +318,18 @@ fn peer(grasps_wanted: usize, reps: usize) {
             scale: 0.009,
             nonconvex: false,
         },
+        // The MJCF hand on the non-convex mesh: both engines collide the
+        // same capsules (the URDF twin's links are cylinders, which URDF
+        // has instead of capsules).
+        PeerCase {
+            name: "robot16 MJCF grasps (coupled), rook 8.4 cm (non-convex)",
+            plan_hand: "hands/robot16/robot16.xml",
+            mjcf: "hands/robot16/robot16.xml",
+            drop_eq: false,
+            object: "objects/rook.stl",
+            scale: 0.008,
+            nonconvex: true,
+        },
     ];
     println!();
     println!("| case | engine | setting | grasps | held | wall, 1 core | s per grasp | grasps/s per core |");
