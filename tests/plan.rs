@@ -1390,8 +1390,9 @@ fn a_parallel_gripper_closes_both_jaws_through_its_coupling_and_its_grasps_hold(
 }
 
 /// `--max-attempts`: when fewer grasps than wanted hold, the plan runs again
-/// with 4 × the attempts, and the file is exactly what `--attempts` at the
-/// last round's count gives (times aside), with the rounds recorded.
+/// with 4 × the attempts (reusing the earlier round's attempts and
+/// outcomes), and the file is exactly what `--attempts` at the last round's
+/// count gives (times aside), with the rounds recorded.
 #[test]
 fn a_short_run_plans_again_with_more_attempts_and_matches_that_count() {
     let d = tmp("max_attempts");
@@ -1420,6 +1421,15 @@ fn a_short_run_plans_again_with_more_attempts_and_matches_that_count() {
     assert_eq!(rounds["attempts"], 16);
     assert_eq!(timeless(&rounds["grasps"]), timeless(&once["grasps"]));
     assert!(rounds["grasps"].as_array().unwrap().len() > 4);
+    // The second round takes the first round's 4 attempts and outcomes
+    // from it (AttemptCache, OutcomeCache): the whole report is that of the
+    // one round — counts, rejections, validation tallies — but its rounds.
+    let unrounded = |v: &Value| {
+        let mut v = timeless(v);
+        v["validation"]["rounds"] = Value::Null;
+        v
+    };
+    assert_eq!(unrounded(&rounds), unrounded(&once));
     // Without it, one round.
     let short = run(&["--attempts", "4"], "s.json");
     assert_eq!(short["validation"]["rounds"], serde_json::json!([4]));

@@ -84,6 +84,47 @@ pub struct Held {
 /// returns those, ranked by [`robustness`] (ties: candidate order); the
 /// report names `v`'s drive.
 pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads: usize) -> Held {
+    keep_holding_cached(v, candidates, wanted, threads, &mut OutcomeCache::default())
+}
+
+/// Outcomes of earlier [`keep_holding_cached`] calls with one validator
+/// (protocol, drive, hand, object), by grasp: a grasp's outcome depends on
+/// its palm, joints, pre-grasp and ε alone — and on its place in its chunk
+/// when the protocol repeats it under noise (the repetitions' seed) — so a
+/// later round of `simrun plan --max-attempts`, whose candidates begin with
+/// the earlier round's, validates only the new ones. A cache filled under
+/// another protocol or drive is not used (it is refilled).
+#[derive(Default)]
+pub struct OutcomeCache {
+    key: Option<String>,
+    outcomes: std::collections::HashMap<String, GraspOutcome>,
+}
+
+/// What an outcome is looked up by (see [`OutcomeCache`]).
+fn outcome_key(g: &Grasp, place: usize, noisy: bool) -> String {
+    let palm: Vec<u64> = g.palm.iter().flatten().map(|x| x.to_bits()).collect();
+    let bits = |m: &BTreeMap<String, Vec<f64>>| -> Vec<(String, Vec<u64>)> {
+        m.iter()
+            .map(|(k, v)| (k.clone(), v.iter().map(|x| x.to_bits()).collect()))
+            .collect()
+    };
+    format!(
+        "{palm:?} {:?} {:?} {:?} {}",
+        bits(&g.joints),
+        g.pregrasp.as_ref().map(bits),
+        g.epsilon.map(f64::to_bits),
+        if noisy { place } else { 0 }
+    )
+}
+
+/// [`keep_holding`] with outcomes taken from and left in `cache`.
+pub fn keep_holding_cached(
+    v: &Validator,
+    candidates: &[Grasp],
+    wanted: usize,
+    threads: usize,
+    cache: &mut OutcomeCache,
+) -> Held {
     let t0 = Instant::now();
     // Only verdicts are kept here: a protocol that leaves `stop_at_failure`
     // out stops each grasp at its first failed direction (the same verdicts,
@@ -102,11 +143,62 @@ pub fn keep_holding(v: &Validator, candidates: &[Grasp], wanted: usize, threads:
     let mut held: Vec<(usize, f64, GraspOutcome)> = Vec::new();
     let mut dropped: BTreeMap<String, usize> = BTreeMap::new();
     let mut validated = 0;
+    // The hand and object are the caller's (one planner run's); the
+    // settings that change an outcome are these.
+    let key = format!(
+        "{} {:?} {:?} {} {} {:p} {:p}",
+        serde_json::to_string(&v.protocol).unwrap_or_default(),
+        v.drive,
+        v.spec,
+        v.frames_per_test,
+        v.states_every,
+        v.hand,
+        v.object
+    );
+    if cache.key.as_ref() != Some(&key) {
+        *cache = OutcomeCache {
+            key: Some(key),
+            outcomes: Default::default(),
+        };
+    }
+    let noisy = v.protocol.noise_trials > 0;
     for (c, part) in candidates.chunks(chunk).enumerate() {
         if held.len() >= wanted {
             break;
         }
-        for (i, o) in validate_all(v, part, threads).into_iter().enumerate() {
+        // The chunk's outcomes: those of earlier calls as they were, the
+        // others validated now (each as if in its place in the chunk).
+        let keys: Vec<String> = part
+            .iter()
+            .enumerate()
+            .map(|(i, g)| outcome_key(g, i, noisy))
+            .collect();
+        let todo: Vec<usize> = (0..part.len())
+            .filter(|&i| !cache.outcomes.contains_key(&keys[i]))
+            .collect();
+        // Under noise an outcome depends on its place in the validated
+        // list: a chunk with any new grasp is validated whole.
+        if todo.len() == part.len() || (noisy && !todo.is_empty()) {
+            for (k, o) in keys.iter().zip(validate_all(v, part, threads)) {
+                cache.outcomes.insert(k.clone(), o);
+            }
+        } else if !todo.is_empty() {
+            let fresh: Vec<Grasp> = todo.iter().map(|&i| part[i].clone()).collect();
+            for (&i, mut o) in todo.iter().zip(validate_all(v, &fresh, threads)) {
+                o.index = i;
+                cache.outcomes.insert(keys[i].clone(), o);
+            }
+        }
+        let outs: Vec<GraspOutcome> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| {
+                let mut o = cache.outcomes[k].clone();
+                o.index = i;
+                o
+            })
+            .collect();
+        for (i, o) in outs.into_iter().enumerate() {
             validated += 1;
             if o.success {
                 let s = robustness(&o, &v.protocol);

@@ -187,6 +187,7 @@ impl Prepared {
 }
 
 /// One finished attempt.
+#[derive(Clone)]
 struct Attempt {
     /// A link (of a used or an unused finger) inside the object or an
     /// obstacle at the final posture: `"FINGER link L"`.
@@ -205,6 +206,32 @@ struct Attempt {
     time_s: f64,
     done_at_s: f64,
     approach: ApproachReport,
+}
+
+/// Finished attempts kept between runs of one planner that differ only in
+/// `attempts`, `grasps` or the time budget: attempt `k`'s outcome depends
+/// on `k` alone (its surface sample, roll and standoff come in index order
+/// from the seed), so a run with more attempts takes the first ones from
+/// here and plans only the rest — the same report (times aside) as planning
+/// from scratch. `simrun plan --max-attempts` uses one for its rounds. A
+/// cache filled by a planner with other settings, hand, object or contact
+/// model is not used (it is refilled).
+#[derive(Default)]
+pub struct AttemptCache {
+    key: Option<String>,
+    done: Vec<Attempt>,
+}
+
+impl AttemptCache {
+    /// Attempts held.
+    pub fn len(&self) -> usize {
+        self.done.len()
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.done.is_empty()
+    }
 }
 
 /// The attempts that finished (the prefix `0..len`) and whether the time
@@ -283,9 +310,30 @@ impl Planner<'_> {
     /// Plans: tries the approaches on `threads` threads and returns the
     /// ranked, distinct force-closure grasps (see the module docs).
     pub fn run(&self, threads: usize) -> Result<PlanReport, PlanError> {
+        self.run_cached(threads, &mut AttemptCache::default())
+    }
+
+    /// [`Planner::run`], taking the attempts `cache` holds from an earlier
+    /// run of this planner with fewer attempts and leaving this run's
+    /// attempts in it (see [`AttemptCache`]).
+    pub fn run_cached(
+        &self,
+        threads: usize,
+        cache: &mut AttemptCache,
+    ) -> Result<PlanReport, PlanError> {
         let t0 = Instant::now();
+        let key = self.cache_key();
+        if cache.key.as_ref() != Some(&key) {
+            *cache = AttemptCache {
+                key: Some(key),
+                done: Vec::new(),
+            };
+        }
         let prep = self.prepare()?;
-        let attempts = self.attempts(&prep, threads, t0)?;
+        let attempts = self.attempts(&prep, threads, t0, &cache.done)?;
+        if attempts.done.len() > cache.done.len() {
+            cache.done = attempts.done.clone();
+        }
         let admitted = admit(&attempts.done, self.settings.clear_closing);
         let candidates: Vec<rank::Candidate> = admitted
             .kept
@@ -389,6 +437,7 @@ impl Planner<'_> {
         prep: &Prepared,
         threads: usize,
         t0: Instant,
+        prior: &[Attempt],
     ) -> Result<Attempts, PlanError> {
         let set = &self.settings;
         let palm_body = ConvexBody::from_geometry(&self.hand.palm);
@@ -413,6 +462,9 @@ impl Planner<'_> {
         // Overlap a link may have and still count as touching, not inside.
         let tol = 0.1 * prep.search.contact_distance;
         let work = |(target, obstacles): &mut (Target, Environment), k: usize| {
+            if let Some(a) = prior.get(k) {
+                return Ok(a.clone());
+            }
             let approach = prep.approach(k);
             let ta = Instant::now();
             target.clear_hints();
@@ -498,6 +550,37 @@ impl Planner<'_> {
             stopped: stopped.load(Ordering::Relaxed) && done.len() < set.attempts,
             done,
         })
+    }
+
+    /// What an [`AttemptCache`] must have been filled under: everything an
+    /// attempt's outcome depends on (the settings but their attempt count,
+    /// grasps wanted and time budget; the hand, object, obstacles and
+    /// contact model, by content).
+    fn cache_key(&self) -> String {
+        let settings = PlanSettings {
+            attempts: 0,
+            grasps: 0,
+            max_attempts: None,
+            time_budget_s: None,
+            ..self.settings.clone()
+        };
+        // FNV-1a over the hand's and the object's full descriptions.
+        let fnv = |bytes: &mut dyn Iterator<Item = u64>| {
+            bytes.fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                (h ^ b).wrapping_mul(0x100_0000_01b3)
+            })
+        };
+        let hand = fnv(&mut format!("{:?}", self.hand).bytes().map(u64::from));
+        let object = fnv(&mut self
+            .object
+            .vertices
+            .iter()
+            .flat_map(|v| v.map(f64::to_bits))
+            .chain(self.object.triangles.iter().flat_map(|t| t.map(u64::from))));
+        format!(
+            "{settings:?} {:?} {} {:?} {:?} {hand:x} {object:x}",
+            self.spec, self.mu, self.torque_scale, self.obstacles,
+        )
     }
 
     /// The first link of the hand at `joints` that is inside the object (by

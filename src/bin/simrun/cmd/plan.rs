@@ -182,8 +182,12 @@ pub fn run(
     };
     let mut rounds: Vec<usize> = Vec::new();
     let mut spent = 0.0;
+    // A round's first attempts and first candidates are the previous
+    // round's: their results are taken, not recomputed (the same result).
+    let mut attempts_done = grasplab::synthesis::planner::AttemptCache::default();
+    let mut outcomes = grasplab::validate::select::OutcomeCache::default();
     let (mut report, offered) = loop {
-        let mut report = lp.planner().run(threads)?;
+        let mut report = lp.planner().run_cached(threads, &mut attempts_done)?;
         rounds.push(report.attempts);
         if rounds.len() == 1 {
             for w in &report.warnings {
@@ -194,7 +198,13 @@ pub fn run(
         let Some(v) = &validator else {
             break (report, offered);
         };
-        let held = grasplab::validate::select::keep_holding(v, &report.grasps, wanted, threads);
+        let held = grasplab::validate::select::keep_holding_cached(
+            v,
+            &report.grasps,
+            wanted,
+            threads,
+            &mut outcomes,
+        );
         let c = &held.check;
         println!(
             "physics ({} drive): {} of {} candidates validated in {:.2} s, {} held, {} returned{}",
@@ -221,8 +231,9 @@ pub fn run(
         let next = report.attempts.saturating_mul(4).min(max_attempts);
         report.time_s += c.time_s;
         if short && next > report.attempts {
-            // Another round, from scratch: its result is exactly that of
-            // `--attempts next` (the same samples, in index order).
+            // Another round: its result is exactly that of `--attempts
+            // next` (the same samples, in index order; the attempts and
+            // outcomes of this round are taken from the caches).
             eprintln!(
                 "simrun: {} of the {wanted} grasps wanted held with {} attempts; planning again with {next} (--max-attempts {max_attempts})",
                 c.returned, report.attempts
