@@ -308,72 +308,42 @@ fn bad_grasps_are_per_grasp_errors_and_bad_files_exit_2() {
         v
     };
     assert_eq!(untimed(&one["grasps"]), untimed(&r["grasps"]));
-    // Unreadable files: exit 2 naming the file and the line; nothing written.
+    // Refused input: exit 2 with the message, nothing written.
     let out = d.join("never.json");
+    let refused = |extra: &[&str]| -> String {
+        let mut a = vec!["validate", "--hand", &h, "--object", b];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--json", out.to_str().unwrap()]);
+        let (code, _, err) = simrun(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(!out.exists());
+        err
+    };
+    // Unreadable files: naming the file and the line.
     for (text, needle) in [("", "empty"), ("{\"palm_in_object\": 3}\n", "line 1")] {
         let f = write(&d, "bad.jsonl", text);
-        let (code, _, err) = simrun(&[
-            "validate",
-            "--hand",
-            &h,
-            "--object",
-            b,
-            "--grasps",
-            &f,
-            "--json",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code, 2, "{err}");
+        let err = refused(&["--grasps", &f]);
         assert!(err.contains("bad.jsonl") && err.contains(needle), "{err}");
-        assert!(!out.exists());
     }
-    // An unknown recycling phase: exit 2 naming the protocol file, the
-    // field's line and the phases, nothing written.
+    // An unknown recycling phase: naming the protocol file, the field's line
+    // and the phases.
     let bad = write(
         &d,
         "bad_recycle.ron",
         "(\n  length_unit: 100.0,\n  recycle_from: sometimes,\n)",
     );
-    let (code, _, err) = simrun(&[
-        "validate",
-        "--hand",
-        &h,
-        "--object",
-        b,
-        "--grasps",
-        &grasps,
-        "--protocol",
-        &bad,
-        "--json",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{err}");
+    let err = refused(&["--grasps", &grasps, "--protocol", &bad]);
     assert!(
         err.contains("bad_recycle.ron") && err.contains("3") && err.contains("closing"),
         "{err}"
     );
-    assert!(!out.exists());
-    // An unknown drive: exit 2 naming the choices, nothing written.
+    // An unknown drive: naming the choices.
     let f = write(&d, "ok.jsonl", "");
-    let (code, _, err) = simrun(&[
-        "validate",
-        "--hand",
-        &h,
-        "--object",
-        b,
-        "--grasps",
-        &f,
-        "--drive",
-        "telepathic",
-        "--json",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{err}");
+    let err = refused(&["--grasps", &f, "--drive", "telepathic"]);
     assert!(
         err.contains("\"telepathic\"") && err.contains("auto, kinematic or actuated"),
         "{err}"
     );
-    assert!(!out.exists());
 }
 
 #[test]
