@@ -141,9 +141,10 @@ pub struct Protocol {
     /// reported with `"skipped": true` (not a success). The grasp's verdict is
     /// the same either way — it holds only if every direction does — and so
     /// are a held grasp's six tests. Left out: on where only the verdicts
-    /// are kept (`simrun plan`'s physics in the loop, a batch's `Synthesize`,
-    /// Python's `plan(validate=True)`), off elsewhere (`simrun validate`
-    /// reports every direction); off whenever pictures or states are written.
+    /// are kept ([`keep_holding`](super::select::keep_holding): `simrun
+    /// plan`'s physics in the loop, Python's `plan(validate=True)`), off
+    /// elsewhere (`simrun validate`, batch validation: every direction
+    /// reported); off whenever pictures or states are written.
     #[serde(with = "crate::util::plain_some")]
     pub stop_at_failure: Option<bool>,
     /// The phase from which contacts are recycled: `closing` (the default:

@@ -173,21 +173,17 @@ pub fn keep_holding_cached(
             .enumerate()
             .map(|(i, g)| outcome_key(g, i, noisy))
             .collect();
-        let todo: Vec<usize> = (0..part.len())
+        let mut todo: Vec<usize> = (0..part.len())
             .filter(|&i| !cache.outcomes.contains_key(&keys[i]))
             .collect();
         // Under noise an outcome depends on its place in the validated
         // list: a chunk with any new grasp is validated whole.
-        if todo.len() == part.len() || (noisy && !todo.is_empty()) {
-            for (k, o) in keys.iter().zip(validate_all(v, part, threads)) {
-                cache.outcomes.insert(k.clone(), o);
-            }
-        } else if !todo.is_empty() {
-            let fresh: Vec<Grasp> = todo.iter().map(|&i| part[i].clone()).collect();
-            for (&i, mut o) in todo.iter().zip(validate_all(v, &fresh, threads)) {
-                o.index = i;
-                cache.outcomes.insert(keys[i].clone(), o);
-            }
+        if noisy && !todo.is_empty() {
+            todo = (0..part.len()).collect();
+        }
+        let fresh: Vec<Grasp> = todo.iter().map(|&i| part[i].clone()).collect();
+        for (&i, o) in todo.iter().zip(validate_all(v, &fresh, threads)) {
+            cache.outcomes.insert(keys[i].clone(), o);
         }
         let outs: Vec<GraspOutcome> = keys
             .iter()

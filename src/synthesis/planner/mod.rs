@@ -222,18 +222,6 @@ pub struct AttemptCache {
     done: Vec<Attempt>,
 }
 
-impl AttemptCache {
-    /// Attempts held.
-    pub fn len(&self) -> usize {
-        self.done.len()
-    }
-
-    /// Whether it holds none.
-    pub fn is_empty(&self) -> bool {
-        self.done.is_empty()
-    }
-}
-
 /// The attempts that finished (the prefix `0..len`) and whether the time
 /// budget stopped the run.
 struct Attempts {
@@ -331,9 +319,6 @@ impl Planner<'_> {
         }
         let prep = self.prepare()?;
         let attempts = self.attempts(&prep, threads, t0, &cache.done)?;
-        if attempts.done.len() > cache.done.len() {
-            cache.done = attempts.done.clone();
-        }
         let admitted = admit(&attempts.done, self.settings.clear_closing);
         let candidates: Vec<rank::Candidate> = admitted
             .kept
@@ -353,7 +338,11 @@ impl Planner<'_> {
             self.settings.min_angle_deg,
         );
         let kept: Vec<(usize, f64)> = kept.iter().map(|&i| admitted.kept[i]).collect();
-        Ok(self.report(prep, attempts, admitted, &kept, threads, t0))
+        let report = self.report(prep, &attempts, admitted, &kept, threads, t0);
+        if attempts.done.len() > cache.done.len() {
+            cache.done = attempts.done;
+        }
+        Ok(report)
     }
 
     /// prepare: the hand analysis (open posture, order, extent, tolerance
@@ -611,7 +600,7 @@ impl Planner<'_> {
     fn report(
         &self,
         prep: Prepared,
-        attempts: Attempts,
+        attempts: &Attempts,
         admitted: Admitted,
         kept: &[(usize, f64)],
         threads: usize,
