@@ -192,6 +192,38 @@ where
     }
 }
 
+/// [`distance`] without a stop (parry's value, bit for bit) and, when the
+/// shapes are apart, the unit direction from shape 1's closest point to
+/// shape 2's (shape 1's frame): the axis along which they are that far
+/// apart, which bounds the gap to anything beyond it.
+pub(super) fn distance_and_axis<G1, G2>(pos12: &Pose, g1: &G1, g2: &G2) -> (f64, Option<Vector>)
+where
+    G1: ?Sized + SupportMap,
+    G2: ?Sized + SupportMap,
+{
+    let dir = -pos12.translation;
+    let dir = if dir.length_squared() > f64::EPSILON * f64::EPSILON {
+        dir.normalize()
+    } else {
+        Vector::X
+    };
+    let mut simplex = start(pos12, g1, g2, dir);
+    match run(
+        pos12,
+        g1,
+        g2,
+        &mut simplex,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ) {
+        End::Closest { a, b } => {
+            let d = (a - b).length();
+            (d, (d > 0.0).then(|| (b - a) / d).filter(|n| n.is_finite()))
+        }
+        _ => (0.0, None),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

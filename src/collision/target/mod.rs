@@ -41,6 +41,18 @@ enum Query {
     Within,
 }
 
+/// A piece's last closest triangle `id`, the core's distance `d` to it at
+/// the present pose and, for a box core apart from it, the object-frame unit
+/// direction of that distance (box to triangle): along it the box is `d`
+/// from that triangle, and every triangle or node the axis puts farther than
+/// the best distance so far cannot be nearer.
+#[derive(Debug, Clone, Copy)]
+struct Seed {
+    id: u32,
+    d: f64,
+    axis: Option<Vector>,
+}
+
 /// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
 pub struct Target {
     /// parry mesh (object frame), with pseudo-normals for inside tests.
@@ -301,7 +313,7 @@ impl Target {
         p: &Pose,
         max: f64,
         mode: Query,
-        known_seed: Option<(u32, f64)>,
+        known_seed: Option<Seed>,
         rough_stop: Option<(f64, f64)>,
     ) -> f64 {
         use parry3d_f64::shape::TypedShape;
@@ -331,11 +343,38 @@ impl Target {
             }
         };
         let ball = obb.is_none();
+        let exact = mode != Query::Rough || ball;
+        let key = pc as *const Piece as usize;
+        let seed = if exact {
+            known_seed.or_else(|| self.seed(key, &rel, pc.shape.as_ref(), pc.core_map()))
+        } else {
+            None
+        };
+        // The seed's direction as one more separating axis of exact (and
+        // within) queries: a node or triangle it puts beyond the best so far
+        // by more than rounding (1e-9 of it and 1e-12 of the object's size:
+        // parry's distance of a pruned triangle, that of two points of the
+        // shapes, is then above the best) is pruned — the same least
+        // distance, bit for bit, and unpruned ones are ordered as before.
+        let axis = match (&obb, seed.and_then(|s| s.axis)) {
+            (Some(o), Some(n)) => Some((n, o.axis_reach(n))),
+            _ => None,
+        };
+        let slack = 1e-12 * self.radius;
+        let beyond = |g: f64, best: f64| g > best * (1.0 + 1e-9) + slack;
         let core_map = if ball { None } else { pc.core_map() };
         let cuboid = shape.as_cuboid();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, best: f64| {
             if found.get() {
                 return f64::MAX;
+            }
+            if let Some((n, reach)) = axis {
+                let (lo, hi) = (node.mins(), node.maxs());
+                let (m, e) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
+                let g = n.dot(m) - (e.x * n.x.abs() + e.y * n.y.abs() + e.z * n.z.abs()) - reach;
+                if beyond(g, best) {
+                    return g;
+                }
             }
             let mut gap = f64::NEG_INFINITY;
             if let Some(cover) = &cover {
@@ -357,6 +396,12 @@ impl Target {
         let rough = mode == Query::Rough && !ball;
         let leaf_cost = |id: u32, best: f64| -> Option<f64> {
             let tri = self.shape.triangle(id);
+            if let Some((n, reach)) = axis {
+                let g = n.dot(tri.a).min(n.dot(tri.b)).min(n.dot(tri.c)) - reach;
+                if beyond(g, best) {
+                    return None;
+                }
+            }
             // The box's separating-axis bound and the cover's distance to the
             // triangle first (far cheaper than GJK on a curved core): the
             // box's first, which alone prunes most triangles (the cover's
@@ -415,7 +460,7 @@ impl Target {
             Query::Rough if ball => Query::Exact,
             m => m,
         };
-        self.best_first(pc, &rel, max, mode, known_seed, aabb_cost, leaf_cost)
+        self.best_first(pc, max, mode, seed, aabb_cost, leaf_cost)
     }
 
     /// The least leaf cost over the mesh's BVH below `max` (else `max`), the
@@ -427,21 +472,17 @@ impl Target {
     fn best_first(
         &self,
         pc: &Piece,
-        rel: &Pose,
         max: f64,
         mode: Query,
-        known_seed: Option<(u32, f64)>,
+        seed: Option<Seed>,
         aabb_cost: impl Fn(&parry3d_f64::partitioning::BvhNode, f64) -> f64,
         leaf_cost: impl Fn(u32, f64) -> Option<f64>,
     ) -> f64 {
         let exact = mode != Query::Rough;
         let key = pc as *const Piece as usize;
-        let (seed, seed_d) = match exact {
-            true => match known_seed.or_else(|| self.seed(key, rel, pc.shape.as_ref())) {
-                Some((id, d)) => (Some(id), d),
-                None => (None, f64::MAX),
-            },
-            false => (None, f64::MAX),
+        let (seed, seed_d) = match (exact, seed) {
+            (true, Some(s)) => (Some(s.id), s.d),
+            _ => (None, f64::MAX),
         };
         if mode == Query::Within && seed_d < max {
             return seed_d;
@@ -580,11 +621,12 @@ impl Target {
     }
 
     /// [`seed`](Self::seed) for a piece at world pose `p`.
-    fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<(u32, f64)> {
+    fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<Seed> {
         self.seed(
             pc as *const Piece as usize,
             &self.pose.inv_mul(p),
             pc.shape.as_ref(),
+            pc.core_map(),
         )
     }
 
@@ -595,12 +637,35 @@ impl Target {
         key: usize,
         rel: &Pose,
         shape: &dyn parry3d_f64::shape::Shape,
-    ) -> Option<(u32, f64)> {
+        core_map: Option<&dyn parry3d_f64::shape::SupportMap>,
+    ) -> Option<Seed> {
         let id = self.hints.borrow().get(&key).copied()?;
-        let d = query::distance(rel, shape, &Pose::IDENTITY, &self.shape.triangle(id))
+        let tri = self.shape.triangle(id);
+        if let Some(cub) = shape.as_cuboid() {
+            // parry's value (`gjk::distance` is, for a box), and its axis.
+            let (d, axis) = super::gjk::distance_and_axis(&rel.inv_mul(&Pose::IDENTITY), cub, &tri);
+            return Some(Seed {
+                id,
+                d,
+                axis: axis.map(|n| rel.rotation * n),
+            });
+        }
+        let d = query::distance(rel, shape, &Pose::IDENTITY, &tri)
             .map(|d| d.distance)
             .unwrap_or(f64::MAX);
-        Some((id, d))
+        // Other cores: parry's value as before, the axis from a GJK of the
+        // core's support map (any unit axis bounds the gap; this one is tight).
+        let axis = match (shape.as_ball(), core_map) {
+            (None, Some(map)) if d > 0.0 && d < f64::MAX => {
+                super::gjk::distance_and_axis(&rel.inv_mul(&Pose::IDENTITY), map, &tri).1
+            }
+            _ => None,
+        };
+        Some(Seed {
+            id,
+            d,
+            axis: axis.map(|n| rel.rotation * n),
+        })
     }
 
     /// The outward normal (object frame) of piece `pc` at the object-frame point
@@ -670,7 +735,7 @@ impl Obstacle for Target {
             // The piece's last closest triangle already within `near`: the exact
             // distance is too, so the rough bound below would not be taken — skip it.
             if let Some(seed) = self.near_seed(pc, &p) {
-                if seed.1 - pc.margin <= near {
+                if seed.d - pc.margin <= near {
                     let d =
                         self.core_distance_seeded(pc, &p, limit, Query::Exact, Some(seed), None);
                     best = best.min(d - pc.margin);
@@ -763,6 +828,106 @@ impl Obstacle for Target {
 mod tests {
     use super::*;
     use crate::util::SplitMix64;
+
+    /// The exact core distance (seeded by the last closest triangle, pruned
+    /// by its axis) is the least of parry's per-triangle distances (to
+    /// rounding): box links (Rowdy, centimetres) and capsule links (robot16's
+    /// MJCF, metres) wandering just outside the rook's surface, where many
+    /// triangles are nearly as close, hints carried from step to step.
+    #[test]
+    fn exact_core_distance_is_the_least_of_parrys() {
+        use parry3d_f64::math::Rotation;
+        let cases = [
+            ("hands/rowdy.ron", 1.0),
+            ("hands/robot16/robot16.xml", 0.01),
+        ];
+        for (k, (hand, scale)) in cases.iter().enumerate() {
+            let mesh = TriMesh::load(std::path::Path::new("objects/rook.stl"), *scale).unwrap();
+            let target = Target::new(&mesh, &crate::model::kinematics::IDENTITY).unwrap();
+            let hand = crate::model::hand::Hand::load(std::path::Path::new(hand), None).unwrap();
+            let pieces: Vec<Piece> = hand.fingers[0]
+                .links
+                .iter()
+                .flat_map(|g| ConvexBody::from_geometry(g).pieces)
+                .collect();
+            assert!(!pieces.is_empty());
+            let mut rng = SplitMix64::new(11 + k as u64);
+            let (mut axes, mut ties) = (0, 0);
+            for walk in 0..60 {
+                let pc = &pieces[walk % pieces.len()];
+                // Start over a random triangle, a little outside, turned at random.
+                let t = (rng.next_u64() % mesh.triangles.len() as u64) as usize;
+                let tri = target.shape.triangle(t as u32);
+                let n = tri.normal().unwrap_or(Vector::Z);
+                let mut at = tri.center() + n * (pc.bound * rng.range(1.0, 1.3));
+                let mut rot = Rotation::from_scaled_axis(Vector::new(
+                    rng.range(-3.0, 3.0),
+                    rng.range(-3.0, 3.0),
+                    rng.range(-3.0, 3.0),
+                ));
+                target.clear_hints();
+                for _ in 0..30 {
+                    let p = Pose::from_parts(at, rot);
+                    let rel = target.pose.inv_mul(&p);
+                    let brute = (0..target.shape.indices().len() as u32)
+                        .map(|i| {
+                            query::distance(
+                                &rel,
+                                pc.shape.as_ref(),
+                                &Pose::IDENTITY,
+                                &target.shape.triangle(i),
+                            )
+                            .unwrap()
+                            .distance
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    let max = 10.0 * pc.bound;
+                    axes += usize::from(
+                        target
+                            .seed(
+                                pc as *const Piece as usize,
+                                &rel,
+                                pc.shape.as_ref(),
+                                pc.core_map(),
+                            )
+                            .is_some_and(|s| s.axis.is_some()),
+                    );
+                    let ours = target.core_distance(pc, &p, max, Query::Exact);
+                    if brute < max {
+                        // parry's per-triangle values tie to the last ulps
+                        // where several triangles are as near (the least of
+                        // them, found by another route, may differ there).
+                        assert!(
+                            (ours - brute).abs() <= 1e-12 * (pc.bound + brute),
+                            "walk {walk}: {ours} against {brute}"
+                        );
+                        ties += usize::from(brute < 0.05 * pc.bound);
+                    } else {
+                        assert!(
+                            ours >= max,
+                            "walk {walk}: {ours} below {max} (parry {brute})"
+                        );
+                    }
+                    // Drift toward the surface and turn a little.
+                    at -= n * (pc.bound * rng.range(0.0, 0.02));
+                    at += Vector::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ) * (0.01 * pc.bound);
+                    rot = Rotation::from_scaled_axis(Vector::new(
+                        rng.range(-0.02, 0.02),
+                        rng.range(-0.02, 0.02),
+                        rng.range(-0.02, 0.02),
+                    )) * rot;
+                }
+            }
+            assert!(
+                axes > 1000 && ties > 50,
+                "{hand:?}: {axes} seeds with an axis, {ties} near the surface"
+            );
+        }
+    }
 
     /// The seeded centre distance is parry's point projection distance bit
     /// for bit: 3 pieces wandering around the thesis rook (placed off the

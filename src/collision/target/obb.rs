@@ -28,6 +28,16 @@ impl Obb {
         Obb { c, u, h, rw }
     }
 
+    /// The box's extent along unit `n` beyond its centre's projection: with
+    /// it, `n·x − (n·c + r)` for anything's least `n·x` is a lower bound on
+    /// its gap to the box — returned as `n·c + r`.
+    pub(super) fn axis_reach(&self, n: Vector) -> f64 {
+        n.dot(self.c)
+            + (0..3)
+                .map(|i| self.h[i] * n.dot(self.u[i]).abs())
+                .sum::<f64>()
+    }
+
     /// A lower bound on the gap to a node's box (the object's and the box's
     /// axes), at least 0 — or, once the bound found so far exceeds `stop`,
     /// that partial bound (> `stop`): a caller that prunes what exceeds its

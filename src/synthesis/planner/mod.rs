@@ -218,7 +218,10 @@ struct Attempt {
 /// model is not used (it is refilled).
 #[derive(Default)]
 pub struct AttemptCache {
-    key: Option<String>,
+    /// The settings, contact model, obstacles and object (by content, in a
+    /// string) and the hand (a copy, compared field by field: formatting a
+    /// mesh hand for a key took 6 % of a short plan).
+    key: Option<(String, Hand)>,
     done: Vec<Attempt>,
 }
 
@@ -311,9 +314,13 @@ impl Planner<'_> {
     ) -> Result<PlanReport, PlanError> {
         let t0 = Instant::now();
         let key = self.cache_key();
-        if cache.key.as_ref() != Some(&key) {
+        let same = cache
+            .key
+            .as_ref()
+            .is_some_and(|(k, hand)| *k == key && hand == self.hand);
+        if !same {
             *cache = AttemptCache {
-                key: Some(key),
+                key: Some((key, self.hand.clone())),
                 done: Vec::new(),
             };
         }
@@ -541,10 +548,10 @@ impl Planner<'_> {
         })
     }
 
-    /// What an [`AttemptCache`] must have been filled under: everything an
-    /// attempt's outcome depends on (the settings but their attempt count,
-    /// grasps wanted and time budget; the hand, object, obstacles and
-    /// contact model, by content).
+    /// What an [`AttemptCache`] must have been filled under, besides the
+    /// hand (compared whole): everything else an attempt's outcome depends
+    /// on (the settings but their attempt count, grasps wanted and time
+    /// budget; the object, obstacles and contact model, by content).
     fn cache_key(&self) -> String {
         let settings = PlanSettings {
             attempts: 0,
@@ -559,7 +566,6 @@ impl Planner<'_> {
                 (h ^ b).wrapping_mul(0x100_0000_01b3)
             })
         };
-        let hand = fnv(&mut format!("{:?}", self.hand).bytes().map(u64::from));
         let object = fnv(&mut self
             .object
             .vertices
@@ -567,7 +573,7 @@ impl Planner<'_> {
             .flat_map(|v| v.map(f64::to_bits))
             .chain(self.object.triangles.iter().flat_map(|t| t.map(u64::from))));
         format!(
-            "{settings:?} {:?} {} {:?} {:?} {hand:x} {object:x}",
+            "{settings:?} {:?} {} {:?} {:?} {object:x}",
             self.spec, self.mu, self.torque_scale, self.obstacles,
         )
     }
