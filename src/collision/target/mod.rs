@@ -356,13 +356,19 @@ impl Target {
         // parry's distance of a pruned triangle, that of two points of the
         // shapes, is then above the best) is pruned — the same least
         // distance, bit for bit, and unpruned ones are ordered as before.
-        let axis = match (&obb, seed.and_then(|s| s.axis)) {
-            (Some(o), Some(n)) => Some((n, o.axis_reach(n))),
+        // The core's reach along it: its support (a round core's box
+        // reaches farther than the core).
+        let core_map = if ball { None } else { pc.core_map() };
+        let axis = match (&obb, seed.and_then(|s| s.axis), core_map) {
+            (Some(_), Some(n), Some(map)) => {
+                let local = rel.rotation.inverse() * n;
+                Some((n, n.dot(rel * map.local_support_point(local))))
+            }
+            (Some(o), Some(n), None) => Some((n, o.axis_reach(n))),
             _ => None,
         };
         let slack = 1e-12 * self.radius;
         let beyond = |g: f64, best: f64| g > best * (1.0 + 1e-9) + slack;
-        let core_map = if ball { None } else { pc.core_map() };
         let cuboid = shape.as_cuboid();
         let aabb_cost = |node: &parry3d_f64::partitioning::BvhNode, best: f64| {
             if found.get() {
@@ -641,25 +647,19 @@ impl Target {
     ) -> Option<Seed> {
         let id = self.hints.borrow().get(&key).copied()?;
         let tri = self.shape.triangle(id);
-        if let Some(cub) = shape.as_cuboid() {
-            // parry's value (`gjk::distance` is, for a box), and its axis.
-            let (d, axis) = super::gjk::distance_and_axis(&rel.inv_mul(&Pose::IDENTITY), cub, &tri);
-            return Some(Seed {
-                id,
-                d,
-                axis: axis.map(|n| rel.rotation * n),
-            });
-        }
-        let d = query::distance(rel, shape, &Pose::IDENTITY, &tri)
-            .map(|d| d.distance)
-            .unwrap_or(f64::MAX);
-        // Other cores: parry's value as before, the axis from a GJK of the
-        // core's support map (any unit axis bounds the gap; this one is tight).
-        let axis = match (shape.as_ball(), core_map) {
-            (None, Some(map)) if d > 0.0 && d < f64::MAX => {
-                super::gjk::distance_and_axis(&rel.inv_mul(&Pose::IDENTITY), map, &tri).1
-            }
-            _ => None,
+        let pos12 = rel.inv_mul(&Pose::IDENTITY);
+        // parry's value (`gjk::distance` is, for a support-mapped core — a
+        // box through parry's own map, a hull through its direction cells,
+        // which give parry's vertices) and its axis; a ball's by parry.
+        let (d, axis) = match (shape.as_cuboid(), shape.as_ball(), core_map) {
+            (Some(cub), _, _) => super::gjk::distance_and_axis(&pos12, cub, &tri),
+            (None, None, Some(map)) => super::gjk::distance_and_axis(&pos12, map, &tri),
+            _ => (
+                query::distance(rel, shape, &Pose::IDENTITY, &tri)
+                    .map(|d| d.distance)
+                    .unwrap_or(f64::MAX),
+                None,
+            ),
         };
         Some(Seed {
             id,
