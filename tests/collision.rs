@@ -665,3 +665,97 @@ fn distances_are_exact_up_to_the_cutoff_and_lower_bounds_beyond() {
         beyond.get()
     );
 }
+
+/// The sweep's look-ahead (a query beyond the clear interval, kept only when
+/// its own clear interval reaches back) never steps over an obstacle: a box
+/// link swept 170° about a hinge across a thin square plate (a closed slab
+/// 0.02 thick, 3 × 3) placed at random on or off its path, 400 sweeps, two
+/// links turning together in half of them — the same outcome as dense
+/// stepping, and first contact within 1e-5 of it.
+#[test]
+fn the_sweeps_look_ahead_never_steps_over_a_thin_plate() {
+    let mut rng = SplitMix64::new(77);
+    let (mut hits, mut free) = (0, 0);
+    for i in 0..400 {
+        // The plate: a 3 × 3 square through a point 2–6 from the hinge, turned at random.
+        let c = [
+            rng.range(-6.0, 6.0),
+            rng.range(-6.0, 6.0),
+            rng.range(-1.0, 1.0),
+        ];
+        let (u, w) = (rng.unit3(), rng.unit3());
+        let n = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        let ln = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let v = [
+            (n[1] * u[2] - n[2] * u[1]) / ln,
+            (n[2] * u[0] - n[0] * u[2]) / ln,
+            (n[0] * u[1] - n[1] * u[0]) / ln,
+        ];
+        // A closed slab 0.02 thick (an open sheet has no inside to test).
+        let corner = |a: f64, b: f64, e: f64| {
+            [0, 1, 2].map(|k| c[k] + 1.5 * (a * u[k] + b * v[k]) + e * 0.01 * n[k] / ln)
+        };
+        let mut vertices = Vec::new();
+        for e in [-1.0, 1.0] {
+            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                vertices.push(corner(a, b, e));
+            }
+        }
+        // Bottom (0–3), top (4–7), sides; outward for a right-handed (u, v, n).
+        let mut triangles = vec![[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7]];
+        for k in 0..4u32 {
+            let (p, q) = (k, (k + 1) % 4);
+            triangles.push([p, q, q + 4]);
+            triangles.push([p, q + 4, p + 4]);
+        }
+        let plate = TriMesh {
+            vertices,
+            triangles,
+        };
+        let target = Target::new(&plate, &IDENTITY).unwrap();
+        // Links along +x from a hinge about z at the origin.
+        let len = rng.range(3.0, 6.0);
+        let a = body(
+            ConvexShape::Cuboid {
+                half: [len / 2.0, 0.15, 0.15],
+            },
+            [len / 2.0 + 0.5, 0.0, 0.0],
+        );
+        let b = body(
+            ConvexShape::Cuboid {
+                half: [0.5, 0.1, 0.1],
+            },
+            [len + 1.2, 0.3, 0.0],
+        );
+        let start = Pose::IDENTITY;
+        let hinge = Hinge {
+            point: [0.0; 3],
+            axis: [0.0, 0.0, 1.0],
+            slide: false,
+        };
+        let bodies: Vec<(&ConvexBody, Pose)> = if i % 2 == 0 {
+            vec![(&a, start)]
+        } else {
+            vec![(&a, start), (&b, start)]
+        };
+        let angle = 170f64.to_radians();
+        let res = sweep(&bodies, &hinge, angle, &target, &SweepOptions::default());
+        let (flag, t) = dense(&bodies, &hinge, angle, &target, 2e-4);
+        assert_eq!(res.flag, flag, "sweep {i}: {res:?}, dense {flag:?} at {t}");
+        if flag == SweepFlag::TocFound {
+            assert!(
+                (res.t - t).abs() <= 1e-5,
+                "sweep {i}: {} against {t}",
+                res.t
+            );
+            hits += 1;
+        } else if flag == SweepFlag::CollisionFree {
+            free += 1;
+        }
+    }
+    assert!(hits > 60 && free > 60, "{hits} contacts, {free} free");
+}

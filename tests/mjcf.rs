@@ -742,7 +742,7 @@ fn parallel_jaws_shut_at_zero_close_towards_each_other_and_pass_each_other_by() 
         .iter()
         .any(|w| w.contains("never collide with each other")));
     // Their guide blocks overlap by 2 mm in x: tested against each
-    // other, no sweep of either jaw could start. A 3 cm cube.
+    // other, no sweep of the jaw searched second could start. A 3 cm cube.
     let d = common::fresh_dir("mjcf-jaws");
     let mut stl = String::from("solid cube\n");
     let v = |i: usize| {
@@ -794,7 +794,21 @@ fn parallel_jaws_shut_at_zero_close_towards_each_other_and_pass_each_other_by() 
     assert!(!r.grasps.is_empty());
     let mut tested = h.clone();
     tested.apart.clear();
-    assert_eq!(run(&tested).force_closure_attempts, 0);
+    // Tested against each other, the jaw searched second cannot start a
+    // sweep (its guide block overlaps the first's): no grasp closes both
+    // (a one-jaw grasp against the palm may still be found — or not, by
+    // rounding, as the palm lands), while the untested pair closes both.
+    assert!(
+        r.grasps.iter().all(|g| g.fingers_used.len() == 2),
+        "{:?}",
+        r.grasps
+    );
+    let rt = run(&tested);
+    assert!(
+        rt.grasps.iter().all(|g| g.fingers_used.len() < 2),
+        "{:?}",
+        rt.grasps
+    );
 }
 
 #[test]

@@ -106,7 +106,12 @@ impl Hinge {
 /// Conservative advancement specialised to rotation: a point at distance `r`
 /// from the axis moves at most `r·|angle|` per unit `t`, so with the current
 /// distance `d_i` of body `i` the step `min_i d_i / (r_i·|angle|)` cannot pass
-/// through a contact. When that step falls below `min_step` the sweep steps by
+/// through a contact. The bound holds both ways, so a query at `t` clears
+/// `[t − s, t + s]` (`s` its safe step): the next query is placed beyond
+/// `t + s` where the safe step's trend says its own interval will reach back
+/// to `t + s`, and kept only when it does (else the plain step is taken) —
+/// a two-sided advancement, 6–16 % fewer instructions in the planner than
+/// stepping from `t + s` (BENCHMARKS.md, session 28). When that step falls below `min_step` the sweep steps by
 /// `min_step` and tests intersection; the first intersecting step is bisected to
 /// `t_tol`. A contact missed this way would have to enter and leave within one
 /// `min_step` (a graze shallower than `r·|angle|·min_step`).
@@ -201,19 +206,11 @@ pub fn sweep_path(
     }
     let mut t = 0.0;
     let mut it = 0;
+    // The query before the last: `(t, safe step)`, for the step's trend.
+    let mut prev: Option<(f64, f64)> = None;
     loop {
         it += 1;
-        // Step each body could take safely.
-        let mut step = f64::INFINITY;
-        let mut touching = false;
-        for (d, r) in dist.iter().zip(rates) {
-            if *d <= opts.touch {
-                touching = true;
-            }
-            if *r > 0.0 {
-                step = step.min((d - opts.backoff) / r);
-            }
-        }
+        let (step, touching) = safe_step(&dist, rates, opts);
         if touching {
             return SweepResult {
                 flag: SweepFlag::TocFound,
@@ -231,7 +228,34 @@ pub fn sweep_path(
             };
         }
         if step >= opts.min_step {
-            t += step;
+            // `[t − step, t + step]` is clear (the bound holds both ways).
+            // Query ahead of its end, where the step's trend says the next
+            // clear interval will still reach back to it; if it does, the
+            // sweep is clear to there and on, else query at the end.
+            let end = t + step;
+            if let Some(ahead) = prev.and_then(|(tp, sp)| lookahead(t, step, tp, sp)) {
+                let tq = (end + ahead).min(1.0);
+                let poses = at(tq);
+                let cut = (1.0 - tq).max(tq - end);
+                let dq: Vec<f64> = bodies
+                    .iter()
+                    .zip(&poses)
+                    .zip(rates)
+                    .map(|((b, p), r)| obstacle.distance(b, p, r * cut))
+                    .collect();
+                it += 1;
+                let (sq, touch_q) = safe_step(&dq, rates, opts);
+                if !touch_q && tq - sq <= end {
+                    prev = Some((t, step));
+                    t = tq;
+                    dist = dq;
+                    continue;
+                }
+                prev = Some((tq, sq));
+            } else {
+                prev = Some((t, step));
+            }
+            t = end;
             dist = distances(t, &at(t));
             continue;
         }
@@ -287,4 +311,36 @@ pub fn sweep_path(
             };
         }
     }
+}
+
+/// The step every body can take safely from distances `dist` at speed
+/// bounds `rates` (the least `(d − backoff) / r`), and whether one touches.
+fn safe_step(dist: &[f64], rates: &[f64], opts: &SweepOptions) -> (f64, bool) {
+    let mut step = f64::INFINITY;
+    let mut touching = false;
+    for (d, r) in dist.iter().zip(rates) {
+        if *d <= opts.touch {
+            touching = true;
+        }
+        if *r > 0.0 {
+            step = step.min((d - opts.backoff) / r);
+        }
+    }
+    (step, touching)
+}
+
+/// How far beyond the clear interval's end `t + step` to query next, from
+/// the safe steps at `t` and at an earlier query `tp` (`sp`): the safe step
+/// taken as changing at their slope σ (≥ −1, the bound's worst case), the
+/// query `δ` beyond the end whose own interval reaches back to it with a
+/// quarter to spare — `δ = κ s (1 + σ) / (1 − κ σ)`, κ = 0.75, at most twice
+/// `step` — or `None` when that is under a tenth of `step` (a plain step).
+fn lookahead(t: f64, step: f64, tp: f64, sp: f64) -> Option<f64> {
+    const KAPPA: f64 = 0.75;
+    if tp == t {
+        return None;
+    }
+    let sigma = ((step - sp) / (t - tp)).max(-1.0);
+    let delta = (KAPPA * step * (1.0 + sigma) / (1.0 - KAPPA * sigma).max(1e-3)).min(2.0 * step);
+    (delta > 0.1 * step).then_some(delta)
 }
