@@ -77,6 +77,12 @@ pub struct Target {
     /// A convex mesh's hull walk: distance and overlap queries of convex
     /// pieces then run GJK against the solid itself (see [`HullWalk`]).
     convex: Option<HullWalk>,
+    /// Whether the mesh is closed (watertight, consistently oriented): then
+    /// inside and outside are the two sides of its surface.
+    closed: bool,
+    /// Per piece, the last inside test of its centre: the point (world), its
+    /// distance to the surface and the answer (see [`contains_centre`](Self::contains_centre)).
+    inside_memo: std::cell::RefCell<std::collections::HashMap<usize, (Vector, f64, bool)>>,
 }
 
 impl Target {
@@ -107,6 +113,8 @@ impl Target {
             counters: Counters::default(),
             hints: Default::default(),
             centre_hints: Default::default(),
+            closed: mesh.is_closed(),
+            inside_memo: Default::default(),
         })
     }
 
@@ -116,6 +124,7 @@ impl Target {
     pub fn clear_hints(&self) {
         self.hints.borrow_mut().clear();
         self.centre_hints.borrow_mut().clear();
+        self.inside_memo.borrow_mut().clear();
     }
 
     /// Contacts between a body at `pose` and the object within `prediction`:
@@ -626,6 +635,83 @@ impl Target {
         }
     }
 
+    /// Whether world point `c` (piece `pc`'s centre) lies inside the closed
+    /// mesh: parry's `TriMesh::contains_point`, bit for bit — its nearest
+    /// triangle by the same search as [`centre_distance`](Self::centre_distance)
+    /// (seeded with the piece's last nearest triangle, so only subtrees
+    /// farther than it are skipped), then parry's pseudo-normal test at the
+    /// projection's feature. parry searches from an unbounded start (6 % of
+    /// Rowdy × rook's planning went to it). On a closed mesh the answer for a
+    /// point within half the last tested point's distance to the surface is
+    /// that point's (the segment between them stays off the surface, and
+    /// both stay far from it compared with rounding): the bisections of the
+    /// sweeps test points a hair apart.
+    fn contains_centre(&self, pc: &Piece, c: Vector) -> bool {
+        use parry3d_f64::query::{PointQuery as _, PointQueryWithLocation};
+        use parry3d_f64::shape::TrianglePointLocation;
+        let Some(pn) = self.shape.pseudo_normals_if_oriented() else {
+            use parry3d_f64::query::PointQuery;
+            return self.shape.contains_point(&self.pose, c);
+        };
+        let key = pc as *const Piece as usize;
+        if self.closed {
+            if let Some(&(p0, d0, inside)) = self.inside_memo.borrow().get(&key) {
+                if (c - p0).length() <= 0.5 * d0 {
+                    return inside;
+                }
+            }
+        }
+        let pl = self.pose.inverse_transform_point(c);
+        let leaf = |id: u32, _best: f64| {
+            let (proj, loc) = self
+                .shape
+                .triangle(id)
+                .project_local_point_and_get_location(pl, true);
+            Some(((proj.point - pl).length(), (proj, loc)))
+        };
+        let seed = self.centre_hints.borrow().get(&key).copied();
+        let bound = match seed.and_then(|id| leaf(id, f64::MAX)) {
+            Some((d, _)) => d * (1.0 + 1e-12) + 1e-300,
+            None => f64::MAX,
+        };
+        let found = self.shape.bvh().find_best(
+            bound,
+            |node: &parry3d_f64::partitioning::BvhNode, _best| {
+                node.aabb().distance_to_local_point(pl, true)
+            },
+            leaf,
+        );
+        let Some((id, (d, (proj, loc)))) = found else {
+            // Not finite: parry's own answer.
+            use parry3d_f64::query::PointQuery;
+            return self.shape.contains_point(&self.pose, c);
+        };
+        self.centre_hints.borrow_mut().insert(key, id);
+        let pseudo = match loc {
+            TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => {
+                Some(self.shape.triangle(id).scaled_normal())
+            }
+            TrianglePointLocation::OnEdge(i, _) => pn
+                .edges_pseudo_normal
+                .get(id as usize)
+                .map(|e| e[i as usize]),
+            TrianglePointLocation::OnVertex(i) => {
+                let idx = self.shape.indices()[id as usize];
+                pn.vertices_pseudo_normal
+                    .get(idx[i as usize] as usize)
+                    .copied()
+            }
+        };
+        let inside = match pseudo {
+            Some(n) => (pl - proj.point).dot(n) <= 0.0,
+            None => proj.is_inside,
+        };
+        if self.closed {
+            self.inside_memo.borrow_mut().insert(key, (c, d, inside));
+        }
+        inside
+    }
+
     /// [`seed`](Self::seed) for a piece at world pose `p`.
     fn near_seed(&self, pc: &Piece, p: &Pose) -> Option<Seed> {
         self.seed(
@@ -791,8 +877,7 @@ impl Obstacle for Target {
                 return true;
             }
             // Wholly inside: the piece's centre lies inside the closed mesh.
-            use parry3d_f64::query::PointQuery;
-            if self.shape.contains_point(&self.pose, p.translation) {
+            if self.contains_centre(pc, p.translation) {
                 return true;
             }
         }
@@ -811,11 +896,9 @@ impl Obstacle for Target {
         if self.convex.is_some() {
             return false;
         }
-        use parry3d_f64::query::PointQuery;
         body.pieces.iter().any(|pc| {
             Counters::bump(&self.counters.intersection);
-            self.shape
-                .contains_point(&self.pose, (pose * pc.pose).translation)
+            self.contains_centre(pc, (pose * pc.pose).translation)
         })
     }
 
@@ -930,7 +1013,7 @@ mod tests {
     }
 
     /// The seeded centre distance is parry's point projection distance bit
-    /// for bit: 3 pieces wandering around the thesis rook (placed off the
+    /// for bit, and the seeded inside test parry's `contains_point`: 3 pieces wandering around the thesis rook (placed off the
     /// origin and turned), 600 steps each, hints carried from step to step
     /// and sometimes cleared.
     #[test]
@@ -958,6 +1041,7 @@ mod tests {
             })
             .collect();
         use parry3d_f64::query::PointQuery;
+        let mut insides = 0;
         for step in 0..600 {
             if step % 97 == 0 {
                 target.clear_hints();
@@ -976,6 +1060,14 @@ mod tests {
                     parry.to_bits(),
                     "step {step}: {ours} against {parry}"
                 );
+                // The inside test likewise (the walk passes through the rook).
+                let inside = target.contains_centre(pc, *c);
+                assert_eq!(
+                    inside,
+                    target.shape.contains_point(&target.pose, *c),
+                    "step {step}: inside"
+                );
+                insides += usize::from(inside);
                 // With a threshold: the distance exactly when beyond it.
                 let t = rng.range(0.0, 3.0);
                 let cut = target.centre_distance(pc, *c, |d| d > t);
@@ -986,5 +1078,6 @@ mod tests {
                 );
             }
         }
+        assert!(insides > 20, "{insides} of 1,800 points inside");
     }
 }
