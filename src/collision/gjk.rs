@@ -166,6 +166,17 @@ where
     }
 }
 
+/// parry's first direction for a distance: −pos12.translation, normalised
+/// when longer than `f64::EPSILON`, else +x.
+fn first_dir(pos12: &Pose) -> Vector {
+    let dir = -pos12.translation;
+    if dir.length_squared() > f64::EPSILON * f64::EPSILON {
+        dir.normalize()
+    } else {
+        Vector::X
+    }
+}
+
 /// parry's distance between two support-mapped shapes
 /// (`distance_support_map_support_map`: GJK from `−pos12.translation`, the
 /// closest points' distance; 0 on overlap or no convergence), or `None` once
@@ -176,15 +187,7 @@ where
     G1: ?Sized + SupportMap,
     G2: ?Sized + SupportMap,
 {
-    // parry's first direction: −pos12.translation, normalised when longer
-    // than `f64::EPSILON`, else +x.
-    let dir = -pos12.translation;
-    let dir = if dir.length_squared() > f64::EPSILON * f64::EPSILON {
-        dir.normalize()
-    } else {
-        Vector::X
-    };
-    let mut simplex = start(pos12, g1, g2, dir);
+    let mut simplex = start(pos12, g1, g2, first_dir(pos12));
     match run(pos12, g1, g2, &mut simplex, above, f64::NEG_INFINITY) {
         End::Overlap | End::Failed | End::Within(_) => Some(0.0),
         End::Closest { a, b } => Some((a - b).length()),
@@ -201,13 +204,7 @@ where
     G1: ?Sized + SupportMap,
     G2: ?Sized + SupportMap,
 {
-    let dir = -pos12.translation;
-    let dir = if dir.length_squared() > f64::EPSILON * f64::EPSILON {
-        dir.normalize()
-    } else {
-        Vector::X
-    };
-    let mut simplex = start(pos12, g1, g2, dir);
+    let mut simplex = start(pos12, g1, g2, first_dir(pos12));
     match run(
         pos12,
         g1,
