@@ -174,14 +174,16 @@ pub fn sweep_path(
     // and whether the bodies intersect the obstacle there. The same verdict as
     // `hit`, cheaper: a body the distance query found clear of every surface
     // (beyond `touch`) can only intersect by lying wholly inside.
-    let distances = |t: f64, poses: &[Pose]| -> Vec<f64> {
+    // Each body's distance, its bound cut off at `cut` of the sweep's travel.
+    let distances_cut = |poses: &[Pose], cut: f64| -> Vec<f64> {
         bodies
             .iter()
             .zip(poses)
             .zip(rates)
-            .map(|((b, p), r)| obstacle.distance(b, p, r * (1.0 - t)))
+            .map(|((b, p), r)| obstacle.distance(b, p, r * cut))
             .collect()
     };
+    let distances = |t: f64, poses: &[Pose]| distances_cut(poses, 1.0 - t);
     let probe = |t: f64| -> (Vec<f64>, bool) {
         let poses = at(t);
         let d = distances(t, &poses);
@@ -235,14 +237,7 @@ pub fn sweep_path(
             let end = t + step;
             if let Some(ahead) = prev.and_then(|(tp, sp)| lookahead(t, step, tp, sp)) {
                 let tq = (end + ahead).min(1.0);
-                let poses = at(tq);
-                let cut = (1.0 - tq).max(tq - end);
-                let dq: Vec<f64> = bodies
-                    .iter()
-                    .zip(&poses)
-                    .zip(rates)
-                    .map(|((b, p), r)| obstacle.distance(b, p, r * cut))
-                    .collect();
+                let dq = distances_cut(&at(tq), (1.0 - tq).max(tq - end));
                 it += 1;
                 let (sq, touch_q) = safe_step(&dq, rates, opts);
                 if !touch_q && tq - sq <= end {

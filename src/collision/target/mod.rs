@@ -42,8 +42,8 @@ enum Query {
 }
 
 /// A piece's last closest triangle `id`, the core's distance `d` to it at
-/// the present pose and, for a box core apart from it, the object-frame unit
-/// direction of that distance (box to triangle): along it the box is `d`
+/// the present pose and, for a support-mapped core apart from it, the object-frame unit
+/// direction of that distance (core to triangle): along it the core is `d`
 /// from that triangle, and every triangle or node the axis puts farther than
 /// the best distance so far cannot be nearer.
 #[derive(Debug, Clone, Copy)]
@@ -51,6 +51,22 @@ struct Seed {
     id: u32,
     d: f64,
     axis: Option<Vector>,
+}
+
+/// What [`Target::nearest_to_centre`] found.
+enum Nearest {
+    /// The search stopped at a triangle its `stop` held for.
+    Stopped,
+    /// The nearest triangle, its local distance, the projection and the
+    /// projection's feature.
+    Found(
+        u32,
+        f64,
+        parry3d_f64::query::PointProjection,
+        parry3d_f64::shape::TrianglePointLocation,
+    ),
+    /// No triangle (a point that is not finite).
+    Nothing,
 }
 
 /// The object: a closed, outward-oriented triangle mesh with a BVH, placed in the world.
@@ -576,7 +592,6 @@ impl Target {
     /// found on the way) whose distance fails it shows the least fails it
     /// too, and the search stops there.
     fn centre_distance(&self, pc: &Piece, c: Vector, far: impl Fn(f64) -> bool) -> Option<f64> {
-        use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
         let key = pc as *const Piece as usize;
         let pl = self.pose.inverse_transform_point(c);
         // The world distance of a triangle's projection (what parry's caller
@@ -586,25 +601,52 @@ impl Target {
         // that the least world distance fails it too.
         let world = |q: Vector| (self.pose * q - c).length();
         let slack = 1e-12 * (1.0 + c.length() + pl.length());
-        let near = std::cell::Cell::new(None::<u32>);
+        match self.nearest_to_centre(key, pl, false, |local| !far(local + slack)) {
+            Nearest::Stopped => None,
+            Nearest::Found(_, _, proj, _) => {
+                let d = world(proj.point);
+                far(d).then_some(d)
+            }
+            // Not finite (parry then projects the point onto itself).
+            Nearest::Nothing => far(0.0).then_some(0.0),
+        }
+    }
+
+    /// parry's nearest-triangle search for the object-frame point `pl` (the
+    /// centre of the piece keyed `key`): its per-triangle projection (with
+    /// `solid`), box costs and traversal, the bound seeded with the piece's
+    /// last nearest triangle, which the triangle found becomes. The least
+    /// distance and, among equal ones, the first in traversal order are
+    /// parry's: every triangle nearer than the seed is still visited in
+    /// parry's order; only farther subtrees are skipped. A triangle whose
+    /// local distance `stop` holds for ends the search there (the seed, often).
+    fn nearest_to_centre(
+        &self,
+        key: usize,
+        pl: Vector,
+        solid: bool,
+        stop: impl Fn(f64) -> bool,
+    ) -> Nearest {
+        use parry3d_f64::query::{PointQuery as _, PointQueryWithLocation};
+        let stopped = std::cell::Cell::new(None::<u32>);
         let leaf = |id: u32, _best: f64| {
-            if near.get().is_some() {
+            if stopped.get().is_some() {
                 return None;
             }
-            let (proj, _) = self
+            let (proj, loc) = self
                 .shape
                 .triangle(id)
-                .project_local_point_and_get_location(pl, false);
+                .project_local_point_and_get_location(pl, solid);
             let local = (proj.point - pl).length();
-            if !far(local + slack) {
-                near.set(Some(id));
+            if stop(local) {
+                stopped.set(Some(id));
             }
-            Some((local, proj.point))
+            Some((local, (proj, loc)))
         };
         let seed = self.centre_hints.borrow().get(&key).copied();
         let seeded = seed.and_then(|id| leaf(id, f64::MAX));
-        if near.get().is_some() {
-            return None;
+        if stopped.get().is_some() {
+            return Nearest::Stopped;
         }
         let bound = match seeded {
             Some((d, _)) => d * (1.0 + 1e-12) + 1e-300,
@@ -613,25 +655,23 @@ impl Target {
         let found = self.shape.bvh().find_best(
             bound,
             |node: &parry3d_f64::partitioning::BvhNode, _best| {
-                if near.get().is_some() {
+                if stopped.get().is_some() {
                     return f64::MAX;
                 }
                 node.aabb().distance_to_local_point(pl, true)
             },
             leaf,
         );
-        if let Some(id) = near.get() {
+        if let Some(id) = stopped.get() {
             self.centre_hints.borrow_mut().insert(key, id);
-            return None;
+            return Nearest::Stopped;
         }
         match found {
-            Some((id, (_, q))) => {
+            Some((id, (d, (proj, loc)))) => {
                 self.centre_hints.borrow_mut().insert(key, id);
-                let d = world(q);
-                far(d).then_some(d)
+                Nearest::Found(id, d, proj, loc)
             }
-            // Not finite (parry then projects the point onto itself).
-            None => far(0.0).then_some(0.0),
+            None => Nearest::Nothing,
         }
     }
 
@@ -647,7 +687,6 @@ impl Target {
     /// both stay far from it compared with rounding): the bisections of the
     /// sweeps test points a hair apart.
     fn contains_centre(&self, pc: &Piece, c: Vector) -> bool {
-        use parry3d_f64::query::{PointQuery as _, PointQueryWithLocation};
         use parry3d_f64::shape::TrianglePointLocation;
         let Some(pn) = self.shape.pseudo_normals_if_oriented() else {
             use parry3d_f64::query::PointQuery;
@@ -662,31 +701,12 @@ impl Target {
             }
         }
         let pl = self.pose.inverse_transform_point(c);
-        let leaf = |id: u32, _best: f64| {
-            let (proj, loc) = self
-                .shape
-                .triangle(id)
-                .project_local_point_and_get_location(pl, true);
-            Some(((proj.point - pl).length(), (proj, loc)))
-        };
-        let seed = self.centre_hints.borrow().get(&key).copied();
-        let bound = match seed.and_then(|id| leaf(id, f64::MAX)) {
-            Some((d, _)) => d * (1.0 + 1e-12) + 1e-300,
-            None => f64::MAX,
-        };
-        let found = self.shape.bvh().find_best(
-            bound,
-            |node: &parry3d_f64::partitioning::BvhNode, _best| {
-                node.aabb().distance_to_local_point(pl, true)
-            },
-            leaf,
-        );
-        let Some((id, (d, (proj, loc)))) = found else {
+        let Nearest::Found(id, d, proj, loc) = self.nearest_to_centre(key, pl, true, |_| false)
+        else {
             // Not finite: parry's own answer.
             use parry3d_f64::query::PointQuery;
             return self.shape.contains_point(&self.pose, c);
         };
-        self.centre_hints.borrow_mut().insert(key, id);
         let pseudo = match loc {
             TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => {
                 Some(self.shape.triangle(id).scaled_normal())
