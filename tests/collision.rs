@@ -134,6 +134,68 @@ fn a_link_wholly_inside_the_object_interferes_at_start() {
     );
 }
 
+/// An open mesh (the rook with its base cut away, as a scan taken on a table
+/// comes) has an inside only where its surface winds around: a small box in
+/// the rook's hollow lies wholly inside, one under the open base (behind the
+/// rim's faces, as parry's pseudo-normal test sees it) or beyond a lone
+/// sheet's back does not. Before the winding-number test the box under the
+/// base and the one behind the sheet were both called inside.
+#[test]
+fn an_open_mesh_is_inside_only_where_its_surface_winds_around() {
+    let rook = TriMesh::load_stl(Path::new("objects/rook.stl"), 1.0).unwrap();
+    let mut open = rook.clone();
+    open.triangles.retain(|t| {
+        t.iter()
+            .map(|&i| rook.vertices[i as usize][2])
+            .fold(f64::NEG_INFINITY, f64::max)
+            > -5.2
+    });
+    assert!(!open.is_closed());
+    let small = body(
+        ConvexShape::Cuboid {
+            half: [0.1, 0.1, 0.1],
+        },
+        [0.0; 3],
+    );
+    let at = |x: f64, y: f64, z: f64| pose_of(&translation(x, y, z));
+    for (mesh, closed) in [(&rook, true), (&open, false)] {
+        let target = Target::new(mesh, &IDENTITY).unwrap();
+        // In the hollow, well above the base: inside either way.
+        assert!(target.intersects(&small, &at(0.0, 0.0, 0.0)));
+        assert!(target.engulfs(&small, &at(0.0, 0.0, 0.0)));
+        // Just above the base plane (z = −5.25), inside the closed rook and
+        // in the open one's mouth, where it still winds more than half way.
+        assert!(target.engulfs(&small, &at(0.0, 0.0, -4.9)));
+        // Below the base: outside the closed rook; under the open one's
+        // mouth the pseudo-normal test says inside, the winding number not.
+        assert!(
+            !target.engulfs(&small, &at(0.0, 0.0, -5.8)),
+            "closed {closed}"
+        );
+        assert!(
+            !target.engulfs(&small, &at(0.0, 0.0, -7.0)),
+            "closed {closed}"
+        );
+        // Outside beside it: outside either way.
+        assert!(!target.engulfs(&small, &at(4.0, 0.0, 0.0)));
+    }
+    // A lone sheet (two triangles, facing +z): nothing behind it is inside.
+    let sheet = TriMesh {
+        vertices: vec![
+            [-1.5, -1.5, 0.0],
+            [1.5, -1.5, 0.0],
+            [1.5, 1.5, 0.0],
+            [-1.5, 1.5, 0.0],
+        ],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    };
+    let target = Target::new(&sheet, &IDENTITY).unwrap();
+    for z in [-0.5, -2.0] {
+        assert!(!target.intersects(&small, &at(0.3, -0.2, z)), "{z}");
+    }
+    assert!(target.intersects(&small, &at(0.3, -0.2, 0.05)));
+}
+
 /// Reference: step by `h` (5e-4 of the sweep) with intersection tests, bisect the first hit to 1e-10.
 fn dense(
     bodies: &[(&ConvexBody, Pose)],

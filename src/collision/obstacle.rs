@@ -14,6 +14,9 @@ pub struct Counters {
     pub intersection: Cell<u64>,
     /// Contact-manifold queries.
     pub manifold: Cell<u64>,
+    /// Winding-number evaluations (an open mesh's inside tests that its
+    /// pseudo-normal test answered "inside").
+    pub winding: Cell<u64>,
 }
 
 impl Counters {

@@ -10,6 +10,7 @@
 
 mod convex;
 mod obb;
+mod winding;
 
 use super::hull_walk::HullWalk;
 use super::patches::reduce_patches;
@@ -99,6 +100,9 @@ pub struct Target {
     /// Per piece, the last inside test of its centre: the point (world), its
     /// distance to the surface and the answer (see [`contains_centre`](Self::contains_centre)).
     inside_memo: std::cell::RefCell<std::collections::HashMap<usize, (Vector, f64, bool)>>,
+    /// An open mesh's winding-number hierarchy (its inside test; see
+    /// [`contains_centre`](Self::contains_centre)).
+    winding: Option<winding::WindingTree>,
 }
 
 impl Target {
@@ -119,6 +123,8 @@ impl Target {
             .map(|i| shape.triangle(i).normal())
             .collect();
         let convex = HullWalk::of_convex(mesh, radius);
+        let closed = mesh.is_closed();
+        let winding = (!closed).then(|| winding::WindingTree::new(&shape));
         Ok(Target {
             convex,
             normals,
@@ -129,8 +135,9 @@ impl Target {
             counters: Counters::default(),
             hints: Default::default(),
             centre_hints: Default::default(),
-            closed: mesh.is_closed(),
+            closed,
             inside_memo: Default::default(),
+            winding,
         })
     }
 
@@ -687,6 +694,24 @@ impl Target {
     /// both stay far from it compared with rounding): the bisections of the
     /// sweeps test points a hair apart.
     fn contains_centre(&self, pc: &Piece, c: Vector) -> bool {
+        let inside = self.contains_centre_by_pseudo_normal(pc, c);
+        if let (true, Some(tree)) = (inside, &self.winding) {
+            // An open mesh has no inside of its own: the pseudo-normal test
+            // calls every point behind a face inside, however far behind it
+            // (a point 2 units behind a lone sheet). Inside is where the
+            // surface winds more than half around the point. (Only points
+            // that test calls inside are asked: one it calls outside, in a
+            // hollow near a hole, stays outside — docs/plan.md.)
+            Counters::bump(&self.counters.winding);
+            let pl = self.pose.inverse_transform_point(c);
+            return tree.inside(&self.shape, pl);
+        }
+        inside
+    }
+
+    /// [`contains_centre`](Self::contains_centre)'s answer for a closed
+    /// mesh: parry's (see there).
+    fn contains_centre_by_pseudo_normal(&self, pc: &Piece, c: Vector) -> bool {
         use parry3d_f64::shape::TrianglePointLocation;
         let Some(pn) = self.shape.pseudo_normals_if_oriented() else {
             use parry3d_f64::query::PointQuery;
