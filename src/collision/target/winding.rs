@@ -342,7 +342,6 @@ mod tests {
             inside += (e > 0.5) as usize;
             near += ((e - 0.5).abs() < 0.3) as usize;
         }
-        eprintln!("worst error {worst}");
         assert!(worst < WindingTree::MARGIN, "worst error {worst}");
         // Both sides and the open base's in-between values were sampled.
         assert!(inside > 300 && near > 20, "{inside} inside, {near} near ½");
