@@ -249,6 +249,38 @@ fn incline_peer() {
             "grasplab: SKIPPED the MuJoCo incline: {python} cannot run benches/py/mujoco_incline.py"
         ),
     }
+    // A column of boxes dropped flat onto the floor (`Column`): by symmetry
+    // it lands and stands (no sideways motion, no turn).
+    use grasplab::physics::known::Column;
+    println!();
+    println!("| engine | column | largest sideways move | largest turn | top box centre (standing: n − ½) |");
+    println!("|---|---|---|---|---|");
+    for count in [1, 2, 5, 20] {
+        let r = Column {
+            count,
+            ..Column::default()
+        }
+        .run()
+        .expect("the column runs");
+        println!(
+            "| rapier | {count} boxes | {:.4} cm | {:.2}° | {:.2} cm |",
+            r.moved_sideways, r.turned_deg, r.top
+        );
+    }
+    if let Some(v) = &peer {
+        for r in v["column"].as_array().into_iter().flatten() {
+            let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "| MuJoCo {} ({}) | {} boxes | {:.4} cm | {:.2}° | {:.2} cm |",
+                v["mujoco"].as_str().unwrap_or("?"),
+                r["settings"].as_str().unwrap_or("?"),
+                f("count"),
+                f("moved_sideways"),
+                f("turned_deg"),
+                f("top")
+            );
+        }
+    }
     // The box resting on the sphere (`BoxOnCap`): Coulomb keeps it on the
     // cap; the angle of its centre from the top after each second.
     use grasplab::physics::known::BoxOnCap;

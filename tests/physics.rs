@@ -506,3 +506,24 @@ fn a_box_on_an_incline_holds_below_the_friction_angle_and_slides_at_the_coulomb_
         );
     }
 }
+
+/// One unit box dropped flat from 50 cm onto the floor (`known::Column` of
+/// one): its impact is face to face along the vertical, so it lands flat and
+/// stays where it fell, at rest on its face (centre ½ above the floor).
+/// (Two boxes so dropped end up side by side in rapier, the upper knocked off
+/// the lower, where MuJoCo stacks them — BENCHMARKS.md, session 29 — so no
+/// test asserts the column's answer.)
+#[test]
+fn a_box_dropped_flat_lands_flat_where_it_fell() {
+    use grasplab::physics::known::Column;
+    let r = Column {
+        count: 1,
+        ..Column::default()
+    }
+    .run()
+    .unwrap();
+    assert!(
+        r.moved_sideways < 0.01 && r.turned_deg < 0.01 && (r.top - 0.5).abs() < 0.01,
+        "{r:?}"
+    );
+}

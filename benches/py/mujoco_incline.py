@@ -13,7 +13,12 @@ its centre from the top after each second.
 Usage: python mujoco_incline.py  ->  JSON on stdout:
 {"mujoco", "rows": [{"settings", "angle_deg", "duration_s", "displacement", "speed",
 "acceleration", "expected_acceleration"}],
-"cap": [{"settings", "angle_deg", "angles": [deg at 1, 2, .. 10 s]}]}   (cm, s)
+"cap": [{"settings", "angle_deg", "angles": [deg at 1, 2, .. 10 s]}],
+"column": [{"settings", "count", "moved_sideways", "turned_deg", "top"}]}   (cm, s, degrees)
+
+And the column case of `Column`: `count` unit boxes aligned one above the
+other 0.1 apart, the lowest 50 above the floor (a plane), let fall for 3 s;
+by symmetry the column lands and stands (no sideways motion, no turn).
 """
 
 import json
@@ -84,6 +89,34 @@ def cap(angle_deg, settings, seconds=10):
     return {"settings": settings, "angle_deg": angle_deg, "angles": angles}
 
 
+def column(count, settings, gap=0.1, drop=50.0, seconds=3.0):
+    boxes = "".join(
+        f'<body pos="0 0 {drop + 0.5 + k * (1.0 + gap)}"><freejoint/>'
+        f'<geom type="box" size="0.5 0.5 0.5" density="1"/></body>'
+        for k in range(count)
+    )
+    xml = f"""<mujoco>
+  <option timestep="{1 / 120}" gravity="0 0 -981" iterations="4" solver="Newton" {SETTINGS[settings]}/>
+  <default><geom friction="0.5 0.005 0.0001"/></default>
+  <worldbody>
+    <geom type="plane" size="200 200 1"/>
+    {boxes}
+  </worldbody>
+</mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    mujoco.mj_step(m, d, nstep=round(seconds * 120))
+    moved, turned, top = 0.0, 0.0, -math.inf
+    for b in range(1, count + 1):
+        p = d.xpos[b]
+        r = d.xmat[b]
+        moved = max(moved, math.hypot(p[0], p[1]))
+        tr = r[0] + r[4] + r[8]
+        turned = max(turned, math.degrees(math.acos(max(-1.0, min(1.0, (tr - 1.0) / 2.0)))))
+        top = max(top, p[2])
+    return {"settings": settings, "count": count, "moved_sideways": moved, "turned_deg": turned, "top": top}
+
+
 def main():
     rows = []
     for s in SETTINGS:
@@ -92,7 +125,8 @@ def main():
         for a in (30.0, 40.0):
             rows.append(run(a, s, 1.0))
     caps = [cap(a, s) for s in SETTINGS for a in (5.0, 10.0, 15.0, 20.0)]
-    json.dump({"mujoco": mujoco.__version__, "rows": rows, "cap": caps}, sys.stdout)
+    columns = [column(n, s) for s in SETTINGS for n in (1, 2, 5, 20)]
+    json.dump({"mujoco": mujoco.__version__, "rows": rows, "cap": caps, "column": columns}, sys.stdout)
 
 
 if __name__ == "__main__":

@@ -347,3 +347,107 @@ impl BoxOnCap {
         out
     }
 }
+
+/// A column of `count` unit boxes (density 1, μ `mu`), their faces aligned
+/// one above the other `gap` apart, the lowest `drop` above a static floor,
+/// let fall (the falling boxes' world: cm, g = 981, 1/120 s, 4 iterations,
+/// without the sphere). The answer, by symmetry: every impact is face to
+/// face along the vertical, so nothing turns or moves sideways — the
+/// column lands and stands. (Measured: one box lands flat in rapier; a
+/// column of 20 topples in rapier and in MuJoCo with pyramidal cones, and
+/// stands exactly in MuJoCo with elliptic cones and noslip — BENCHMARKS.md.)
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Column {
+    /// Boxes in the column.
+    pub count: usize,
+    /// Gap between neighbouring boxes, cm.
+    pub gap: f64,
+    /// Height of the lowest box's bottom face above the floor, cm.
+    pub drop: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Time simulated, s.
+    pub duration: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Solver iterations (substeps).
+    pub solver_iterations: usize,
+}
+
+impl Default for Column {
+    fn default() -> Self {
+        Column {
+            count: 20,
+            gap: 0.1,
+            drop: 50.0,
+            mu: 0.5,
+            duration: 3.0,
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+        }
+    }
+}
+
+/// What [`Column`] measured at its end (the answer: 0, 0 and the stack's
+/// height).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ColumnResult {
+    /// Largest horizontal displacement of any box, cm.
+    pub moved_sideways: f64,
+    /// Largest rotation of any box from its start, degrees.
+    pub turned_deg: f64,
+    /// Highest box centre above the floor, cm (a standing stack of `n`
+    /// unit boxes: n − ½).
+    pub top: f64,
+}
+
+impl Column {
+    /// Runs the case in rapier (the task scenes' settings).
+    pub fn run(&self) -> Result<ColumnResult, super::Watchdog> {
+        use crate::model::kinematics::rotation_angle;
+        let mut w = World::new(WorldSettings {
+            dt: self.dt,
+            solver_iterations: self.solver_iterations,
+            ..WorldSettings::cm()
+        });
+        let mat = frictional(1.0, self.mu);
+        let cuboid = |half: [f64; 3]| piece(ConvexShape::Cuboid { half });
+        w.add_pieces(
+            "floor",
+            &[cuboid([200.0, 200.0, 1.0])],
+            &translation(0.0, 0.0, -1.0),
+            BodyKind::Static,
+            mat,
+        )
+        .expect("a floor");
+        let ids: Vec<usize> = (0..self.count)
+            .map(|k| {
+                let z = self.drop + 0.5 + k as f64 * (1.0 + self.gap);
+                w.add_pieces(
+                    &format!("box_{k}"),
+                    &[cuboid([0.5; 3])],
+                    &translation(0.0, 0.0, z),
+                    BodyKind::Dynamic,
+                    mat,
+                )
+                .expect("a box")
+            })
+            .collect();
+        let n = (self.duration / w.settings().dt).round() as usize;
+        for _ in 0..n {
+            w.step()?;
+        }
+        let mut r = ColumnResult {
+            moved_sideways: 0.0,
+            turned_deg: 0.0,
+            top: f64::NEG_INFINITY,
+        };
+        for &b in &ids {
+            let p = w.pose(b);
+            r.moved_sideways = r.moved_sideways.max(p[0][3].hypot(p[1][3]));
+            r.turned_deg = r.turned_deg.max(rotation_angle(&p).to_degrees());
+            r.top = r.top.max(p[2][3]);
+        }
+        Ok(r)
+    }
+}
