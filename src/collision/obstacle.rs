@@ -14,8 +14,7 @@ pub struct Counters {
     pub intersection: Cell<u64>,
     /// Contact-manifold queries.
     pub manifold: Cell<u64>,
-    /// Winding-number evaluations (an open mesh's inside tests that its
-    /// pseudo-normal test answered "inside").
+    /// Winding-number evaluations (an open mesh's inside tests).
     pub winding: Cell<u64>,
 }
 

@@ -125,8 +125,9 @@ impl Target {
         }
     }
 
-    /// Whether world point `c` (piece `pc`'s centre) lies inside the closed
-    /// mesh: parry's `TriMesh::contains_point`, bit for bit — its nearest
+    /// Whether world point `c` (piece `pc`'s centre) lies inside the mesh:
+    /// an open mesh's winding number there exceeds ½ ([`winding`](super::winding));
+    /// a closed mesh's answer is parry's `TriMesh::contains_point`, bit for bit — its nearest
     /// triangle by the same search as [`centre_distance`](Self::centre_distance)
     /// (seeded with the piece's last nearest triangle, so only subtrees
     /// farther than it are skipped), then parry's pseudo-normal test at the
@@ -137,19 +138,19 @@ impl Target {
     /// both stay far from it compared with rounding): the bisections of the
     /// sweeps test points a hair apart.
     pub(super) fn contains_centre(&self, pc: &Piece, c: Vector) -> bool {
-        let inside = self.contains_centre_by_pseudo_normal(pc, c);
-        if let (true, Some(tree)) = (inside, &self.winding) {
-            // An open mesh has no inside of its own: the pseudo-normal test
-            // calls every point behind a face inside, however far behind it
-            // (a point 2 units behind a lone sheet). Inside is where the
-            // surface winds more than half around the point. (Only points
-            // that test calls inside are asked: one it calls outside, in a
-            // hollow near a hole, stays outside — docs/plan.md.)
+        if let Some(tree) = &self.winding {
+            // An open mesh has no inside of its own: parry's pseudo-normal
+            // test calls every point behind a face inside, however far behind
+            // it (under a scan's open base, 2 units behind a lone sheet).
+            // Inside is where the surface winds more than half around the
+            // point (measured: +5 % instructions planning Rowdy × the open
+            // rook against asking only where the pseudo-normal test says
+            // inside, the same plans on six open cases).
             Counters::bump(&self.counters.winding);
             let pl = self.pose.inverse_transform_point(c);
             return tree.inside(&self.shape, pl);
         }
-        inside
+        self.contains_centre_by_pseudo_normal(pc, c)
     }
 
     /// [`contains_centre`](Self::contains_centre)'s answer for a closed

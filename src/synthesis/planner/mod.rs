@@ -381,7 +381,7 @@ impl Planner<'_> {
             .collect();
         if !self.object.is_closed() {
             warnings.push(format!(
-                "{}: the mesh is not closed ({} open edges): planned on as is — contacts and penetration are tested on its triangles, a link is wholly inside only where the surface winds more than half around it (generalized winding number), and one inside it near a hole may go unseen",
+                "{}: the mesh is not closed ({} open edges): planned on as is — contacts and penetration are tested on its triangles, a link is wholly inside it only where the surface winds more than half around the link's centre (generalized winding number)",
                 self.object_name,
                 self.object.open_edge_count()
             ));
