@@ -12,7 +12,7 @@ pub fn run(file: &Path, json: bool) -> Result<u8> {
     let degenerate = m.degenerate_count();
     if !closed {
         eprintln!(
-            "simrun: warning: {}: mesh is not closed: inside/outside tests are unreliable",
+            "simrun: warning: {}: mesh is not closed: it has no inside of its own (the planner calls a point inside where the surface winds more than half around it)",
             file.display()
         );
     }
