@@ -79,14 +79,13 @@ pub struct Target {
     /// A convex mesh's hull walk: distance and overlap queries of convex
     /// pieces then run GJK against the solid itself (see [`HullWalk`]).
     convex: Option<HullWalk>,
-    /// Whether the mesh is closed (watertight, consistently oriented): then
-    /// inside and outside are the two sides of its surface.
-    closed: bool,
     /// Per piece, the last inside test of its centre: the point (world), its
     /// distance to the surface and the answer (see [`contains_centre`](Self::contains_centre)).
     inside_memo: std::cell::RefCell<std::collections::HashMap<usize, (Vector, f64, bool)>>,
     /// An open mesh's winding-number hierarchy (its inside test; see
-    /// [`contains_centre`](Self::contains_centre)).
+    /// [`contains_centre`](Self::contains_centre)); `None` for a closed
+    /// (watertight, consistently oriented) mesh, whose inside and outside are
+    /// the two sides of its surface.
     winding: Option<winding::WindingTree>,
 }
 
@@ -108,8 +107,7 @@ impl Target {
             .map(|i| shape.triangle(i).normal())
             .collect();
         let convex = HullWalk::of_convex(mesh, radius);
-        let closed = mesh.is_closed();
-        let winding = (!closed).then(|| winding::WindingTree::new(&shape));
+        let winding = (!mesh.is_closed()).then(|| winding::WindingTree::new(&shape));
         Ok(Target {
             convex,
             normals,
@@ -120,7 +118,6 @@ impl Target {
             counters: Counters::default(),
             hints: Default::default(),
             centre_hints: Default::default(),
-            closed,
             inside_memo: Default::default(),
             winding,
         })

@@ -154,7 +154,7 @@ impl Target {
     }
 
     /// [`contains_centre`](Self::contains_centre)'s answer for a closed
-    /// mesh: parry's (see there).
+    /// mesh (the only kind it is asked for): parry's (see there).
     fn contains_centre_by_pseudo_normal(&self, pc: &Piece, c: Vector) -> bool {
         use parry3d_f64::shape::TrianglePointLocation;
         let Some(pn) = self.shape.pseudo_normals_if_oriented() else {
@@ -162,11 +162,9 @@ impl Target {
             return self.shape.contains_point(&self.pose, c);
         };
         let key = pc as *const Piece as usize;
-        if self.closed {
-            if let Some(&(p0, d0, inside)) = self.inside_memo.borrow().get(&key) {
-                if (c - p0).length() <= 0.5 * d0 {
-                    return inside;
-                }
+        if let Some(&(p0, d0, inside)) = self.inside_memo.borrow().get(&key) {
+            if (c - p0).length() <= 0.5 * d0 {
+                return inside;
             }
         }
         let pl = self.pose.inverse_transform_point(c);
@@ -195,9 +193,7 @@ impl Target {
             Some(n) => (pl - proj.point).dot(n) <= 0.0,
             None => proj.is_inside,
         };
-        if self.closed {
-            self.inside_memo.borrow_mut().insert(key, (c, d, inside));
-        }
+        self.inside_memo.borrow_mut().insert(key, (c, d, inside));
         inside
     }
 }

@@ -167,11 +167,14 @@ impl WindingTree {
         let vs = mesh.vertices();
         let ix = mesh.indices();
         let mut sum = 0.0;
-        let mut stack = vec![0u32];
-        while let Some(id) = stack.pop() {
-            let Some(n) = self.nodes.get(id as usize) else {
-                break;
-            };
+        // The nodes still to visit: at most one pending sibling per level of
+        // a median-split tree (depth ≤ log2 of the triangle count), so a
+        // fixed stack holds any mesh — no allocation per inside test.
+        let mut stack = [0u32; 64];
+        let mut len = usize::from(!self.nodes.is_empty());
+        while len > 0 {
+            len -= 1;
+            let n = &self.nodes[stack[len] as usize];
             let d = n.c - p;
             let dist = d.length();
             if dist > Self::BETA * n.r {
@@ -180,8 +183,9 @@ impl WindingTree {
             }
             match n.children {
                 Some((l, r)) => {
-                    stack.push(r);
-                    stack.push(l);
+                    stack[len] = r;
+                    stack[len + 1] = l;
+                    len += 2;
                 }
                 None => {
                     for &t in &self.order[n.start as usize..n.end as usize] {
