@@ -527,3 +527,72 @@ fn a_box_dropped_flat_lands_flat_where_it_fell() {
         "{r:?}"
     );
 }
+
+/// A 4 cm cube without its bottom face (an open mesh: five faces, the
+/// rim of the missing one its hole's border), set down open side down 0.2 cm
+/// above the floor, stands on its rim: in 1 s it lands, stays upright where it
+/// was set down and rests with the rim on the floor. (With parry's
+/// internal-edge correction an open rim could push only along its walls,
+/// never up: the cup fell through the floor, 3 m below it after 1 s.
+/// `BodyShapes::of_mesh`.)
+#[test]
+fn an_open_cup_stands_on_its_rim() {
+    use grasplab::model::TriMesh;
+    let v = |x: f64, y: f64, z: f64| [2.0 * x, 2.0 * y, 2.0 * z];
+    let vertices = vec![
+        v(-1.0, -1.0, -1.0),
+        v(1.0, -1.0, -1.0),
+        v(1.0, 1.0, -1.0),
+        v(-1.0, 1.0, -1.0),
+        v(-1.0, -1.0, 1.0),
+        v(1.0, -1.0, 1.0),
+        v(1.0, 1.0, 1.0),
+        v(-1.0, 1.0, 1.0),
+    ];
+    // Outward-facing: top, then the four walls; no bottom.
+    let triangles = vec![
+        [4, 5, 6],
+        [4, 6, 7],
+        [0, 1, 5],
+        [0, 5, 4],
+        [1, 2, 6],
+        [1, 6, 5],
+        [2, 3, 7],
+        [2, 7, 6],
+        [3, 0, 4],
+        [3, 4, 7],
+    ];
+    let cup = TriMesh {
+        vertices,
+        triangles,
+    };
+    assert!(!cup.is_closed());
+    let mut w = world();
+    add_box(
+        &mut w,
+        "floor",
+        [100.0, 100.0, 2.0],
+        &translation(0.0, 0.0, -1.0),
+        BodyKind::Static,
+        MAT,
+    );
+    let b = w
+        .add_trimesh(
+            "cup",
+            &cup,
+            &translation(0.0, 0.0, 2.2),
+            BodyKind::Dynamic,
+            MAT,
+        )
+        .unwrap();
+    for _ in 0..120 {
+        w.step().unwrap();
+    }
+    let p = w.pose(b);
+    let (x, y, z) = (p[0][3], p[1][3], p[2][3]);
+    let upright = p[2][2];
+    assert!(
+        (z - 2.0).abs() < 0.05 && x.abs() < 0.05 && y.abs() < 0.05 && upright > 0.9999,
+        "the cup at ({x}, {y}, {z}), its axis's z {upright}"
+    );
+}

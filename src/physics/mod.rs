@@ -191,17 +191,33 @@ impl BodyShapes {
             .density(material.density)
             .build()
             .mass_properties();
+        // parry's internal-edge correction bends a contact's normal at a
+        // mesh edge into the normal cone its two faces span, against the
+        // bumps an object sliding over a flat, finely triangulated surface
+        // would otherwise feel at edges inside it. An open mesh's hole border
+        // has one face: its pseudo-normal is that face's normal, so a
+        // fingertip pressing on the rim of a scan's open base could push
+        // only along the wall, never up against the rim (measured: 28 grasps
+        // the Three Finger hand plans on the thesis rook with its base cut
+        // away — 23 of them hook a fingertip under the rim — held 1 of 28
+        // with the correction, 15 of 28 without it, 14 of 28 on the closed
+        // rook; a cup without its bottom face, set down on its rim, fell
+        // through the floor: `tests/physics.rs`). An open mesh is simulated
+        // without it; a closed one with it, as before.
+        let flags = if mesh.is_closed() {
+            TriMeshFlags::FIX_INTERNAL_EDGES
+        } else {
+            TriMeshFlags::empty()
+        };
         let trimesh = |m: &crate::model::TriMesh| -> Result<Collider, PhysicsError> {
-            Ok(ColliderBuilder::trimesh_with_flags(
-                to_v(m),
-                m.triangles.clone(),
-                TriMeshFlags::FIX_INTERNAL_EDGES,
+            Ok(
+                ColliderBuilder::trimesh_with_flags(to_v(m), m.triangles.clone(), flags)
+                    .map_err(|_| PhysicsError::DegenerateHull)?
+                    .mass_properties(mp)
+                    .friction(material.friction)
+                    .restitution(material.restitution)
+                    .build(),
             )
-            .map_err(|_| PhysicsError::DegenerateHull)?
-            .mass_properties(mp)
-            .friction(material.friction)
-            .restitution(material.restitution)
-            .build())
         };
         match (&proxy.kind, &proxy.mesh) {
             (proxy::ProxyKind::Exact, _) => Ok(BodyShapes {
