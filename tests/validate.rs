@@ -499,10 +499,19 @@ fn hinged_fingers_rated_1_nm_hold_and_at_1_percent_drop() {
     );
     let weak = run("(length_unit: 100.0, mu: 0.5, effort_scale: 0.01)", "weak");
     assert_eq!(weak["success"], false, "0.01 N·m drops it: {weak}");
-    // Without armature (reflected rotor inertia) the light links sink into
-    // the soft contact instead of pressing: the grasp is lost (measured).
+    // Without armature (reflected rotor inertia) the hinges still press at
+    // far more than the box needs, so the grasp should hold — and does at the
+    // actuated drive's default step (2 substeps of 1/120 s). At 1/120 s
+    // rapier's servos on these light links sink into the soft contact
+    // instead of pressing and the grasp is lost (measured, sessions 10 and
+    // 30): the step is what `actuated_substeps` is for.
     let bare = run("(length_unit: 100.0, mu: 0.5, armature: 1e-12)", "bare");
-    assert_eq!(bare["success"], false, "{bare}");
+    assert_eq!(bare["success"], true, "{bare}");
+    let coarse = run(
+        "(length_unit: 100.0, mu: 0.5, armature: 1e-12, actuated_substeps: 1)",
+        "coarse",
+    );
+    assert_eq!(coarse["success"], false, "{coarse}");
 }
 
 #[test]

@@ -53,6 +53,14 @@ pub struct Protocol {
     pub dt: f64,
     /// Solver iterations per step.
     pub solver_iterations: usize,
+    /// Actuated drive: physics steps per `dt` (each `dt / actuated_substeps`;
+    /// the servo targets, the motion limits' checks and the states files
+    /// stay on `dt`). rapier's multibody servos at 1/120 s are not converged:
+    /// with no push at all a held grasp's object crept 2–40° in a second,
+    /// and 17 of 50 Prototype1 × rook verdicts (7 of 40 robot16 × rook)
+    /// differed from those at 1/480 s; at 2 (1/240 s) 2 and 1 did, in about
+    /// the same time (docs/validate.md). The kinematic drive always steps `dt`.
+    pub actuated_substeps: usize,
     /// Contacts for ε are the surface points within this distance of a link, m.
     pub contact_distance: f64,
     /// A grasp whose links reach deeper than this into the object is refused
@@ -182,6 +190,7 @@ impl Default for Protocol {
             max_rotation_deg: 15.0,
             dt: 1.0 / 120.0,
             solver_iterations: 4,
+            actuated_substeps: 2,
             contact_distance: 0.001,
             max_start_penetration: 0.01,
             default_effort: 1.0,
@@ -310,6 +319,9 @@ impl Protocol {
         }
         if !(1..=100).contains(&self.solver_iterations) {
             return Err(FieldError::new("solver_iterations", "must be in 1..=100"));
+        }
+        if !(1..=64).contains(&self.actuated_substeps) {
+            return Err(FieldError::new("actuated_substeps", "must be in 1..=64"));
         }
         if self.steps(self.close_time + self.settle + self.duration) > 10_000_000 {
             return Err(FieldError::new("dt", "more than 10^7 steps per test"));

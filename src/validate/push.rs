@@ -21,15 +21,25 @@ impl Validator<'_> {
             .fold(0.0, f64::max)
     }
 
+    /// Physics steps per protocol step: `actuated_substeps` for the
+    /// actuated drive, 1 for the kinematic drive.
+    pub(super) fn substeps(&self) -> usize {
+        match self.drive {
+            Drive::Actuated => self.protocol.actuated_substeps.max(1),
+            _ => 1,
+        }
+    }
+
     /// A fresh world for one simulation: gravity off, the protocol's step
-    /// and solver iterations, bounds 20 × the object's size (the watchdog).
+    /// (divided by [`substeps`](Self::substeps)) and solver iterations,
+    /// bounds 20 × the object's size (the watchdog).
     pub(super) fn world(&self) -> World {
         let p = &self.protocol;
         let r = self.radius();
         let reach = 20.0 * (r + 0.5 * p.unit());
         World::new(WorldSettings {
             gravity: [0.0; 3],
-            dt: p.dt,
+            dt: p.dt / self.substeps() as f64,
             solver_iterations: p.solver_iterations,
             bounds: ([-reach; 3], [reach; 3]),
             max_speed: 100.0 * p.unit(),
@@ -279,7 +289,9 @@ impl Validator<'_> {
         let object = path.object;
         let n = self.phase_steps();
         sh.drive(w, self.command(path, k));
-        w.step()?;
+        for _ in 0..self.substeps() {
+            w.step()?;
+        }
         let total = n.close + n.settle + n.push;
         let nf = self.frames_per_test;
         if nf > 0 && (0..nf).any(|j| (j + 1) * total / nf == k + 1) {
