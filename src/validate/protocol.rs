@@ -58,8 +58,9 @@ pub struct Protocol {
     /// stay on `dt`). rapier's multibody servos at 1/120 s are not converged:
     /// with no push at all a held grasp's object crept 2–40° in a second,
     /// and 17 of 50 Prototype1 × rook verdicts (7 of 40 robot16 × rook)
-    /// differed from those at 1/480 s; at 2 (1/240 s) 2 and 1 did, in about
-    /// the same time (docs/validate.md). The kinematic drive always steps `dt`.
+    /// differed from those at 1/480 s; at 2 (1/240 s) 1 and 2 did, in about
+    /// the same time on those rooks (up to twice on a sphere whose grasps all
+    /// hold; docs/validate.md). The kinematic drive always steps `dt`.
     pub actuated_substeps: usize,
     /// Contacts for ε are the surface points within this distance of a link, m.
     pub contact_distance: f64,
